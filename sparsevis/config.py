@@ -1,0 +1,57 @@
+"""Where the Hydra configs live and how code composes them.
+
+The configs are the top-level ``conf/`` folder of the repository, installed as the package
+``sparsevis.conf`` (see pyproject.toml), so ``pkg://sparsevis.conf`` and ``config_dir()``
+resolve from editable and regular installs alike. The YAML files are the single source of
+truth for every default; ``check_keys`` uses them as the schema that catches typos.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from typing import Any, Iterable, Mapping
+
+from omegaconf import DictConfig, OmegaConf
+
+CONFIG_PACKAGE = "sparsevis.conf"
+
+
+def config_dir() -> str:
+    """Absolute path of the installed config folder."""
+    return str(resources.files(CONFIG_PACKAGE))
+
+
+def compose(config_name: str, overrides: Iterable[str] = ()) -> DictConfig:
+    """Compose a primary config of ``conf/`` with Hydra command-line style overrides."""
+    from hydra import compose as hydra_compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    if GlobalHydra.instance().is_initialized():  # inside a @hydra.main app
+        return hydra_compose(config_name=config_name, overrides=list(overrides))
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        return hydra_compose(config_name=config_name, overrides=list(overrides))
+
+
+def to_container(cfg: Any) -> Any:
+    """Plain python containers (dict/list) from a DictConfig or mapping."""
+    if isinstance(cfg, DictConfig):
+        return OmegaConf.to_container(cfg, resolve=True)
+    return cfg
+
+
+def check_keys(cfg: Mapping, reference: Mapping, where: str, open_keys: Iterable[str] = ()) -> None:
+    """Raise ``KeyError``-like ``ValueError`` for a key of ``cfg`` absent from ``reference``.
+
+    ``open_keys``: dotted paths below which any key is accepted (validated elsewhere).
+    """
+    open_keys = tuple(open_keys)
+    for key, value in cfg.items():
+        path = f"{where}.{key}"
+        if key not in reference:
+            raise ValueError(
+                f"unknown config key {path!r}; allowed keys under {where!r}: {sorted(reference)}"
+            )
+        if path in open_keys:
+            continue
+        if isinstance(value, Mapping) and isinstance(reference[key], Mapping):
+            check_keys(value, reference[key], path, open_keys)

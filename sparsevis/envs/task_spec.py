@@ -1,0 +1,71 @@
+"""What one episode asks of the robot: a terrain kind and a reference command.
+
+The environment draws a ``TaskDraw`` at every episode start of every sub-environment from a
+*task sampler*: any picklable object with ``sample(rng: np.random.Generator) -> TaskDraw``.
+The curriculum (``sparsevis.curriculum``) provides samplers for its stages; this module
+holds the environment's own default, a fixed terrain with uniform command ranges.
+Terrain *parameters* (step heights, slopes, ...) are drawn by the environment from its
+terrain config, not by the sampler.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, Sequence
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TaskDraw:
+    """One episode's task.
+
+    Attributes:
+        terrain: a terrain kind of ``sparsevis.envs.terrain.TERRAIN_KINDS``.
+        vx: forward reference velocity in the heading frame, m/s.
+        vy: lateral reference velocity in the heading frame (+ = left), m/s.
+        yaw_ref: reference yaw relative to the initial yaw, rad.
+        yaw_lead: if set, the reference yaw is kept this far (rad) ahead of the measured yaw
+            at every step (the paper's turning test, Fig. 6(d)); ``yaw_ref`` is then ignored.
+    """
+
+    terrain: str
+    vx: float
+    vy: float
+    yaw_ref: float = 0.0
+    yaw_lead: float | None = None
+
+
+class TaskSampler(Protocol):
+    def sample(self, rng: np.random.Generator) -> TaskDraw: ...
+
+
+@dataclass(frozen=True)
+class FixedTerrainSampler:
+    """A fixed terrain kind with commands uniform in ``vx`` x ``vy`` (m/s).
+
+    ``zero_below``: a sampled ``|vx|`` below it becomes 0 (the warm-up's standing commands).
+    Equal bounds give a fixed command.
+    """
+
+    terrain: str = "flat"
+    vx: Sequence[float] = (0.0, 0.7)
+    vy: Sequence[float] = (0.0, 0.0)
+    zero_below: float = 0.0
+    yaw_ref: float = 0.0
+    yaw_lead: float | None = None
+
+    def __post_init__(self):
+        for name in ("vx", "vy"):
+            lo, hi = getattr(self, name)
+            if lo > hi:
+                raise ValueError(f"task.{name}=[{lo}, {hi}]: the lower bound exceeds the upper")
+        if self.zero_below < 0:
+            raise ValueError(f"task.zero_below={self.zero_below} must be >= 0")
+
+    def sample(self, rng: np.random.Generator) -> TaskDraw:
+        vx = float(rng.uniform(*self.vx)) if self.vx[0] < self.vx[1] else float(self.vx[0])
+        vy = float(rng.uniform(*self.vy)) if self.vy[0] < self.vy[1] else float(self.vy[0])
+        if abs(vx) < self.zero_below:
+            vx = 0.0
+        return TaskDraw(self.terrain, vx, vy, self.yaw_ref, self.yaw_lead)
