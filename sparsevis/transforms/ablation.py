@@ -1,0 +1,341 @@
+"""RayAblation: force chosen (or random) rays to a fill value."""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Sequence
+from typing import Any
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.utils import NestedKey
+from torchrl.data.tensor_specs import Bounded, TensorSpec
+from torchrl.envs.transforms import Transform
+from torchrl.envs.transforms._base import _apply_to_composite
+from torchrl.envs.transforms.utils import _set_missing_tolerance
+
+from sparsevis.transforms._utils import (
+    DEFAULT_LOW,
+    DEFAULT_RAY_KEY,
+    _as_real,
+    _check_float_spec,
+    _check_generator,
+    _norm_keys,
+    _num_rays,
+)
+
+__all__ = ["RayAblation"]
+
+_RESAMPLE = ("episode", "step")
+
+
+def _is_bool(x: Any) -> bool:
+    return isinstance(x, bool) or type(x).__name__ == "bool_"  # numpy.bool_
+
+
+def _ray_numbers(rays: Any) -> list[int]:
+    """Validates 1-based ray numbers and returns them as a list of ints."""
+    if rays is None:
+        return []
+    if isinstance(rays, torch.Tensor):
+        if rays.dtype == torch.bool:
+            raise TypeError(
+                "RayAblation: rays= takes 1-based ray numbers, got a boolean tensor; "
+                "pass a boolean mask as mask= instead."
+            )
+        if rays.dtype.is_floating_point or rays.dtype.is_complex:
+            raise TypeError(f"RayAblation: ray numbers must be integers, got a {rays.dtype} tensor {rays.tolist()}.")
+        if rays.ndim > 1:
+            raise ValueError(f"RayAblation: rays must be a flat list of ray numbers, got shape {tuple(rays.shape)}.")
+        rays = rays.reshape(-1).tolist()
+    elif _is_bool(rays):
+        raise TypeError(
+            f"RayAblation: rays= takes 1-based ray numbers, got the boolean {rays!r}; "
+            "pass a boolean mask as mask= instead."
+        )
+    elif isinstance(rays, numbers.Integral):
+        rays = [rays]
+    elif isinstance(rays, (str, bytes)) or not isinstance(rays, Sequence):
+        raise TypeError(f"RayAblation: rays must be a sequence of 1-based ray numbers, got {rays!r}.")
+    rays = list(rays)
+    if rays and all(_is_bool(r) for r in rays):
+        raise TypeError(
+            f"RayAblation: rays= takes 1-based ray numbers, got booleans {rays!r}; "
+            "pass a boolean mask as mask= instead."
+        )
+    out = []
+    for r in rays:
+        if _is_bool(r) or not isinstance(r, numbers.Integral):
+            raise TypeError(f"RayAblation: ray numbers must be integers (1-based), got {r!r} in rays={rays!r}.")
+        r = int(r)
+        if r < 1:
+            raise ValueError(
+                f"RayAblation: ray numbers are 1-based (ray 1 points straight down), got {r} in rays={rays!r}."
+            )
+        if r in out:
+            raise ValueError(f"RayAblation: ray number {r} is listed twice in rays={rays!r}.")
+        out.append(r)
+    return out
+
+
+def _mask_values(mask: Any) -> list[bool]:
+    """Validates a boolean mask (True = ablated) and returns it as a list of bools."""
+    if isinstance(mask, torch.Tensor):
+        if mask.dtype != torch.bool:
+            raise TypeError(
+                f"RayAblation: mask= must be boolean (True = ablated), got a {mask.dtype} tensor; "
+                "pass 1-based ray numbers as rays= instead."
+            )
+        if mask.ndim != 1:
+            raise ValueError(f"RayAblation: mask must be 1-D (one entry per ray), got shape {tuple(mask.shape)}.")
+        return mask.tolist()
+    if isinstance(mask, (str, bytes)) or not isinstance(mask, Sequence):
+        raise TypeError(f"RayAblation: mask must be a sequence of booleans (one per ray), got {mask!r}.")
+    mask = list(mask)
+    if not mask:
+        raise ValueError("RayAblation: mask must have one entry per ray, got an empty mask.")
+    for m in mask:
+        if not _is_bool(m):
+            raise TypeError(
+                f"RayAblation: mask= must contain booleans (True = ablated), got {m!r} in mask={mask!r}; "
+                "pass 1-based ray numbers as rays= instead."
+            )
+    return [bool(m) for m in mask]
+
+
+class RayAblation(Transform):
+    """Forces chosen rays to a fill value, and optionally drops random rays.
+
+    This is the paper's ablation study (Sec. III-C): "one or more rays were forcefully
+    set to the minimum allowed threshold", i.e. 0.1 m, the lower end of the sensor range.
+
+    **Choosing rays.** Exactly one convention per argument:
+
+    * ``rays``: the paper's **1-based** ray numbers (ray 1 points straight down, ray 11
+      is the farthest forward). ``rays=[8, 9, 10, 11]`` ablates indices 7-10 of the last
+      dimension. ``0``, negative numbers, duplicates, non-integers and booleans are refused.
+    * ``mask``: a **boolean** sequence/tensor with one entry per ray, ``True`` = ablated.
+      Integers are refused (a ``[0, 1]`` list is ambiguous between numbers and a mask).
+
+    Passing both is refused. Ray numbers above the number of rays ``N`` and masks whose
+    length differs from ``N`` (the key's last dimension) are refused as soon as ``N`` is
+    known: when the transform meets its parent env (``transform_observation_spec``) or,
+    without env, on the first tensor it sees.
+
+    **Random ablation** (robustness training): with ``p > 0`` each ray of each batch
+    element is additionally dropped with probability ``p``. With ``resample="episode"``
+    (default) the random mask is drawn at reset and kept for the whole episode (only the
+    batch elements that are reset get a new mask on a partial reset); with
+    ``resample="step"`` it is redrawn at every step. Outside an environment (``forward``,
+    e.g. on a replay-buffer sample) there are no episode boundaries and every call draws
+    a fresh mask. Random masks use torch's global RNG unless ``generator`` is given, with
+    the same seeding behaviour as :class:`RayNoise`.
+
+    The output spec is the input spec, with its bounds widened to include ``fill`` if
+    the input spec is ``Bounded`` (no widening with the default fill after a ``RayClip``).
+
+    Args:
+        rays (int or sequence of ints, optional): 1-based ray numbers to ablate.
+
+    Keyword Args:
+        mask (sequence of bools or bool tensor, optional): ``True`` for each ray to ablate.
+        fill (float): value written into ablated rays, in metres. Defaults to ``0.1``
+            (:class:`RayClip`'s default minimum, as in the paper).
+        p (float): probability in ``[0, 1]`` of dropping each ray at random. Defaults to 0.
+        resample (str): ``"episode"`` or ``"step"``: when the random mask is redrawn.
+        generator (torch.Generator, optional): private RNG for the random mask.
+        in_keys (list of NestedKeys): entries to ablate. Defaults to ``["rays"]``.
+        out_keys (list of NestedKeys): where to write the result. Defaults to ``in_keys``.
+
+    Raises:
+        TypeError: for booleans in ``rays``, non-booleans in ``mask``, or non-numbers.
+        ValueError: if both ``rays`` and ``mask`` are given, for a ray number below 1 or
+            above ``N``, a mask of the wrong length, ``p`` outside ``[0, 1]``, a
+            non-finite ``fill`` or an unknown ``resample``.
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> from sparsevis.transforms import RayAblation
+        >>> ablate = RayAblation(rays=[8, 9, 10, 11])  # the paper's forward rays
+        >>> td = TensorDict(rays=torch.arange(1.0, 12.0))
+        >>> ablate(td)["rays"]
+        tensor([1.0000, 2.0000, 3.0000, 4.0000, 5.0000, 6.0000, 7.0000, 0.1000, 0.1000, 0.1000,
+                0.1000])
+        >>> RayAblation(mask=[False] * 7 + [True] * 4).ray_numbers
+        [8, 9, 10, 11]
+    """
+
+    def __init__(
+        self,
+        rays: int | Sequence[int] | torch.Tensor | None = None,
+        *,
+        mask: Sequence[bool] | torch.Tensor | None = None,
+        fill: float = DEFAULT_LOW,
+        p: float = 0.0,
+        resample: str = "episode",
+        generator: torch.Generator | None = None,
+        in_keys: Sequence[NestedKey] | NestedKey | None = None,
+        out_keys: Sequence[NestedKey] | NestedKey | None = None,
+    ) -> None:
+        in_keys = _norm_keys(in_keys, [DEFAULT_RAY_KEY])
+        out_keys = _norm_keys(out_keys, in_keys)
+        if len(out_keys) != len(in_keys):
+            raise ValueError(
+                f"RayAblation: in_keys and out_keys must have the same length, got {in_keys} and {out_keys}."
+            )
+        super().__init__(in_keys=in_keys, out_keys=out_keys)
+        if rays is not None and mask is not None:
+            raise ValueError(
+                f"RayAblation: pass either rays= (1-based ray numbers) or mask= (booleans), not both; "
+                f"got rays={rays!r} and mask={mask!r}."
+            )
+        if mask is not None:
+            mask_list = _mask_values(mask)
+            index = [i for i, m in enumerate(mask_list) if m]
+            self._mask_len: int | None = len(mask_list)
+            self._max_ray: int | None = None
+        else:
+            index = [r - 1 for r in _ray_numbers(rays)]
+            self._mask_len = None
+            self._max_ray = max(index) + 1 if index else None
+        fill = _as_real("RayAblation fill", fill)
+        p_val = _as_real("RayAblation p", p)
+        if not 0.0 <= p_val <= 1.0:
+            raise ValueError(f"RayAblation: p must be a probability in [0, 1], got p={p!r}.")
+        if resample not in _RESAMPLE:
+            raise ValueError(f"RayAblation: resample must be 'episode' or 'step', got resample={resample!r}.")
+        self.register_buffer("ray_index", torch.tensor(sorted(index), dtype=torch.long))
+        self.register_buffer("fill", torch.tensor(fill))
+        self.register_buffer("p", torch.tensor(p_val))
+        self.resample = resample
+        self.generator = _check_generator(generator)
+        # Per-key random masks of the running episodes (resample="episode").
+        self._episode_masks: dict = {}
+
+    @property
+    def ray_numbers(self) -> list[int]:
+        """The fixed ablated rays as sorted 1-based ray numbers."""
+        return [i + 1 for i in self.ray_index.tolist()]
+
+    # -- validation against the number of rays ------------------------------------
+    def _check_num_rays(self, n: int) -> None:
+        if self._mask_len is not None and self._mask_len != n:
+            raise ValueError(
+                f"RayAblation: mask has length {self._mask_len} but the ray observation has {n} rays "
+                "(its last dimension)."
+            )
+        if self._max_ray is not None and self._max_ray > n:
+            raise ValueError(
+                f"RayAblation: ray number {self._max_ray} is outside 1..{n} "
+                f"(the ray observation has {n} rays)."
+            )
+
+    # -- core op ----------------------------------------------------------------
+    @property
+    def _random(self) -> bool:
+        return bool(self.p > 0)
+
+    def _draw(self, obs: torch.Tensor) -> torch.Tensor:
+        device = self.generator.device if self.generator is not None else obs.device
+        u = torch.rand(obs.shape, generator=self.generator, device=device)
+        return (u < self.p.to(device)).to(obs.device)
+
+    def _ablate(self, obs: torch.Tensor, random_mask: torch.Tensor | None) -> torch.Tensor:
+        if obs.ndim == 0:
+            raise ValueError("RayAblation: the ray observation must have at least one dimension (the rays).")
+        self._check_num_rays(obs.shape[-1])
+        fill = self.fill.to(device=obs.device, dtype=obs.dtype)
+        index = self.ray_index.to(obs.device)
+        if random_mask is None:
+            if index.numel() == 0:
+                return obs
+            return obs.index_fill(-1, index, fill)
+        if index.numel():
+            random_mask = random_mask.index_fill(-1, index, True)
+        return torch.where(random_mask, fill, obs)
+
+    def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
+        # forward() path (no env, e.g. a replay-buffer sample): a fresh mask per call.
+        return self._ablate(obs, self._draw(obs) if self._random else None)
+
+    def _episode_mask(self, key: NestedKey, obs: torch.Tensor) -> torch.Tensor:
+        mask = self._episode_masks.get(key)
+        if mask is None or mask.shape != obs.shape or mask.device != obs.device:
+            mask = self._draw(obs)
+            self._episode_masks[key] = mask
+        return mask
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        for in_key, out_key in zip(self.in_keys, self.out_keys):
+            value = next_tensordict.get(in_key, default=None)
+            if value is None:
+                if not self.missing_tolerance:
+                    raise KeyError(f"{self}: '{in_key}' not found in tensordict {next_tensordict}")
+                continue
+            if not self._random:
+                random_mask = None
+            elif self.resample == "step":
+                random_mask = self._draw(value)
+            else:
+                random_mask = self._episode_mask(in_key, value)
+            next_tensordict.set(out_key, self._ablate(value, random_mask))
+        return next_tensordict
+
+    @staticmethod
+    def _reset_flags(tensordict: TensorDictBase, batch_shape: torch.Size) -> torch.Tensor | None:
+        """Which elements of ``batch_shape`` start a new episode (``None``: all of them)."""
+        flags = None
+        nd = tensordict.batch_dims
+        for key in tensordict.keys(True, True):
+            last = key if isinstance(key, str) else key[-1]
+            if last != "_reset":
+                continue
+            r = tensordict.get(key)
+            r = r.reshape(*r.shape[:nd], -1).any(-1) if r.ndim > nd else r
+            flags = r if flags is None else flags | r
+        if flags is None:
+            return None
+        while flags.ndim < len(batch_shape):
+            flags = flags.unsqueeze(-1)
+        return flags.expand(batch_shape)
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        if self._random and self.resample == "episode":
+            for in_key in self.in_keys:
+                value = tensordict_reset.get(in_key, default=None)
+                if value is None or value.ndim == 0:
+                    continue
+                new = self._draw(value)
+                old = self._episode_masks.get(in_key)
+                flags = self._reset_flags(tensordict, value.shape[:-1])
+                if flags is not None and old is not None and old.shape == new.shape and old.device == new.device:
+                    new = torch.where(flags.unsqueeze(-1).to(new.device), new, old)
+                self._episode_masks[in_key] = new
+        with _set_missing_tolerance(self, True):
+            tensordict_reset = self._call(tensordict_reset)
+        return tensordict_reset
+
+    @_apply_to_composite
+    def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
+        _check_float_spec(observation_spec, "RayAblation")
+        self._check_num_rays(_num_rays(observation_spec, "RayAblation"))
+        if isinstance(observation_spec, Bounded) and (self.ray_index.numel() or self._random):
+            fill = self.fill.to(observation_spec.dtype)
+            low = torch.minimum(observation_spec.space.low, fill.to(observation_spec.space.low.device))
+            high = torch.maximum(observation_spec.space.high, fill.to(observation_spec.space.high.device))
+            if not (torch.equal(low, observation_spec.space.low) and torch.equal(high, observation_spec.space.high)):
+                return Bounded(
+                    low=low,
+                    high=high,
+                    shape=observation_spec.shape,
+                    dtype=observation_spec.dtype,
+                    device=observation_spec.device,
+                )
+        return observation_spec
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}(rays={self.ray_numbers}, fill={self.fill.item():g}, p={self.p.item():g}, "
+            f"resample={self.resample!r}, in_keys={self.in_keys}, out_keys={self.out_keys})"
+        )

@@ -1,0 +1,261 @@
+"""RayNoise: additive Gaussian measurement noise on ray distances."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.utils import NestedKey
+from torch import nn
+from torchrl.data.tensor_specs import Bounded, TensorSpec, Unbounded
+from torchrl.envs.transforms import Transform
+from torchrl.envs.transforms._base import _apply_to_composite
+from torchrl.envs.transforms.utils import _set_missing_tolerance
+
+from sparsevis.transforms._utils import (
+    DEFAULT_RAY_KEY,
+    _check_float_spec,
+    _check_generator,
+    _check_range,
+    _clip_distances,
+    _norm_keys,
+    _num_rays,
+)
+
+__all__ = ["RayNoise", "set_ray_noise"]
+
+
+def _as_std(std: Any) -> torch.Tensor:
+    """Validates ``std`` (a scalar or one value per ray) and returns it as a float tensor."""
+    if isinstance(std, bool) or (isinstance(std, torch.Tensor) and std.dtype == torch.bool):
+        raise TypeError(f"RayNoise: std must be a number or a sequence of numbers, got {std!r}.")
+    try:
+        t = torch.as_tensor(std, dtype=torch.get_default_dtype()).detach().clone()
+    except (TypeError, ValueError, RuntimeError) as err:
+        raise TypeError(f"RayNoise: std must be a number or a sequence of numbers, got {std!r}.") from err
+    if t.ndim > 1:
+        raise ValueError(f"RayNoise: std must be a scalar or one value per ray (1-D), got shape {tuple(t.shape)}.")
+    if t.ndim == 1 and t.numel() == 0:
+        raise ValueError("RayNoise: std must be a scalar or one value per ray, got an empty sequence.")
+    bad = ~torch.isfinite(t) | (t < 0)
+    if bad.any():
+        value = t.reshape(-1)[bad.reshape(-1)][0].item()
+        raise ValueError(f"RayNoise: std must be finite and >= 0 (metres), got std={value!r}.")
+    return t
+
+
+class RayNoise(Transform):
+    """Adds zero-mean Gaussian noise of standard deviation ``std`` (metres) to ray distances.
+
+    This is the paper's noise study (Table IV, :math:`\\sigma_n` = 0.01-0.15 m): noise
+    is drawn independently for every ray of every step and every batch element.
+
+    **Re-clipping.** With ``clip=(low, high)`` the noisy distances are clipped back into
+    the sensor range (``NaN`` and ``+inf`` become ``high``, as in :class:`RayClip`) and
+    the spec is ``Bounded(low, high)``; with ``clip=None`` (default) the output spec is
+    ``Unbounded`` even if the input was bounded, since noise can leave any range.
+
+    **Randomness and seeding.** By default the noise is drawn from torch's global RNG,
+    like torchrl's own random transforms. This is deliberate: ``ParallelEnv.set_seed``
+    calls ``torch.manual_seed(seed_i)`` in every worker with a different ``seed_i``, so
+    the noise inside the workers is reproducible from the environment's seed and
+    different between workers. In one process (a single env, a ``SerialEnv``, or a
+    ``RayNoise`` placed outside the batched env) the workers draw one after the other
+    from the same stream, so they differ too, and reproducibility comes from
+    ``torch.manual_seed(seed)``: ``TransformedEnv.set_seed`` only seeds the base env and
+    never reaches the transforms, so call both. A private ``generator`` can be passed
+    to isolate the noise from the global stream (e.g. for replay-buffer augmentation);
+    do not pass one to a transform that is copied into ``ParallelEnv`` workers: each
+    worker receives a pickled copy of the same generator state and draws the *same*
+    noise.
+
+    **Switching noise off.** Set ``transform.enabled = False`` (or ``transform.std = 0``)
+    to evaluate without noise, and back to re-enable, without rebuilding the pipeline.
+    ``std`` can be reassigned (validated) to sweep noise levels. When disabled or when
+    ``std`` is zero no random numbers are drawn and the input is returned unchanged,
+    except for the re-clip if ``clip`` is set (a no-op on distances already inside the
+    range, which is what the spec promises). The policy's exploration mode is
+    deliberately *not* used as a switch: the paper evaluates deterministic policies
+    *with* sensor noise. For transforms inside ``ParallelEnv`` workers use
+    ``penv.transform.apply(set_ray_noise(enabled=False))``.
+
+    Args:
+        std (float or sequence of floats): noise standard deviation in metres; a scalar,
+            or one value per ray (the length must equal the key's last dimension).
+
+    Keyword Args:
+        clip (tuple of two floats, optional): ``(low, high)`` sensor range to re-clip to
+            after adding noise, e.g. ``(0.1, 8.0)``. Defaults to ``None`` (no re-clip).
+        enabled (bool): whether noise is added. Defaults to ``True``.
+        generator (torch.Generator, optional): private RNG. Defaults to ``None``
+            (torch's global RNG, see above).
+        in_keys (list of NestedKeys): entries to perturb. Defaults to ``["rays"]``.
+        out_keys (list of NestedKeys): where to write the result. Defaults to ``in_keys``.
+
+    Raises:
+        TypeError: if ``std`` is not numeric.
+        ValueError: if ``std`` is negative or not finite, if ``clip`` is not a valid
+            range, or (when the transform meets its parent env) if a per-ray ``std``
+            does not have one value per ray.
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> from sparsevis.transforms import RayNoise
+        >>> noise = RayNoise(0.05, clip=(0.1, 8.0))
+        >>> td = TensorDict(rays=torch.full((4, 11), 2.0), batch_size=[4])
+        >>> _ = torch.manual_seed(0)
+        >>> out = noise(td.clone())["rays"]
+        >>> bool((out != 2.0).all()), bool(((out - 2.0).abs() < 0.5).all())
+        (True, True)
+        >>> noise.enabled = False
+        >>> bool((noise(td.clone())["rays"] == 2.0).all())
+        True
+    """
+
+    def __init__(
+        self,
+        std: float | Sequence[float] | torch.Tensor,
+        *,
+        clip: tuple[float, float] | None = None,
+        enabled: bool = True,
+        generator: torch.Generator | None = None,
+        in_keys: Sequence[NestedKey] | NestedKey | None = None,
+        out_keys: Sequence[NestedKey] | NestedKey | None = None,
+    ) -> None:
+        in_keys = _norm_keys(in_keys, [DEFAULT_RAY_KEY])
+        out_keys = _norm_keys(out_keys, in_keys)
+        if len(out_keys) != len(in_keys):
+            raise ValueError(
+                f"RayNoise: in_keys and out_keys must have the same length, got {in_keys} and {out_keys}."
+            )
+        super().__init__(in_keys=in_keys, out_keys=out_keys)
+        self._num_rays: int | None = None
+        self.std = std  # validated in __setattr__
+        if clip is not None:
+            if isinstance(clip, (str, bytes)) or not isinstance(clip, Sequence) or len(clip) != 2:
+                raise ValueError(f"RayNoise: clip must be None or a (low, high) pair, got clip={clip!r}.")
+            low, high = _check_range(*clip, what="RayNoise clip")
+            self.register_buffer("clip_low", torch.tensor(low))
+            self.register_buffer("clip_high", torch.tensor(high))
+        else:
+            self.register_buffer("clip_low", None)
+            self.register_buffer("clip_high", None)
+        if not isinstance(enabled, bool):
+            raise TypeError(f"RayNoise: enabled must be a bool, got {enabled!r}.")
+        self.enabled = enabled
+        self.generator = _check_generator(generator)
+
+    # ``std`` is a buffer (saved in the state dict) that can be reassigned with any
+    # valid value: ``noise.std = 0.05`` or ``noise.std = [0.01] * 11``.
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name == "std":
+            value = _as_std(value)
+            n = self.__dict__.get("_num_rays")
+            if value.ndim == 1 and n is not None and value.numel() != n:
+                raise ValueError(
+                    f"RayNoise: std has {value.numel()} values but the ray observation has {n} rays "
+                    "(its last dimension)."
+                )
+            old = self._buffers.get("std") if "_buffers" in self.__dict__ else None
+            if old is not None:
+                value = value.to(old.device)
+                self._buffers["std"] = value
+                return
+            self.register_buffer("std", value)
+            return
+        super().__setattr__(name, value)
+
+    @property
+    def clip(self) -> tuple[float, float] | None:
+        """The re-clip range ``(low, high)``, or ``None``."""
+        if self.clip_low is None:
+            return None
+        return (self.clip_low.item(), self.clip_high.item())
+
+    def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
+        std = self.std
+        if std.ndim == 1 and (obs.ndim == 0 or obs.shape[-1] != std.shape[0]):
+            raise ValueError(
+                f"RayNoise: std has {std.shape[0]} values but the ray observation has shape "
+                f"{tuple(obs.shape)} (expected {std.shape[0]} rays in the last dimension)."
+            )
+        if self.enabled and bool((std > 0).any()):
+            device = self.generator.device if self.generator is not None else obs.device
+            noise = torch.randn(obs.shape, generator=self.generator, dtype=obs.dtype, device=device)
+            obs = obs + noise.to(obs.device) * std.to(device=obs.device, dtype=obs.dtype)
+        if self.clip_low is not None:
+            obs = _clip_distances(obs, self.clip_low, self.clip_high)
+        return obs
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        with _set_missing_tolerance(self, True):
+            tensordict_reset = self._call(tensordict_reset)
+        return tensordict_reset
+
+    @_apply_to_composite
+    def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
+        _check_float_spec(observation_spec, "RayNoise")
+        n = _num_rays(observation_spec, "RayNoise")
+        if self.std.ndim == 1 and self.std.numel() != n:
+            raise ValueError(
+                f"RayNoise: std has {self.std.numel()} values but the ray observation has {n} rays "
+                f"(its last dimension, spec shape {tuple(observation_spec.shape)})."
+            )
+        self.__dict__["_num_rays"] = n
+        kwargs = dict(shape=observation_spec.shape, dtype=observation_spec.dtype, device=observation_spec.device)
+        if self.clip_low is not None:
+            return Bounded(
+                low=self.clip_low.to(observation_spec.dtype), high=self.clip_high.to(observation_spec.dtype), **kwargs
+            )
+        return Unbounded(**kwargs)
+
+    def __repr__(self) -> str:
+        std = self.std.item() if self.std.ndim == 0 else self.std.tolist()
+        return (
+            f"{type(self).__name__}(std={std}, clip={self.clip}, enabled={self.enabled}, "
+            f"in_keys={self.in_keys}, out_keys={self.out_keys})"
+        )
+
+
+class set_ray_noise:  # noqa: N801 - used like a function
+    """Picklable callable that sets ``std`` and/or ``enabled`` on every :class:`RayNoise` of a module tree.
+
+    Use it with :meth:`torch.nn.Module.apply`, which also reaches transforms inside
+    ``ParallelEnv`` workers through torchrl's attribute dispatch.
+
+    Keyword Args:
+        std (float or sequence of floats, optional): new noise level; unchanged if ``None``.
+        enabled (bool, optional): new on/off state; unchanged if ``None``.
+
+    Examples:
+        >>> from torchrl.envs import Compose
+        >>> from sparsevis.transforms import RayClip, RayNoise, set_ray_noise
+        >>> pipe = Compose(RayClip(), RayNoise(0.03, clip=(0.1, 8.0)))
+        >>> _ = pipe.apply(set_ray_noise(enabled=False))
+        >>> pipe[1].enabled
+        False
+        >>> _ = pipe.apply(set_ray_noise(std=0.11, enabled=True))
+        >>> round(pipe[1].std.item(), 2), pipe[1].enabled
+        (0.11, True)
+    """
+
+    def __init__(self, *, std: float | Sequence[float] | None = None, enabled: bool | None = None) -> None:
+        if std is not None:
+            _as_std(std)
+        if enabled is not None and not isinstance(enabled, bool):
+            raise TypeError(f"set_ray_noise: enabled must be a bool or None, got {enabled!r}.")
+        self.std = std
+        self.enabled = enabled
+
+    def __call__(self, module: nn.Module) -> None:
+        if isinstance(module, RayNoise):
+            if self.std is not None:
+                module.std = self.std
+            if self.enabled is not None:
+                module.enabled = self.enabled
+
+    def __repr__(self) -> str:
+        return f"set_ray_noise(std={self.std!r}, enabled={self.enabled!r})"

@@ -1,0 +1,148 @@
+"""sensor_pipeline: the paper's sensor chain (clip -> noise -> re-clip -> ablate) from a config."""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping
+from typing import Any
+
+from torchrl.envs.transforms import Compose
+
+from sparsevis.transforms._utils import DEFAULT_HIGH, DEFAULT_LOW, DEFAULT_RAY_KEY
+from sparsevis.transforms.ablation import RayAblation
+from sparsevis.transforms.clip import RayClip
+from sparsevis.transforms.noise import RayNoise
+
+__all__ = ["DEFAULT_SENSOR_CONFIG", "sensor_pipeline"]
+
+#: The accepted mapping, with its defaults (the paper's noiseless, unablated sensor).
+DEFAULT_SENSOR_CONFIG: dict[str, Any] = {
+    "ray_key": DEFAULT_RAY_KEY,
+    "clip": {"low": DEFAULT_LOW, "high": DEFAULT_HIGH},
+    "noise": {"std": 0.0, "reclip": True, "enabled": True},
+    "ablation": {"rays": [], "mask": None, "fill": None, "p": 0.0, "resample": "episode"},
+}
+
+
+def _to_plain(cfg: Any) -> Any:
+    """Turns an OmegaConf container into plain Python objects; leaves anything else alone."""
+    try:
+        from omegaconf import DictConfig, ListConfig, OmegaConf
+    except ImportError:  # pragma: no cover - hydra-core is a dependency
+        return cfg
+    if isinstance(cfg, (DictConfig, ListConfig)):
+        return OmegaConf.to_container(cfg, resolve=True)
+    return cfg
+
+
+def _merge(base: dict, update: Any, where: str) -> dict:
+    update = _to_plain(update)
+    if update is None:
+        return base
+    if not isinstance(update, Mapping):
+        raise TypeError(f"sensor_pipeline: {where} must be a mapping, got {update!r}.")
+    for key, value in update.items():
+        if key not in base:
+            allowed = ", ".join(sorted(base))
+            path = f"{where}.{key}" if where != "config" else str(key)
+            raise ValueError(f"sensor_pipeline: unknown key {path!r} in the sensor config (allowed in {where}: {allowed}).")
+        if isinstance(base[key], dict):
+            base[key] = _merge(base[key], value, key if where == "config" else f"{where}.{key}")
+        else:
+            base[key] = _to_plain(value)
+    return base
+
+
+def _is_zero_std(std: Any) -> bool:
+    if isinstance(std, (int, float)) and not isinstance(std, bool):
+        return std == 0
+    if isinstance(std, (list, tuple)) and std and all(isinstance(s, (int, float)) and not isinstance(s, bool) for s in std):
+        return all(s == 0 for s in std)
+    return False  # anything else: let RayNoise validate it
+
+
+def sensor_pipeline(cfg: Mapping[str, Any] | None = None, **kw: Any) -> Compose:
+    """Builds the paper's sensor model as a :class:`~torchrl.envs.transforms.Compose`.
+
+    The chain is, in this order:
+
+    1. :class:`RayClip` to ``clip.low``-``clip.high``: the measurement of a real sensor
+       lies in its range, and no-hit rays (``inf``/``NaN``) become ``clip.high``, so noise
+       is added to finite numbers (noise on ``inf`` would stay ``inf``).
+    2. :class:`RayNoise` with ``noise.std`` (only if some ``std`` is non-zero), re-clipped
+       to the same range if ``noise.reclip`` (a real sensor cannot report a distance
+       outside its range, however noisy), which keeps the spec ``Bounded``.
+    3. :class:`RayAblation` (only if ``ablation.rays``/``ablation.mask`` selects rays or
+       ``ablation.p > 0``), last, so that an ablated ray is *exactly* the fill value,
+       "forcefully set to the minimum allowed threshold" as in the paper, rather than a
+       noisy version of it. ``ablation.fill: null`` means ``clip.low``.
+
+    Args:
+        cfg (mapping or DictConfig, optional): the configuration, merged section by
+            section over :data:`DEFAULT_SENSOR_CONFIG`::
+
+                ray_key: rays            # key of the ray distances (in_keys = out_keys)
+                clip: {low: 0.1, high: 8.0}
+                noise: {std: 0.0, reclip: true, enabled: true}   # std: float or one per ray
+                ablation: {rays: [], mask: null, fill: null, p: 0.0, resample: episode}
+
+        **kw: the same top-level keys, merged over ``cfg`` (a section given here is
+            merged key by key, e.g. ``noise={"std": 0.03}`` keeps ``reclip``).
+
+    Returns:
+        Compose: ``Compose(RayClip, [RayNoise], [RayAblation])``.
+
+    Raises:
+        ValueError: for an unknown key anywhere in the mapping (the message names it),
+            and for every invalid value, as raised by the transforms themselves.
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> from sparsevis.transforms import sensor_pipeline
+        >>> pipe = sensor_pipeline({"noise": {"std": 0.03}, "ablation": {"rays": [8, 9, 10, 11]}})
+        >>> [type(t).__name__ for t in pipe]
+        ['RayClip', 'RayNoise', 'RayAblation']
+        >>> td = TensorDict(rays=torch.full((2, 11), float("inf")), batch_size=[2])
+        >>> out = pipe(td)["rays"]
+        >>> bool((out[:, 7:] == 0.1).all()), bool(((out[:, :7] >= 0.1) & (out[:, :7] <= 8.0)).all())
+        (True, True)
+        >>> [type(t).__name__ for t in sensor_pipeline()]
+        ['RayClip']
+    """
+    conf = copy.deepcopy(DEFAULT_SENSOR_CONFIG)
+    conf = _merge(conf, cfg, "config")
+    conf = _merge(conf, kw, "config")
+
+    key = conf["ray_key"]
+    if isinstance(key, list):
+        key = tuple(key)  # a nested key written as a YAML list
+    clip_cfg, noise_cfg, abl_cfg = conf["clip"], conf["noise"], conf["ablation"]
+
+    clip = RayClip(low=clip_cfg["low"], high=clip_cfg["high"], in_keys=[key])
+    transforms = [clip]
+
+    if not isinstance(noise_cfg["reclip"], bool):
+        raise TypeError(f"sensor_pipeline: noise.reclip must be a bool, got {noise_cfg['reclip']!r}.")
+    if not _is_zero_std(noise_cfg["std"]):
+        transforms.append(
+            RayNoise(
+                noise_cfg["std"],
+                clip=(clip_cfg["low"], clip_cfg["high"]) if noise_cfg["reclip"] else None,
+                enabled=noise_cfg["enabled"],
+                in_keys=[key],
+            )
+        )
+
+    fill = abl_cfg["fill"]
+    ablation = RayAblation(
+        rays=abl_cfg["rays"] if abl_cfg["mask"] is None or abl_cfg["rays"] else None,
+        mask=abl_cfg["mask"],
+        fill=clip_cfg["low"] if fill is None else fill,
+        p=abl_cfg["p"],
+        resample=abl_cfg["resample"],
+        in_keys=[key],
+    )
+    if ablation.ray_index.numel() or ablation._random:
+        transforms.append(ablation)
+    return Compose(*transforms)
