@@ -32,7 +32,8 @@ def _as_std(std: Any) -> torch.Tensor:
     if isinstance(std, bool) or (isinstance(std, torch.Tensor) and std.dtype == torch.bool):
         raise TypeError(f"RayNoise: std must be a number or a sequence of numbers, got {std!r}.")
     try:
-        t = torch.as_tensor(std, dtype=torch.get_default_dtype()).detach().clone()
+        # float64 for the checks, so that messages quote the value as given
+        t = torch.as_tensor(std, dtype=torch.float64).detach().clone()
     except (TypeError, ValueError, RuntimeError) as err:
         raise TypeError(f"RayNoise: std must be a number or a sequence of numbers, got {std!r}.") from err
     if t.ndim > 1:
@@ -41,9 +42,13 @@ def _as_std(std: Any) -> torch.Tensor:
         raise ValueError("RayNoise: std must be a scalar or one value per ray, got an empty sequence.")
     bad = ~torch.isfinite(t) | (t < 0)
     if bad.any():
-        value = t.reshape(-1)[bad.reshape(-1)][0].item()
-        raise ValueError(f"RayNoise: std must be finite and >= 0 (metres), got std={value!r}.")
-    return t
+        if t.ndim == 0:
+            where = f"std={t.item()!r}"
+        else:
+            i = int(bad.nonzero()[0, 0])
+            where = f"std[{i}]={t[i].item()!r} (ray {i + 1})"
+        raise ValueError(f"RayNoise: std must be finite and >= 0 (metres), got {where}.")
+    return t.to(torch.get_default_dtype())
 
 
 class RayNoise(Transform):
