@@ -129,7 +129,10 @@ class RayAblation(Transform):
     ``resample="step"`` it is redrawn at every step. Outside an environment (``forward``,
     e.g. on a replay-buffer sample) there are no episode boundaries and every call draws
     a fresh mask. Random masks use torch's global RNG unless ``generator`` is given, with
-    the same seeding behaviour as :class:`RayNoise`.
+    the same seeding behaviour as :class:`RayNoise`. Environments with *native*
+    auto-reset (torchrl's ``_torchrl_native_autoreset``, e.g. some vectorised simulators)
+    never call the transform's reset hook, so there ``resample="episode"`` keeps one mask
+    until the next explicit ``reset()``: use ``resample="step"`` with those.
 
     The output spec is the input spec, with its bounds widened to include ``fill`` if
     the input spec is ``Bounded`` (no widening with the default fill after a ``RayClip``).

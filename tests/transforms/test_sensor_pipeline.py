@@ -1,0 +1,184 @@
+"""sensor_pipeline: config mapping, order, validation; docstring and docs examples."""
+
+from __future__ import annotations
+
+import doctest
+import re
+from pathlib import Path
+
+import pytest
+import torch
+from omegaconf import OmegaConf
+from tensordict import TensorDict
+from torchrl.data import Bounded, Composite, Unbounded
+from torchrl.envs import Compose, TransformedEnv
+from torchrl.envs.utils import check_env_specs
+
+import sparsevis.transforms.ablation
+import sparsevis.transforms.clip
+import sparsevis.transforms.noise
+import sparsevis.transforms.pipeline
+from _ray_mock_env import NUM_RAYS, RayMockEnv, clean_rays
+from sparsevis.transforms import DEFAULT_SENSOR_CONFIG, RayAblation, RayClip, RayNoise, sensor_pipeline
+
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "transforms.md"
+
+PAPER_CFG = {
+    "ray_key": "rays",
+    "clip": {"low": 0.1, "high": 8.0},
+    "noise": {"std": 0.03, "reclip": True},
+    "ablation": {"rays": [8, 9, 10, 11], "fill": None, "p": 0.0, "resample": "episode"},
+}
+
+
+def names(pipe: Compose) -> list[str]:
+    return [type(t).__name__ for t in pipe]
+
+
+def test_defaults_are_clip_only():
+    pipe = sensor_pipeline()
+    assert isinstance(pipe, Compose) and names(pipe) == ["RayClip"]
+    assert pipe[0].in_keys == ["rays"]
+    assert pipe[0].low.item() == pytest.approx(0.1) and pipe[0].high.item() == pytest.approx(8.0)
+    assert DEFAULT_SENSOR_CONFIG["noise"]["std"] == 0.0  # the factory did not mutate the defaults
+
+
+def test_paper_chain_order_and_wiring():
+    pipe = sensor_pipeline(PAPER_CFG)
+    assert names(pipe) == ["RayClip", "RayNoise", "RayAblation"]
+    noise, abl = pipe[1], pipe[2]
+    assert noise.std.item() == pytest.approx(0.03)
+    assert noise.clip == pytest.approx((0.1, 8.0))  # re-clip to the clip range
+    assert abl.ray_numbers == [8, 9, 10, 11]
+    assert abl.fill.item() == pytest.approx(0.1)  # fill: null -> clip.low
+
+
+def test_order_ablated_rays_are_exact_and_others_noisy(seeded):
+    pipe = sensor_pipeline(PAPER_CFG)
+    td = TensorDict(rays=clean_rays(torch.zeros(200)), batch_size=[200])
+    out = pipe(td)["rays"]
+    assert (out[:, 7:] == torch.tensor(0.1)).all()  # ablation after noise: exactly the fill
+    assert (out[:, 1:7] != clean_rays(torch.tensor(0))[1:7]).all()  # noise on the others
+    assert ((out >= torch.tensor(0.1)) & (out <= 8.0)).all()  # re-clipped
+
+
+@pytest.mark.parametrize("batch_size", [(), (4,), (4, 3)])
+def test_env_check_and_spec(batch_size, seeded):
+    env = TransformedEnv(RayMockEnv(batch_size=batch_size, nan=True), sensor_pipeline(PAPER_CFG))
+    check_env_specs(env)
+    spec = env.observation_spec["rays"]
+    assert isinstance(spec, Bounded)
+    r = env.rollout(3)
+    assert spec.is_in(r["rays"][..., 0, :]) and spec.is_in(r["next", "rays"][..., -1, :])
+
+
+def test_dictconfig_equivalent_to_dict():
+    a = sensor_pipeline(OmegaConf.create(PAPER_CFG))
+    b = sensor_pipeline(PAPER_CFG)
+    assert names(a) == names(b)
+    assert repr(a[2]) == repr(b[2]) and repr(a[1]) == repr(b[1])
+
+
+def test_kwargs_merge_into_sections():
+    pipe = sensor_pipeline({"noise": {"std": 0.05, "reclip": False}}, noise={"std": 0.11})
+    noise = pipe[1]
+    assert noise.std.item() == pytest.approx(0.11) and noise.clip is None  # reclip kept from cfg
+    spec = pipe.transform_observation_spec(Composite(rays=Unbounded((NUM_RAYS,))))["rays"]
+    assert isinstance(spec, Unbounded)
+
+
+def test_optional_parts():
+    assert names(sensor_pipeline(noise={"std": [0.0] * NUM_RAYS})) == ["RayClip"]
+    assert names(sensor_pipeline(noise={"std": [0.0] * 10 + [0.1]})) == ["RayClip", "RayNoise"]
+    assert names(sensor_pipeline(ablation={"p": 0.1})) == ["RayClip", "RayAblation"]
+    pipe = sensor_pipeline(ablation={"mask": [True] + [False] * 10, "fill": 0.0, "resample": "step"})
+    assert pipe[1].ray_numbers == [1] and pipe[1].fill.item() == 0.0 and pipe[1].resample == "step"
+    assert sensor_pipeline(noise={"std": 0.1, "enabled": False})[1].enabled is False
+
+
+def test_custom_and_nested_ray_key():
+    pipe = sensor_pipeline(ray_key=["robot", "rays"], noise={"std": 0.01}, ablation={"rays": [1]})
+    assert all(t.in_keys == [("robot", "rays")] for t in pipe)
+    td = TensorDict(robot=TensorDict(rays=clean_rays(torch.zeros(2)), batch_size=[2]), batch_size=[2])
+    out = pipe(td)["robot", "rays"]
+    assert (out[:, 0] == torch.tensor(0.1)).all() and torch.isfinite(out).all()
+
+
+@pytest.mark.parametrize(
+    "cfg, match",
+    [
+        ({"nosie": {"std": 0.1}}, r"unknown key 'nosie'"),
+        ({"noise": {"sigma": 0.1}}, r"unknown key 'noise\.sigma'"),
+        ({"clip": {"low": 0.1, "max": 8.0}}, r"unknown key 'clip\.max'"),
+        ({"ablation": {"ray": [8]}}, r"unknown key 'ablation\.ray'"),
+    ],
+)
+def test_unknown_keys(cfg, match):
+    with pytest.raises(ValueError, match=match):
+        sensor_pipeline(cfg)
+    with pytest.raises(ValueError, match=match):
+        sensor_pipeline(OmegaConf.create(cfg))
+
+
+def test_unknown_kwarg():
+    with pytest.raises(ValueError, match=r"unknown key 'std'"):
+        sensor_pipeline(std=0.1)
+
+
+@pytest.mark.parametrize(
+    "cfg, error, match",
+    [
+        ({"noise": {"std": -0.05}}, ValueError, r"std=-0\.05"),
+        ({"clip": {"low": 8.0, "high": 0.1}}, ValueError, r"low=8\.0 and high=0\.1"),
+        ({"ablation": {"p": 1.2}}, ValueError, r"p=1\.2"),
+        ({"ablation": {"rays": [0]}}, ValueError, r"1-based .* got 0"),
+        ({"ablation": {"rays": [8], "mask": [True] * 11}}, ValueError, r"not both"),
+        ({"ablation": {"resample": "never"}}, ValueError, r"resample='never'"),
+        ({"noise": {"std": 0.1, "reclip": "yes"}}, TypeError, r"reclip must be a bool, got 'yes'"),
+        ({"noise": 0.1}, TypeError, r"noise must be a mapping, got 0\.1"),
+    ],
+)
+def test_bad_values_raise(cfg, error, match):
+    with pytest.raises(error, match=match):
+        sensor_pipeline(cfg)
+
+
+def test_p_out_of_range_raises_even_without_selected_rays():
+    with pytest.raises(ValueError, match=r"p=-0\.5"):
+        sensor_pipeline(ablation={"p": -0.5})
+
+
+def test_pipeline_ablation_mask_length_checked_in_env():
+    env = TransformedEnv(RayMockEnv(), sensor_pipeline(ablation={"mask": [True] * 5}))
+    with pytest.raises(ValueError, match=r"mask has length 5 but the ray observation has 11 rays"):
+        env.observation_spec
+
+
+# -- documentation -----------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "module",
+    [
+        sparsevis.transforms.clip,
+        sparsevis.transforms.noise,
+        sparsevis.transforms.ablation,
+        sparsevis.transforms.pipeline,
+    ],
+)
+def test_docstring_examples(module):
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0
+    assert result.failed == 0
+
+
+def test_public_classes_have_examples():
+    for obj in (RayClip, RayNoise, RayAblation, sensor_pipeline):
+        assert "Examples:" in obj.__doc__ and ">>>" in obj.__doc__
+
+
+def test_docs_examples_run(capsys):
+    blocks = re.findall(r"```python\n(.*?)```", DOCS.read_text(), flags=re.S)
+    assert len(blocks) >= 5
+    namespace: dict = {"__name__": "docs_transforms"}
+    for block in blocks:
+        exec(compile(block, str(DOCS), "exec"), namespace)  # each block asserts its own claims
+    assert "BoundedContinuous" in capsys.readouterr().out
