@@ -129,10 +129,10 @@ class RayAblation(Transform):
     ``resample="step"`` it is redrawn at every step. Outside an environment (``forward``,
     e.g. on a replay-buffer sample) there are no episode boundaries and every call draws
     a fresh mask. Random masks use torch's global RNG unless ``generator`` is given, with
-    the same seeding behaviour as :class:`RayNoise`. Environments with *native*
-    auto-reset (torchrl's ``_torchrl_native_autoreset``, e.g. some vectorised simulators)
-    never call the transform's reset hook, so there ``resample="episode"`` keeps one mask
-    until the next explicit ``reset()``: use ``resample="step"`` with those.
+    the same seeding behaviour as :class:`RayNoise`. With environments that reset
+    *natively* inside ``step`` (torchrl's ``_torchrl_native_autoreset``, e.g. some
+    vectorised simulators) the first observation of an auto-reset episode comes out of
+    ``step`` with the previous episode's mask; the new mask applies from its next step.
 
     The output spec is the input spec, with its bounds widened to include ``fill`` if
     the input spec is ``Bounded`` (no widening with the default fill after a ``RayClip``).
@@ -303,20 +303,33 @@ class RayAblation(Transform):
             flags = flags.unsqueeze(-1)
         return flags.expand(batch_shape)
 
+    def _resample_episode_masks(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> None:
+        """Draws new random masks for the batch elements that start an episode."""
+        if not (self._random and self.resample == "episode"):
+            return
+        for in_key in self.in_keys:
+            value = tensordict_reset.get(in_key, default=None)
+            if value is None or value.ndim == 0:
+                continue
+            new = self._draw(value)
+            old = self._episode_masks.get(in_key)
+            flags = self._reset_flags(tensordict, value.shape[:-1])
+            if flags is not None and old is not None and old.shape == new.shape and old.device == new.device:
+                new = torch.where(flags.unsqueeze(-1).to(new.device), new, old)
+            self._episode_masks[in_key] = new
+
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
-        if self._random and self.resample == "episode":
-            for in_key in self.in_keys:
-                value = tensordict_reset.get(in_key, default=None)
-                if value is None or value.ndim == 0:
-                    continue
-                new = self._draw(value)
-                old = self._episode_masks.get(in_key)
-                flags = self._reset_flags(tensordict, value.shape[:-1])
-                if flags is not None and old is not None and old.shape == new.shape and old.device == new.device:
-                    new = torch.where(flags.unsqueeze(-1).to(new.device), new, old)
-                self._episode_masks[in_key] = new
+        self._resample_episode_masks(tensordict, tensordict_reset)
         with _set_missing_tolerance(self, True):
             tensordict_reset = self._call(tensordict_reset)
+        return tensordict_reset
+
+    def _reset_on_native_autoreset(
+        self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase
+    ) -> TensorDictBase:
+        # The env already returned (and this transform already ablated, in _step) the
+        # first observation of the new episodes: new masks apply from their next step.
+        self._resample_episode_masks(tensordict, tensordict_reset)
         return tensordict_reset
 
     @_apply_to_composite

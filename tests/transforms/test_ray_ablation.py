@@ -178,6 +178,17 @@ class TestRayAblation:
         assert torch.equal(after[4:], before[4:])  # running episodes keep their mask
         assert not torch.equal(after[:4], before[:4])  # reset ones draw a new one
 
+    def test_native_autoreset_hook_resamples_only_reset_elements(self, seeded):
+        t = RayAblation(p=0.5)
+        td = t._call(rays_td((8,)))  # first use draws the episode masks
+        before = t._episode_masks["rays"].clone()
+        reset = torch.zeros(8, 1, dtype=torch.bool)
+        reset[:4] = True
+        t._reset_on_native_autoreset(TensorDict(_reset=reset, batch_size=[8]), rays_td((8,)))
+        after = t._episode_masks["rays"]
+        assert torch.equal(after[4:], before[4:]) and not torch.equal(after[:4], before[:4])
+        assert torch.equal(ablated(td["rays"]), before)
+
     def test_forward_draws_per_call(self, seeded):
         t = RayAblation(p=0.5)
         a, b = ablated(t(rays_td((16,)))["rays"]), ablated(t(rays_td((16,)))["rays"])
