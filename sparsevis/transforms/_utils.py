@@ -48,6 +48,15 @@ def _norm_keys(keys: NestedKey | Sequence[NestedKey] | None, default: list) -> l
     return list(keys)
 
 
+def _in_out_keys(in_keys, out_keys, who: str) -> tuple[list, list]:
+    """``in_keys`` default to ``["rays"]``, ``out_keys`` to ``in_keys``; lengths must match."""
+    in_keys = _norm_keys(in_keys, [DEFAULT_RAY_KEY])
+    out_keys = _norm_keys(out_keys, in_keys)
+    if len(out_keys) != len(in_keys):
+        raise ValueError(f"{who}: in_keys and out_keys must have the same length, got {in_keys} and {out_keys}.")
+    return in_keys, out_keys
+
+
 def _num_rays(spec: TensorSpec, key_hint: str) -> int:
     """The number of rays of a ray spec: the size of its last dimension."""
     if len(spec.shape) == 0:
@@ -79,7 +88,3 @@ def _check_generator(generator: Any) -> torch.Generator | None:
     if generator is not None and not isinstance(generator, torch.Generator):
         raise TypeError(f"generator must be a torch.Generator or None, got {generator!r}.")
     return generator
-
-
-def _key_str(keys: Sequence[NestedKey]) -> str:
-    return ", ".join(repr(k) for k in keys)

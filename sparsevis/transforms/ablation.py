@@ -16,11 +16,10 @@ from torchrl.envs.transforms.utils import _set_missing_tolerance
 
 from sparsevis.transforms._utils import (
     DEFAULT_LOW,
-    DEFAULT_RAY_KEY,
     _as_real,
     _check_float_spec,
     _check_generator,
-    _norm_keys,
+    _in_out_keys,
     _num_rays,
 )
 
@@ -181,12 +180,7 @@ class RayAblation(Transform):
         in_keys: Sequence[NestedKey] | NestedKey | None = None,
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
-        in_keys = _norm_keys(in_keys, [DEFAULT_RAY_KEY])
-        out_keys = _norm_keys(out_keys, in_keys)
-        if len(out_keys) != len(in_keys):
-            raise ValueError(
-                f"RayAblation: in_keys and out_keys must have the same length, got {in_keys} and {out_keys}."
-            )
+        in_keys, out_keys = _in_out_keys(in_keys, out_keys, "RayAblation")
         super().__init__(in_keys=in_keys, out_keys=out_keys)
         if rays is not None and mask is not None:
             raise ValueError(

@@ -13,11 +13,10 @@ from torchrl.envs.transforms._base import _apply_to_composite
 from sparsevis.transforms._utils import (
     DEFAULT_HIGH,
     DEFAULT_LOW,
-    DEFAULT_RAY_KEY,
     _check_float_spec,
     _check_range,
     _clip_distances,
-    _norm_keys,
+    _in_out_keys,
 )
 
 __all__ = ["RayClip"]
@@ -74,12 +73,7 @@ class RayClip(ClipTransform):
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
         low, high = _check_range(low, high, what="RayClip")
-        in_keys = _norm_keys(in_keys, [DEFAULT_RAY_KEY])
-        out_keys = _norm_keys(out_keys, in_keys)
-        if len(out_keys) != len(in_keys):
-            raise ValueError(
-                f"RayClip: in_keys and out_keys must have the same length, got {in_keys} and {out_keys}."
-            )
+        in_keys, out_keys = _in_out_keys(in_keys, out_keys, "RayClip")
         super().__init__(in_keys=in_keys, out_keys=out_keys, low=low, high=high)
 
     def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:

@@ -15,12 +15,11 @@ from torchrl.envs.transforms._base import _apply_to_composite
 from torchrl.envs.transforms.utils import _set_missing_tolerance
 
 from sparsevis.transforms._utils import (
-    DEFAULT_RAY_KEY,
     _check_float_spec,
     _check_generator,
     _check_range,
     _clip_distances,
-    _norm_keys,
+    _in_out_keys,
     _num_rays,
 )
 
@@ -130,12 +129,7 @@ class RayNoise(Transform):
         in_keys: Sequence[NestedKey] | NestedKey | None = None,
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
-        in_keys = _norm_keys(in_keys, [DEFAULT_RAY_KEY])
-        out_keys = _norm_keys(out_keys, in_keys)
-        if len(out_keys) != len(in_keys):
-            raise ValueError(
-                f"RayNoise: in_keys and out_keys must have the same length, got {in_keys} and {out_keys}."
-            )
+        in_keys, out_keys = _in_out_keys(in_keys, out_keys, "RayNoise")
         super().__init__(in_keys=in_keys, out_keys=out_keys)
         self._num_rays: int | None = None
         self.std = std  # validated in __setattr__
