@@ -14,7 +14,9 @@ import numpy as np
 
 
 def wrap_angle(angle):
-    """Wrap an angle (rad) to [-pi, pi)."""
+    """Wrap an angle (rad) to [-pi, pi); floats stay floats, arrays are wrapped elementwise."""
+    if isinstance(angle, float):
+        return (angle + math.pi) % (2 * math.pi) - math.pi
     return (np.asarray(angle) + math.pi) % (2 * math.pi) - math.pi
 
 
@@ -43,14 +45,14 @@ def velocity_reward(v_ref: np.ndarray, v: np.ndarray, c_v: float, v_ref_min: flo
     command and standing still is rewarded 1 at zero velocity, with a velocity error scaled
     as if the command were 0.15 m/s.
     """
-    v_ref = np.asarray(v_ref, dtype=np.float64)
-    err = (v_ref - np.asarray(v, dtype=np.float64)) / max(float(np.linalg.norm(v_ref)), v_ref_min)
-    return float(1.0 - c_v * np.dot(err, err))
+    scale = max(math.hypot(v_ref[0], v_ref[1]), v_ref_min)
+    ex, ey = (v_ref[0] - v[0]) / scale, (v_ref[1] - v[1]) / scale
+    return float(1.0 - c_v * (ex * ex + ey * ey))
 
 
 def heading_reward(yaw_error: float, c_psi: float, psi_clip: float) -> float:
     """Eq. 6: ``r_psi = c_psi min(|(psi_ref - psi) / pi|, psi_clip)`` with ``c_psi < 0``."""
-    return float(c_psi * min(abs(float(wrap_angle(yaw_error))) / math.pi, psi_clip))
+    return float(c_psi * min(abs(wrap_angle(float(yaw_error))) / math.pi, psi_clip))
 
 
 # name -> term(step quantities, reward coefficients); the Task sums them all.

@@ -71,6 +71,10 @@ class AnymalB(composer.Entity):
         action_scale: rad per unit of action.
         action_clip: actions are clipped to ``[-action_clip, action_clip]`` before scaling.
         source: ``"bundled"`` or ``"menagerie"`` (see module docstring).
+        foot_condim: contact dimensionality of the feet. Menagerie uses 6 (sliding,
+            torsional and rolling friction); 3 (sliding friction only) is the point contact
+            with Coulomb friction of RaiSim, the paper's simulator, and simulates ~3.5x faster
+            here (``python -m sparsevis.bench env`` and the README's figures).
     """
 
     def _build(
@@ -82,6 +86,7 @@ class AnymalB(composer.Entity):
         action_scale: float = 0.5,
         action_clip: float = 3.0,
         source: str = "bundled",
+        foot_condim: int = 3,
         name: str = "anymal_b",
     ):
         if source not in SOURCES:
@@ -95,7 +100,12 @@ class AnymalB(composer.Entity):
                            ("action_scale", action_scale), ("action_clip", action_clip)):
             if not value > 0:
                 raise ValueError(f"robot.{key}={value} must be > 0")
+        if foot_condim not in (1, 3, 4, 6):
+            raise ValueError(f"robot.foot_condim={foot_condim} is not a MuJoCo condim (1, 3, 4, 6)")
         root = mjcf.from_path(bundled_model_path()) if source == "bundled" else _load_menagerie_root()
+        foot_default = root.find("default", "foot")
+        if foot_default is not None:
+            foot_default.geom.condim = foot_condim
         root.model = name
         self._mjcf_root = root
         # composer adds the free joint when the arena attaches the robot (add_free_entity).
@@ -144,8 +154,8 @@ class AnymalB(composer.Entity):
 
     def joint_targets(self, action: np.ndarray) -> np.ndarray:
         """Desired joint angles (rad) for a policy action (pure map, no physics)."""
-        a = np.clip(np.asarray(action, dtype=np.float64), -self._action_clip, self._action_clip)
-        return self._nominal + self._action_scale * a
+        a = np.asarray(action, dtype=np.float64)
+        return self._nominal + self._action_scale * np.minimum(np.maximum(a, -self._action_clip), self._action_clip)
 
     def apply_action(self, physics, action, random_state=None):
         physics.bind(self._actuators).ctrl = self.joint_targets(action)

@@ -87,6 +87,7 @@ class RayFan:
         self._geomgroup[terrain_group] = 1
         self._geomid = np.empty(n_rays, dtype=np.int32)
         self._dist = np.empty(n_rays, dtype=np.float64)
+        self._vec = np.empty((n_rays, 3), dtype=np.float64)
 
     @property
     def n_rays(self) -> int:
@@ -98,10 +99,9 @@ class RayFan:
 
         ``rotation`` maps base-frame vectors to the world frame (``xmat`` reshaped 3x3).
         """
-        vec = (self.directions_body @ np.asarray(rotation).reshape(3, 3).T).ravel()
-        mujoco.mj_multiRay(model, data, np.asarray(origin, dtype=np.float64), vec,
-                           self._geomgroup, 1, -1, self._geomid, self._dist, None,
-                           self.n_rays, self.max_distance)
+        np.dot(self.directions_body, np.reshape(rotation, (3, 3)).T, out=self._vec)
+        mujoco.mj_multiRay(model, data, origin, self._vec.reshape(-1), self._geomgroup, 1, -1,
+                           self._geomid, self._dist, None, self.n_rays, self.max_distance)
         out = self._dist.copy()
-        out[(self._geomid < 0) | (out < 0) | (out > self.max_distance)] = NO_HIT
+        out[self._geomid < 0] = NO_HIT  # no geom within max_distance (mj_multiRay reports -1)
         return out

@@ -1,0 +1,39 @@
+# The paper's environment (Sec. II). Mounted at `env` of every primary config.
+defaults:
+  - /robot@robot: anymal_b
+  - /sensor@sensor: fan11
+  - /terrain@terrain: paper
+  - _self_
+
+num_envs: 100            # sub-environments stepped in one process, one TensorDict per step
+physics_dt: 0.0025       # s, 400 Hz physics
+control_dt: 0.01         # s, 100 Hz policy and PD targets
+episode_length_s: 8.0    # s, time limit (truncation)
+spawn_height: 0.50       # m, initial base height; the nominal pose settles at ~0.46 m
+goal: end                # key of TerrainSpec.goals that success is measured against
+
+# The default task when no curriculum drives the env: a terrain and uniform command ranges.
+task:
+  terrain: flat
+  vx: [0.0, 0.7]         # m/s, heading frame
+  vy: [0.0, 0.0]         # m/s, + = left
+  zero_below: 0.15       # |vx| below this becomes 0 (warm-up standing commands)
+  yaw_ref: 0.0           # rad, relative to the initial yaw
+  yaw_lead: null         # rad; if set, psi_ref is kept this far ahead of psi (turning test)
+
+# Table I, Eq. 2-6.
+reward:
+  c_tau: -1.0e-4
+  c_qdot: -1.0e-4
+  c_orient: -0.05
+  c_v: 1.0
+  c_psi: -5.0
+  psi_clip: 0.3
+  v_ref_min: 0.15        # m/s, r_v divides by max(||v_ref||, v_ref_min) (v_ref = 0 in the warm-up)
+  fall_penalty: 0.0      # added on the step that ends in a fall (paper: none)
+
+# A fall ends the episode with discount 0.
+termination:
+  min_base_height: 0.28  # m above the terrain under the base
+  max_tilt: 1.0          # rad between the base z axis and the vertical
+  contact_bodies: [base, LF_HIP, RF_HIP, LH_HIP, RH_HIP, LF_THIGH, RF_THIGH, LH_THIGH, RH_THIGH]

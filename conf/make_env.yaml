@@ -1,0 +1,4 @@
+# Primary config behind sparsevis.envs.make_env(): the environment alone, on its defaults.
+defaults:
+  - env: paper
+  - _self_

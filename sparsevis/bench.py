@@ -1,0 +1,117 @@
+"""Throughput benchmarks that print figures, with ratios against raw physics measured in the
+same run (never timed assertions in tests).
+
+    python -m sparsevis.bench env      # raw mj_step vs composer env vs batched TorchRL env, reset cost
+    python -m sparsevis.bench train    # the training loop: collection + PPO update, real-time factor
+
+Ratios: a control step is ``control_dt / physics_dt`` (4) ``mj_step`` calls, so
+"x raw" = (control steps/s * 4) / (raw mj_step/s), per core used.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import torch
+
+ACTION_AMPLITUDE = 0.1  # random actions U(-a, a): small enough that the robot keeps standing, so raw
+# physics and the envs simulate the same contact states (a fallen robot is ~4x slower to simulate)
+
+
+def _raw_mj_step_rate(physics, nominal, action_scale: float, n_sub: int, seconds: float,
+                      episode_steps: int, amplitude: float = ACTION_AMPLITUDE) -> float:
+    """mj_step calls per second on a copy of a compiled model, driven like the benchmarked
+    envs: random joint targets (nominal + scale * U(-a, a)) held for ``n_sub`` steps, the
+    state put back to standing every ``episode_steps`` control steps."""
+    import mujoco
+
+    m, d = physics.model.ptr, mujoco.MjData(physics.model.ptr)
+    qpos0 = physics.data.qpos.copy()
+    rng = np.random.default_rng(0)
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        d.qpos[:], d.qvel[:] = qpos0, 0.0
+        for _ in range(episode_steps):
+            d.ctrl[:] = nominal + action_scale * rng.uniform(-amplitude, amplitude, 12)
+            mujoco.mj_step(m, d, n_sub)
+        n += episode_steps * n_sub
+    return n / (time.perf_counter() - t0)
+
+
+def bench_env(num_envs_list=(1, 16, 64, 100), seconds: float = 3.0, terrain: str = "flat") -> None:
+    from sparsevis.envs import make_env
+
+    env = make_env(num_envs=1, terrain=terrain, vx=0.5)
+    env.reset()
+    cenv = env.composer_envs[0]
+    n_sub = int(round(env._cfg["control_dt"] / env._cfg["physics_dt"]))
+    robot = env._cfg["robot"]
+    raw = _raw_mj_step_rate(cenv.physics, np.asarray(robot["nominal_pose"]), robot["action_scale"],
+                            n_sub, seconds, episode_steps=200)
+    print(f"raw mj_step (same compiled model, 1 core): {raw:,.0f} steps/s "
+          f"= {raw / n_sub:,.0f} control steps/s")
+
+    rng = np.random.default_rng(0)
+    cenv.reset()
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        ts = cenv.step(rng.uniform(-ACTION_AMPLITUDE, ACTION_AMPLITUDE, 12))
+        if ts.last():
+            cenv.reset()
+        n += 1
+    rate = n / (time.perf_counter() - t0)
+    print(f"composer.Environment.step: {rate:,.0f} control steps/s = {rate * n_sub / raw:.2f} x raw")
+
+    for num_envs in num_envs_list:
+        env = make_env(num_envs=num_envs, terrain=terrain, vx=0.5)
+        td = env.reset()
+        n, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            td.set("action", torch.empty(num_envs, 12).uniform_(-ACTION_AMPLITUDE, ACTION_AMPLITUDE))
+            _, td = env.step_and_maybe_reset(td)
+            n += num_envs
+        rate = n / (time.perf_counter() - t0)
+        print(f"batched TorchRL env, num_envs={num_envs:4d}: {rate:,.0f} control steps/s "
+              f"= {rate * n_sub / raw:.2f} x raw (1 core)")
+        env.close()
+
+    env = make_env(num_envs=1, terrain="stairs")
+    model = env.composer_envs[0].physics.model.ptr
+    reset_all = env.reset  # the batched env's reset: new terrain, robot placed, first observation
+    k, t0 = 100, time.perf_counter()
+    for _ in range(k):
+        reset_all()
+    reset_ms = (time.perf_counter() - t0) / k * 1e3
+    cenv = env.composer_envs[0]
+    cenv.reset()  # composer compiles once more on its first reset, then never again
+    model = cenv.physics.model.ptr
+    t0 = time.perf_counter()
+    for _ in range(k):
+        cenv.reset()
+    composer_ms = (time.perf_counter() - t0) / k * 1e3
+    print(f"reset with a new stairs terrain: {reset_ms:.2f} ms per sub-env (batched env, incl. "
+          f"TorchRL), composer.Environment.reset {composer_ms:.2f} ms; model recompiled: "
+          f"{env.composer_envs[0].physics.model.ptr is not model}")
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m sparsevis.bench", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("what", choices=["env", "train"])
+    parser.add_argument("--seconds", type=float, default=3.0, help="duration of each measurement")
+    parser.add_argument("--num-envs", type=int, nargs="*", default=[1, 16, 64, 100])
+    parser.add_argument("--iterations", type=int, default=3, help="train: PPO iterations timed")
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    if args.what == "env":
+        bench_env(tuple(args.num_envs), args.seconds)
+    else:
+        from sparsevis.train_bench import bench_train
+
+        bench_train(args.iterations, args.seconds)
+
+
+if __name__ == "__main__":
+    main()

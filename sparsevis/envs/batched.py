@@ -1,0 +1,289 @@
+"""Many composer environments stepped in one process, served as one TorchRL env.
+
+``LocomotionEnv`` owns ``num_envs`` ``composer.Environment`` instances of
+``LocomotionTask`` (each with its own compiled model) and writes all their observations
+into one TensorDict per step, so TorchRL's per-step overhead is paid once per batch rather
+than once per robot. The Task stays the single definition of the task; this class only
+steps many of them and translates dm_env time steps into TorchRL's done flags:
+
+- ``terminated``: a fall (the Task returns discount 0) or diverged physics;
+- ``truncated``: the time limit (discount 1 on the last step);
+- ``diverged``: MuJoCo flagged an invalid state (NaN, bad accelerations) in that
+  sub-environment; its episode ends, its observation is zeroed, the batch goes on.
+
+Fast path: ``_step`` replays ``composer.Environment.step`` for this task -- the Task's
+``before_step``, the physics sub-steps in dm_control's order (``mj_step2``, ``mj_step``,
+``mj_step1``, so derived quantities match the new state), the same warning check as
+``Physics.check_invalid_state``, ``after_step``, reward, discount, termination and time
+limit -- but skips composer's observation buffers and per-sub-step hook dispatch, which cost
+more than the physics here. It is exact because the Task and the robot define no sub-step
+hooks (checked at construction) and the observables are read once per control step;
+``tests/envs/test_batched.py`` pins it equal to ``composer.Environment.step``. Resets run
+the Task's ``initialize_episode`` between ``mj_resetData`` and ``Physics.after_reset`` as
+``composer.Environment.reset`` does, without rebuilding composer's observation buffers
+(~0.7 ms) or the forward pass that ``initialize_episode`` overwrites (~0.6 ms). The composer environments stay usable on their own (``composer_envs``).
+
+Keys (batch ``[num_envs]``): ``proprio`` (37), ``rays`` (n_rays, raw metres, +inf for no
+hit), ``action`` (12), ``reward`` (1), ``success`` (1, see ``task``), ``diverged`` (1),
+``base_pos`` (3, world m), ``("task", "terrain")`` (index into ``TERRAIN_KINDS``),
+``("task", "command")`` (vx, vy in m/s, psi_ref in rad), ``("task", "goal_x")`` (m) and
+``("reward_terms", name)`` for every term of ``rewards.REWARD_TERMS``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, Sequence
+
+import mujoco
+import numpy as np
+import torch
+from dm_control import composer
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from sparsevis.envs.robot import AnymalB
+from sparsevis.envs.sensors import RayFan
+from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask
+from sparsevis.envs.task_spec import TaskSampler
+from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainArena
+
+N_ACTIONS = 12
+_BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
+_BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
+_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+
+
+def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None) -> composer.Environment:
+    """One composer environment of the locomotion task from the env config (plain dict)."""
+    r, s = cfg["robot"], cfg["sensor"]
+    robot = AnymalB(
+        nominal_pose=r["nominal_pose"], kp=r["kp"], kd=r["kd"], torque_limit=r["torque_limit"],
+        action_scale=r["action_scale"], action_clip=r["action_clip"], source=r["source"],
+        foot_condim=r["foot_condim"],
+    )
+    arena = TerrainArena.from_config(cfg["terrain"])
+    fan = RayFan(s["n_rays"], math.radians(s["fov_deg"]), s["max_distance"])
+    task = LocomotionTask(
+        robot, arena, fan, s["position"], cfg["terrain"], cfg["reward"], cfg["termination"],
+        task_sampler, physics_dt=cfg["physics_dt"], control_dt=cfg["control_dt"],
+        spawn_height=cfg["spawn_height"], goal=cfg["goal"],
+    )
+    return composer.Environment(
+        task, time_limit=cfg["episode_length_s"], random_state=np.random.RandomState(seed),
+        recompile_mjcf_every_episode=False,  # the terrain pool is moved, never recompiled
+        strip_singleton_obs_buffer_dim=True,
+        raise_exception_on_physics_error=True,  # caught per sub-environment in _step
+    )
+
+
+class LocomotionEnv(EnvBase):
+    """Batched TorchRL environment of the sparse-ray locomotion task.
+
+    Args:
+        cfg: the env config (``conf/env``), already validated (``make_env`` does it).
+        task_sampler: draws each episode's terrain kind and command.
+        seed: seeds sub-environment ``i`` with ``seed + i``.
+        device: torch device of the output tensors.
+    """
+
+    def __init__(self, cfg: Mapping, task_sampler: TaskSampler, seed: int = 0, device="cpu"):
+        n = int(cfg["num_envs"])
+        super().__init__(device=device, batch_size=torch.Size([n]))
+        self._cfg = cfg
+        self._envs = [build_composer_env(cfg, task_sampler, seed + i) for i in range(n)]
+        task = self._envs[0].task
+        for hook in ("before_substep", "after_substep"):
+            if getattr(type(task), hook) is not getattr(composer.Task, hook):
+                raise TypeError(f"{type(task).__name__}.{hook} is defined: the batched fast path "
+                                "steps physics without sub-step hooks")
+        for entity in task.root_entity.iter_entities():
+            for hook in ("initialize_episode", "before_step", "after_step", "before_substep", "after_substep"):
+                if getattr(type(entity), hook) is not getattr(composer.Entity, hook):
+                    raise TypeError(f"entity {type(entity).__name__} defines {hook}: the batched fast "
+                                    "path calls only the Task's hooks")
+        self._n_sub = int(round(cfg["control_dt"] / cfg["physics_dt"]))
+        self._time_limit = float(cfg["episode_length_s"])
+        self.n_rays = int(cfg["sensor"]["n_rays"])
+        self._make_specs(n)
+        self._buffers = {
+            "proprio": np.zeros((n, PROPRIO_DIM), np.float32),
+            "rays": np.zeros((n, self.n_rays), np.float32),
+            "base_pos": np.zeros((n, 3), np.float32),
+            "terrain": np.zeros((n, 1), np.int64),
+            "command": np.zeros((n, 3), np.float32),
+            "goal_x": np.zeros((n, 1), np.float32),
+            "success": np.zeros((n, 1), bool),
+            "diverged": np.zeros((n, 1), bool),
+            "terms": np.zeros((n, len(REWARD_TERM_NAMES)), np.float32),
+        }
+
+    # -- public helpers -------------------------------------------------------------------
+    @property
+    def composer_envs(self) -> Sequence[composer.Environment]:
+        """The sub-environments (for evaluation, rendering and tests)."""
+        return self._envs
+
+    @property
+    def tasks(self) -> Sequence[LocomotionTask]:
+        return [e.task for e in self._envs]
+
+    def set_task_sampler(self, sampler: TaskSampler) -> None:
+        """Sampler of the next episodes of every sub-environment (curriculum stage change)."""
+        for e in self._envs:
+            e.task.set_task_sampler(sampler)
+
+    # -- specs ----------------------------------------------------------------------------
+    def _make_specs(self, n: int) -> None:
+        b = (n,)
+        terms = Composite({k: Unbounded((*b, 1)) for k in REWARD_TERM_NAMES}, shape=b)
+        self.observation_spec = Composite(
+            proprio=Unbounded((*b, PROPRIO_DIM)),
+            rays=Unbounded((*b, self.n_rays)),
+            base_pos=Unbounded((*b, 3)),
+            success=Categorical(2, (*b, 1), dtype=torch.bool),
+            diverged=Categorical(2, (*b, 1), dtype=torch.bool),
+            task=Composite(
+                terrain=Categorical(len(TERRAIN_KINDS), (*b, 1), dtype=torch.int64),
+                command=Unbounded((*b, 3)),
+                goal_x=Unbounded((*b, 1)),
+                shape=b,
+            ),
+            reward_terms=terms,
+            shape=b,
+        )
+        self.action_spec = Unbounded((*b, N_ACTIONS))
+        self.reward_spec = Unbounded((*b, 1))
+        self.done_spec = Composite(
+            {k: Categorical(2, (*b, 1), dtype=torch.bool) for k in ("done", "terminated", "truncated")},
+            shape=b,
+        )
+
+    # -- stepping -------------------------------------------------------------------------
+    @staticmethod
+    def _instability_warnings(d) -> int:
+        """Count of MuJoCo's invalid-state warnings (NaN/huge qpos, qvel, qacc): the ones that
+        make ``Physics.check_invalid_state`` raise; MuJoCo resets such a state itself."""
+        w = d.warning
+        return w[_BADQPOS].number + w[_BADQVEL].number + w[_BADQACC].number
+
+    def _write(self, i: int, env: composer.Environment, obs, diverged: bool = False) -> None:
+        buf, task = self._buffers, env.task
+        if diverged:
+            buf["proprio"][i] = 0.0
+            buf["rays"][i] = 0.0
+        else:
+            buf["proprio"][i] = obs["proprio"]
+            buf["rays"][i] = obs["rays"]
+        state = task.state or None
+        if state is not None and not diverged:
+            buf["base_pos"][i] = state["base_pos"]
+        draw = task.draw
+        buf["terrain"][i, 0] = TERRAIN_KINDS.index(draw.terrain)
+        yaw_ref = (state["yaw"] + state["yaw_error"]) if state is not None and not diverged else draw.yaw_ref
+        buf["command"][i] = (draw.vx, draw.vy, yaw_ref)
+        buf["goal_x"][i, 0] = task.goal_x
+        buf["success"][i, 0] = task.success and not diverged
+        buf["diverged"][i, 0] = diverged
+
+    def _output(self) -> TensorDict:
+        buf = self._buffers
+        n = self.batch_size
+        td = TensorDict(
+            {
+                "proprio": torch.from_numpy(buf["proprio"].copy()),
+                "rays": torch.from_numpy(buf["rays"].copy()),
+                "base_pos": torch.from_numpy(buf["base_pos"].copy()),
+                "success": torch.from_numpy(buf["success"].copy()),
+                "diverged": torch.from_numpy(buf["diverged"].copy()),
+                "task": TensorDict(
+                    {
+                        "terrain": torch.from_numpy(buf["terrain"].copy()),
+                        "command": torch.from_numpy(buf["command"].copy()),
+                        "goal_x": torch.from_numpy(buf["goal_x"].copy()),
+                    },
+                    batch_size=n,
+                ),
+                "reward_terms": TensorDict(
+                    {k: torch.from_numpy(buf["terms"][:, j:j + 1].copy())
+                     for j, k in enumerate(REWARD_TERM_NAMES)},
+                    batch_size=n,
+                ),
+            },
+            batch_size=n,
+            device=self.device,
+        )
+        return td
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        mask = None
+        if tensordict is not None and "_reset" in tensordict.keys():
+            mask = tensordict.get("_reset").reshape(-1).cpu().numpy()
+        for i, env in enumerate(self._envs):
+            if mask is None or mask[i]:
+                physics, task = env.physics, env.task
+                # Physics.reset_context without its first mj_forward, which initialize_episode
+                # overwrites anyway: reset data, initialise the episode, forward once.
+                mujoco.mj_resetData(physics.model.ptr, physics.data.ptr)
+                task.initialize_episode(physics, env.random_state)
+                physics.after_reset()
+                proprio, rays = task.observe(physics)
+                self._buffers["terms"][i] = 0.0
+                self._write(i, env, {"proprio": proprio, "rays": rays})
+        td = self._output()
+        n = self.batch_size
+        for key in ("done", "terminated", "truncated"):
+            td.set(key, torch.zeros((*n, 1), dtype=torch.bool))
+        return td
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        actions = tensordict.get("action").detach().cpu().numpy().astype(np.float64)
+        n = len(self._envs)
+        reward = np.zeros((n, 1), np.float32)
+        terminated = np.zeros((n, 1), bool)
+        truncated = np.zeros((n, 1), bool)
+        terms = self._buffers["terms"]
+        n_sub = self._n_sub
+        for i, env in enumerate(self._envs):
+            task, physics = env.task, env.physics
+            m, d = physics.model.ptr, physics.data.ptr
+            rs = env.random_state
+            task.before_step(physics, actions[i], rs)
+            warnings = self._instability_warnings(d)
+            mujoco.mj_step2(m, d)
+            if n_sub > 1:
+                mujoco.mj_step(m, d, n_sub - 1)
+            mujoco.mj_step1(m, d)
+            if self._instability_warnings(d) > warnings:
+                terminated[i] = True
+                terms[i] = 0.0
+                self._write(i, env, None, diverged=True)
+                continue
+            task.after_step(physics, rs)
+            reward[i] = task.get_reward(physics)
+            terms[i] = task.last_reward_terms
+            if task.should_terminate_episode(physics):
+                terminated[i] = task.get_discount(physics) == 0.0
+                truncated[i] = not terminated[i]
+            elif d.time >= self._time_limit:
+                truncated[i] = True
+            proprio, rays = task.observe(physics)
+            self._write(i, env, {"proprio": proprio, "rays": rays})
+        td = self._output()
+        td.set("reward", torch.from_numpy(reward))
+        td.set("terminated", torch.from_numpy(terminated))
+        td.set("truncated", torch.from_numpy(truncated))
+        td.set("done", torch.from_numpy(terminated | truncated))
+        return td
+
+    def _set_seed(self, seed: int | None) -> None:
+        seed = 0 if seed is None else int(seed)
+        for i, env in enumerate(self._envs):
+            env.random_state.seed(seed + i)
+
+    def close(self, *, raise_if_closed: bool = True):
+        for env in self._envs:
+            env.close()
+        self._envs = []
+        super().close(raise_if_closed=raise_if_closed)

@@ -1,0 +1,116 @@
+"""``make_env``: the paper's environment from config, validated before anything is built."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+from omegaconf import DictConfig
+
+from sparsevis.config import check_keys, compose, to_container
+from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
+from sparsevis.envs.terrain import TERRAIN_KINDS, validate_terrain_config
+
+# make_env(**overrides) keywords and where they land in the env config.
+_SHORTCUTS = {
+    "num_envs": ("num_envs",),
+    "terrain": ("task", "terrain"),
+    "vx": ("task", "vx"),
+    "vy": ("task", "vy"),
+    "episode_length_s": ("episode_length_s",),
+    "n_rays": ("sensor", "n_rays"),
+}
+
+
+def default_env_config() -> dict:
+    """The env config of ``conf/make_env.yaml`` (the paper's defaults) as a plain dict."""
+    return to_container(compose("make_env"))["env"]
+
+
+def _range(value, name: str) -> list[float]:
+    if isinstance(value, (int, float)):
+        return [float(value), float(value)]
+    lo, hi = (float(v) for v in value)
+    if lo > hi:
+        raise ValueError(f"env.task.{name}={[lo, hi]}: the lower bound exceeds the upper bound")
+    return [lo, hi]
+
+
+def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
+    """Raise ``ValueError`` naming the first bad key or value of an env config."""
+    reference = default_env_config() if reference is None else reference
+    check_keys(cfg, reference, "env", open_keys=("env.terrain",))
+    def positive(path: str, value):
+        if not (isinstance(value, (int, float)) and value > 0):
+            raise ValueError(f"env.{path}={value!r} must be a number > 0")
+    positive("num_envs", cfg["num_envs"])
+    positive("physics_dt", cfg["physics_dt"])
+    positive("control_dt", cfg["control_dt"])
+    positive("episode_length_s", cfg["episode_length_s"])
+    ratio = cfg["control_dt"] / cfg["physics_dt"]
+    if abs(ratio - round(ratio)) > 1e-6:
+        raise ValueError(f"env.control_dt={cfg['control_dt']} must be a multiple of "
+                         f"env.physics_dt={cfg['physics_dt']}")
+    s = cfg["sensor"]
+    if not (isinstance(s["n_rays"], int) and s["n_rays"] >= 2):
+        raise ValueError(f"env.sensor.n_rays={s['n_rays']!r} must be an integer >= 2")
+    if not 0 < s["fov_deg"] < 90:
+        raise ValueError(f"env.sensor.fov_deg={s['fov_deg']!r} must lie in (0, 90) degrees")
+    positive("sensor.max_distance", s["max_distance"])
+    terrain = cfg["task"]["terrain"]
+    if terrain not in TERRAIN_KINDS:
+        raise ValueError(f"env.task.terrain={terrain!r} is not a terrain; allowed: {list(TERRAIN_KINDS)}")
+    validate_terrain_config(cfg["terrain"])
+    if cfg["goal"] not in ("end", "first_block"):
+        raise ValueError(f"env.goal={cfg['goal']!r}; allowed: ['end', 'first_block']")
+    t = cfg["termination"]
+    positive("termination.min_base_height", t["min_base_height"])
+    if not 0 < t["max_tilt"] <= math.pi:
+        raise ValueError(f"env.termination.max_tilt={t['max_tilt']!r} must lie in (0, pi] rad")
+
+
+def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
+    """The env's default task sampler from ``env.task``."""
+    return FixedTerrainSampler(
+        terrain=task_cfg["terrain"], vx=tuple(_range(task_cfg["vx"], "vx")),
+        vy=tuple(_range(task_cfg["vy"], "vy")), zero_below=float(task_cfg["zero_below"]),
+        yaw_ref=float(task_cfg["yaw_ref"]),
+        yaw_lead=None if task_cfg["yaw_lead"] is None else float(task_cfg["yaw_lead"]),
+    )
+
+
+def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
+             task_sampler: TaskSampler | None = None, device: str = "cpu", **overrides: Any):
+    """The batched TorchRL locomotion env (``batch_size == [num_envs]``).
+
+    Args:
+        cfg: an env config (``cfg.env`` of a composed Hydra config); the paper's defaults
+            (``conf/env/paper.yaml``) when omitted.
+        seed: sub-environment ``i`` is seeded with ``seed + i``.
+        task_sampler: draws each episode's terrain and command; by default ``env.task``.
+        **overrides: shortcuts for common knobs: ``num_envs``, ``terrain``, ``vx``, ``vy``
+            (a number or a [low, high] range), ``episode_length_s``, ``n_rays``.
+
+    Example:
+        >>> env = make_env(num_envs=4, terrain="stairs", vx=0.6)
+        >>> td = env.rollout(3)
+        >>> td["rays"].shape
+        torch.Size([4, 3, 11])
+    """
+    from sparsevis.envs.batched import LocomotionEnv
+
+    reference = default_env_config()
+    cfg = reference if cfg is None else to_container(cfg)
+    cfg = {k: (dict(v) if isinstance(v, dict) else v) for k, v in cfg.items()}
+    for key, value in overrides.items():
+        if key not in _SHORTCUTS:
+            raise ValueError(f"make_env got unknown keyword {key!r}; allowed: {sorted(_SHORTCUTS)}")
+        *parents, leaf = _SHORTCUTS[key]
+        node = cfg
+        for p in parents:
+            node[p] = dict(node[p])
+            node = node[p]
+        node[leaf] = value
+    validate_env_config(cfg, reference)
+    sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
+    return LocomotionEnv(cfg, sampler, seed=seed, device=device)

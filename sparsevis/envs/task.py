@@ -1,0 +1,305 @@
+"""The locomotion Task: the single definition of the task's semantics (Sec. II).
+
+Per episode: a ``TaskDraw`` (terrain kind + command) from the task sampler, a terrain of
+that kind generated from the terrain config and written into the arena's geom pool (no
+recompilation), and the robot placed at the origin facing +x in its nominal pose.
+
+Observations (two separate observables, so transforms can target the rays):
+
+``proprio`` (37, float32) -- the paper's s_p, in this order:
+    ====  =====================================================================
+    0     d_z: base height in world coordinates (m)
+    1-3   roll/pitch terms: the world z axis in the base frame (third row of R)
+    4     yaw error psi_ref - psi, wrapped to [-pi, pi) (rad)
+    5-6   velocity errors (v_ref - v) in the heading frame, x then y (m/s)
+    7-18  joint angles q (rad), order ``robot.JOINT_NAMES``
+    19-21 base linear velocity in the base frame (m/s)
+    22-24 base angular velocity in the base frame (rad/s)
+    25-36 joint velocities qdot (rad/s)
+    ====  =====================================================================
+
+``rays`` (n_rays, float32) -- raw distances (m), +inf for no hit (see ``sensors``).
+
+Reward: the sum of the terms of ``rewards.REWARD_TERMS`` with the coefficients of
+``env.reward``, plus ``fall_penalty`` on the step that ends in a fall.
+
+Termination (a fall, discount 0 so that returns do not bootstrap through it): a contact
+between the terrain and any robot body listed in ``termination.contact_bodies`` (base, hips,
+thighs: everything but the shanks and feet), the base lower than ``min_base_height`` above
+the terrain under it, or a tilt of the base z axis beyond ``max_tilt`` rad from vertical.
+The time limit truncates (discount 1).
+
+Success: no fall before the time limit and, on terrains with an obstacle course, the base
+has passed the course's goal line (``TerrainSpec.goals[goal]``, the end of the course plus
+a margin); on flat ground, success is not falling.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+from dm_control import composer, mjcf
+from dm_control.composer.observation import observable
+
+from sparsevis.envs import rewards
+from sparsevis.envs.robot import AnymalB
+from sparsevis.envs.sensors import RayFan
+from sparsevis.envs.task_spec import TaskDraw, TaskSampler
+from sparsevis.envs.terrain import TerrainArena, TerrainSpec, generate_terrain_from_config
+
+PROPRIO_DIM = 37
+REWARD_TERM_NAMES = tuple(rewards.REWARD_TERMS)
+
+
+def euler_from_matrix(rot: np.ndarray) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) in rad, Z-Y-X convention, of a body-to-world rotation matrix."""
+    pitch = -math.asin(max(-1.0, min(1.0, rot[2, 0])))
+    roll = math.atan2(rot[2, 1], rot[2, 2])
+    yaw = math.atan2(rot[1, 0], rot[0, 0])
+    return roll, pitch, yaw
+
+
+def heading_frame(v_world_xy, yaw: float) -> tuple[float, float]:
+    """The planar part (x, y) of a world vector expressed in the yaw-only (heading) frame."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx, vy = float(v_world_xy[0]), float(v_world_xy[1])
+    return (c * vx + s * vy, -s * vx + c * vy)
+
+
+class LocomotionTask(composer.Task):
+    """ANYmal B walking on a generated terrain, perceiving it through a ray fan.
+
+    Args:
+        robot: the ``AnymalB`` entity.
+        arena: the ``TerrainArena`` with its geom pool.
+        fan: the ``RayFan`` sensor.
+        sensor_pos: ray origin in the base frame (m).
+        terrain_cfg: the terrain config (``env.terrain``).
+        reward_cfg: reward coefficients (``env.reward``).
+        termination_cfg: fall thresholds (``env.termination``).
+        task_sampler: draws each episode's ``TaskDraw``.
+        physics_dt, control_dt: time steps (s); the paper uses 400 Hz and 100 Hz.
+        spawn_height: initial base height (m).
+        goal: key of ``TerrainSpec.goals`` success is measured against.
+    """
+
+    def __init__(self, robot: AnymalB, arena: TerrainArena, fan: RayFan, sensor_pos,
+                 terrain_cfg: Mapping, reward_cfg: Mapping, termination_cfg: Mapping,
+                 task_sampler: TaskSampler, physics_dt: float = 0.0025,
+                 control_dt: float = 0.01, spawn_height: float = 0.5, goal: str = "end"):
+        self._robot = robot
+        self._arena = arena
+        self._fan = fan
+        self._terrain_cfg = terrain_cfg
+        self._reward_cfg = dict(reward_cfg)
+        self._fall_penalty = float(self._reward_cfg.pop("fall_penalty", 0.0))
+        self._termination = dict(termination_cfg)
+        self._sampler = task_sampler
+        self._spawn_height = float(spawn_height)
+        self._goal = goal
+        self._freejoint = arena.add_free_entity(robot).freejoint
+        option = arena.mjcf_model.option
+        option.timestep = physics_dt
+        option.cone = "elliptic"
+        option.impratio = 100
+        self.set_timesteps(control_timestep=control_dt, physics_timestep=physics_dt)
+        self._site = robot.base.add("site", name="ray_origin", pos=tuple(sensor_pos), size=(0.01,),
+                                    group=4)
+        bodies = [robot.mjcf_model.find("body", n) for n in termination_cfg["contact_bodies"]]
+        if any(b is None for b in bodies):
+            raise ValueError(f"termination.contact_bodies={list(termination_cfg['contact_bodies'])} "
+                             "names a body the robot does not have")
+        self._fatal_bodies = bodies
+        n_sub = int(round(control_dt / physics_dt))
+        self._task_observables = {
+            "proprio": observable.Generic(self._proprio, update_interval=n_sub),
+            "rays": observable.Generic(self._rays, update_interval=n_sub),
+        }
+        for obs in self._task_observables.values():
+            obs.enabled = True
+        # Placeholders until the first episode: composer evaluates observables at build time.
+        self._draw = TaskDraw("flat", 0.0, 0.0)
+        self._terrain = generate_terrain_from_config("flat", np.random.default_rng(0), terrain_cfg)
+        self._goal_x = self._terrain.goals["end"]
+        self._yaw0 = 0.0
+        self._fallen = False
+        self._reached_goal = False
+        self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
+        self._cache_key = None
+        self._episode = 0
+        self._state: dict = {}
+        self._cos_max_tilt = math.cos(self._termination["max_tilt"])
+
+    # -- composer API ---------------------------------------------------------------------
+    @property
+    def root_entity(self):
+        return self._arena
+
+    @property
+    def task_observables(self):
+        return self._task_observables
+
+    def after_compile(self, physics, random_state):
+        # Raw MuJoCo structs and index arrays: the per-step code reads them directly, as
+        # dm_control's named-indexing wrappers cost more than the maths here.
+        self._m, self._d = physics.model.ptr, physics.data.ptr
+        model = self._m
+        self._base_id = int(physics.bind(self._robot.base).element_id)
+        self._site_id = int(physics.bind(self._site).element_id)
+        self._site_local = np.asarray(self._site.pos, dtype=np.float64)
+        self._is_terrain = np.zeros(model.ngeom, dtype=bool)
+        self._is_terrain[physics.bind(self._arena.ground_geoms).element_id] = True
+        fatal_body = np.zeros(model.nbody, dtype=bool)
+        fatal_body[physics.bind(self._fatal_bodies).element_id] = True
+        self._is_fatal = fatal_body[model.geom_bodyid]
+        fj = physics.bind(self._freejoint)
+        self._qpos_adr = int(fj.qposadr)
+        self._qvel_adr = int(fj.dofadr)
+        joints = physics.bind(self._robot.joints)
+        self._joint_qpos = np.asarray(joints.qposadr, dtype=int)
+        self._joint_qvel = np.asarray(joints.dofadr, dtype=int)
+        self._act_ids = np.asarray(physics.bind(self._robot.actuators).element_id, dtype=int)
+
+    def set_task_sampler(self, sampler: TaskSampler) -> None:
+        """Sampler for the next episodes (the curriculum's hook into the task)."""
+        self._sampler = sampler
+
+    def initialize_episode(self, physics, random_state):
+        rng = np.random.default_rng(random_state.randint(2**31 - 1))
+        self._draw = self._sampler.sample(rng)
+        self._terrain = generate_terrain_from_config(self._draw.terrain, rng, self._terrain_cfg)
+        self._goal_x = self._terrain.goals.get(self._goal, self._terrain.goals["end"])
+        self._arena.apply(physics, self._terrain)
+        # Upper bound of the terrain height: below it the base-height test needs height_at.
+        self._max_top = max((b.center[2] + float(np.linalg.norm(b.half_size)) for b in self._terrain.boxes),
+                            default=0.0)
+        data = self._d
+        q0 = self._qpos_adr
+        data.qpos[q0:q0 + 3] = (0.0, 0.0, self._spawn_height)
+        data.qpos[q0 + 3:q0 + 7] = (1.0, 0.0, 0.0, 0.0)
+        data.qpos[self._joint_qpos] = self._robot.nominal_pose
+        data.qvel[:] = 0.0
+        data.ctrl[self._act_ids] = self._robot.nominal_pose
+        self._yaw0 = 0.0
+        self._fallen = False
+        self._reached_goal = False
+        self._cache_key = None
+        self._episode += 1
+        self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
+
+    def before_step(self, physics, action, random_state):
+        self._d.ctrl[self._act_ids] = self._robot.joint_targets(action)
+
+    def after_step(self, physics, random_state):
+        s = self._measure(physics)
+        self._fallen = s["fallen"]
+        if s["base_pos"][0] >= self._goal_x:
+            self._reached_goal = True
+
+    def get_reward(self, physics):
+        s = self._measure(physics)
+        terms = self.reward_terms(physics)
+        self.last_reward_terms = np.fromiter(terms.values(), dtype=np.float64, count=len(terms))
+        return float(self.last_reward_terms.sum()) + (self._fall_penalty if s["fallen"] else 0.0)
+
+    def should_terminate_episode(self, physics):
+        return self._fallen
+
+    def get_discount(self, physics):
+        return 0.0 if self._fallen else 1.0
+
+    # -- quantities -------------------------------------------------------------------------
+    @property
+    def draw(self) -> TaskDraw:
+        return self._draw
+
+    @property
+    def terrain(self) -> TerrainSpec:
+        return self._terrain
+
+    @property
+    def state(self) -> dict:
+        """The quantities of the last measured control step (see ``_measure``)."""
+        return self._state
+
+    @property
+    def goal_x(self) -> float:
+        """x (m, world) the base must pass for success; -inf on flat ground."""
+        return self._goal_x
+
+    @property
+    def fallen(self) -> bool:
+        return self._fallen
+
+    @property
+    def success(self) -> bool:
+        """True while the robot has not fallen and has passed the goal line."""
+        return self._reached_goal and not self._fallen
+
+    def reward_terms(self, physics) -> dict[str, float]:
+        s = self._measure(physics)
+        return {name: fn(s, self._reward_cfg) for name, fn in rewards.REWARD_TERMS.items()}
+
+    def _measure(self, physics) -> dict:
+        """Every quantity of a control step, computed once per physics state."""
+        data = self._d
+        key = (data.time, self._episode)
+        if key == self._cache_key:
+            return self._state
+        q0, v0 = self._qpos_adr, self._qvel_adr
+        pos = data.qpos[q0:q0 + 3].copy()  # the free joint's body is the base: qpos is exact
+        rot = data.xmat[self._base_id].reshape(3, 3).copy()
+        roll, pitch, yaw = euler_from_matrix(rot)
+        v_world = data.qvel[v0:v0 + 3]
+        draw = self._draw
+        yaw_ref = yaw + draw.yaw_lead if draw.yaw_lead is not None else self._yaw0 + draw.yaw_ref
+        v_ref = (draw.vx, draw.vy)
+        s = {
+            "base_pos": pos,
+            "rot": rot,
+            "roll": roll, "pitch": pitch, "yaw": yaw,
+            "yaw_error": rewards.wrap_angle(yaw_ref - yaw),
+            "v_ref": v_ref,
+            "v_heading": heading_frame(v_world, yaw),
+            "v_body": rot.T @ v_world,
+            "w_body": data.qvel[v0 + 3:v0 + 6].copy(),
+            "q": data.qpos[self._joint_qpos],
+            "qvel": data.qvel[self._joint_qvel],
+            "torque": data.actuator_force[self._act_ids],
+        }
+        s["fallen"] = self._is_fall(data, s)
+        self._state, self._cache_key = s, key
+        return s
+
+    def _is_fall(self, data, s) -> bool:
+        ncon = data.ncon
+        if ncon:
+            geom = data.contact.geom
+            g1, g2 = geom[:, 0], geom[:, 1]
+            if ((self._is_terrain[g1] & self._is_fatal[g2]) | (self._is_terrain[g2] & self._is_fatal[g1])).any():
+                return True
+        x, y, z = s["base_pos"]
+        min_height = self._termination["min_base_height"]
+        if z < min_height + self._max_top and z - float(self._terrain.height_at(x, y)) < min_height:
+            return True
+        return s["rot"][2, 2] < self._cos_max_tilt
+
+    def observe(self, physics) -> tuple[np.ndarray, np.ndarray]:
+        """(proprio, rays) of the current state, as the observables report them."""
+        return self._proprio(physics), self._rays(physics)
+
+    def _proprio(self, physics) -> np.ndarray:
+        s = self._measure(physics)
+        return np.concatenate([
+            [s["base_pos"][2]], s["rot"][2], [s["yaw_error"]],
+            [s["v_ref"][0] - s["v_heading"][0], s["v_ref"][1] - s["v_heading"][1]],
+            s["q"], s["v_body"], s["w_body"], s["qvel"],
+        ]).astype(np.float32)
+
+    def _rays(self, physics) -> np.ndarray:
+        data = self._d
+        rot = data.xmat[self._base_id]
+        origin = data.site_xpos[self._site_id]
+        return self._fan.cast(self._m, data, origin, rot).astype(np.float32)
