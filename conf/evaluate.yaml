@@ -1,0 +1,70 @@
+# python -m sparsevis.evaluate checkpoint=PATH (scenario=NAME | study=NAME) [key=value ...]
+# See sparsevis/evaluate.py and sparsevis/evaluation/runner.py.
+defaults:
+  - env: paper           # the env for policy=scripted; a checkpoint brings its own env config
+  - scenario: null       # scenario=NAME: a file of conf/scenario/ (mounted at `scenario`)
+  - study: null          # study=NAME: a file of conf/study/ (mounted at `study`)
+  - _self_
+  - override hydra/job_logging: stdout
+
+checkpoint: null         # policy file or run directory (sparsevis.policy.load_policy)
+policy: checkpoint       # checkpoint | scripted (no checkpoint: conf env + paper sensor defaults)
+scripted:                # the scripted controller (sparsevis/evaluation/scripted.py)
+  gait: stand            # stand (nominal pose) | trot (open-loop diagonal trot)
+  frequency: 2.5         # Hz, trot
+  hip_amplitude: 0.15    # rad, trot HFE swing (forward in swing)
+  knee_amplitude: 0.4    # rad, trot KFE flexion in swing
+
+only: null               # run only these scenarios of the study (list of names)
+
+seed: 0                  # episode j of every scenario runs with env seed seed + j
+batch_envs: 60           # sub-environments simulated at once (repetitions run in batches)
+stop_at_goal: true       # end an obstacle episode when its goal line is passed (rollout.py)
+skip_s: 1.0              # s, error statistics ignore the first skip_s of every episode
+out: null                # output dir; default results/eval/<checkpoint-name>/<study-or-scenario>
+overwrite: false         # replace an earlier result in out
+
+# Scenario overrides applied to every scenario of the run, study or single scenario (null:
+# keep the scenario's value). With scenario=NAME, scenario.<key>=... works too.
+repetitions: null
+episode_length_s: null
+noise_std: null
+ablate: null
+vx: null
+vy: null
+yaw_lead: null
+goal: null
+terrain_params: null
+
+# Sensor-pipeline overrides applied last (null: keep); same keys as
+# sparsevis.transforms.DEFAULT_SENSOR_CONFIG, e.g. transforms.noise.std=0.03.
+transforms:
+  ray_key: null
+  clip: {low: null, high: null}
+  noise: {std: null, reclip: null, enabled: null}
+  ablation: {rays: null, mask: null, fill: null, p: null, resample: null}
+
+plots: true              # PNG figures (plots.py)
+plot_opts: {width: 1200, height: 900, dpi: 150}
+save_trajectories: true  # scenarios/<name>/trajectories.npz
+video: false             # MP4 of episode 0 of the first scenario (or video_opts.scenarios)
+video_opts:
+  scenarios: null        # list of scenario names to film; null: the first
+  env_index: 0
+  frame_every: 4         # control steps per frame: 25 fps at 100 Hz control (real time)
+  fps: null              # null: real time
+  width: 320
+  height: 240
+  distance: 3.0          # m from the base
+  azimuth: 90.0          # deg; 90 = side view of a course along +x
+  elevation: -20.0       # deg
+
+hydra:
+  output_subdir: null    # Hydra writes nothing into the results; we write config.yaml
+  run:
+    dir: .
+  sweep:
+    dir: results/eval/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}_${hydra.job.override_dirname}
+  job:
+    chdir: false

@@ -1,0 +1,12 @@
+# Table V (tab:success_unseen): barriers of square section 10, 15, 20 cm, vx = 0.6, sigma_n = 0.03 m. Course <= 5.95 m: 1.25 x 5.95 / 0.6 + 2 s.
+label: "Barriers"
+terrain: barriers
+vx: 0.6                 # m/s, fixed forward command (heading frame)
+vy: 0.0                 # m/s, fixed lateral command (+ = left)
+yaw_lead: null           # rad; psi_ref kept this far ahead of psi (null: psi_ref = initial yaw)
+goal: end
+noise_std: 0.03          # m, Gaussian ray noise sigma_n
+ablate: []               # 1-based ray numbers forced to 0.1 m
+repetitions: 60          # the paper: 60 repeated tests per task
+episode_length_s: 15.0    # s
+terrain_params: {sizes: [0.10, 0.15, 0.20]}

@@ -1,0 +1,12 @@
+# Table III (tab:success_rates): step, vx = 0.4, vy = 0. Length: course <= 4.5 m (goal line), 1.25 x 4.5 m / 0.4 m/s + 2 s, rounded up.
+label: "Step, vx = 0.4, vy = 0"
+terrain: step
+vx: 0.4                 # m/s, fixed forward command (heading frame)
+vy: 0.0                 # m/s, fixed lateral command (+ = left)
+yaw_lead: null           # rad; psi_ref kept this far ahead of psi (null: psi_ref = initial yaw)
+goal: end
+noise_std: 0.0          # m, Gaussian ray noise sigma_n
+ablate: []               # 1-based ray numbers forced to 0.1 m
+repetitions: 60          # the paper: 60 repeated tests per task
+episode_length_s: 17.0    # s
+terrain_params: {height: [0.10, 0.20]}   # Sec. III: step heights uniform 10-20 cm

@@ -1,0 +1,59 @@
+"""``python -m sparsevis.evaluate``: evaluate a policy on the paper's scenarios and studies.
+
+Examples::
+
+    python -m sparsevis.evaluate checkpoint=runs/r1/policy.pt study=table3
+    python -m sparsevis.evaluate checkpoint=runs/r1 scenario=stairs_v06 video=true
+    python -m sparsevis.evaluate policy=scripted scenario=flat_vx05 repetitions=3 episode_length_s=2
+    python -m sparsevis.evaluate -m checkpoint=... scenario=stairs_v06 transforms.noise.std=0.01,0.03
+    python -m sparsevis.evaluation.gather results/eval/multirun/<date>
+
+Actions are the policy's mean (deterministic); everything is seeded (``seed=``). The
+config is ``conf/evaluate.yaml``; the work is ``sparsevis.evaluation.runner.evaluate``.
+A bad scenario/study name, checkpoint or an existing output stops the run with a message
+(exit status 2) before any simulation.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; before mujoco is imported
+
+import torch  # noqa: E402,F401  - torch/torchrl before dm_control (import-order crash)
+import torchrl  # noqa: E402,F401
+import hydra  # noqa: E402
+from omegaconf import DictConfig  # noqa: E402
+
+
+def _hydra_context() -> tuple[dict, list[str], list[str], str | None]:
+    """(group choices, env.* overrides, all task overrides, multirun job output dir or None)."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    hc = HydraConfig.get()
+    task = list(hc.overrides.task)
+    env = [o[len("env."):] for o in task if o.startswith("env.")]
+    job_dir = hc.runtime.output_dir if hc.mode == RunMode.MULTIRUN else None
+    return dict(hc.runtime.choices), env, task, job_dir
+
+
+@hydra.main(config_path="pkg://sparsevis.conf", config_name="evaluate", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    from sparsevis.evaluation.runner import evaluate
+    from sparsevis.evaluation.scenarios import EvaluationError
+
+    choices, env_overrides, overrides, job_dir = _hydra_context()
+    out = cfg.out if cfg.out is not None else job_dir
+    try:
+        result = evaluate(cfg, choices, env_overrides=env_overrides if cfg.policy == "checkpoint" else (),
+                          out=out, overrides=overrides)
+    except EvaluationError as err:
+        print(f"sparsevis.evaluate: error: {err}", file=sys.stderr)
+        sys.exit(2)
+    print(result["table"])
+
+
+if __name__ == "__main__":
+    main()

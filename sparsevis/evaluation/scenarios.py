@@ -1,0 +1,376 @@
+"""Scenarios and studies: what one evaluation run fixes, read from ``conf/``.
+
+A *scenario* (``conf/scenario/<name>.yaml``) fixes one test condition of the paper:
+terrain, command, sensor noise, ray ablation, episode length and number of repetitions.
+Its keys (all required; ``SCENARIO_KEYS``)::
+
+    label: "Stairs, vx = 0.6, vy = 0"   # row label in the tables
+    terrain: stairs                      # a kind of sparsevis.envs.terrain.TERRAIN_KINDS
+    vx: 0.6                              # m/s, fixed forward command (heading frame)
+    vy: 0.0                              # m/s, fixed lateral command (+ = left)
+    yaw_lead: null                       # rad: psi_ref kept this far ahead of psi (turning)
+    goal: end                            # "end" | "first_block" (alternating stairs)
+    noise_std: 0.0                       # m, Gaussian ray noise sigma_n (Table IV, V)
+    ablate: []                           # 1-based ray numbers forced to the fill value
+    repetitions: 60                      # episodes (the paper: 60 per task)
+    episode_length_s: 14.0               # s, time limit: course length / speed + margin
+    terrain_params: {riser: [0.10, 0.20]}  # merged over env.terrain.<terrain>
+
+They are *overrides* of the env and sensor-pipeline configs a policy was trained with
+(``env_config`` and ``transforms_config`` apply them); every other env value (robot,
+reward, termination, terrain settings) stays the checkpoint's. The command is fixed
+(``vx = [vx, vx]``, ``zero_below = 0``), the reference yaw is the initial yaw unless
+``yaw_lead`` is set, and the ablation is deterministic (``p = 0``).
+
+A *study* (``conf/study/<name>.yaml``) is a list of scenarios and the table they fill::
+
+    title: "..."                 # caption of the Markdown table
+    layout: table3               # table3 | table4 | table5 | ablation | turning
+    scenarios: [stairs_v08, ...] # rows, in order
+    reference: null              # table4: the scenario every row is a ratio to (also run)
+    grid: {}                     # optional: {key: [values]}, each scenario x each value
+    include_base: true           # with a grid: also run the scenarios themselves
+    figures: []                  # optional: [{kind: velocities|joints, name, scenarios}]
+
+A grid expands combinatorially (the ablation study: every seen-terrain scenario x every
+ablated ray set); expanded scenarios are named ``<base>_<key><value>``, e.g.
+``stairs_v06_ablate8-11``.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+import os
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping, Sequence
+
+from omegaconf import OmegaConf
+
+from sparsevis.config import config_dir, to_container
+
+__all__ = [
+    "SCENARIO_KEYS",
+    "LAYOUTS",
+    "Scenario",
+    "Study",
+    "EvaluationError",
+    "available_scenarios",
+    "available_studies",
+    "load_scenario",
+    "load_study",
+    "study_from_mapping",
+    "single_study",
+    "scenario_from_mapping",
+    "env_config",
+    "transforms_config",
+    "ablate_tag",
+]
+
+SCENARIO_KEYS = ("label", "terrain", "vx", "vy", "yaw_lead", "goal", "noise_std", "ablate",
+                 "repetitions", "episode_length_s", "terrain_params")
+STUDY_KEYS = ("title", "layout", "scenarios", "reference", "grid", "include_base", "figures")
+LAYOUTS = ("table3", "table4", "table5", "ablation", "turning")
+GOALS = ("end", "first_block")
+FIGURE_KINDS = ("velocities", "joints")
+
+
+class EvaluationError(ValueError):
+    """A user error found before any simulation: bad name, config, checkpoint or output."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One test condition (see module docstring). ``base``/``variant``: grid provenance."""
+
+    name: str
+    label: str
+    terrain: str
+    vx: float
+    vy: float
+    yaw_lead: float | None
+    goal: str
+    noise_std: float
+    ablate: tuple[int, ...]
+    repetitions: int
+    episode_length_s: float
+    terrain_params: Mapping[str, Any] = field(default_factory=dict)
+    base: str | None = None
+    variant: Mapping[str, Any] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        d = {k: getattr(self, k) for k in ("name", *SCENARIO_KEYS)}
+        d["ablate"] = list(self.ablate)
+        d["terrain_params"] = copy.deepcopy(dict(self.terrain_params))
+        return d
+
+    def with_overrides(self, **overrides: Any) -> "Scenario":
+        """A copy with some scenario keys replaced (``None`` values are ignored)."""
+        overrides = {k: v for k, v in overrides.items() if v is not None}
+        if not overrides:
+            return self
+        merged = self.as_dict()
+        name = merged.pop("name")
+        for key, value in overrides.items():
+            if key not in SCENARIO_KEYS:
+                raise EvaluationError(f"unknown scenario key {key!r}; allowed: {list(SCENARIO_KEYS)}")
+            if key == "terrain_params":
+                value = {**merged["terrain_params"], **to_container(value)}
+            merged[key] = value
+        new = scenario_from_mapping(name, merged)
+        return replace(new, base=self.base, variant=self.variant)
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    title: str
+    layout: str
+    scenarios: tuple[Scenario, ...]  # every scenario run, reference included
+    rows: tuple[str, ...]            # names shown as table rows, in order
+    reference: str | None = None
+    figures: tuple[Mapping[str, Any], ...] = ()
+
+    def scenario(self, name: str) -> Scenario:
+        for s in self.scenarios:
+            if s.name == name:
+                return s
+        raise KeyError(name)
+
+
+# ------------------------------------------------------------------------------ loading
+
+
+def _group_dir(group: str) -> str:
+    return os.path.join(config_dir(), group)
+
+
+def _names(group: str) -> list[str]:
+    d = _group_dir(group)
+    if not os.path.isdir(d):
+        return []
+    return sorted(f[:-5] for f in os.listdir(d) if f.endswith(".yaml") and not f.startswith("_"))
+
+
+def available_scenarios() -> list[str]:
+    """Names of ``conf/scenario/*.yaml``."""
+    return _names("scenario")
+
+
+def available_studies() -> list[str]:
+    """Names of ``conf/study/*.yaml``."""
+    return _names("study")
+
+
+def _load_yaml(group: str, name: str) -> dict:
+    names = _names(group)
+    if name not in names:
+        raise EvaluationError(f"unknown {group} {name!r}; allowed: {', '.join(names)}")
+    data = to_container(OmegaConf.load(os.path.join(_group_dir(group), f"{name}.yaml")))
+    if not isinstance(data, dict):
+        raise EvaluationError(f"conf/{group}/{name}.yaml must hold a mapping")
+    return data
+
+
+def _number(value, where: str, *, positive=False, nonneg=False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise EvaluationError(f"{where}={value!r} must be a finite number")
+    if positive and value <= 0:
+        raise EvaluationError(f"{where}={value!r} must be > 0")
+    if nonneg and value < 0:
+        raise EvaluationError(f"{where}={value!r} must be >= 0")
+    return float(value)
+
+
+def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
+    """Validate a scenario mapping (all of ``SCENARIO_KEYS``, nothing else)."""
+    from sparsevis.envs.terrain import TERRAIN_KINDS
+
+    where = f"scenario {name!r}"
+    data = to_container(data)
+    unknown = sorted(set(data) - set(SCENARIO_KEYS))
+    missing = [k for k in SCENARIO_KEYS if k not in data]
+    if unknown:
+        raise EvaluationError(f"{where}: unknown keys {unknown}; allowed: {list(SCENARIO_KEYS)}")
+    if missing:
+        raise EvaluationError(f"{where}: missing keys {missing}")
+    if data["terrain"] not in TERRAIN_KINDS:
+        raise EvaluationError(f"{where}: terrain={data['terrain']!r}; allowed: {list(TERRAIN_KINDS)}")
+    if data["goal"] not in GOALS:
+        raise EvaluationError(f"{where}: goal={data['goal']!r}; allowed: {list(GOALS)}")
+    if data["goal"] == "first_block" and data["terrain"] != "alternating_stairs":
+        raise EvaluationError(f"{where}: goal 'first_block' exists only on alternating_stairs")
+    reps = data["repetitions"]
+    if isinstance(reps, bool) or not isinstance(reps, int) or reps < 1:
+        raise EvaluationError(f"{where}: repetitions={reps!r} must be an integer >= 1")
+    ablate = data["ablate"]
+    if isinstance(ablate, int) and not isinstance(ablate, bool):
+        ablate = [ablate]
+    if not isinstance(ablate, (list, tuple)) or not all(
+            isinstance(r, int) and not isinstance(r, bool) and r >= 1 for r in ablate):
+        raise EvaluationError(f"{where}: ablate={ablate!r} must be a list of 1-based ray numbers")
+    if len(set(ablate)) != len(ablate):
+        raise EvaluationError(f"{where}: ablate={ablate!r} lists a ray twice")
+    params = data["terrain_params"] or {}
+    if not isinstance(params, Mapping):
+        raise EvaluationError(f"{where}: terrain_params must be a mapping, got {params!r}")
+    yaw_lead = data["yaw_lead"]
+    return Scenario(
+        name=name,
+        label=str(data["label"]),
+        terrain=data["terrain"],
+        vx=_number(data["vx"], f"{where}: vx"),
+        vy=_number(data["vy"], f"{where}: vy"),
+        yaw_lead=None if yaw_lead is None else _number(yaw_lead, f"{where}: yaw_lead"),
+        goal=data["goal"],
+        noise_std=_number(data["noise_std"], f"{where}: noise_std", nonneg=True),
+        ablate=tuple(sorted(int(r) for r in ablate)),
+        repetitions=int(reps),
+        episode_length_s=_number(data["episode_length_s"], f"{where}: episode_length_s", positive=True),
+        terrain_params=dict(params),
+    )
+
+
+def load_scenario(name: str) -> Scenario:
+    """The scenario ``conf/scenario/<name>.yaml`` (``EvaluationError`` naming the allowed ones)."""
+    return scenario_from_mapping(name, _load_yaml("scenario", name))
+
+
+def ablate_tag(rays: Sequence[int]) -> str:
+    """``[8, 9, 10, 11]`` -> ``"8-11"``, ``[3]`` -> ``"3"``, ``[1, 3]`` -> ``"1+3"``, ``[]`` -> ``"none"``."""
+    rays = sorted(int(r) for r in rays)
+    if not rays:
+        return "none"
+    if len(rays) > 2 and rays == list(range(rays[0], rays[-1] + 1)):
+        return f"{rays[0]}-{rays[-1]}"
+    return "+".join(str(r) for r in rays)
+
+
+def _value_tag(key: str, value: Any) -> str:
+    if key == "ablate":
+        return f"ablate{ablate_tag(value if isinstance(value, (list, tuple)) else [value])}"
+    if isinstance(value, float):
+        return f"{key}{value:g}".replace(".", "").replace("-", "m")
+    return f"{key}{value}"
+
+
+def load_study(name: str) -> Study:
+    """The study ``conf/study/<name>.yaml``, grids expanded, every scenario validated."""
+    return study_from_mapping(name, _load_yaml("study", name))
+
+
+def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
+    """Validate a study mapping and expand it (its scenarios are read from ``conf/scenario``)."""
+    data = to_container(data)
+    where = f"study {name!r}"
+    unknown = sorted(set(data) - set(STUDY_KEYS))
+    if unknown:
+        raise EvaluationError(f"{where}: unknown keys {unknown}; allowed: {list(STUDY_KEYS)}")
+    layout = data.get("layout")
+    if layout not in LAYOUTS:
+        raise EvaluationError(f"{where}: layout={layout!r}; allowed: {list(LAYOUTS)}")
+    bases = [load_scenario(n) for n in data.get("scenarios") or []]
+    if not bases:
+        raise EvaluationError(f"{where}: lists no scenarios")
+    grid = data.get("grid") or {}
+    scenarios: list[Scenario] = []
+    if grid:
+        keys = list(grid)
+        for key in keys:
+            if key not in SCENARIO_KEYS or key in ("label",):
+                raise EvaluationError(f"{where}: grid key {key!r} is not a scenario key")
+        if data.get("include_base", True):
+            scenarios += bases
+        for base in bases:
+            for values in itertools.product(*(grid[k] for k in keys)):
+                variant = dict(zip(keys, values))
+                tag = "_".join(_value_tag(k, v) for k, v in variant.items())
+                s = base.with_overrides(**variant)
+                scenarios.append(replace(s, name=f"{base.name}_{tag}", base=base.name,
+                                         variant=variant))
+    else:
+        scenarios = bases
+    rows = tuple(s.name for s in scenarios)
+    reference = data.get("reference")
+    if reference is not None:
+        if layout != "table4":
+            raise EvaluationError(f"{where}: reference is used by layout table4 only")
+        if reference not in rows:
+            scenarios.append(load_scenario(reference))
+    elif layout == "table4":
+        raise EvaluationError(f"{where}: layout table4 needs a reference scenario")
+    figures = tuple(data.get("figures") or ())
+    names = {s.name for s in scenarios}
+    for fig in figures:
+        if fig.get("kind") not in FIGURE_KINDS:
+            raise EvaluationError(f"{where}: figure kind {fig.get('kind')!r}; allowed: {list(FIGURE_KINDS)}")
+        missing = [n for n in fig.get("scenarios", []) if n not in names]
+        if missing or not fig.get("name") or not fig.get("scenarios"):
+            raise EvaluationError(f"{where}: figure {fig!r} needs a name and scenarios of the study "
+                                  f"(not in it: {missing})")
+    if len(names) != len(scenarios):
+        raise EvaluationError(f"{where}: a scenario appears twice")
+    return Study(name=name, title=str(data.get("title") or name), layout=layout,
+                 scenarios=tuple(scenarios), rows=rows, reference=reference, figures=figures)
+
+
+def single_study(scenario: Scenario, layout: str = "table3") -> Study:
+    """A one-scenario study (what ``scenario=NAME`` runs)."""
+    return Study(name=scenario.name, title=scenario.label, layout=layout,
+                 scenarios=(scenario,), rows=(scenario.name,))
+
+
+# ------------------------------------------------------------ applying to the configs
+
+
+def env_config(scenario: Scenario, base_env_cfg: Mapping, num_envs: int) -> dict:
+    """The env config of ``scenario``: ``base_env_cfg`` with the scenario's overrides."""
+    cfg = copy.deepcopy(to_container(base_env_cfg))
+    cfg["num_envs"] = int(num_envs)
+    cfg["episode_length_s"] = float(scenario.episode_length_s)
+    cfg["goal"] = scenario.goal
+    task = dict(cfg.get("task", {}))
+    task.update(terrain=scenario.terrain, vx=[scenario.vx, scenario.vx],
+                vy=[scenario.vy, scenario.vy], zero_below=0.0, yaw_ref=0.0,
+                yaw_lead=scenario.yaw_lead)
+    cfg["task"] = task
+    terrain = dict(cfg.get("terrain", {}))
+    terrain[scenario.terrain] = {**dict(terrain.get(scenario.terrain) or {}),
+                                 **copy.deepcopy(dict(scenario.terrain_params))}
+    cfg["terrain"] = terrain
+    return cfg
+
+
+def _drop_none(d: Any) -> Any:
+    if isinstance(d, Mapping):
+        out = {k: _drop_none(v) for k, v in d.items() if v is not None}
+        return {k: v for k, v in out.items() if not (isinstance(v, dict) and not v)}
+    return d
+
+
+def _merge(base: dict, update: Mapping) -> dict:
+    for k, v in update.items():
+        if isinstance(v, Mapping) and isinstance(base.get(k), Mapping):
+            base[k] = _merge(dict(base[k]), v)
+        else:
+            base[k] = copy.deepcopy(v)
+    return base
+
+
+def transforms_config(scenario: Scenario, base_transforms_cfg: Mapping | None,
+                      overrides: Mapping | None = None) -> dict:
+    """The sensor-pipeline config of ``scenario``.
+
+    ``base_transforms_cfg`` (the checkpoint's; ``None``: the paper's defaults) with the
+    scenario's noise and a deterministic ablation of ``scenario.ablate``, then the non-null
+    values of ``overrides`` (the command line's ``transforms.*``) on top.
+    """
+    from sparsevis.transforms import DEFAULT_SENSOR_CONFIG
+
+    cfg = _merge(copy.deepcopy(DEFAULT_SENSOR_CONFIG), to_container(base_transforms_cfg or {}))
+    cfg["noise"] = {**cfg["noise"], "std": float(scenario.noise_std)}
+    cfg["ablation"] = {**cfg["ablation"], "rays": list(scenario.ablate), "mask": None, "p": 0.0}
+    if overrides:
+        cfg = _merge(cfg, _drop_none(to_container(overrides)))
+    return cfg
