@@ -96,6 +96,53 @@ def bench_env(num_envs_list=(1, 16, 64, 100), seconds: float = 3.0, terrain: str
           f"{env.composer_envs[0].physics.model.ptr is not model}")
 
 
+def bench_train(iterations: int = 3, seconds: float = 3.0, overrides=()) -> None:
+    """The training loop of ``sparsevis.train`` on its defaults (100 envs, every core):
+    collection and PPO-update time per iteration, frames/s and real-time factor, beside raw
+    physics measured in the same run."""
+    from sparsevis.config import compose, to_container
+    from sparsevis.train import make_collector, make_learner, ppo_update, resolve_workers
+
+    cfg = to_container(compose("train", ["run_dir=/tmp/sparsevis-bench", *overrides]))
+    workers = resolve_workers(cfg)
+    from sparsevis.envs import make_env
+
+    env = make_env(num_envs=1)
+    env.reset()
+    robot = env._cfg["robot"]
+    n_sub = int(round(cfg["env"]["control_dt"] / cfg["env"]["physics_dt"]))
+    raw = _raw_mj_step_rate(env.composer_envs[0].physics, np.asarray(robot["nominal_pose"]),
+                            robot["action_scale"], n_sub, seconds, episode_steps=200)
+    print(f"raw mj_step: {raw:,.0f} steps/s per core = {raw / n_sub * workers:,.0f} control steps/s "
+          f"on {workers} cores = {raw / n_sub * workers * cfg['env']['control_dt']:.0f}x real time")
+    torch.set_num_threads(max(1, workers))
+    actor, critic, norm, loss, gae, optim = make_learner(cfg, None)
+    from sparsevis.envs.task_spec import FixedTerrainSampler
+
+    sampler = FixedTerrainSampler("flat", (0.0, 0.7), (0.0, 0.0), zero_below=0.15)
+    collector = make_collector(cfg, actor, sampler, seed=0)
+    dt = cfg["env"]["control_dt"]
+    try:
+        t0 = time.perf_counter()
+        for i, batch in enumerate(collector):
+            collect_s = time.perf_counter() - t0
+            t1 = time.perf_counter()
+            ppo_update(batch, loss, gae, optim, cfg["algo"], cfg["policy"]["min_std"], actor)
+            collector.update_policy_weights_()
+            update_s = time.perf_counter() - t1
+            n = batch.numel()
+            if i > 0:  # the first iteration includes worker start-up
+                print(f"iteration {i}: {n} frames, collect {collect_s:.2f} s ({n / collect_s:,.0f} steps/s), "
+                      f"update {update_s:.2f} s; loop {n / (collect_s + update_s):,.0f} steps/s = "
+                      f"{n * dt / (collect_s + update_s):.0f}x real time "
+                      f"({n / (collect_s + update_s) * n_sub / (raw * workers):.2f} x raw physics)")
+            if i >= iterations:
+                break
+            t0 = time.perf_counter()
+    finally:
+        collector.shutdown()
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(prog="python -m sparsevis.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -108,8 +155,6 @@ def main(argv=None) -> None:
     if args.what == "env":
         bench_env(tuple(args.num_envs), args.seconds)
     else:
-        from sparsevis.train_bench import bench_train
-
         bench_train(args.iterations, args.seconds)
 
 

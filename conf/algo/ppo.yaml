@@ -1,0 +1,12 @@
+# PPO (Table II). Names follow torchrl's ClipPPOLoss / GAE arguments.
+gamma: 0.996
+lmbda: 0.95
+clip_epsilon: 0.2
+critic_coeff: 0.5        # c_1
+entropy_coeff: 0.01      # c_2
+lr: 2.0e-4               # Adam alpha
+epochs: 4                # N learning epochs
+minibatches: 4           # N mini batches
+max_grad_norm: 0.5
+rollout_steps: 100       # control steps per environment per iteration (1 s of simulated time)
+normalize_advantage: true

@@ -1,0 +1,6 @@
+# The proprioceptive-only baseline (Sec. III-A): the same policy without the rays.
+name: blind
+obs_keys: [proprio]
+hidden: [128, 256, 128]
+init_std: 1.0
+min_std: 0.2

@@ -1,0 +1,39 @@
+# python -m sparsevis.train : PPO through the paper's curriculum (Sec. II-C).
+# Every value can be overridden on the command line, e.g.
+#   python -m sparsevis.train env.num_envs=32 algo.lr=1e-4 curriculum=uniform seed=3
+defaults:
+  - env: paper
+  - transforms: paper
+  - algo: ppo
+  - policy: perceptual
+  - curriculum: paper
+  - override hydra/job_logging: stdout   # Hydra writes no log file into the run directory
+  - _self_
+
+seed: 0
+run_dir: runs/${now:%Y-%m-%d_%H-%M-%S}   # refused if it already holds a run (use resume=)
+resume: null          # a run directory to continue exactly where it stopped
+init_from: null       # a policy file / checkpoint to start from (e.g. with curriculum.start=alpha)
+stage: null           # shortcut: train this curriculum stage alone (e.g. stage=alpha init_from=...)
+total_frames: null    # stop after this many frames in all (null: when the curriculum finishes)
+max_hours: null       # stop after this wall-clock time (a checkpoint is written first)
+checkpoint_every: 20  # PPO iterations between periodic checkpoints (checkpoints/last.pt)
+progress: true        # tqdm progress bar
+
+collector:
+  workers: auto       # processes stepping environments (auto: one per CPU core); 1 = in-process
+  threads_per_worker: 1
+
+logger:
+  backend: csv        # csv (train_log.csv) | tensorboard | wandb (through torchrl's loggers, also writing the csv)
+  project: sparsevis
+
+hydra:
+  run:
+    dir: ${sv_run_dir:${resume},${run_dir}}
+  sweep:
+    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}
+  output_subdir: null  # the resolved config is written by sparsevis.train after its checks
+  job:
+    chdir: false

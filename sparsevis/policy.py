@@ -1,0 +1,213 @@
+"""Policy and value networks, the observation normaliser they share, and policy files.
+
+Architecture (Table II): MLPs [128, 256, 128] with LeakyReLU for the policy and the value
+function, a state-independent learnable action std with a floor (0.2, the paper's minimum
+policy noise), Gaussian actions. Inputs are the concatenation of ``obs_keys`` -- the
+perceptual policy reads ``("proprio", "rays")``, the blind baseline ``("proprio",)`` -- after
+a running mean/std normaliser that lives inside the networks, so one set of statistics is
+shared by every collector worker (it travels with the weights) and is saved with them.
+
+A *policy file* is what ``save_policy`` writes and ``load_policy`` reads: the network
+weights (normaliser included), the policy config, the env and sensor-pipeline configs it
+was trained with, and metadata (stage, frames, wall time, seed, commit). Training
+checkpoints embed one under ``"policy"``, so either can be loaded.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import AddStateIndependentNormalScale, TensorDictModule, TensorDictSequential
+from torch import nn
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+from torchrl.modules import IndependentNormal, ProbabilisticActor, ValueOperator
+
+POLICY_FORMAT = "sparsevis-policy/1"
+
+
+class RunningObsNorm(nn.Module):
+    """Running mean/variance of observations (parallel Welford merge), applied as
+    ``clamp((x - mean) / sqrt(var + eps), -clip, clip)``. Updated explicitly by the trainer
+    with ``update(batch)``; frozen otherwise."""
+
+    def __init__(self, dim: int, clip: float = 10.0, eps: float = 1e-8):
+        super().__init__()
+        self.register_buffer("mean", torch.zeros(dim))
+        self.register_buffer("var", torch.ones(dim))
+        self.register_buffer("count", torch.tensor(0.0))
+        self.clip, self.eps = clip, eps
+
+    @torch.no_grad()
+    def update(self, x: torch.Tensor) -> None:
+        x = x.reshape(-1, x.shape[-1]).to(self.mean)
+        n = float(x.shape[0])
+        if n == 0:
+            return
+        b_mean, b_var = x.mean(0), x.var(0, unbiased=False)
+        total = self.count + n
+        delta = b_mean - self.mean
+        self.mean += delta * n / total
+        self.var.copy_((self.var * self.count + b_var * n + delta.pow(2) * self.count * n / total) / total)
+        self.count.copy_(total)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return ((x - self.mean) / torch.sqrt(self.var + self.eps)).clamp(-self.clip, self.clip)
+
+
+def mlp(in_dim: int, hidden: Sequence[int], out_dim: int, out_gain: float) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for h in hidden:
+        layers += [nn.Linear(in_dim, h), nn.LeakyReLU()]
+        in_dim = h
+    last = nn.Linear(in_dim, out_dim)
+    nn.init.orthogonal_(last.weight, gain=out_gain)
+    nn.init.zeros_(last.bias)
+    return nn.Sequential(*layers, last)
+
+
+class NormalisedMLP(nn.Module):
+    """Concatenate inputs -> shared normaliser -> MLP."""
+
+    def __init__(self, norm: RunningObsNorm, in_dim: int, hidden: Sequence[int], out_dim: int,
+                 out_gain: float):
+        super().__init__()
+        self.norm = norm
+        self.net = mlp(in_dim, hidden, out_dim, out_gain)
+
+    def forward(self, *obs: torch.Tensor) -> torch.Tensor:
+        return self.net(self.norm(torch.cat(obs, dim=-1)))
+
+
+def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actions: int):
+    """(actor, critic, normaliser) from ``conf/policy``.
+
+    ``policy_cfg`` keys: ``obs_keys``, ``hidden``, ``init_std``, ``min_std``.
+    """
+    keys = list(policy_cfg["obs_keys"])
+    missing = [k for k in keys if k not in obs_dims]
+    if missing:
+        raise ValueError(f"policy.obs_keys={keys} names {missing}, not among the env's "
+                         f"observations {sorted(obs_dims)}")
+    in_dim = sum(obs_dims[k] for k in keys)
+    hidden = list(policy_cfg["hidden"])
+    min_std, init_std = float(policy_cfg["min_std"]), float(policy_cfg["init_std"])
+    if not 0 < min_std <= init_std:
+        raise ValueError(f"policy.min_std={min_std} and policy.init_std={init_std} need "
+                         "0 < min_std <= init_std")
+    norm = RunningObsNorm(in_dim)
+    loc_net = TensorDictModule(NormalisedMLP(norm, in_dim, hidden, n_actions, 0.01),
+                               in_keys=keys, out_keys=["loc"])
+    scale = TensorDictModule(
+        AddStateIndependentNormalScale(n_actions, scale_mapping="exp", scale_lb=min_std,
+                                       init_value=math.log(init_std)),
+        in_keys=["loc"], out_keys=["loc", "scale"],
+    )
+    actor = ProbabilisticActor(
+        TensorDictSequential(loc_net, scale), in_keys=["loc", "scale"],
+        distribution_class=IndependentNormal, return_log_prob=True,
+    )
+    critic = ValueOperator(NormalisedMLP(norm, in_dim, hidden, 1, 1.0), in_keys=keys)
+    return actor, critic, norm
+
+
+def action_std_parameter(actor: nn.Module) -> nn.Parameter:
+    """The learnable log-std of the actor's action distribution."""
+    for module in actor.modules():
+        if isinstance(module, AddStateIndependentNormalScale):
+            return module.state_independent_scale
+    raise ValueError("actor has no state-independent scale")
+
+
+def policy_noise(actor: nn.Module, min_std: float) -> float:
+    """The paper's policy noise: the action std averaged over action dimensions."""
+    return float(action_std_parameter(actor).detach().exp().clamp_min(min_std).mean())
+
+
+def atomic_save(obj: Any, path: str | os.PathLike) -> None:
+    """``torch.save`` to a temporary file then rename: a kill never leaves a torn file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+def policy_payload(actor, critic, policy_cfg, env_cfg, transforms_cfg, meta) -> dict:
+    return {
+        "format": POLICY_FORMAT,
+        "actor": actor.state_dict(),
+        "critic": critic.state_dict(),
+        "policy_cfg": dict(policy_cfg),
+        "env_cfg": env_cfg,
+        "transforms_cfg": transforms_cfg,
+        "meta": dict(meta),
+    }
+
+
+class LoadedPolicy:
+    """A policy read from a file: ``act(td)`` writes deterministic actions (the mean).
+
+    Attributes: ``actor``, ``critic``, ``policy_cfg``, ``env_cfg``, ``transforms_cfg``,
+    ``meta`` (stage, frames, wall_time_s, seed, commit, ...), ``path``.
+    """
+
+    def __init__(self, payload: Mapping, path: str):
+        self.path = path
+        self.policy_cfg = payload["policy_cfg"]
+        self.env_cfg = payload["env_cfg"]
+        self.transforms_cfg = payload["transforms_cfg"]
+        self.meta = payload.get("meta", {})
+        n_rays = int(self.env_cfg["sensor"]["n_rays"])
+        from sparsevis.envs.task import PROPRIO_DIM
+        from sparsevis.envs.batched import N_ACTIONS
+
+        self.actor, self.critic, self.norm = build_actor_critic(
+            self.policy_cfg, {"proprio": PROPRIO_DIM, "rays": n_rays}, N_ACTIONS)
+        try:
+            self.actor.load_state_dict(payload["actor"])
+            self.critic.load_state_dict(payload["critic"])
+        except RuntimeError as err:
+            raise ValueError(f"checkpoint {path!r} does not match its own policy config "
+                             f"{self.policy_cfg}: {err}") from err
+        self.actor.eval()
+
+    @property
+    def obs_keys(self) -> list[str]:
+        return list(self.policy_cfg["obs_keys"])
+
+    @torch.no_grad()
+    def act(self, td: TensorDictBase) -> TensorDictBase:
+        with set_exploration_type(ExplorationType.DETERMINISTIC):
+            return self.actor(td)
+
+    __call__ = act
+
+
+def load_policy(path: str | os.PathLike) -> LoadedPolicy:
+    """Load a policy file or a training checkpoint; clear errors for a missing or foreign file."""
+    path = str(path)
+    if os.path.isdir(path):
+        for candidate in ("policy.pt", "checkpoints/last.pt"):
+            if os.path.exists(os.path.join(path, candidate)):
+                path = os.path.join(path, candidate)
+                break
+        else:
+            raise FileNotFoundError(f"checkpoint directory {path!r} holds neither policy.pt "
+                                    "nor checkpoints/last.pt")
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"checkpoint {path!r} does not exist")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as err:  # noqa: BLE001 - any unreadable file is the same user error
+        raise ValueError(f"checkpoint {path!r} is not a readable torch file: {err}") from err
+    if isinstance(payload, Mapping) and "policy" in payload:
+        payload = payload["policy"]
+    if not isinstance(payload, Mapping) or payload.get("format") != POLICY_FORMAT:
+        raise ValueError(f"checkpoint {path!r} is not a sparsevis policy (expected format "
+                         f"{POLICY_FORMAT!r})")
+    return LoadedPolicy(payload, path)

@@ -1,0 +1,381 @@
+"""PPO through the paper's curriculum: ``python -m sparsevis.train [key=value ...]``.
+
+Read top to bottom: config checks, then the pieces (env factory, actor-critic, PPO loss,
+GAE, optimiser, curriculum), then the loop. Every hyper-parameter is named where it is used
+and set in ``conf/`` (``conf/train.yaml`` and its groups).
+
+One iteration: collect ``algo.rollout_steps`` control steps from every environment with
+torchrl's collector (``MultiSyncCollector`` over one batched env per CPU core), then
+``algo.epochs`` epochs of GAE + ``algo.minibatches`` minibatches of ``ClipPPOLoss``, then
+the std floor, the observation statistics, the curriculum's stage test and the logs.
+
+Stage advancement (Sec. II-C-3): the first policy whose noise (action std averaged over
+the action dimensions) reaches ``curriculum.min_policy_noise`` ends the stage; it is saved
+as ``checkpoints/stage_<name>.pt`` (a policy file) and the next stage starts from it.
+
+Run directory (``run_dir``, or ``resume``): ``config.yaml`` (resolved), ``train_log.csv``
+(one row per iteration: frames, stage, episode_return, policy_loss, policy_noise, ...),
+``checkpoints/last.pt`` (everything needed to continue: networks with the observation
+normaliser, optimiser, curriculum, counters, RNG states), ``checkpoints/stage_*.pt``.
+Checkpoints are written atomically. ``resume=<run_dir>`` continues from ``last.pt``: the
+networks, optimiser, curriculum and counters continue exactly; the environments start new
+episodes (their mid-episode state is not saved).
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import math
+import os
+import random
+import subprocess
+import time
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import torch  # before dm_control (see the notes on an EGL import-order crash)
+from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDict
+from torchrl.collectors import Collector, MultiSyncCollector
+from torchrl.envs import RewardSum, TransformedEnv
+from torchrl.objectives import ClipPPOLoss
+from torchrl.objectives.value import GAE
+
+from sparsevis.config import to_container
+from sparsevis.curriculum import Curriculum, curriculum_from_config
+from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
+from sparsevis.policy import (action_std_parameter, atomic_save, build_actor_critic,
+                              load_policy, policy_noise, policy_payload)
+from sparsevis.transforms import sensor_pipeline
+
+LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return", "episode_length",
+               "falls_per_1k_steps", "success_rate", "policy_loss", "value_loss", "entropy_loss",
+               "policy_noise", "fps", "real_time_factor", "collect_s", "update_s", "wall_time_s",
+               *(f"reward_{k}" for k in ("torque", "joint_velocity", "orientation", "velocity", "heading")))
+
+if not OmegaConf.has_resolver("sv_run_dir"):
+    # hydra.run.dir: the run to resume if given, else run_dir.
+    OmegaConf.register_new_resolver("sv_run_dir", lambda resume, run_dir: resume or run_dir)
+
+
+# --------------------------------------------------------------------------------------
+# checks: everything that can be wrong with a config fails here, before any simulation
+# --------------------------------------------------------------------------------------
+def check_config(cfg: Mapping) -> Curriculum:
+    """Validate every group; return the curriculum positioned at its first stage."""
+    validate_env_config(cfg["env"], default_env_config())
+    sensor_pipeline(cfg["transforms"])  # raises on bad clip/noise/ablation values
+    algo = cfg["algo"]
+    for key in ("gamma", "lmbda"):
+        if not 0 < algo[key] <= 1:
+            raise ValueError(f"algo.{key}={algo[key]} must lie in (0, 1]")
+    for key in ("clip_epsilon", "lr", "max_grad_norm"):
+        if not algo[key] > 0:
+            raise ValueError(f"algo.{key}={algo[key]} must be > 0")
+    for key in ("critic_coeff", "entropy_coeff"):
+        if algo[key] < 0:
+            raise ValueError(f"algo.{key}={algo[key]} must be >= 0")
+    for key in ("epochs", "minibatches", "rollout_steps"):
+        if not (isinstance(algo[key], int) and algo[key] >= 1):
+            raise ValueError(f"algo.{key}={algo[key]!r} must be an integer >= 1")
+    batch = cfg["env"]["num_envs"] * algo["rollout_steps"]
+    if batch % algo["minibatches"]:
+        raise ValueError(f"env.num_envs * algo.rollout_steps = {batch} is not divisible by "
+                         f"algo.minibatches={algo['minibatches']}")
+    workers = resolve_workers(cfg)
+    if cfg["env"]["num_envs"] % workers:
+        raise ValueError(f"env.num_envs={cfg['env']['num_envs']} must be divisible by "
+                         f"collector.workers={workers}")
+    if cfg["logger"]["backend"] not in ("csv", "tensorboard", "wandb"):
+        raise ValueError(f"logger.backend={cfg['logger']['backend']!r}; allowed: csv, tensorboard, wandb")
+    curriculum = curriculum_from_config(cfg["curriculum"])
+    if cfg.get("stage") is not None:
+        curriculum.start_at(cfg["stage"], alone=True)
+    for key in ("init_from", "resume"):
+        if cfg.get(key) is not None and not os.path.exists(cfg[key]):
+            raise FileNotFoundError(f"{key}={cfg[key]!r} does not exist")
+    if cfg.get("resume") is not None and not (Path(cfg["resume"]) / "checkpoints" / "last.pt").exists():
+        raise FileNotFoundError(f"resume={cfg['resume']!r} holds no checkpoints/last.pt to continue")
+    return curriculum
+
+
+def resolve_workers(cfg: Mapping) -> int:
+    workers = cfg["collector"]["workers"]
+    if workers == "auto":
+        workers = max(1, min(os.cpu_count() or 1, cfg["env"]["num_envs"]))
+        while cfg["env"]["num_envs"] % workers:
+            workers -= 1
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"collector.workers={workers!r} must be 'auto' or an integer >= 1")
+    return workers
+
+
+# --------------------------------------------------------------------------------------
+# pieces
+# --------------------------------------------------------------------------------------
+def make_train_env(env_cfg: Mapping, transforms_cfg: Mapping, num_envs: int, seed: int,
+                   sampler, threads: int = 1):
+    """One collector worker's env: batched locomotion env -> sensor pipeline -> episode return."""
+    torch.set_num_threads(threads)
+    env = make_env({**env_cfg, "num_envs": num_envs}, seed=seed, task_sampler=sampler)
+    return TransformedEnv(env, sensor_pipeline(transforms_cfg)).append_transform(
+        RewardSum(in_keys=["reward"], out_keys=["episode_return"]))
+
+
+def make_collector(cfg: Mapping, actor, sampler, seed: int):
+    """torchrl collector over ``workers`` batched envs, each with num_envs / workers robots."""
+    workers = resolve_workers(cfg)
+    per_worker = cfg["env"]["num_envs"] // workers
+    frames = cfg["env"]["num_envs"] * cfg["algo"]["rollout_steps"]
+    threads = cfg["collector"]["threads_per_worker"]
+    env_fns = [functools.partial(make_train_env, cfg["env"], cfg["transforms"], per_worker,
+                                 seed + 1000 * w, sampler, threads) for w in range(workers)]
+    if workers == 1:
+        return Collector(env_fns[0](), actor, frames_per_batch=frames, total_frames=-1)
+    return MultiSyncCollector(env_fns, actor, frames_per_batch=frames, total_frames=-1,
+                              cat_results=0)
+
+
+def make_learner(cfg: Mapping, init_from: str | None):
+    from sparsevis.envs.batched import N_ACTIONS
+    from sparsevis.envs.task import PROPRIO_DIM
+
+    dims = {"proprio": PROPRIO_DIM, "rays": int(cfg["env"]["sensor"]["n_rays"])}
+    actor, critic, norm = build_actor_critic(cfg["policy"], dims, N_ACTIONS)
+    if init_from is not None:
+        src = load_policy(init_from)
+        if src.policy_cfg["obs_keys"] != cfg["policy"]["obs_keys"]:
+            raise ValueError(f"init_from={init_from!r} reads {src.policy_cfg['obs_keys']}, this "
+                             f"run's policy reads {cfg['policy']['obs_keys']}")
+        actor.load_state_dict(src.actor.state_dict())
+        critic.load_state_dict(src.critic.state_dict())
+    algo = cfg["algo"]
+    loss = ClipPPOLoss(actor, critic, clip_epsilon=algo["clip_epsilon"],
+                       entropy_coeff=algo["entropy_coeff"], critic_coeff=algo["critic_coeff"],
+                       loss_critic_type="l2", normalize_advantage=algo["normalize_advantage"])
+    gae = GAE(gamma=algo["gamma"], lmbda=algo["lmbda"], value_network=critic, average_gae=False)
+    optim = torch.optim.Adam(loss.parameters(), lr=algo["lr"])
+    return actor, critic, norm, loss, gae, optim
+
+
+def ppo_update(batch: TensorDict, loss, gae, optim, algo: Mapping, min_std: float, actor) -> dict:
+    """``epochs`` x (GAE on the whole batch, then ``minibatches`` clipped-PPO steps)."""
+    flat_size = batch.numel()
+    mb_size = flat_size // algo["minibatches"]
+    sums = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0}
+    log_std = action_std_parameter(actor)
+    for _ in range(algo["epochs"]):
+        with torch.no_grad():
+            gae(batch)  # advantages with the current critic, as torchrl's PPO recipe does
+        flat = batch.reshape(-1)
+        perm = torch.randperm(flat_size)
+        for k in range(algo["minibatches"]):
+            mb = flat[perm[k * mb_size:(k + 1) * mb_size]]
+            out = loss(mb)
+            total = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
+            optim.zero_grad()
+            total.backward()
+            torch.nn.utils.clip_grad_norm_(loss.parameters(), algo["max_grad_norm"])
+            optim.step()
+            with torch.no_grad():  # raisimGymTorch's floor: the std never drops below min_std
+                log_std.clamp_(min=math.log(min_std))
+            for key in sums:
+                sums[key] += float(out[key].detach())
+    n = algo["epochs"] * algo["minibatches"]
+    return {k: v / n for k, v in sums.items()}
+
+
+def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
+    nxt = batch.get("next")
+    done = nxt.get("done").squeeze(-1)
+    terminated = nxt.get("terminated").squeeze(-1)
+    ret = nxt.get("episode_return").squeeze(-1)[done]
+    steps = batch.numel()
+    stats = {
+        "episode_return": float(ret.mean()) if ret.numel() else float("nan"),
+        "episode_length": float(steps / max(int(done.sum()), 1)) if done.any() else float("nan"),
+        "falls_per_1k_steps": 1000.0 * float(terminated.sum()) / steps,
+        "success_rate": float(nxt.get("success").squeeze(-1)[done].float().mean()) if done.any() else float("nan"),
+    }
+    for key in ("torque", "joint_velocity", "orientation", "velocity", "heading"):
+        stats[f"reward_{key}"] = float(nxt.get(("reward_terms", key)).mean())
+    return stats
+
+
+# --------------------------------------------------------------------------------------
+# run directory, checkpoints, logs
+# --------------------------------------------------------------------------------------
+def git_commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              cwd=Path(__file__).parent, timeout=5).stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def rng_state() -> dict:
+    return {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}
+
+
+def set_rng_state(state: Mapping) -> None:
+    torch.set_rng_state(state["torch"])
+    np.random.set_state(state["numpy"])
+    random.setstate(state["python"])
+
+
+class CSVLog:
+    """Appends one row per iteration to ``train_log.csv`` (kept across resumes)."""
+
+    def __init__(self, path: Path, extra=None):
+        self.path, self.extra = path, extra
+        new = not path.exists()
+        self._file = open(path, "a", newline="")
+        self._writer = csv.DictWriter(self._file, fieldnames=LOG_COLUMNS)
+        if new:
+            self._writer.writeheader()
+
+    def write(self, row: Mapping) -> None:
+        self._writer.writerow({k: row.get(k, "") for k in LOG_COLUMNS})
+        self._file.flush()
+        if self.extra is not None:
+            for key, value in row.items():
+                if isinstance(value, (int, float)) and key != "iteration":
+                    self.extra.log_scalar(key, value, step=int(row["frames"]))
+
+    def close(self) -> None:
+        self._file.close()
+
+
+def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool) -> None:
+    """Refuse to start a new run where one exists; write the resolved config."""
+    if not resuming and ((run_dir / "checkpoints").exists() or (run_dir / "train_log.csv").exists()):
+        raise FileExistsError(f"run directory {str(run_dir)!r} already holds a run; continue it with "
+                              f"resume={str(run_dir)} or choose another run_dir=")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    name = "config.yaml" if not resuming else f"config.resume-{time.strftime('%Y%m%d-%H%M%S')}.yaml"
+    (run_dir / name).write_text(OmegaConf.to_yaml(OmegaConf.create(dict(cfg))))
+
+
+# --------------------------------------------------------------------------------------
+# the loop
+# --------------------------------------------------------------------------------------
+def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
+    """Train; returns the final counters. ``cfg`` is the composed config as plain dicts."""
+    run_dir = Path(run_dir)
+    resuming = cfg.get("resume") is not None
+    curriculum = check_config(cfg)
+    prepare_run_dir(run_dir, cfg, resuming)
+    torch.manual_seed(cfg["seed"])
+    np.random.seed(cfg["seed"])
+    random.seed(cfg["seed"])
+    actor, critic, norm, loss, gae, optim = make_learner(cfg, cfg.get("init_from"))
+    counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
+    if resuming:
+        ckpt = torch.load(run_dir / "checkpoints" / "last.pt", map_location="cpu", weights_only=False)
+        actor.load_state_dict(ckpt["policy"]["actor"])
+        critic.load_state_dict(ckpt["policy"]["critic"])
+        optim.load_state_dict(ckpt["optimizer"])
+        curriculum.load_state_dict(ckpt["curriculum"])
+        counters = dict(ckpt["counters"])
+        set_rng_state(ckpt["rng"])
+
+    extra_logger = None
+    if cfg["logger"]["backend"] != "csv":
+        from torchrl.record.loggers import get_logger  # late: pulls optional dependencies
+
+        extra_logger = get_logger(cfg["logger"]["backend"], logger_name=str(run_dir / "logs"),
+                                  experiment_name=run_dir.name, wandb_kwargs={"project": cfg["logger"]["project"]})
+    log = CSVLog(run_dir / "train_log.csv", extra_logger)
+    algo, env_cfg = cfg["algo"], cfg["env"]
+    min_std = float(cfg["policy"]["min_std"])
+    control_dt = float(env_cfg["control_dt"])
+    start_wall = time.time() - counters["wall_time_s"]
+    max_s = None if cfg.get("max_hours") is None else 3600.0 * float(cfg["max_hours"])
+
+    def save(path: Path, stage: str) -> None:
+        meta = {"stage": stage, "frames": counters["frames"], "iteration": counters["iteration"],
+                "wall_time_s": counters["wall_time_s"], "seed": cfg["seed"], "commit": git_commit(),
+                "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in curriculum.history]}
+        payload = policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta)
+        if path.name.startswith("stage_"):
+            atomic_save(payload, path)
+            return
+        atomic_save({"policy": payload, "optimizer": optim.state_dict(), "curriculum": curriculum.state_dict(),
+                     "counters": dict(counters), "rng": rng_state(), "config": dict(cfg)}, path)
+
+    progress = None
+    if cfg.get("progress", True):
+        from tqdm import tqdm
+
+        progress = tqdm(total=cfg.get("total_frames"), initial=counters["frames"], unit="frames",
+                        dynamic_ncols=True)
+    stop = False
+    while not curriculum.finished and not stop:
+        stage = curriculum.current_stage.name
+        collector = make_collector(cfg, actor, curriculum.current_sampler(), cfg["seed"] + counters["iteration"])
+        t_collect = time.perf_counter()
+        try:
+            for batch in collector:
+                collect_s = time.perf_counter() - t_collect
+                t_update = time.perf_counter()
+                losses = ppo_update(batch, loss, gae, optim, algo, min_std, actor)
+                # Statistics after the update: the batch's log-probs were taken under the old ones.
+                norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
+                collector.update_policy_weights_()
+                update_s = time.perf_counter() - t_update
+                frames = batch.numel()
+                counters["iteration"] += 1
+                counters["frames"] += frames
+                counters["wall_time_s"] = time.time() - start_wall
+                noise = policy_noise(actor, min_std)
+                row = {"iteration": counters["iteration"], "frames": counters["frames"], "stage": stage,
+                       "stage_frames": curriculum.frames_in_stage + frames,
+                       "policy_loss": losses["loss_objective"] + losses["loss_entropy"],
+                       "value_loss": losses["loss_critic"], "entropy_loss": losses["loss_entropy"],
+                       "policy_noise": noise, "fps": frames / (collect_s + update_s),
+                       "real_time_factor": frames * control_dt / (collect_s + update_s),
+                       "collect_s": collect_s, "update_s": update_s,
+                       "wall_time_s": counters["wall_time_s"], **batch_statistics(batch, control_dt)}
+                log.write(row)
+                if progress is not None:
+                    progress.update(frames)
+                    progress.set_postfix(stage=stage, ret=f"{row['episode_return']:.1f}", noise=f"{noise:.3f}",
+                                         fps=f"{row['fps']:.0f}", rtf=f"{row['real_time_factor']:.0f}x")
+                ended = curriculum.observe(noise, frames)
+                if ended:
+                    save(run_dir / "checkpoints" / f"stage_{stage}.pt", stage)
+                    curriculum.advance()
+                out_of_budget = ((cfg.get("total_frames") is not None and counters["frames"] >= cfg["total_frames"])
+                                 or (max_s is not None and counters["wall_time_s"] >= max_s))
+                if ended or out_of_budget or counters["iteration"] % cfg["checkpoint_every"] == 0:
+                    save(run_dir / "checkpoints" / "last.pt", stage)
+                if out_of_budget:
+                    stop = True
+                if ended or stop:
+                    break
+                t_collect = time.perf_counter()
+        finally:
+            collector.shutdown()
+    save(run_dir / "checkpoints" / "last.pt", curriculum.current_stage.name if not curriculum.finished else "done")
+    log.close()
+    if progress is not None:
+        progress.close()
+    return counters
+
+
+def main() -> None:
+    import hydra
+    from hydra.core.hydra_config import HydraConfig
+
+    @hydra.main(config_path="pkg://sparsevis.conf", config_name="train", version_base="1.3")
+    def _app(cfg: DictConfig) -> None:
+        plain = to_container(cfg)
+        train(plain, HydraConfig.get().runtime.output_dir)
+
+    _app()
+
+
+if __name__ == "__main__":
+    main()
