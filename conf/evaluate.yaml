@@ -2,18 +2,14 @@
 # See sparsevis/evaluate.py and sparsevis/evaluation/runner.py.
 defaults:
   - env: paper           # the env for policy=scripted; a checkpoint brings its own env config
+  - transforms: paper    # the sensor pipeline for policy=scripted; a checkpoint brings its own
+  - policy: checkpoint   # checkpoint | scripted (conf/study/_eval/policy/, see hydra.searchpath)
   - scenario: null       # scenario=NAME: a file of conf/scenario/ (mounted at `scenario`)
   - study: null          # study=NAME: a file of conf/study/ (mounted at `study`)
   - _self_
   - override hydra/job_logging: stdout
 
 checkpoint: null         # policy file or run directory (sparsevis.policy.load_policy)
-policy: checkpoint       # checkpoint | scripted (no checkpoint: conf env + paper sensor defaults)
-scripted:                # the scripted controller (sparsevis/evaluation/scripted.py)
-  gait: stand            # stand (nominal pose) | trot (open-loop diagonal trot)
-  frequency: 2.5         # Hz, trot
-  hip_amplitude: 0.15    # rad, trot HFE swing (forward in swing)
-  knee_amplitude: 0.4    # rad, trot KFE flexion in swing
 
 only: null               # run only these scenarios of the study (list of names)
 
@@ -36,13 +32,9 @@ yaw_lead: null
 goal: null
 terrain_params: null
 
-# Sensor-pipeline overrides applied last (null: keep); same keys as
-# sparsevis.transforms.DEFAULT_SENSOR_CONFIG, e.g. transforms.noise.std=0.03.
-transforms:
-  ray_key: null
-  clip: {low: null, high: null}
-  noise: {std: null, reclip: null, enabled: null}
-  ablation: {rays: null, mask: null, fill: null, p: null, resample: null}
+# Command-line env.* and transforms.* overrides (e.g. transforms.noise.std=0.03) apply to
+# the checkpoint's env / sensor configs too, and transforms.* ones after the scenario's
+# noise and ablation (see sparsevis/evaluation/runner.py).
 
 plots: true              # PNG figures (plots.py)
 plot_opts: {width: 1200, height: 900, dpi: 150}
@@ -60,6 +52,8 @@ video_opts:
   elevation: -20.0       # deg
 
 hydra:
+  searchpath:
+    - pkg://sparsevis.conf.study._eval   # the `policy` options checkpoint and scripted
   output_subdir: null    # Hydra writes nothing into the results; we write config.yaml
   run:
     dir: .

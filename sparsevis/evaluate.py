@@ -27,16 +27,15 @@ import hydra  # noqa: E402
 from omegaconf import DictConfig  # noqa: E402
 
 
-def _hydra_context() -> tuple[dict, list[str], list[str], str | None]:
-    """(group choices, env.* overrides, all task overrides, multirun job output dir or None)."""
+def _hydra_context() -> tuple[dict, list[str], str | None]:
+    """(group choices, command-line task overrides, multirun job output dir or None)."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
     hc = HydraConfig.get()
     task = list(hc.overrides.task)
-    env = [o[len("env."):] for o in task if o.startswith("env.")]
     job_dir = hc.runtime.output_dir if hc.mode == RunMode.MULTIRUN else None
-    return dict(hc.runtime.choices), env, task, job_dir
+    return dict(hc.runtime.choices), task, job_dir
 
 
 @hydra.main(config_path="pkg://sparsevis.conf", config_name="evaluate", version_base="1.3")
@@ -44,11 +43,10 @@ def main(cfg: DictConfig) -> None:
     from sparsevis.evaluation.runner import evaluate
     from sparsevis.evaluation.scenarios import EvaluationError
 
-    choices, env_overrides, overrides, job_dir = _hydra_context()
+    choices, overrides, job_dir = _hydra_context()
     out = cfg.out if cfg.out is not None else job_dir
     try:
-        result = evaluate(cfg, choices, env_overrides=env_overrides if cfg.policy == "checkpoint" else (),
-                          out=out, overrides=overrides)
+        result = evaluate(cfg, choices, overrides=overrides, out=out)
     except EvaluationError as err:
         print(f"sparsevis.evaluate: error: {err}", file=sys.stderr)
         sys.exit(2)

@@ -57,6 +57,7 @@ __all__ = [
     "ratio_row",
     "first_crossing_time",
     "planar_distance",
+    "summarise_stats",
 ]
 
 #: Error terms and the proprio index they are read from; ``yaw`` is converted to degrees.
@@ -94,15 +95,7 @@ def error_stats(errors: Sequence[float] | np.ndarray) -> ErrorStats:
         return ErrorStats.empty()
     if not np.isfinite(e).all():
         raise ValueError("error_stats: the sample holds non-finite values")
-    mean = float(e.mean())
-    mse = float(np.mean(e * e))
-    return ErrorStats(int(e.size), mse, mean, _std(mse, mean, e))
-
-
-def _std(mse: float, mean: float, e: np.ndarray | None = None) -> float:
-    if e is not None:
-        return float(e.std())
-    return math.sqrt(max(mse - mean * mean, 0.0))
+    return ErrorStats(int(e.size), float(np.mean(e * e)), float(e.mean()), float(e.std()))
 
 
 def pool(stats: Iterable[ErrorStats]) -> ErrorStats:
@@ -112,9 +105,13 @@ def pool(stats: Iterable[ErrorStats]) -> ErrorStats:
         return ErrorStats.empty()
     n = np.array([s.n for s in stats], dtype=np.float64)
     total = float(n.sum())
-    mean = float(np.dot(n, [s.mean for s in stats]) / total)
+    means = np.array([s.mean for s in stats])
+    stds = np.array([s.std for s in stats])
+    mean = float(np.dot(n, means) / total)
     mse = float(np.dot(n, [s.mse for s in stats]) / total)
-    return ErrorStats(int(total), mse, mean, _std(mse, mean))
+    # within- plus between-sample variance: exact, and stable where mse ~ mean**2
+    var = float(np.dot(n, stds**2 + (means - mean) ** 2) / total)
+    return ErrorStats(int(total), mse, mean, math.sqrt(max(var, 0.0)))
 
 
 def counted_steps(lengths: Sequence[int] | np.ndarray, n_steps: int, control_dt: float,

@@ -134,20 +134,53 @@ def policy_name_of(checkpoint: str) -> str:
     return f"{parent}-{p.stem}" if parent else p.stem
 
 
-def resolve_policy(cfg: Mapping, env_overrides: Sequence[str] = ()):
-    """(policy, base env config, base transforms config, policy name, info dict)."""
-    mode = cfg.get("policy", "checkpoint")
+def _override_keys(overrides: Sequence[str], prefix: str) -> list[str]:
+    """Dotted keys below ``prefix.`` that the command-line ``overrides`` set."""
+    keys = []
+    for o in overrides:
+        key = o.split("=", 1)[0].lstrip("+~")
+        if key.startswith(prefix + "."):
+            keys.append(key[len(prefix) + 1:])
+    return keys
+
+
+def command_line_values(cfg: Mapping, overrides: Sequence[str], prefix: str) -> dict:
+    """The values (as composed in ``cfg``) of the ``prefix.*`` keys the overrides set, nested."""
+    root = OmegaConf.create(to_container(cfg))
+    out = OmegaConf.create({})
+    for key in _override_keys(overrides, prefix):
+        value = OmegaConf.select(root, f"{prefix}.{key}", throw_on_missing=False)
+        OmegaConf.update(out, key, value, force_add=True)
+    return to_container(out)
+
+
+def _merge_values(base: Mapping, update: Mapping) -> dict:
+    merged = OmegaConf.merge(OmegaConf.create(to_container(base)), OmegaConf.create(update))
+    return OmegaConf.to_container(merged, resolve=True)
+
+
+def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
+    """(policy, base env config, base transforms config, policy name, info dict).
+
+    ``policy=scripted``: the config's ``env`` and ``transforms``. ``policy=checkpoint``: the
+    checkpoint's, with the command line's ``env.*`` overrides applied.
+    """
+    pcfg = to_container(cfg.get("policy")) or {}
+    mode = pcfg.get("kind") if isinstance(pcfg, Mapping) else None
     if mode not in POLICY_MODES:
-        raise EvaluationError(f"policy={mode!r}; allowed: {list(POLICY_MODES)}")
+        raise EvaluationError(f"policy={pcfg.get('name', pcfg) if isinstance(pcfg, Mapping) else pcfg!r} "
+                              f"is not an evaluation policy; allowed: policy=checkpoint (with "
+                              f"checkpoint=PATH) or policy=scripted")
     if mode == "scripted":
         from sparsevis.evaluation.scripted import ScriptedPolicy
 
         env_cfg = to_container(cfg["env"])
         try:
-            policy = ScriptedPolicy.from_config(to_container(cfg.get("scripted") or {}), env_cfg)
-        except ValueError as err:
-            raise EvaluationError(str(err)) from err
-        return policy, env_cfg, None, policy.name, {"policy": policy.name, "checkpoint": None}
+            policy = ScriptedPolicy.from_config(pcfg, env_cfg)
+        except (ValueError, KeyError) as err:
+            raise EvaluationError(f"policy=scripted: {err}") from err
+        return (policy, env_cfg, to_container(cfg.get("transforms")), policy.name,
+                {"policy": policy.name, "checkpoint": None})
     ckpt = cfg.get("checkpoint")
     if not ckpt:
         raise EvaluationError("policy=checkpoint needs checkpoint=PATH (a policy file or run "
@@ -161,9 +194,9 @@ def resolve_policy(cfg: Mapping, env_overrides: Sequence[str] = ()):
     except (ValueError, KeyError, TypeError, RuntimeError) as err:
         raise EvaluationError(f"incompatible checkpoint {ckpt!r}: {err}") from err
     env_cfg = to_container(policy.env_cfg)
-    if env_overrides:
-        merged = OmegaConf.merge(OmegaConf.create(env_cfg), OmegaConf.from_dotlist(list(env_overrides)))
-        env_cfg = OmegaConf.to_container(merged, resolve=True)
+    env_update = command_line_values(cfg, overrides, "env")
+    if env_update:
+        env_cfg = _merge_values(env_cfg, env_update)
     info = {"policy": "checkpoint", "checkpoint": os.path.abspath(policy.path),
             "meta": to_container(policy.meta)}
     return policy, env_cfg, to_container(policy.transforms_cfg), policy_name_of(ckpt), info
@@ -241,25 +274,30 @@ def _save_trajectories(path: str, eps) -> None:
         start_pos=eps.start_pos, command=eps.command, goal_x=eps.goal_x, start_x=eps.start_x)
 
 
-def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, env_overrides: Sequence[str] = (),
-             out: str | None = None, overrides: Sequence[str] = (),
-             log: Callable[[str], None] = print) -> dict[str, Any]:
-    """Run an evaluation from a composed ``conf/evaluate.yaml`` config and its group
-    ``choices`` (``compose_evaluate``); returns ``{"out", "summaries", "files", "table"}``.
-    Raises ``EvaluationError`` before any simulation for bad input."""
+def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[str] = (),
+             out: str | None = None, log: Callable[[str], None] = print) -> dict[str, Any]:
+    """Run an evaluation from a composed ``conf/evaluate.yaml`` config, its group ``choices``
+    and the command-line ``overrides`` it was composed with (``compose_evaluate``); returns
+    ``{"out", "summaries", "files", "table"}``. Raises ``EvaluationError`` before any
+    simulation for bad input.
+
+    Sensor config of a scenario: the base (checkpoint's, or ``cfg.transforms`` for
+    ``policy=scripted``), then the scenario's noise and ablation, then the command line's
+    ``transforms.*`` values (so ``transforms.noise.std=0.03`` wins over the scenario)."""
     from sparsevis.evaluation import plots, tables
     from sparsevis.evaluation.rollout import run_scenario
     from sparsevis.evaluation.video import write_mp4
 
     cfg_plain = to_container(cfg)
     study = resolve_study(cfg_plain, choices)
-    policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, env_overrides)
+    policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
     check_out(out, bool(cfg_plain.get("overwrite", False)))
     batch_envs = int(cfg_plain.get("batch_envs", 60))
     if batch_envs < 1:
         raise EvaluationError(f"batch_envs={batch_envs} must be >= 1")
-    configs = _validate_configs(study, env_base, transforms_base, cfg_plain.get("transforms"), batch_envs)
+    configs = _validate_configs(study, env_base, transforms_base,
+                                command_line_values(cfg_plain, overrides, "transforms"), batch_envs)
     video_on = bool(cfg_plain.get("video", False))
     vopts = dict(cfg_plain.get("video_opts") or {})
     video_names = vopts.pop("scenarios", None) or [study.scenarios[0].name]

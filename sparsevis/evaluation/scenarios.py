@@ -342,13 +342,6 @@ def env_config(scenario: Scenario, base_env_cfg: Mapping, num_envs: int) -> dict
     return cfg
 
 
-def _drop_none(d: Any) -> Any:
-    if isinstance(d, Mapping):
-        out = {k: _drop_none(v) for k, v in d.items() if v is not None}
-        return {k: v for k, v in out.items() if not (isinstance(v, dict) and not v)}
-    return d
-
-
 def _merge(base: dict, update: Mapping) -> dict:
     for k, v in update.items():
         if isinstance(v, Mapping) and isinstance(base.get(k), Mapping):
@@ -363,8 +356,8 @@ def transforms_config(scenario: Scenario, base_transforms_cfg: Mapping | None,
     """The sensor-pipeline config of ``scenario``.
 
     ``base_transforms_cfg`` (the checkpoint's; ``None``: the paper's defaults) with the
-    scenario's noise and a deterministic ablation of ``scenario.ablate``, then the non-null
-    values of ``overrides`` (the command line's ``transforms.*``) on top.
+    scenario's noise and a deterministic ablation of ``scenario.ablate``, then ``overrides``
+    (the values the command line set with ``transforms.*``) on top.
     """
     from sparsevis.transforms import DEFAULT_SENSOR_CONFIG
 
@@ -372,5 +365,5 @@ def transforms_config(scenario: Scenario, base_transforms_cfg: Mapping | None,
     cfg["noise"] = {**cfg["noise"], "std": float(scenario.noise_std)}
     cfg["ablation"] = {**cfg["ablation"], "rays": list(scenario.ablate), "mask": None, "p": 0.0}
     if overrides:
-        cfg = _merge(cfg, _drop_none(to_container(overrides)))
+        cfg = _merge(cfg, to_container(overrides))
     return cfg

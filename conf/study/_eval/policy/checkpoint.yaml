@@ -1,0 +1,3 @@
+# python -m sparsevis.evaluate policy=checkpoint checkpoint=PATH (the default): the policy,
+# its env config and its sensor pipeline come from the checkpoint (sparsevis.policy).
+kind: checkpoint

@@ -1,0 +1,180 @@
+"""End-to-end evaluation runs with the scripted controller (few, short episodes)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+
+import imageio.v3 as iio
+import matplotlib.image as mpimg
+import pytest
+import torch
+
+from conftest import SMALL
+from sparsevis.evaluation import tables
+from sparsevis.evaluation.scenarios import EvaluationError
+
+TABLE3 = ["Task", "Success Rate", "v\u0304x [m/s]", "v\u0304y [m/s]", "\u03c8\u0304 [deg]"]
+TABLE4 = ["Exteroceptive Noise \u03c3n [m]", "Success Rate", "Ratio v\u0304x [-]", "Ratio v\u0304y [-]",
+          "Ratio \u03c8\u0304 [-]"]
+TABLE5 = ["Terrain", "Success Rate"]
+
+
+def _read(path):
+    with open(path) as f:
+        return f.read()
+
+
+def _csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_standing_on_flat_ground_table3(evaluate_with):
+    result, out = evaluate_with("policy=scripted", "scenario=flat_vx05", *SMALL)
+    md = _read(os.path.join(out, "table.md"))
+    assert tables.parse_header(md) == TABLE3
+    episodes = _csv(os.path.join(out, "scenarios", "flat_vx05", "episodes.csv"))
+    assert len(episodes) == 3 and all(e["success"] == "True" and e["end_reason"] == "time_limit" for e in episodes)
+    row = result["summaries"]["flat_vx05"]
+    # Standing still under a 0.5 m/s command: the forward error is ~0.5 m/s at every step.
+    assert row["success_rate"] == 1.0 and row["fall_rate"] == 0.0
+    assert row["vx_mean"] == pytest.approx(0.5, abs=0.02)
+    assert row["vx_mse"] == pytest.approx(0.25, abs=0.02)
+    assert abs(row["vy_mean"]) < 0.02 and abs(row["yaw_mean"]) < 1.0
+    # counted: steps k with t = (k + 1) * 0.01 s > 1 s, i.e. all but the first 100 of each episode
+    lengths = [round(float(e["time_s"]) / 0.01) for e in episodes]
+    assert min(lengths) >= 150 and row["vx_n"] == sum(n - 100 for n in lengths)
+    summary = json.loads(_read(os.path.join(out, "summary.json")))
+    assert summary["layout"] == "table3" and summary["rows"][0]["scenario"] == "flat_vx05"
+    assert "| Flat ground, vx = 0.5, vy = 0 | 100% | 0.25, 0.50 \u00b1 0.00 |" in md
+
+
+def test_table4_ratios_are_one_for_a_controller_that_ignores_the_rays(evaluate_with):
+    result, out = evaluate_with("policy=scripted", "policy.gait=trot", "study=table4",
+                                "only=[stairs_v06_noise015]", *SMALL)
+    md = _read(os.path.join(out, "table.md"))
+    assert tables.parse_header(md) == TABLE4
+    assert set(result["summaries"]) == {"stairs_v06_noise015", "stairs_v06"}
+    row = result["summaries"]["stairs_v06_noise015"]
+    for t in ("vx", "vy", "yaw"):
+        for k in ("mse", "mean", "std"):
+            assert row[f"ratio_{t}_{k}"] == pytest.approx(1.0, rel=1e-6)
+    rays = json.loads(_read(os.path.join(out, "summary.json")))["rows"]
+    assert {r["scenario"]: r["noise_std"] for r in rays} == {"stairs_v06_noise015": 0.15, "stairs_v06": 0.0}
+    assert "| 0.15 | 0% | 1.00, 1.00 \u00b1 1.00 |" in md
+
+
+def test_table5_layout_and_a_course_that_standing_cannot_pass(evaluate_with):
+    result, out = evaluate_with("policy=scripted", "study=table5", "only=[alt_stairs_first_v06_noise003]",
+                                *SMALL)
+    assert tables.parse_header(_read(os.path.join(out, "table.md"))) == TABLE5
+    assert result["summaries"]["alt_stairs_first_v06_noise003"]["success_rate"] == 0.0
+    (ep,) = _csv(os.path.join(out, "scenarios", "alt_stairs_first_v06_noise003", "episodes.csv"))[:1]
+    assert ep["terrain"] == "alternating_stairs" and float(ep["goal_x"]) > float(ep["start_x"]) > 0
+
+
+def test_plots_and_video_are_valid_files(evaluate_with):
+    result, out = evaluate_with("policy=scripted", "policy.gait=trot", "scenario=stairs_v06", "video=true",
+                                "repetitions=2", "episode_length_s=1.0", "video_opts.frame_every=5",
+                                "plot_opts.width=640", "plot_opts.height=480", "plot_opts.dpi=80")
+    sdir = os.path.join(out, "scenarios", "stairs_v06")
+    for png in (os.path.join(sdir, "velocities.png"), os.path.join(sdir, "joints.png"),
+                os.path.join(out, "success.png")):
+        assert mpimg.imread(png).shape[:2] == (480, 640)
+    (ep, _) = _csv(os.path.join(sdir, "episodes.csv"))
+    steps = round(float(ep["time_s"]) / 0.01)
+    frames = iio.imread(os.path.join(sdir, "video.mp4"), plugin="pyav") if False else \
+        iio.imread(os.path.join(sdir, "video.mp4"))
+    assert frames.shape == (1 + steps // 5, 240, 320, 3)
+    assert frames.std() > 5  # a rendered scene, not a blank frame
+    assert "scenarios/stairs_v06/video.mp4" in result["files"]
+
+
+def test_an_earlier_result_is_not_overwritten(evaluate_with, monkeypatch, tmp_path):
+    out = tmp_path / "res"
+    evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=1", "episode_length_s=0.5",
+                  "plots=false", out=out)
+    before = _read(out / "summary.csv")
+
+    def no_simulation(*a, **k):
+        raise AssertionError("simulated although the output must be refused first")
+
+    import sparsevis.evaluation.rollout as rollout
+
+    monkeypatch.setattr(rollout, "run_scenario", no_simulation)
+    with pytest.raises(EvaluationError, match="already holds a result.*overwrite=true"):
+        evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=2", out=out)
+    assert _read(out / "summary.csv") == before
+    monkeypatch.undo()
+    result, _ = evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=2",
+                              "episode_length_s=0.5", "plots=false", "overwrite=true", out=out)
+    assert result["summaries"]["flat_vx05"]["episodes"] == 2
+    assert not (out / "scenarios" / "flat_vx05" / "velocities.png").exists()
+
+
+@pytest.fixture
+def no_simulation(monkeypatch):
+    import sparsevis.envs as envs
+    import sparsevis.evaluation.rollout as rollout
+
+    def fail(*a, **k):
+        raise AssertionError("simulation started before the checkpoint was checked")
+
+    monkeypatch.setattr(rollout, "run_scenario", fail)
+    monkeypatch.setattr(envs, "make_env", fail)
+
+
+def test_missing_checkpoint_is_a_clear_error_before_simulation(evaluate_with, no_simulation, tmp_path):
+    with pytest.raises(EvaluationError, match="checkpoint not found.*nope.pt"):
+        evaluate_with("checkpoint=" + str(tmp_path / "nope.pt"), "scenario=stairs_v06", out=tmp_path / "o")
+    assert not (tmp_path / "o").exists()
+    with pytest.raises(EvaluationError, match="needs checkpoint=PATH"):
+        evaluate_with("scenario=stairs_v06", out=tmp_path / "o")
+
+
+def test_incompatible_checkpoint_is_a_clear_error_before_simulation(evaluate_with, no_simulation, tmp_path):
+    path = tmp_path / "foreign.pt"
+    torch.save({"state_dict": {}}, path)
+    with pytest.raises(EvaluationError, match="incompatible checkpoint.*not a sparsevis policy"):
+        evaluate_with(f"checkpoint={path}", "scenario=stairs_v06", out=tmp_path / "o")
+    path.write_text("not a torch file")
+    with pytest.raises(EvaluationError, match="incompatible checkpoint"):
+        evaluate_with(f"checkpoint={path}", "scenario=stairs_v06", out=tmp_path / "o")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_policy_file_is_evaluated_deterministically(evaluate_with, tmp_path):
+    from sparsevis.config import to_container
+    from sparsevis.envs.batched import N_ACTIONS
+    from sparsevis.envs.task import PROPRIO_DIM
+    from sparsevis.evaluation.runner import compose_evaluate
+    from sparsevis.policy import build_actor_critic, policy_payload
+
+    cfg, _ = compose_evaluate(["policy=scripted"])
+    env_cfg, t_cfg = to_container(cfg.env), to_container(cfg.transforms)
+    policy_cfg = {"obs_keys": ["proprio", "rays"], "hidden": [16], "init_std": 1.0, "min_std": 0.2}
+    torch.manual_seed(0)
+    actor, critic, _ = build_actor_critic(policy_cfg, {"proprio": PROPRIO_DIM, "rays": 11}, N_ACTIONS)
+    path = tmp_path / "run7" / "policy.pt"
+    path.parent.mkdir()
+    torch.save(policy_payload(actor, critic, policy_cfg, env_cfg, t_cfg, {"stage": "test"}), path)
+    runs = [evaluate_with(f"checkpoint={path}", "scenario=stairs_v06", "repetitions=2",
+                          "episode_length_s=1.3", "plots=false", "env.termination.max_tilt=1.5",
+                          out=tmp_path / f"o{i}")[0] for i in range(2)]
+    a, b = (r["summaries"]["stairs_v06"] for r in runs)
+    assert a["vx_mean"] == b["vx_mean"] and a["yaw_mse"] == b["yaw_mse"]
+    manifest = json.loads(_read(tmp_path / "o0" / "evaluation.json"))
+    assert manifest["checkpoint"] == str(path) and manifest["meta"] == {"stage": "test"}
+    env_used = _read(tmp_path / "o0" / "scenarios" / "stairs_v06" / "env.yaml")
+    assert "max_tilt: 1.5" in env_used  # command-line env.* overrides reach the checkpoint's env
+
+
+def test_default_output_dir_is_named_after_checkpoint_and_study():
+    from sparsevis.evaluation.runner import default_out, policy_name_of
+    from sparsevis.evaluation.scenarios import load_study
+
+    assert policy_name_of("runs/r1/checkpoints/last.pt") == "r1-last"
+    assert policy_name_of("runs/r1/policy.pt") == "r1-policy"
+    assert default_out("r1-last", load_study("table3")) == os.path.join("results/eval", "r1-last", "table3")

@@ -1,0 +1,66 @@
+"""Figures: exact pixel sizes, bands over ragged episodes, training logs in both layouts."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import matplotlib.image as mpimg
+import numpy as np
+import pytest
+
+from sparsevis.evaluation import plots
+
+
+def test_band_ignores_episodes_that_have_ended():
+    v = np.array([[1.0, 2.0, 3.0], [3.0, 4.0, np.nan]])
+    mean, std, count = plots.mean_std_band(v)
+    assert mean.tolist() == [2.0, 3.0, 3.0] and std.tolist() == [1.0, 1.0, 0.0]
+    assert count.tolist() == [2, 2, 1]
+
+
+def test_velocity_plot_has_the_requested_size(tmp_path):
+    t = np.arange(1, 201) * 0.01
+    rng = np.random.default_rng(0)
+    series = [{"label": f"vx = {v}", "t": t, "vx": v + 0.1 * rng.standard_normal((5, 200)),
+               "vy": 0.1 * rng.standard_normal((5, 200)), "height": 0.45 + 0.01 * rng.standard_normal((5, 200)),
+               "t_reach": 1.2} for v in (0.4, 0.6)]
+    path = plots.plot_velocities(series, str(tmp_path / "v.png"), width=800, height=600, dpi=100)
+    assert mpimg.imread(path).shape[:2] == (600, 800)
+
+
+def _write_wide_log(path, stages=("warmup", "alpha")):
+    # The training engineer's train_log.csv has more columns; only these are read.
+    cols = ["iteration", "frames", "stage", "episode_return", "episode_length", "policy_loss", "policy_noise"]
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(cols)
+        for i in range(20):
+            w.writerow([i, (i + 1) * 6400, stages[i // 10], i * 1.5, 400, 0.1 - i * 0.001, 1.0 - i * 0.03])
+
+
+def test_training_log_wide_csv_and_fig5(tmp_path):
+    run = tmp_path / "run1"
+    run.mkdir()
+    _write_wide_log(run / "train_log.csv")
+    log = plots.read_training_log(str(run))
+    assert log["frames"][-1] == 128000 and log["stage"][10] == "alpha"
+    assert log["policy_noise"][0] == pytest.approx(1.0)
+    path = plots.plot_training([str(run), str(run)], str(tmp_path / "fig5.png"), width=900, height=900, dpi=100)
+    assert mpimg.imread(path).shape[:2] == (900, 900)
+
+
+def test_training_log_torchrl_csvlogger_layout(tmp_path):
+    scalars = tmp_path / "run2" / "exp" / "scalars"
+    scalars.mkdir(parents=True)
+    for name, values in (("episode_return", [1.0, 2.0, 3.0]), ("policy_noise", [0.9, 0.8, 0.7])):
+        (scalars / f"{name}.csv").write_text("".join(f"{(i + 1) * 100},{v}\n" for i, v in enumerate(values)))
+    log = plots.read_training_log(str(tmp_path / "run2"))
+    assert log["frames"].tolist() == [100, 200, 300]
+    assert log["episode_return"].tolist() == [1.0, 2.0, 3.0]
+    assert all(math.isnan(x) for x in log["policy_loss"])
+
+
+def test_missing_training_log_names_the_expected_layouts(tmp_path):
+    with pytest.raises(FileNotFoundError, match="frames.*episode_return"):
+        plots.read_training_log(str(tmp_path))

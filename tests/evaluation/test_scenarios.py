@@ -1,0 +1,154 @@
+"""Every scenario and study config composes, matches the paper, and builds its environment."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hydra.errors import MissingConfigException
+from torchrl.envs import TransformedEnv
+
+from sparsevis.envs import make_env
+from sparsevis.envs.terrain import generate_terrain_from_config
+from sparsevis.evaluation.runner import compose_evaluate, resolve_study
+from sparsevis.evaluation.scenarios import (
+    EvaluationError,
+    available_scenarios,
+    available_studies,
+    env_config,
+    load_scenario,
+    load_study,
+    transforms_config,
+)
+from sparsevis.transforms import sensor_pipeline
+
+# The paper's test conditions, written out here independently of conf/scenario.
+TABLE3 = [("stairs", 0.8, 0.0), ("stairs", 0.6, 0.0), ("stairs", 0.4, 0.0),
+          ("ramp", 0.8, 0.0), ("ramp", 0.6, 0.0), ("ramp", 0.4, 0.0),
+          ("step", 0.8, 0.0), ("step", 0.6, 0.0), ("step", 0.4, 0.0),
+          ("flat", 0.7, 0.0), ("flat", -0.7, 0.0), ("flat", 0.5, 0.0), ("flat", -0.5, 0.0),
+          ("flat", 0.0, 0.3), ("flat", 0.0, -0.3), ("flat", 0.3, 0.3), ("flat", -0.5, -0.3)]
+TABLE4_NOISE = [0.01, 0.03, 0.07, 0.11, 0.15]
+TABLE5 = [("barriers", "end"), ("ditches", "end"), ("alternating_stairs", "end"),
+          ("alternating_stairs", "first_block")]
+SCENARIOS = available_scenarios()
+
+
+def test_there_are_scenarios_and_the_five_studies():
+    assert len(SCENARIOS) >= 17 + 5 + 4 + 1
+    assert set(available_studies()) >= {"table3", "table4", "table5", "ablation", "turning"}
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_scenario_composes_and_builds_its_env(name):
+    cfg, choices = compose_evaluate(["policy=scripted", f"scenario={name}"])
+    assert choices["scenario"] == name
+    (s,) = resolve_study(cfg, choices).scenarios
+    assert s.name == name and s.repetitions == 60
+    ecfg = env_config(s, cfg.env, num_envs=1)
+    env = TransformedEnv(make_env(ecfg, seed=0), sensor_pipeline(transforms_config(s, cfg.transforms)))
+    try:
+        td = env.reset()
+        assert env.base_env.tasks[0].terrain.kind == s.terrain
+        assert td["task", "command"][0, :2].tolist() == pytest.approx([s.vx, s.vy])
+        rays = td["rays"]
+        assert bool(((rays >= 0.1) & (rays <= 8.0)).all())  # the clipped sensor range
+        for r in s.ablate:
+            assert rays[0, r - 1].item() == pytest.approx(0.1)
+        td["action"] = env.action_spec.zero()
+        out = env.step(td)["next"]
+        assert not out["done"].any()
+    finally:
+        env.close()
+
+
+def test_table3_scenarios_are_the_papers_rows_in_order():
+    study = load_study("table3")
+    assert study.layout == "table3"
+    assert [(s.terrain, s.vx, s.vy) for s in study.scenarios] == TABLE3
+    for s in study.scenarios:
+        assert s.noise_std == 0.0 and s.ablate == () and s.yaw_lead is None
+        if s.terrain in ("stairs",):
+            assert list(s.terrain_params["riser"]) == [0.10, 0.20]
+        if s.terrain == "step":
+            assert list(s.terrain_params["height"]) == [0.10, 0.20]
+        if s.terrain == "ramp":
+            assert list(s.terrain_params["slope_deg"]) == [5.0, 11.0]
+        if s.terrain == "flat":
+            assert s.episode_length_s == 10.0
+
+
+def test_table4_is_stairs_06_with_the_papers_noise_levels_and_reference():
+    study = load_study("table4")
+    assert study.reference == "stairs_v06" and study.layout == "table4"
+    rows = [study.scenario(n) for n in study.rows]
+    assert [s.noise_std for s in rows] == TABLE4_NOISE
+    assert all((s.terrain, s.vx, s.vy) == ("stairs", 0.6, 0.0) for s in rows)
+    ref = study.scenario("stairs_v06")
+    assert ref.noise_std == 0.0 and "stairs_v06" not in study.rows
+
+
+def test_table5_is_unseen_terrains_at_06_with_3cm_noise():
+    study = load_study("table5")
+    assert [(s.terrain, s.goal) for s in study.scenarios] == TABLE5
+    assert all(s.vx == 0.6 and s.vy == 0.0 and s.noise_std == 0.03 for s in study.scenarios)
+
+
+def test_ablation_study_covers_every_ray_alone_and_8_to_11_on_every_seen_terrain():
+    study = load_study("ablation")
+    variants = {}
+    for s in study.scenarios:
+        if s.base is not None:
+            variants.setdefault(s.base, set()).add(s.ablate)
+    expected = {(r,) for r in range(1, 12)} | {(8, 9, 10, 11)}
+    assert {study.scenario(b).terrain for b in variants} == {"flat", "step", "ramp", "stairs"}
+    assert all(v == expected for v in variants.values())
+    assert study.scenario("stairs_v06_ablate8-11").ablate == (8, 9, 10, 11)
+    assert study.scenario("stairs_v06").ablate == ()
+
+
+def test_turning_keeps_psi_ref_03_rad_ahead():
+    study = load_study("turning")
+    assert study.scenarios and all(s.yaw_lead == 0.3 and s.terrain == "flat" for s in study.scenarios)
+
+
+@pytest.mark.parametrize("name", [n for n in SCENARIOS if load_scenario(n).terrain != "flat"])
+def test_episode_is_long_enough_to_finish_the_course(name):
+    """Worst case over 200 drawn courses: length >= 1.2 x goal distance / speed + 1 s."""
+    s = load_scenario(name)
+    cfg, _ = compose_evaluate(["policy=scripted"])
+    terrain_cfg = env_config(s, cfg.env, 1)["terrain"]
+    rng = np.random.default_rng(0)
+    goal = max(generate_terrain_from_config(s.terrain, rng, terrain_cfg).goals[s.goal] for _ in range(200))
+    assert s.episode_length_s >= 1.2 * goal / abs(s.vx) + 1.0
+
+
+def test_unknown_names_are_refused_with_the_allowed_ones():
+    with pytest.raises(MissingConfigException, match="stairs_v06"):
+        compose_evaluate(["scenario=stairs_v99"])
+    with pytest.raises(MissingConfigException, match="table3"):
+        compose_evaluate(["study=table9"])
+    cfg, choices = compose_evaluate(["policy=scripted"])
+    with pytest.raises(EvaluationError, match="exactly one of study=NAME or scenario=NAME"):
+        resolve_study(cfg, choices)
+    cfg, choices = compose_evaluate(["study=table3", "only=[stairs_v07]"])
+    with pytest.raises(EvaluationError, match="stairs_v07"):
+        resolve_study(cfg, choices)
+
+
+def test_scenario_overrides_apply_to_every_scenario_of_a_study():
+    cfg, choices = compose_evaluate(["study=table5", "repetitions=3", "noise_std=0.07"])
+    study = resolve_study(cfg, choices)
+    assert all(s.repetitions == 3 and s.noise_std == 0.07 for s in study.scenarios)
+    cfg, choices = compose_evaluate(["scenario=stairs_v06", "scenario.noise_std=0.11"])
+    assert resolve_study(cfg, choices).scenarios[0].noise_std == 0.11
+
+
+def test_command_line_sensor_overrides_win_over_the_scenario():
+    from sparsevis.evaluation.runner import command_line_values
+
+    overrides = ["scenario=stairs_v06_noise003", "transforms.noise.std=0.07"]
+    cfg, _ = compose_evaluate(overrides)
+    s = load_scenario("stairs_v06_noise003")
+    t = transforms_config(s, {"noise": {"std": 0.0}}, command_line_values(cfg, overrides, "transforms"))
+    assert t["noise"]["std"] == 0.07
+    assert transforms_config(s, {"noise": {"std": 0.0}})["noise"]["std"] == 0.03
