@@ -1,0 +1,211 @@
+"""make_env's config checks: a bad value fails before anything is built, with a message
+naming the value and what is allowed; the configs come from the installed package."""
+
+from __future__ import annotations
+
+import copy
+import os
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from sparsevis.config import config_dir
+from sparsevis.envs import batched, factory
+from sparsevis.envs.factory import default_env_config, make_env
+
+_DEFAULTS = default_env_config()
+
+
+class Built(Exception):
+    """Raised instead of building an env: validation let the config through."""
+
+
+@pytest.fixture
+def no_build(monkeypatch):
+    def refuse(self, *args, **kwargs):
+        raise Built("LocomotionEnv construction started: the config passed validation")
+
+    def refuse_composer(*args, **kwargs):
+        raise Built("build_composer_env called: the config passed validation")
+
+    monkeypatch.setattr(batched.LocomotionEnv, "__init__", refuse)
+    monkeypatch.setattr(batched, "build_composer_env", refuse_composer)
+    # make_env composes conf/make_env.yaml (~0.2 s) as its schema on every call; serve the same
+    # dict from memory (test_default_env_config_is_the_yaml_files pins it to the files).
+    monkeypatch.setattr(factory, "default_env_config", lambda: copy.deepcopy(_DEFAULTS))
+
+
+def edited(cfg: dict, path: str, value=None, delete: bool = False) -> dict:
+    cfg = copy.deepcopy(cfg)
+    *parents, leaf = path.split(".")
+    node = cfg
+    for p in parents:
+        node = node[p]
+    if delete:
+        del node[leaf]
+    else:
+        node[leaf] = value
+    return cfg
+
+
+def fails(match_all, cfg=None, **kw) -> str:
+    with pytest.raises(ValueError) as info:
+        make_env(cfg, **kw)
+    msg = str(info.value)
+    for part in match_all:
+        assert part in msg, f"{part!r} not in {msg!r}"
+    return msg
+
+
+def test_the_defaults_pass_validation(no_build):
+    with pytest.raises(Built):
+        make_env(num_envs=1)
+
+
+def test_unknown_terrain(no_build):
+    fails(["'lava'", "terrain", "flat", "step", "ramp", "stairs", "barriers", "ditches", "alternating_stairs"],
+          terrain="lava")
+
+
+@pytest.mark.parametrize("n", [0, 1, -3, 11.0])
+def test_bad_number_of_rays(no_build, n):
+    fails([f"n_rays={n!r}", ">= 2"], n_rays=n)
+
+
+@pytest.mark.parametrize("fov", [-10, 0, 90, 120])
+def test_field_of_view_outside_0_90_degrees(no_build, env_cfg, fov):
+    fails([f"fov_deg={fov}", "(0, 90)"], edited(env_cfg, "sensor.fov_deg", fov))
+
+
+def test_step_height_the_generator_cannot_build(no_build, env_cfg):
+    fails(["terrain.step.height", "0.9", "(0, 0.5]"], edited(env_cfg, "terrain.step.height", [0.1, 0.9]))
+
+
+def test_typo_in_a_reward_key(no_build, env_cfg):
+    fails(["'env.reward.c_taux'", "c_tau", "c_qdot"], edited(env_cfg, "reward.c_taux", 1))
+
+
+def test_typo_in_a_top_level_key(no_build, env_cfg):
+    fails(["'env.num_env'", "num_envs"], edited(env_cfg, "num_env", 4))
+
+
+def test_typo_in_a_terrain_block(no_build, env_cfg):
+    fails(["'stairz'", "did you mean 'stairs'"], edited(env_cfg, "terrain.stairz", {}))
+
+
+def test_unknown_make_env_keyword(no_build):
+    fails(["'num_env'", "num_envs", "terrain", "n_rays"], num_env=4)
+
+
+@pytest.mark.parametrize("path, value, parts", [
+    ("control_dt", 0.011, ["control_dt=0.011", "multiple", "physics_dt=0.0025"]),
+    ("episode_length_s", -1.0, ["episode_length_s=-1.0", "> 0"]),
+    ("goal", "middle", ["'middle'", "end", "first_block"]),
+    ("termination.max_tilt", 4.0, ["max_tilt=4.0", "(0, pi]"]),
+    ("sensor.max_distance", 0.0, ["max_distance=0.0", "> 0"]),
+])
+def test_other_bad_values(no_build, env_cfg, path, value, parts):
+    fails(parts, edited(env_cfg, path, value))
+
+
+@pytest.mark.parametrize("vx", [[0.7, 0.0]])
+def test_inverted_command_range(no_build, vx):
+    fails(["vx", "[0.7, 0.0]", "lower bound"], vx=vx)
+
+
+def test_make_env_leaves_the_callers_config_alone(no_build, env_cfg):
+    cfg = copy.deepcopy(env_cfg)
+    with pytest.raises(Built):
+        make_env(cfg, num_envs=2, terrain="stairs", n_rays=5, vx=0.3)
+    assert cfg == env_cfg
+
+
+@pytest.mark.parametrize("n", [0, -1, "4"])
+def test_num_envs_must_be_positive(no_build, n):
+    fails([f"num_envs={n!r}"], num_envs=n)
+
+
+@pytest.mark.parametrize("n", [
+    pytest.param(2.5, marks=pytest.mark.xfail(strict=True, reason="BUG: validate_env_config accepts a "
+                 "non-integer num_envs (positive() only checks > 0); LocomotionEnv truncates 2.5 to 2")),
+    pytest.param(True, marks=pytest.mark.xfail(strict=True, reason="BUG: num_envs=True (a bool) is "
+                 "accepted as 1")),
+])
+def test_num_envs_must_be_an_integer(no_build, n):
+    fails([f"num_envs={n!r}", "integer"], num_envs=n)
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: check_keys only rejects extra keys; a config missing one "
+                   "(here env.reward.c_tau) builds and fails with KeyError('c_tau') at the first step")
+def test_a_missing_key_is_reported_before_building(no_build, env_cfg):
+    fails(["c_tau"], edited(env_cfg, "reward.c_tau", delete=True))
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: validate_env_config does not check spawn_height; a robot "
+                   "spawned under the ground is built")
+def test_spawn_height_must_be_positive(no_build, env_cfg):
+    fails(["spawn_height=-1.0"], edited(env_cfg, "spawn_height", -1.0))
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: a non-number fov_deg raises TypeError from the comparison "
+                   "('<' not supported between 'int' and 'str'), not a ValueError naming the key")
+def test_a_non_numeric_field_of_view_is_named(no_build, env_cfg):
+    fails(["fov_deg", "'60'"], edited(env_cfg, "sensor.fov_deg", "60"))
+
+
+_BUILD_TIME = "BUG: validate_env_config does not check env.robot, env.termination.contact_bodies " \
+              "or env.sensor.position: the error comes from AnymalB/LocomotionTask/the MJCF compiler " \
+              "while the first sub-environment is being built, not before anything is built"
+
+
+@pytest.mark.parametrize("path, value, part", [
+    pytest.param("robot.kp", -1.0, "kp", marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
+    pytest.param("robot.source", "bundle", "bundle", marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
+    pytest.param("robot.nominal_pose", [0.0] * 11, "nominal_pose",
+                 marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
+    pytest.param("termination.contact_bodies", ["torso"], "torso",
+                 marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
+    pytest.param("sensor.position", [0.3, 0.0], "position",
+                 marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
+])
+def test_robot_and_termination_values_are_checked_before_building(no_build, env_cfg, path, value, part):
+    fails([part], edited(env_cfg, path, value))
+
+
+# --------------------------------------------------------------------- config files
+
+
+def test_config_dir_is_found_from_the_installed_package():
+    root = config_dir()
+    assert os.path.isdir(root)
+    for rel in ("env/paper.yaml", "make_env.yaml", "robot/anymal_b.yaml", "sensor/fan11.yaml",
+                "terrain/paper.yaml"):
+        assert os.path.isfile(os.path.join(root, rel)), rel
+
+
+def test_config_resolves_from_any_working_directory(tmp_path):
+    code = ("import os; from sparsevis.config import config_dir; "
+            "from sparsevis.envs.factory import default_env_config; "
+            "c = default_env_config(); "
+            "print(os.path.isfile(os.path.join(config_dir(), 'env', 'paper.yaml')), c['sensor']['n_rays'])")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=60, env={**os.environ, "PYTHONPATH": ""})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["True", "11"]
+
+
+def test_default_env_config_is_the_yaml_files():
+    root = config_dir()
+    load = lambda rel: yaml.safe_load(open(os.path.join(root, rel)))  # noqa: E731
+    cfg = default_env_config()
+    paper = load("env/paper.yaml")
+    for key in ("num_envs", "physics_dt", "control_dt", "episode_length_s", "spawn_height", "goal",
+                "task", "reward", "termination"):
+        assert cfg[key] == paper[key], key
+    assert cfg["robot"] == load("robot/anymal_b.yaml")
+    assert cfg["sensor"] == load("sensor/fan11.yaml")
+    assert cfg["terrain"] == load("terrain/paper.yaml")
+    # Sec. II: 400 Hz physics, 100 Hz control.
+    assert (cfg["physics_dt"], cfg["control_dt"]) == (0.0025, 0.01)
