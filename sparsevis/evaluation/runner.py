@@ -323,7 +323,8 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
     rel(os.path.join(out, "config.yaml"))
 
     summaries: dict[str, dict] = {}
-    episodes_of: dict[str, Any] = {}
+    episodes_of: dict[str, Any] = {}  # kept only for the study's figures (memory)
+    figure_names = {n for fig in study.figures for n in fig["scenarios"]} if plots_on else set()
     t_start = time.time()
     for s in study.scenarios:
         ecfg, tcfg = configs[s.name]
@@ -341,7 +342,8 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
                                      batch_envs=batch_envs,
                                      stop_at_goal=bool(cfg_plain.get("stop_at_goal", True)),
                                      video=video)
-        episodes_of[s.name] = eps
+        if s.name in figure_names:
+            episodes_of[s.name] = eps
         recs, per_term, yaw_rate = rec_mod.episode_records(s, eps, skip_s=skip_s)
         summaries[s.name] = rec_mod.scenario_summary(s, recs, per_term, yaw_rate)
         rec_mod.write_csv(os.path.join(sdir, "episodes.csv"), recs)

@@ -178,3 +178,27 @@ def test_default_output_dir_is_named_after_checkpoint_and_study():
     assert policy_name_of("runs/r1/checkpoints/last.pt") == "r1-last"
     assert policy_name_of("runs/r1/policy.pt") == "r1-policy"
     assert default_out("r1-last", load_study("table3")) == os.path.join("results/eval", "r1-last", "table3")
+
+
+def test_turning_and_ablation_layouts_end_to_end(evaluate_with, tmp_path):
+    result, out = evaluate_with("policy=scripted", "study=turning", "only=[turning_vx05]", "plots=false",
+                                *SMALL, out=tmp_path / "turn")
+    md = _read(os.path.join(out, "table.md"))
+    assert tables.parse_header(md) == ["Task", "Success Rate", "v\u0304x [m/s]", "v\u0304y [m/s]",
+                                       "\u03c8\u0307 [deg/s]"]
+    # psi_ref is kept 0.3 rad ahead: the yaw error is 0.3 rad = 17.19 deg at every step.
+    assert result["summaries"]["turning_vx05"]["yaw_mean"] == pytest.approx(17.19, abs=0.01)
+
+    result, out = evaluate_with("policy=scripted", "study=ablation", "only=[flat_vx07,flat_vx07_ablate8-11]",
+                                "plots=false", *SMALL, out=tmp_path / "abl")
+    md = _read(os.path.join(out, "table.md"))
+    assert tables.parse_header(md) == ["Ablated rays", "Flat ground, vx = 0.7, vy = 0"]
+    assert "| none | 100% |" in md and "| 8-11 | 100% |" in md
+    used = _read(os.path.join(out, "scenarios", "flat_vx07_ablate8-11", "transforms.yaml"))
+    assert "rays:\n  - 8\n  - 9\n  - 10\n  - 11\n" in used
+
+
+def test_a_training_policy_config_is_not_an_evaluation_policy(evaluate_with, no_simulation, tmp_path):
+    # conf/policy/ holds the training networks; evaluate adds checkpoint and scripted to it.
+    with pytest.raises(EvaluationError, match="policy='perceptual' is not an evaluation policy"):
+        evaluate_with("policy=perceptual", "scenario=flat_vx05", out=tmp_path / "o")
