@@ -53,6 +53,7 @@ N_ACTIONS = 12
 _BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
 _BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
 _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+_BADCTRL = int(mujoco.mjtWarning.mjWARN_BADCTRL)
 
 
 def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None) -> composer.Environment:
@@ -104,7 +105,10 @@ class LocomotionEnv(EnvBase):
                     raise TypeError(f"entity {type(entity).__name__} defines {hook}: the batched fast "
                                     "path calls only the Task's hooks")
         self._n_sub = int(round(cfg["control_dt"] / cfg["physics_dt"]))
-        self._time_limit = float(cfg["episode_length_s"])
+        # The time limit in control steps: physics time is a float sum of physics_dt and
+        # 400 x 0.0025 s is 0.99999999999999, one step short of 1.0 s.
+        self._max_steps = int(round(cfg["episode_length_s"] / cfg["control_dt"]))
+        self._steps = np.zeros(n, dtype=np.int64)
         self.n_rays = int(cfg["sensor"]["n_rays"])
         self._make_specs(n)
         self._buffers = {
@@ -163,10 +167,11 @@ class LocomotionEnv(EnvBase):
     # -- stepping -------------------------------------------------------------------------
     @staticmethod
     def _instability_warnings(d) -> int:
-        """Count of MuJoCo's invalid-state warnings (NaN/huge qpos, qvel, qacc): the ones that
-        make ``Physics.check_invalid_state`` raise; MuJoCo resets such a state itself."""
+        """Count of MuJoCo's invalid-state warnings (NaN/huge qpos, qvel, qacc, ctrl), which
+        make ``Physics.check_invalid_state`` raise; MuJoCo resets such a state itself. (The
+        other warnings it counts -- buffer sizes, inertia -- cannot arise on a step here.)"""
         w = d.warning
-        return w[_BADQPOS].number + w[_BADQVEL].number + w[_BADQACC].number
+        return w[_BADQPOS].number + w[_BADQVEL].number + w[_BADQACC].number + w[_BADCTRL].number
 
     def _write(self, i: int, env: composer.Environment, obs, diverged: bool = False) -> None:
         buf, task = self._buffers, env.task
@@ -229,6 +234,7 @@ class LocomotionEnv(EnvBase):
                 task.initialize_episode(physics, env.random_state)
                 physics.after_reset()
                 proprio, rays = task.observe(physics)
+                self._steps[i] = 0
                 self._buffers["terms"][i] = 0.0
                 self._write(i, env, {"proprio": proprio, "rays": rays})
         td = self._output()
@@ -260,13 +266,14 @@ class LocomotionEnv(EnvBase):
                 terms[i] = 0.0
                 self._write(i, env, None, diverged=True)
                 continue
+            self._steps[i] += 1
             task.after_step(physics, rs)
             reward[i] = task.get_reward(physics)
             terms[i] = task.last_reward_terms
             if task.should_terminate_episode(physics):
                 terminated[i] = task.get_discount(physics) == 0.0
                 truncated[i] = not terminated[i]
-            elif d.time >= self._time_limit:
+            elif self._steps[i] >= self._max_steps:
                 truncated[i] = True
             proprio, rays = task.observe(physics)
             self._write(i, env, {"proprio": proprio, "rays": rays})

@@ -28,45 +28,83 @@ def default_env_config() -> dict:
 
 
 def _range(value, name: str) -> list[float]:
-    if isinstance(value, (int, float)):
+    if _is_number(value):
         return [float(value), float(value)]
+    if not (isinstance(value, (list, tuple)) and len(value) == 2 and all(map(_is_number, value))):
+        raise ValueError(f"env.task.{name}={value!r} must be a number or a [low, high] pair")
     lo, hi = (float(v) for v in value)
     if lo > hi:
         raise ValueError(f"env.task.{name}={[lo, hi]}: the lower bound exceeds the upper bound")
     return [lo, hi]
 
 
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _positive(path: str, value) -> None:
+    if not (_is_number(value) and value > 0):
+        raise ValueError(f"env.{path}={value!r} must be a number > 0")
+
+
+def _vector(path: str, value, length: int) -> None:
+    if not (isinstance(value, (list, tuple)) and len(value) == length and all(map(_is_number, value))):
+        raise ValueError(f"env.{path}={value!r} must be a list of {length} numbers")
+
+
 def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
-    """Raise ``ValueError`` naming the first bad key or value of an env config."""
+    """Raise ``ValueError`` naming the first bad key or value of an env config.
+
+    Keys are checked both ways against ``reference`` (the YAML defaults: a typo and a missing
+    key are both errors); values against what the robot, sensor, terrain and task can build.
+    """
+    from sparsevis.envs.robot import BODY_NAMES, SOURCES, JOINT_NAMES
+
     reference = default_env_config() if reference is None else reference
     check_keys(cfg, reference, "env", open_keys=("env.terrain",))
-    def positive(path: str, value):
-        if not (isinstance(value, (int, float)) and value > 0):
-            raise ValueError(f"env.{path}={value!r} must be a number > 0")
-    positive("num_envs", cfg["num_envs"])
-    positive("physics_dt", cfg["physics_dt"])
-    positive("control_dt", cfg["control_dt"])
-    positive("episode_length_s", cfg["episode_length_s"])
+    check_keys(reference, cfg, "env", open_keys=("env.terrain",), missing=True)
+    n = cfg["num_envs"]
+    if not (isinstance(n, int) and not isinstance(n, bool) and n >= 1):
+        raise ValueError(f"env.num_envs={n!r} must be an integer >= 1")
+    for key in ("physics_dt", "control_dt", "episode_length_s", "spawn_height"):
+        _positive(key, cfg[key])
     ratio = cfg["control_dt"] / cfg["physics_dt"]
     if abs(ratio - round(ratio)) > 1e-6:
         raise ValueError(f"env.control_dt={cfg['control_dt']} must be a multiple of "
                          f"env.physics_dt={cfg['physics_dt']}")
+    r = cfg["robot"]
+    if r["source"] not in SOURCES:
+        raise ValueError(f"env.robot.source={r['source']!r}; allowed: {list(SOURCES)}")
+    for key in ("kp", "kd", "torque_limit", "action_scale", "action_clip"):
+        _positive(f"robot.{key}", r[key])
+    _vector("robot.nominal_pose", r["nominal_pose"], len(JOINT_NAMES))
+    if r["foot_condim"] not in (1, 3, 4, 6):
+        raise ValueError(f"env.robot.foot_condim={r['foot_condim']!r}; allowed: 1, 3, 4, 6")
     s = cfg["sensor"]
-    if not (isinstance(s["n_rays"], int) and s["n_rays"] >= 2):
+    if not (isinstance(s["n_rays"], int) and not isinstance(s["n_rays"], bool) and s["n_rays"] >= 2):
         raise ValueError(f"env.sensor.n_rays={s['n_rays']!r} must be an integer >= 2")
-    if not 0 < s["fov_deg"] < 90:
-        raise ValueError(f"env.sensor.fov_deg={s['fov_deg']!r} must lie in (0, 90) degrees")
-    positive("sensor.max_distance", s["max_distance"])
+    if not (_is_number(s["fov_deg"]) and 0 < s["fov_deg"] < 90):
+        raise ValueError(f"env.sensor.fov_deg={s['fov_deg']!r} must be a number in (0, 90) degrees")
+    _positive("sensor.max_distance", s["max_distance"])
+    _vector("sensor.position", s["position"], 3)
     terrain = cfg["task"]["terrain"]
     if terrain not in TERRAIN_KINDS:
         raise ValueError(f"env.task.terrain={terrain!r} is not a terrain; allowed: {list(TERRAIN_KINDS)}")
+    sampler_from_config(cfg["task"])  # command ranges
     validate_terrain_config(cfg["terrain"])
     if cfg["goal"] not in ("end", "first_block"):
         raise ValueError(f"env.goal={cfg['goal']!r}; allowed: ['end', 'first_block']")
+    for key, value in cfg["reward"].items():
+        if not _is_number(value):
+            raise ValueError(f"env.reward.{key}={value!r} must be a number")
     t = cfg["termination"]
-    positive("termination.min_base_height", t["min_base_height"])
-    if not 0 < t["max_tilt"] <= math.pi:
+    _positive("termination.min_base_height", t["min_base_height"])
+    if not (_is_number(t["max_tilt"]) and 0 < t["max_tilt"] <= math.pi):
         raise ValueError(f"env.termination.max_tilt={t['max_tilt']!r} must lie in (0, pi] rad")
+    unknown = [b for b in t["contact_bodies"] if b not in BODY_NAMES]
+    if unknown:
+        raise ValueError(f"env.termination.contact_bodies names {unknown}, not bodies of the robot; "
+                         f"allowed: {list(BODY_NAMES)}")
 
 
 def sampler_from_config(task_cfg: Mapping) -> TaskSampler:

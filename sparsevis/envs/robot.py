@@ -32,6 +32,7 @@ LEGS = ("LF", "RF", "LH", "RH")
 JOINT_KINDS = ("HAA", "HFE", "KFE")
 JOINT_NAMES = tuple(f"{leg}_{kind}" for leg in LEGS for kind in JOINT_KINDS)
 FOOT_BODIES = tuple(f"{leg}_SHANK" for leg in LEGS)  # the foot sphere hangs off the shank
+BODY_NAMES = ("base", *(f"{leg}_{part}" for leg in LEGS for part in ("HIP", "THIGH", "SHANK")))
 SOURCES = ("bundled", "menagerie")
 
 

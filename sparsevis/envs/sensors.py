@@ -103,5 +103,7 @@ class RayFan:
         mujoco.mj_multiRay(model, data, origin, self._vec.reshape(-1), self._geomgroup, 1, -1,
                            self._geomid, self._dist, None, self.n_rays, self.max_distance)
         out = self._dist.copy()
-        out[self._geomid < 0] = NO_HIT  # no geom within max_distance (mj_multiRay reports -1)
+        # mj_multiRay's cutoff prunes geoms by bounding sphere only (never the infinite plane),
+        # so the range is enforced here too.
+        out[(self._geomid < 0) | (out > self.max_distance)] = NO_HIT
         return out

@@ -246,7 +246,10 @@ class LocomotionTask(composer.Task):
         """Every quantity of a control step, computed once per physics state."""
         data = self._d
         key = (data.time, self._episode)
-        if key == self._cache_key:
+        # Valid for one physical state: same time, episode and generalised coordinates (a
+        # state written from outside at the same time must not read stale quantities).
+        if (key == self._cache_key and np.array_equal(data.qpos, self._cache_qpos)
+                and np.array_equal(data.qvel, self._cache_qvel)):
             return self._state
         q0, v0 = self._qpos_adr, self._qvel_adr
         pos = data.qpos[q0:q0 + 3].copy()  # the free joint's body is the base: qpos is exact
@@ -271,6 +274,7 @@ class LocomotionTask(composer.Task):
         }
         s["fallen"] = self._is_fall(data, s)
         self._state, self._cache_key = s, key
+        self._cache_qpos, self._cache_qvel = data.qpos.copy(), data.qvel.copy()
         return s
 
     def _is_fall(self, data, s) -> bool:

@@ -197,10 +197,7 @@ def test_check_env_specs_with_the_sensor_pipeline(env2, sensor):
 @pytest.mark.parametrize("length, n_steps", [
     (0.2, 20),
     (8.0, 800),  # the paper's episodes
-    pytest.param(1.0, 100, marks=pytest.mark.xfail(
-        strict=True, reason="BUG: batched._step truncates at d.time >= episode_length_s with d.time a "
-        "float sum of physics_dt: after 400 x 0.0025 s it is 0.99999999999999 < 1.0, one control step "
-        "too many (for ~40% of lengths, e.g. 0.03, 0.6, 1.0 s)")),
+    (1.0, 100),  # 400 x 0.0025 s sums to 0.99999999999999 s: counted in control steps
 ])
 def test_time_limit_truncates_after_length_over_control_dt_steps(length, n_steps):
     env = make_env(num_envs=1, seed=0, vx=0.0, episode_length_s=length)
@@ -278,10 +275,6 @@ def test_a_diverged_sub_environment_ends_alone_and_restarts(env_cfg):
         env.close(), ref.close()
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: batched._instability_warnings counts only mjWARN_BADQPOS/"
-                   "BADQVEL/BADQACC, not mjWARN_BADCTRL (nor the others Physics.check_invalid_state "
-                   "counts): a NaN action silently runs with MuJoCo's zeroed controls instead of ending "
-                   "the episode as diverged, while composer.Environment.step raises PhysicsError")
 def test_a_nan_action_is_a_diverged_step_as_in_composer():
     env = make_env(num_envs=2, seed=5)
     try:

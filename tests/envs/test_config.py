@@ -128,47 +128,31 @@ def test_num_envs_must_be_positive(no_build, n):
 
 
 @pytest.mark.parametrize("n", [
-    pytest.param(2.5, marks=pytest.mark.xfail(strict=True, reason="BUG: validate_env_config accepts a "
-                 "non-integer num_envs (positive() only checks > 0); LocomotionEnv truncates 2.5 to 2")),
-    pytest.param(True, marks=pytest.mark.xfail(strict=True, reason="BUG: num_envs=True (a bool) is "
-                 "accepted as 1")),
+    2.5,
+    True,
 ])
 def test_num_envs_must_be_an_integer(no_build, n):
     fails([f"num_envs={n!r}", "integer"], num_envs=n)
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: check_keys only rejects extra keys; a config missing one "
-                   "(here env.reward.c_tau) builds and fails with KeyError('c_tau') at the first step")
 def test_a_missing_key_is_reported_before_building(no_build, env_cfg):
     fails(["c_tau"], edited(env_cfg, "reward.c_tau", delete=True))
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: validate_env_config does not check spawn_height; a robot "
-                   "spawned under the ground is built")
 def test_spawn_height_must_be_positive(no_build, env_cfg):
     fails(["spawn_height=-1.0"], edited(env_cfg, "spawn_height", -1.0))
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: a non-number fov_deg raises TypeError from the comparison "
-                   "('<' not supported between 'int' and 'str'), not a ValueError naming the key")
 def test_a_non_numeric_field_of_view_is_named(no_build, env_cfg):
     fails(["fov_deg", "'60'"], edited(env_cfg, "sensor.fov_deg", "60"))
 
 
-_BUILD_TIME = "BUG: validate_env_config does not check env.robot, env.termination.contact_bodies " \
-              "or env.sensor.position: the error comes from AnymalB/LocomotionTask/the MJCF compiler " \
-              "while the first sub-environment is being built, not before anything is built"
-
-
 @pytest.mark.parametrize("path, value, part", [
-    pytest.param("robot.kp", -1.0, "kp", marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
-    pytest.param("robot.source", "bundle", "bundle", marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
-    pytest.param("robot.nominal_pose", [0.0] * 11, "nominal_pose",
-                 marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
-    pytest.param("termination.contact_bodies", ["torso"], "torso",
-                 marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
-    pytest.param("sensor.position", [0.3, 0.0], "position",
-                 marks=pytest.mark.xfail(strict=True, reason=_BUILD_TIME)),
+    ("robot.kp", -1.0, "kp"),
+    ("robot.source", "bundle", "bundle"),
+    ("robot.nominal_pose", [0.0] * 11, "nominal_pose"),
+    ("termination.contact_bodies", ["torso"], "torso"),
+    ("sensor.position", [0.3, 0.0], "position"),
 ])
 def test_robot_and_termination_values_are_checked_before_building(no_build, env_cfg, path, value, part):
     fails([part], edited(env_cfg, path, value))

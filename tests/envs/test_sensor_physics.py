@@ -177,9 +177,6 @@ def test_rays_that_leave_the_ground_plane_read_inf(sub, env_cfg, sensor_pos):
     assert np.all(np.isposinf(rays[~lands_on_plane]))
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: sensors.RayFan.cast passes max_distance to mj_multiRay as "
-                   "its cutoff, which only prunes geoms by bounding sphere; the ground plane (infinite "
-                   "bound) is never pruned, so hits farther than max_distance are reported instead of +inf")
 def test_rays_longer_than_max_distance_read_inf(sub, env_cfg, sensor_pos):
     """sensors.py: 'a ray that meets no terrain within max_distance reports NO_HIT (+inf)'."""
     physics, task = sub

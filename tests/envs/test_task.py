@@ -170,9 +170,6 @@ def test_yaw_error_is_wrapped_to_minus_pi_pi(env, yaw, error):
     assert -math.pi <= task.state["yaw_error"] < math.pi
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: LocomotionTask._measure caches per (data.time, episode): after "
-                   "an external state change at the same time, observe() returns the old proprio "
-                   "while rays (uncached) see the new state")
 def test_observe_reports_an_externally_set_state(env):
     """task.py: observe() gives '(proprio, rays) of the current state'."""
     env.reset()
