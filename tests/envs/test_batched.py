@@ -290,3 +290,27 @@ def test_a_nan_action_is_a_diverged_step_as_in_composer():
         assert out["terminated"][:, 0].tolist() == [False, True]
     finally:
         env.close()
+
+
+def test_a_reset_mask_restarts_only_the_masked_sub_environments(env2, env_cfg):
+    env2.reset()
+    for _ in range(5):
+        last = env2.step(actions(2, 0.2))["next"]
+    before = [np.array(e.physics.data.qpos) for e in env2.composer_envs]
+    times = [e.physics.data.time for e in env2.composer_envs]
+    # torchrl's convention: the current td with a "_reset" mask (entries not reset are kept
+    # from it; keys it lacks would be zero-padded by EnvBase.reset itself).
+    td_in = last.clone()
+    td_in["_reset"] = torch.tensor([[False], [True]])
+    td = env2.reset(td_in)
+    p0, p1 = env2.composer_envs[0].physics.data, env2.composer_envs[1].physics.data
+    assert p0.time == times[0] and np.array_equal(p0.qpos, before[0])  # untouched
+    assert p1.time == 0.0 and not np.array_equal(p1.qpos, before[1])
+    assert td["proprio"][1, 0].item() == pytest.approx(env_cfg["spawn_height"])
+    assert td["proprio"][1, 7:19].numpy() == pytest.approx(env_cfg["robot"]["nominal_pose"], abs=1e-6)
+    torch.testing.assert_close(td["proprio"][0], last["proprio"][0], rtol=0, atol=0)
+    assert td["proprio"][0, 0].item() == pytest.approx(before[0][2], abs=1e-6)
+    assert not td["done"].any()
+    # and the restarted one steps on from its new episode
+    out = env2.step(td.set("action", torch.zeros(2, 12)))["next"]
+    assert not out["done"].any() and p1.time == pytest.approx(0.01)
