@@ -59,6 +59,13 @@ MANIFEST = "evaluation.json"
 POLICY_MODES = ("checkpoint", "scripted")
 
 
+def _plain(cfg: Any) -> Any:
+    """Plain python containers from an OmegaConf node (DictConfig or ListConfig) or as is."""
+    from omegaconf import Container
+
+    return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, Container) else cfg
+
+
 def compose_evaluate(overrides: Sequence[str] = ()):
     """``(cfg, choices)``: ``conf/evaluate.yaml`` composed with command-line style overrides,
     and Hydra's group choices (``choices["scenario"]``, ``choices["study"]``)."""
@@ -95,6 +102,7 @@ def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
         study_from_mapping,
     )
 
+    cfg = _plain(cfg)
     study_cfg, scenario_cfg = cfg.get("study"), cfg.get("scenario")
     if (study_cfg is None) == (scenario_cfg is None):
         raise EvaluationError(
@@ -165,7 +173,8 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
     ``policy=scripted``: the config's ``env`` and ``transforms``. ``policy=checkpoint``: the
     checkpoint's, with the command line's ``env.*`` overrides applied.
     """
-    pcfg = to_container(cfg.get("policy")) or {}
+    cfg = _plain(cfg)
+    pcfg = cfg.get("policy") or {}
     mode = pcfg.get("kind") if isinstance(pcfg, Mapping) else None
     if mode not in POLICY_MODES:
         raise EvaluationError(f"policy={pcfg.get('name', pcfg) if isinstance(pcfg, Mapping) else pcfg!r} "
@@ -288,7 +297,7 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
     from sparsevis.evaluation.rollout import run_scenario
     from sparsevis.evaluation.video import write_mp4
 
-    cfg_plain = to_container(cfg)
+    cfg_plain = _plain(cfg)
     study = resolve_study(cfg_plain, choices)
     policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
@@ -380,9 +389,11 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
     rows = list(summaries.values())
     rec_mod.write_csv(os.path.join(out, "summary.csv"), rows)
     rel(os.path.join(out, "summary.csv"))
+    counts = sorted({s.repetitions for s in study.scenarios})
+    reps = str(counts[0]) if len(counts) == 1 else f"{counts[0]}-{counts[-1]}"
     notes = [
-        f"Policy: {policy_name}; {study.scenarios[0].repetitions if len(study.scenarios) == 1 else 'per scenario'} "
-        f"episodes per task, seed {seed}, deterministic actions.",
+        f"Policy: {policy_name}; {reps} episodes per task, seed {seed}, deterministic actions "
+        "(the distribution's mean).",
         f"Error statistics pooled over every control step after the first {skip_s:g} s of every "
         "episode until it ended (fall, time limit or goal reached); MSE, mean ± std (ddof 0). "
         "See sparsevis/evaluation/metrics.py.",

@@ -136,9 +136,9 @@ def test_unknown_names_are_refused_with_the_allowed_ones():
 
 
 def test_scenario_overrides_apply_to_every_scenario_of_a_study():
-    cfg, choices = compose_evaluate(["study=table5", "repetitions=3", "noise_std=0.07"])
+    cfg, choices = compose_evaluate(["study=table5", "repetitions=3", "noise_std=0.07", "ablate=[9,8]"])
     study = resolve_study(cfg, choices)
-    assert all(s.repetitions == 3 and s.noise_std == 0.07 for s in study.scenarios)
+    assert all(s.repetitions == 3 and s.noise_std == 0.07 and s.ablate == (8, 9) for s in study.scenarios)
     cfg, choices = compose_evaluate(["scenario=stairs_v06", "scenario.noise_std=0.11"])
     assert resolve_study(cfg, choices).scenarios[0].noise_std == 0.11
 
