@@ -72,7 +72,10 @@ def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None
         spawn_height=cfg["spawn_height"], goal=cfg["goal"],
     )
     return composer.Environment(
-        task, time_limit=cfg["episode_length_s"], random_state=np.random.RandomState(seed),
+        # composer compares float physics time: half a step of slack ends a 1.0 s episode after
+        # exactly 100 control steps (400 x 0.0025 s sums to 0.99999999999999), as the batched env does.
+        task, time_limit=cfg["episode_length_s"] - 0.5 * cfg["physics_dt"],
+        random_state=np.random.RandomState(seed),
         recompile_mjcf_every_episode=False,  # the terrain pool is moved, never recompiled
         strip_singleton_obs_buffer_dim=True,
         raise_exception_on_physics_error=True,  # caught per sub-environment in _step

@@ -8,10 +8,11 @@ action_scale * clip(a, -action_clip, action_clip)``.
 PD control: the desired angles are tracked by MuJoCo ``position`` actuators with
 stiffness ``kp`` (N m / rad) and damping ``kd`` (N m s / rad), torques saturated at
 ``torque_limit``. The policy sets the targets at the control rate (100 Hz, zero-order
-hold); MuJoCo evaluates the PD law at every physics step (400 Hz) with implicit damping.
-Holding a PD *torque* for four 2.5 ms steps, as an explicit 100 Hz loop would, is less
-stable at the gains a 33 kg robot needs; the targets still change only at 100 Hz, as in
-the paper.
+hold); MuJoCo evaluates the PD law at every physics step (400 Hz). Holding a PD *torque*
+for four 2.5 ms steps, as an explicit 100 Hz loop would, is less stable at the gains a 33 kg
+robot needs; the targets still change only at 100 Hz, as in the paper. (With the Euler
+integrator the actuator's kd term is explicit; only the joints' own damping of 1 N m s/rad
+is integrated implicitly.)
 
 Model sources: ``source="bundled"`` (default) loads the collision model shipped in
 ``sparsevis/envs/assets`` (MuJoCo Menagerie / ANYbotics, BSD-3, meshes removed);

@@ -215,10 +215,7 @@ def test_time_limit_truncates_after_length_over_control_dt_steps(length, n_steps
 
 @pytest.mark.parametrize("length, n_steps", [
     (0.2, 20),
-    pytest.param(1.0, 100, marks=pytest.mark.xfail(
-        strict=True, reason="BUG: batched.build_composer_env passes time_limit=episode_length_s to "
-        "composer.Environment, which ends at physics.time() >= time_limit: 400 x 0.0025 s = "
-        "0.99999999999999 s, so the composer env ends a 1 s episode one step after the batched env")),
+    (1.0, 100),
 ])
 def test_composer_reports_the_same_time_limit_as_last_with_discount_one(length, n_steps):
     env = make_env(num_envs=1, seed=0, vx=0.0, episode_length_s=length)
