@@ -1,0 +1,77 @@
+"""Helpers of the training tests (imported by conftest.py and the test modules).
+
+Every run here is tiny (2 robots, 8 control steps per iteration, 5-step episodes so that
+episodes end inside a batch, one in-process collector) and lives in a temporary directory:
+one ``train()`` call costs about a second of CPU.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import torch
+
+from sparsevis.config import compose, to_container
+
+# 2 envs x 8 steps = 16 frames per iteration; 5-step episodes (0.05 s at 100 Hz).
+TINY = ("env.num_envs=2", "algo.rollout_steps=8", "algo.minibatches=2", "collector.workers=1",
+        "progress=false", "env.episode_length_s=0.05")
+FRAMES_PER_ITER = 16
+EPISODE_STEPS = 5
+# min_policy_noise above init_std (1.0): every stage ends after its first update.
+STAGE_SWITCH = ("curriculum.min_policy_noise=1.5", "curriculum.order=[warmup,alpha]")
+
+
+def tiny_cfg(*overrides: str) -> dict:
+    """The composed ``train`` config (plain dicts) with the tiny overrides, then ``overrides``."""
+    return to_container(compose("train", [*TINY, *overrides]))
+
+
+def read_log(run_dir) -> tuple[list[str], list[dict]]:
+    """(header, rows) of ``train_log.csv``; values as strings."""
+    with open(Path(run_dir) / "train_log.csv", newline="") as f:
+        reader = csv.DictReader(f)
+        rows = list(reader)
+        return list(reader.fieldnames or []), rows
+
+
+def log_lines(run_dir) -> list[str]:
+    return (Path(run_dir) / "train_log.csv").read_text().splitlines()
+
+
+def finite(value: str) -> bool:
+    return value != "" and math.isfinite(float(value))
+
+
+def load_ckpt(path) -> dict:
+    return torch.load(path, map_location="cpu", weights_only=False)
+
+
+def state_equal(a, b) -> bool:
+    """Two (nested) state dicts hold the same keys and equal tensors/values."""
+    if isinstance(a, torch.Tensor) or isinstance(b, torch.Tensor):
+        return (isinstance(a, torch.Tensor) and isinstance(b, torch.Tensor)
+                and a.shape == b.shape and torch.equal(a, b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(state_equal(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(state_equal(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+def obs_keys(actor) -> list[str]:
+    """The observation keys an actor reads."""
+    return [k for k in actor.in_keys if k not in ("loc", "scale")]
+
+
+def env_for(policy, num_envs: int = 2, seed: int = 0):
+    """The env a loaded policy was trained in (its own env and sensor configs)."""
+    from torchrl.envs import TransformedEnv
+
+    from sparsevis.envs import make_env
+    from sparsevis.transforms import sensor_pipeline
+
+    env = make_env(policy.env_cfg, seed=seed, num_envs=num_envs)
+    return TransformedEnv(env, sensor_pipeline(policy.transforms_cfg))

@@ -1,0 +1,388 @@
+"""sparsevis.train.train: a run, its directory, resume, refusal, stage switching, the std floor.
+
+Runs are tiny (``_train_util.TINY``): 2 robots, 8 steps per iteration, 5-step episodes.
+The shared runs (``smoke_run``, ``resumed_run``, ``stage_run``) live in conftest.py.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from _train_util import (EPISODE_STEPS, FRAMES_PER_ITER, STAGE_SWITCH, env_for, finite, load_ckpt,
+                         log_lines, read_log, state_equal, tiny_cfg)
+from sparsevis.policy import POLICY_FORMAT, action_std_parameter, load_policy, policy_noise
+from sparsevis.train import LOG_COLUMNS, train
+
+TIMING = ("fps", "real_time_factor", "collect_s", "update_s", "wall_time_s")
+NORM_COUNT = "module.0.module.0.module.norm.count"  # the actor's observation normaliser
+
+
+# --------------------------------------------------------------------------- smoke
+def test_smoke_log_has_the_columns_and_finite_losses(smoke_run):
+    run_dir, counters, _ = smoke_run
+    header, rows = read_log(run_dir)
+    assert header == list(LOG_COLUMNS)
+    assert [int(r["iteration"]) for r in rows] == [1, 2]
+    assert [int(r["frames"]) for r in rows] == [FRAMES_PER_ITER, 2 * FRAMES_PER_ITER]
+    assert counters["iteration"] == 2 and counters["frames"] == 2 * FRAMES_PER_ITER
+    for r in rows:
+        assert r["stage"] == "warmup"
+        for key in ("policy_loss", "value_loss", "entropy_loss", "policy_noise", "episode_return",
+                    "falls_per_1k_steps", *TIMING, *(c for c in LOG_COLUMNS if c.startswith("reward_"))):
+            assert finite(r[key]), (key, r[key])
+        assert float(r["value_loss"]) >= 0
+        assert 0.2 <= float(r["policy_noise"]) < 1.1  # starts at init_std = 1
+
+
+def test_logged_losses_are_the_updates_means(smoke_run):
+    """policy_loss = surrogate + entropy (the paper's Fig. 4 'policy loss'), value_loss = critic."""
+    run_dir, _, records = smoke_run
+    _, rows = read_log(run_dir)
+    for r, rec in zip(rows, records, strict=True):
+        losses = rec["losses"]
+        assert float(r["policy_loss"]) == pytest.approx(losses["loss_objective"] + losses["loss_entropy"])
+        assert float(r["value_loss"]) == pytest.approx(losses["loss_critic"])
+        assert float(r["entropy_loss"]) == pytest.approx(losses["loss_entropy"])
+
+
+def test_smoke_writes_config_and_checkpoint(smoke_run):
+    run_dir, _, _ = smoke_run
+    written = OmegaConf.to_container(OmegaConf.load(run_dir / "config.yaml"))
+    expected = tiny_cfg(f"total_frames={2 * FRAMES_PER_ITER}")
+    assert written == expected | {"run_dir": written["run_dir"]}  # run_dir holds ${now}
+    ckpt = load_ckpt(run_dir / "checkpoints" / "last.pt")
+    assert {"policy", "optimizer", "curriculum", "counters", "rng", "config"} <= set(ckpt)
+    assert ckpt["policy"]["format"] == POLICY_FORMAT
+    assert ckpt["counters"]["iteration"] == 2 and ckpt["counters"]["frames"] == 2 * FRAMES_PER_ITER
+    assert ckpt["policy"]["meta"]["frames"] == 2 * FRAMES_PER_ITER
+    assert ckpt["policy"]["meta"]["seed"] == 0
+    # the observation statistics travel with the weights: 2 batches of 16 observations
+    assert float(ckpt["policy"]["actor"][NORM_COUNT]) == 2 * FRAMES_PER_ITER
+    # no temporary file of the atomic save is left behind
+    assert sorted(p.name for p in (run_dir / "checkpoints").iterdir()) == ["last.pt"]
+
+
+def test_logged_policy_noise_is_the_saved_actors(smoke_run):
+    run_dir, _, _ = smoke_run
+    _, rows = read_log(run_dir)
+    policy = load_policy(run_dir / "checkpoints" / "last.pt")
+    std = action_std_parameter(policy.actor).detach().exp()
+    assert float(rows[-1]["policy_noise"]) == pytest.approx(float(std.clamp_min(0.2).mean()), rel=1e-6)
+
+
+def test_checkpoint_reloads_into_a_deterministic_acting_policy(smoke_run):
+    run_dir, _, _ = smoke_run
+    policy = load_policy(run_dir / "checkpoints" / "last.pt")
+    assert policy.obs_keys == ["proprio", "rays"]
+    env = env_for(policy, num_envs=2)
+    try:
+        td = env.reset()
+        a1 = policy.act(td.clone())["action"]
+        a2 = policy.act(td.clone())["action"]
+        assert a1.shape == (2, 12)
+        assert torch.isfinite(a1).all()
+        assert torch.equal(a1, a2)
+        assert torch.equal(a1, policy.act(td.clone())["loc"])  # deterministic = the mean
+        out = env.step(policy.act(td.clone()))
+        assert torch.isfinite(out["next", "proprio"]).all()
+    finally:
+        env.close()
+
+
+def test_collection_is_on_policy_in_process(smoke_run):
+    """Each batch was collected by the current weights (observation normaliser included)."""
+    _, _, records = smoke_run
+    assert len(records) == 2
+    for rec in records:
+        torch.testing.assert_close(rec["loc_now"], rec["batch"]["loc"], rtol=1e-5, atol=1e-6)
+    # and the normaliser was updated between the two collections
+    assert float(records[0]["actor"][NORM_COUNT]) == 0
+    assert float(records[1]["actor"][NORM_COUNT]) == FRAMES_PER_ITER
+
+
+def test_a_run_is_reproducible_from_its_seed(tmp_path, smoke_run):
+    """Same config, same seed: the same losses and returns, row by row, the same weights."""
+    ref_dir, _, _ = smoke_run
+    train(tiny_cfg(f"total_frames={2 * FRAMES_PER_ITER}"), tmp_path / "again")
+    keep = [c for c in LOG_COLUMNS if c not in TIMING]
+    rows_a, rows_b = read_log(ref_dir)[1], read_log(tmp_path / "again")[1]
+    assert [[r[c] for c in keep] for r in rows_a] == [[r[c] for c in keep] for r in rows_b]
+    assert state_equal(load_ckpt(ref_dir / "checkpoints" / "last.pt")["policy"]["actor"],
+                       load_ckpt(tmp_path / "again" / "checkpoints" / "last.pt")["policy"]["actor"])
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: episode_length is logged as steps / number of episode "
+                   "ends in the batch (sparsevis/train.py batch_statistics), not the mean length of "
+                   "the episodes that ended")
+def test_episode_length_is_the_length_of_finished_episodes(smoke_run):
+    """Episodes last exactly EPISODE_STEPS control steps here (time limit, no falls)."""
+    run_dir, _, _ = smoke_run
+    _, rows = read_log(run_dir)
+    for r in rows:
+        assert float(r["falls_per_1k_steps"]) == 0  # only time-limit ends
+        assert float(r["episode_length"]) == pytest.approx(EPISODE_STEPS)
+
+
+# --------------------------------------------------------------------------- refusal
+def test_refuses_to_start_a_new_run_over_an_existing_one(smoke_run, no_env):
+    run_dir, _, _ = smoke_run
+    files = [run_dir / "train_log.csv", run_dir / "checkpoints" / "last.pt", run_dir / "config.yaml"]
+    before = {p: (p.read_bytes(), os.stat(p).st_mtime_ns) for p in files}
+    listing = sorted(p.relative_to(run_dir) for p in run_dir.rglob("*"))
+    with pytest.raises(FileExistsError, match="already holds a run"):
+        train(tiny_cfg(f"total_frames={FRAMES_PER_ITER}"), run_dir)
+    assert {p: (p.read_bytes(), os.stat(p).st_mtime_ns) for p in files} == before
+    assert sorted(p.relative_to(run_dir) for p in run_dir.rglob("*")) == listing
+
+
+def test_refuses_a_directory_holding_only_a_log(tmp_path, no_env):
+    (tmp_path / "train_log.csv").write_text("iteration\n1\n")
+    with pytest.raises(FileExistsError):
+        train(tiny_cfg(f"total_frames={FRAMES_PER_ITER}"), tmp_path)
+    assert (tmp_path / "train_log.csv").read_text() == "iteration\n1\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["train_log.csv"]
+
+
+# --------------------------------------------------------------------------- resume
+def test_resume_continues_counters_and_log(resumed_run):
+    run_dir, saved, lines_before, counters, records = resumed_run
+    lines = log_lines(run_dir)
+    assert lines[:len(lines_before)] == lines_before  # appended, not rewritten
+    assert sum(line.startswith("iteration,") for line in lines) == 1  # one header
+    header, rows = read_log(run_dir)
+    assert header == list(LOG_COLUMNS)
+    assert [int(r["iteration"]) for r in rows] == [1, 2, 3, 4]
+    assert [int(r["frames"]) for r in rows] == [FRAMES_PER_ITER * k for k in (1, 2, 3, 4)]
+    assert [int(r["stage_frames"]) for r in rows] == [FRAMES_PER_ITER * k for k in (1, 2, 3, 4)]
+    wall = [float(r["wall_time_s"]) for r in rows]
+    assert wall == sorted(wall) and wall[2] >= saved["counters"]["wall_time_s"]
+    assert counters["iteration"] == 4 and counters["frames"] == 4 * FRAMES_PER_ITER
+    assert len(records) == 2  # only the two new iterations were trained
+    # the resumed config is written beside the original, which stays
+    assert (run_dir / "config.yaml").is_file()
+    assert len(list(run_dir.glob("config.resume-*.yaml"))) == 1
+    ckpt = load_ckpt(run_dir / "checkpoints" / "last.pt")
+    assert ckpt["counters"]["iteration"] == 4
+    assert ckpt["curriculum"]["frames_in_stage"] == 4 * FRAMES_PER_ITER
+    assert ckpt["curriculum"]["total_frames"] == 4 * FRAMES_PER_ITER
+
+
+def test_resume_starts_from_the_saved_weights_and_optimiser(resumed_run):
+    _, saved, _, _, records = resumed_run
+    first = records[0]
+    assert state_equal(first["actor"], saved["policy"]["actor"])  # normaliser statistics included
+    assert float(first["actor"][NORM_COUNT]) == 2 * FRAMES_PER_ITER
+    assert state_equal(first["optim"], saved["optimizer"])
+    assert int(first["optim"]["state"][0]["step"]) == 2 * 4 * 2  # iterations x epochs x minibatches
+    # and the resumed run kept collecting on-policy
+    for rec in records:
+        torch.testing.assert_close(rec["loc_now"], rec["batch"]["loc"], rtol=1e-5, atol=1e-6)
+
+
+def test_resume_a_finished_curriculum_trains_nothing(stage_run, copy_run):
+    run_dir = copy_run(stage_run[0])
+    lines = log_lines(run_dir)
+    counters = train(tiny_cfg(*STAGE_SWITCH, f"resume={run_dir}"), run_dir)
+    assert log_lines(run_dir) == lines
+    assert counters["iteration"] == 2
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: total_frames is checked only after an iteration "
+                   "(sparsevis/train.py loop), so resuming a run that already reached its budget "
+                   "trains one more iteration")
+def test_resume_with_the_budget_already_spent_trains_nothing(smoke_run, copy_run):
+    run_dir = copy_run(smoke_run[0])
+    lines = log_lines(run_dir)
+    train(tiny_cfg(f"total_frames={2 * FRAMES_PER_ITER}", f"resume={run_dir}"), run_dir)
+    assert log_lines(run_dir) == lines
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: on resume train.py appends to train_log.csv without "
+                   "dropping the rows logged after the checkpoint it resumes from, so a run killed "
+                   "between checkpoints repeats iteration numbers")
+def test_resume_after_a_kill_between_checkpoints_does_not_repeat_iterations(resumed_run, copy_run):
+    from sparsevis.policy import atomic_save
+
+    src, saved, _, _, _ = resumed_run
+    run_dir = copy_run(src)
+    # a run killed after logging iterations 3 and 4 but before checkpointing them
+    # (checkpoint_every > 1): last.pt still holds iteration 2
+    atomic_save(saved, run_dir / "checkpoints" / "last.pt")
+    train(tiny_cfg(f"total_frames={3 * FRAMES_PER_ITER}", f"resume={run_dir}"), run_dir)
+    _, rows = read_log(run_dir)
+    assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: train(cfg, run_dir) with cfg['resume'] set loads "
+                   "run_dir/checkpoints/last.pt instead of cfg['resume'] (which check_config "
+                   "validated); with run_dir != resume it fails after writing into run_dir")
+def test_resume_continues_the_run_named_by_resume(smoke_run, copy_run, tmp_path):
+    run_dir = copy_run(smoke_run[0])
+    other = tmp_path / "elsewhere"
+    train(tiny_cfg(f"total_frames={3 * FRAMES_PER_ITER}", f"resume={run_dir}"), other)
+    _, rows = read_log(run_dir)
+    assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
+
+
+def test_resume_needs_a_checkpoint(tmp_path, no_env):
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(FileNotFoundError, match="last.pt"):
+        train(tiny_cfg(f"resume={tmp_path / 'empty'}"), tmp_path / "empty")
+    with pytest.raises(FileNotFoundError, match="resume"):
+        train(tiny_cfg(f"resume={tmp_path / 'missing'}"), tmp_path / "missing")
+    assert not (tmp_path / "missing").exists()
+    assert list((tmp_path / "empty").iterdir()) == []
+
+
+# --------------------------------------------------------------------------- stages
+def test_stage_ends_on_policy_noise_and_the_next_starts(stage_run):
+    """min_policy_noise above init_std: every stage ends after its first update."""
+    run_dir, counters, records = stage_run
+    _, rows = read_log(run_dir)
+    assert [r["stage"] for r in rows] == ["warmup", "alpha"]
+    assert [int(r["stage_frames"]) for r in rows] == [FRAMES_PER_ITER, FRAMES_PER_ITER]
+    assert counters["iteration"] == 2
+    warm = load_policy(run_dir / "checkpoints" / "stage_warmup.pt")
+    assert warm.meta["stage"] == "warmup"
+    assert warm.meta["iteration"] == 1 and warm.meta["frames"] == FRAMES_PER_ITER
+    assert [h["stage"] for h in warm.meta["stage_history"]] == ["warmup"]
+    assert warm.meta["stage_history"][0]["reason"] == "noise"
+    # a policy file (not a training checkpoint) holding the policy after update 1,
+    # the one alpha started from
+    raw = load_ckpt(run_dir / "checkpoints" / "stage_warmup.pt")
+    assert raw["format"] == POLICY_FORMAT and "optimizer" not in raw
+    assert state_equal(raw["actor"], records[1]["actor"])
+    alpha = load_policy(run_dir / "checkpoints" / "stage_alpha.pt")
+    assert alpha.meta["stage"] == "alpha"
+    assert [h["stage"] for h in alpha.meta["stage_history"]] == ["warmup", "alpha"]
+    last = load_ckpt(run_dir / "checkpoints" / "last.pt")
+    assert last["policy"]["meta"]["stage"] == "done"
+    assert last["curriculum"]["finished"] is True
+
+
+def test_alpha_batches_come_from_alpha_tasks(stage_run):
+    """After the switch the collector samples the next stage's tasks: warm-up is flat only."""
+    from sparsevis.envs.terrain import TERRAIN_KINDS
+
+    _, _, records = stage_run
+    flat = TERRAIN_KINDS.index("flat")
+    warm_terrains = records[0]["batch"]["task", "terrain"]
+    assert (warm_terrains == flat).all()
+    cmd = records[0]["batch"]["task", "command"]
+    assert (cmd[..., 1] == 0).all() and (cmd[..., 0] >= 0).all()  # vy = 0, forward only
+    # alpha: obstacles enter p(T) (seeded run: this batch holds some), forward 0.15-0.7 m/s on them
+    terrains = records[1]["batch"]["task", "terrain"].squeeze(-1)
+    cmd = records[1]["batch"]["task", "command"]
+    assert set(terrains.unique().tolist()) <= {TERRAIN_KINDS.index(k) for k in ("flat", "step", "ramp", "stairs")}
+    obstacle = terrains != flat
+    assert obstacle.any()
+    assert ((cmd[..., 0][obstacle] >= 0.15) & (cmd[..., 0][obstacle] <= 0.7)).all()
+    assert (cmd[..., 1] == 0).all()
+
+
+def test_a_stage_alone_from_an_init_policy(stage_run, tmp_path, capture_updates):
+    """``stage: alpha`` (set in the composed config) with ``init_from``: alpha alone, from those weights."""
+    init = stage_run[0] / "checkpoints" / "stage_warmup.pt"
+    cfg = tiny_cfg("curriculum.min_policy_noise=1.5", f"init_from={init}")
+    cfg["stage"] = "alpha"
+    run_dir = tmp_path / "alpha"
+    train(cfg, run_dir)
+    _, rows = read_log(run_dir)
+    assert [r["stage"] for r in rows] == ["alpha"]  # alone: beta.. are not trained
+    assert state_equal(capture_updates[0]["actor"], load_ckpt(init)["actor"])
+    assert load_ckpt(run_dir / "checkpoints" / "stage_alpha.pt")["meta"]["stage"] == "alpha"
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: conf/train.yaml's key 'stage' has the name of the "
+                   "config group conf/stage/, so Hydra reads the documented override stage=alpha as "
+                   "a group choice and refuses it (ConfigCompositionException)")
+def test_stage_override_from_the_command_line_composes():
+    cfg = tiny_cfg("stage=alpha")
+    assert cfg["stage"] == "alpha"
+
+
+def test_curriculum_start_and_stop_after_train_one_stage(stage_run, tmp_path):
+    init = stage_run[0] / "checkpoints" / "stage_warmup.pt"
+    run_dir = tmp_path / "run"
+    train(tiny_cfg("curriculum.min_policy_noise=1.5", "curriculum.start=alpha",
+                   "curriculum.stop_after=alpha", f"init_from={init}"), run_dir)
+    assert [r["stage"] for r in read_log(run_dir)[1]] == ["alpha"]
+
+
+def test_init_from_a_policy_reading_other_observations_is_refused(tmp_path, blind_run, no_env):
+    with pytest.raises(ValueError, match="reads"):
+        train(tiny_cfg(f"init_from={blind_run / 'checkpoints' / 'last.pt'}"), tmp_path / "run")
+
+
+# --------------------------------------------------------------------------- std floor
+def test_std_floor_holds_after_every_update(tmp_path, capture_updates):
+    """A large lr pushes the log-std around; it never drops below log(min_std)."""
+    run_dir = tmp_path / "run"
+    train(tiny_cfg("policy.init_std=0.25", "policy.min_std=0.2", "algo.lr=0.05",
+                   "algo.entropy_coeff=0", f"total_frames={3 * FRAMES_PER_ITER}"), run_dir)
+    floor = math.log(0.2)
+    log_stds = torch.stack([rec["log_std_after"] for rec in capture_updates])
+    assert (log_stds >= floor - 1e-6).all()
+    assert torch.isclose(log_stds, torch.full_like(log_stds, floor), atol=1e-6).any(), \
+        "the lr pushed no action dimension to the floor: the test checks nothing"
+    policy = load_policy(run_dir / "checkpoints" / "last.pt")
+    assert (action_std_parameter(policy.actor).detach() >= floor - 1e-6).all()
+    assert policy_noise(policy.actor, 0.2) >= 0.2
+    _, rows = read_log(run_dir)
+    assert all(float(r["policy_noise"]) >= 0.2 - 1e-6 for r in rows)
+    for rec in capture_updates:  # the collecting distribution never went below the floor
+        assert (rec["batch"]["scale"] >= 0.2 - 1e-6).all()
+
+
+# --------------------------------------------------------------------------- budget, checkpoints
+def test_max_hours_stops_and_checkpoints(tmp_path):
+    run_dir = tmp_path / "run"
+    counters = train(tiny_cfg("max_hours=1e-9"), run_dir)
+    assert counters["iteration"] == 1
+    assert load_ckpt(run_dir / "checkpoints" / "last.pt")["counters"]["iteration"] == 1
+
+
+def test_periodic_checkpoints(tmp_path, monkeypatch):
+    import sparsevis.train as train_mod
+
+    saved = []
+    real = train_mod.atomic_save
+
+    def spy(obj, path):
+        saved.append((os.path.basename(path), obj["counters"]["iteration"] if "counters" in obj else None))
+        real(obj, path)
+
+    monkeypatch.setattr(train_mod, "atomic_save", spy)
+    train(tiny_cfg("checkpoint_every=2", f"total_frames={3 * FRAMES_PER_ITER}"), tmp_path / "run")
+    assert ("last.pt", 2) in saved and ("last.pt", 1) not in saved
+    assert saved[-1] == ("last.pt", 3)
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: check_config does not validate checkpoint_every; "
+                   "checkpoint_every=0 raises ZeroDivisionError after the first iteration, leaving a "
+                   "train_log.csv without checkpoint (a run dir that can be neither resumed nor reused)")
+def test_checkpoint_every_zero_is_rejected_before_training(tmp_path, no_env):
+    with pytest.raises(ValueError, match="checkpoint_every"):
+        train(tiny_cfg("checkpoint_every=0", f"total_frames={FRAMES_PER_ITER}"), tmp_path / "run")
+
+
+# --------------------------------------------------------------------------- two workers
+@pytest.mark.slow
+def test_two_worker_collection(tmp_path, capture_updates):
+    """MultiSyncCollector path: frames per iteration = num_envs * rollout_steps, on-policy
+    batches (weights and normaliser statistics reach the workers)."""
+    run_dir = tmp_path / "run"
+    train(tiny_cfg("collector.workers=2", "env.num_envs=4", f"total_frames={2 * 4 * 8}"), run_dir)
+    _, rows = read_log(run_dir)
+    assert [int(r["frames"]) for r in rows] == [32, 64]
+    assert all(finite(r["policy_loss"]) and finite(r["value_loss"]) for r in rows)
+    assert len(capture_updates) == 2
+    for rec in capture_updates:
+        assert rec["batch"].shape == (4, 8)
+        torch.testing.assert_close(rec["loc_now"], rec["batch"]["loc"], rtol=1e-5, atol=1e-6)
+    assert float(capture_updates[1]["actor"][NORM_COUNT]) == 32
