@@ -3,7 +3,7 @@
 defaults:
   - env: paper           # the env for policy=scripted; a checkpoint brings its own env config
   - transforms: paper    # the sensor pipeline for policy=scripted; a checkpoint brings its own
-  - policy: checkpoint   # checkpoint | scripted (conf/study/_eval/policy/, see hydra.searchpath)
+  - policy: checkpoint   # checkpoint | scripted (conf/policy/; perceptual and blind are training's)
   - scenario: null       # scenario=NAME: a file of conf/scenario/ (mounted at `scenario`)
   - study: null          # study=NAME: a file of conf/study/ (mounted at `study`)
   - _self_
@@ -52,8 +52,6 @@ video_opts:
   elevation: -20.0       # deg
 
 hydra:
-  searchpath:
-    - pkg://sparsevis.conf.study._eval   # the `policy` options checkpoint and scripted
   output_subdir: null    # Hydra writes nothing into the results; we write config.yaml
   run:
     dir: .

@@ -66,6 +66,9 @@ if not OmegaConf.has_resolver("sv_run_dir"):
 def check_config(cfg: Mapping) -> Curriculum:
     """Validate every group; return the curriculum positioned at its first stage."""
     validate_env_config(cfg["env"], default_env_config())
+    if "obs_keys" not in cfg["policy"]:
+        raise ValueError(f"policy={cfg['policy'].get('kind', cfg['policy'])!r} is an evaluation "
+                         "policy; train one of conf/policy's networks: perceptual, blind")
     sensor_pipeline(cfg["transforms"])  # raises on bad clip/noise/ablation values
     algo = cfg["algo"]
     for key in ("gamma", "lmbda"):
