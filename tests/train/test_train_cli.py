@@ -1,0 +1,148 @@
+"""``python -m sparsevis.train``: composing overrides, refusing bad ones before any env is
+built, the command line itself and Hydra multirun.
+
+Config checks run in-process (``compose`` + ``check_config`` / ``train`` with env building
+patched to fail); two subprocesses cover the real command line.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra.errors import ConfigCompositionException
+from omegaconf import OmegaConf
+
+from _train_util import FRAMES_PER_ITER, read_log, tiny_cfg
+from sparsevis.config import compose, to_container
+from sparsevis.train import LOG_COLUMNS, check_config, train
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    env = dict(os.environ, HYDRA_FULL_ERROR="0")
+    return subprocess.run([sys.executable, "-m", "sparsevis.train", *args], cwd=REPO, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+# --------------------------------------------------------------------------- composing
+def test_overrides_change_the_composed_config():
+    cfg = to_container(compose("train", ["env.num_envs=32", "algo.lr=1e-4", "curriculum=uniform", "seed=3"]))
+    assert cfg["env"]["num_envs"] == 32
+    assert cfg["algo"]["lr"] == pytest.approx(1e-4)
+    assert cfg["seed"] == 3
+    assert cfg["curriculum"]["order"] == ["uniform"]
+    assert list(cfg["curriculum"]["stages"]) == ["uniform"]
+    assert cfg["curriculum"]["stages"]["uniform"]["end_on_noise"] is False
+    check_config(cfg)  # a valid config
+
+
+def test_defaults_are_table2():
+    cfg = to_container(compose("train"))
+    algo = cfg["algo"]
+    assert (algo["gamma"], algo["lmbda"], algo["clip_epsilon"], algo["lr"]) == (0.996, 0.95, 0.2, 2.0e-4)
+    assert (algo["critic_coeff"], algo["entropy_coeff"]) == (0.5, 0.01)
+    assert (algo["epochs"], algo["minibatches"], algo["max_grad_norm"]) == (4, 4, 0.5)
+    assert cfg["policy"]["hidden"] == [128, 256, 128] and cfg["policy"]["min_std"] == 0.2
+    assert cfg["policy"]["obs_keys"] == ["proprio", "rays"]
+    assert cfg["curriculum"]["min_policy_noise"] == 0.2
+    assert cfg["curriculum"]["order"] == ["warmup", "alpha", "beta", "gamma", "delta"]
+    assert cfg["env"]["num_envs"] == 100  # Sec. II-C-3: 100 parallel environments
+
+
+def test_policy_group_override():
+    cfg = to_container(compose("train", ["policy=blind"]))
+    assert cfg["policy"]["name"] == "blind" and cfg["policy"]["obs_keys"] == ["proprio"]
+    check_config(cfg)
+
+
+def test_a_typo_key_is_refused_by_hydra_naming_it():
+    with pytest.raises(ConfigCompositionException, match="lrr"):
+        compose("train", ["algo.lrr=1"])
+
+
+@pytest.mark.parametrize("override,match", [
+    ("algo.lr=-1", r"algo\.lr=-1"),
+    ("algo.gamma=1.5", r"algo\.gamma=1\.5"),
+    ("algo.epochs=0", r"algo\.epochs=0"),
+    ("algo.minibatches=3", r"minibatches=3"),  # 2 x 8 = 16 frames do not split in 3
+    ("env.task.terrain=lava", "lava"),
+    ("env.num_envs=0", r"env\.num_envs=0"),
+    ("collector.workers=3", r"collector\.workers=3"),  # 2 envs do not split in 3
+    ("logger.backend=mlflow", "mlflow"),
+    ("curriculum.start=omega", "omega"),
+    ("transforms.clip.low=9", "low=9"),  # above high = 8 m
+    ("policy=checkpoint", "evaluation policy"),
+])
+def test_bad_values_are_refused_before_any_env_is_built(override, match, tmp_path, no_env):
+    cfg = tiny_cfg(override)
+    with pytest.raises(ValueError, match=match):
+        check_config(cfg)
+    with pytest.raises(ValueError, match=match):
+        train(cfg, tmp_path / "run")
+    assert not (tmp_path / "run").exists()  # nothing written either
+
+
+def test_an_unknown_stage_is_refused_naming_it(tmp_path, no_env):
+    cfg = tiny_cfg()
+    cfg["stage"] = "omega"  # what stage=omega would set (see the xfail in test_train_run.py)
+    with pytest.raises(ValueError, match="omega"):
+        check_config(cfg)
+    with pytest.raises(ValueError, match="omega"):
+        train(cfg, tmp_path / "run")
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: check_config does not check the policy group "
+                   "(min_std/init_std/obs_keys): the error comes later from build_actor_critic, after "
+                   "prepare_run_dir has created the run directory and written config.yaml")
+def test_bad_policy_values_are_refused_by_check_config(tmp_path, no_env):
+    cfg = tiny_cfg("policy.min_std=2.0")
+    with pytest.raises(ValueError, match="min_std"):
+        check_config(cfg)
+
+
+def test_bad_policy_values_are_refused_before_any_env_is_built(tmp_path, no_env):
+    for override, match in (("policy.min_std=2.0", "min_std"), ("policy.obs_keys=[proprio,depth]", "depth")):
+        with pytest.raises(ValueError, match=match):
+            train(tiny_cfg(override), tmp_path / override.split("=")[0])
+
+
+def test_a_missing_init_from_is_refused(tmp_path, no_env):
+    cfg = tiny_cfg(f"init_from={tmp_path / 'no_such_policy.pt'}")
+    with pytest.raises(FileNotFoundError, match="init_from"):
+        check_config(cfg)
+    with pytest.raises(FileNotFoundError, match="init_from"):
+        train(cfg, tmp_path / "run")
+    assert not (tmp_path / "run").exists()
+
+
+# --------------------------------------------------------------------------- command line
+def test_cli_typo_exits_nonzero_naming_the_key(tmp_path):
+    run_dir = tmp_path / "run"
+    proc = _cli("algo.lrr=1", f"run_dir={run_dir}", timeout=90)
+    assert proc.returncode != 0
+    assert "lrr" in proc.stderr
+    assert not run_dir.exists()
+
+
+def test_cli_multirun_runs_one_job_per_seed(tmp_path):
+    sweep = tmp_path / "sweep"
+    proc = _cli("-m", "seed=0,1", "env.num_envs=2", "algo.rollout_steps=4", "algo.minibatches=1",
+                "collector.workers=1", "total_frames=8", "progress=false", "env.episode_length_s=0.05",
+                f"hydra.sweep.dir={sweep}", timeout=240)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for job, seed in ((0, 0), (1, 1)):
+        job_dir = sweep / str(job)
+        header, rows = read_log(job_dir)
+        assert header == list(LOG_COLUMNS)
+        assert [(int(r["iteration"]), int(r["frames"])) for r in rows] == [(1, 8)]
+        assert (job_dir / "checkpoints" / "last.pt").is_file()
+        assert OmegaConf.load(job_dir / "config.yaml").seed == seed
+    # different seeds, different runs
+    a, b = read_log(sweep / "0")[1][0], read_log(sweep / "1")[1][0]
+    assert a["value_loss"] != b["value_loss"]
