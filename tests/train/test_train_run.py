@@ -116,6 +116,32 @@ def test_a_run_is_reproducible_from_its_seed(tmp_path, smoke_run):
                        load_ckpt(tmp_path / "again" / "checkpoints" / "last.pt")["policy"]["actor"])
 
 
+def test_logged_episode_statistics_are_the_batchs(smoke_run):
+    """episode_return = the summed reward of each episode that ended (RewardSum reset on the
+    collector's auto-resets), falls and reward terms as per-step rates of the batch."""
+    run_dir, _, records = smoke_run
+    _, rows = read_log(run_dir)
+    first_batch = records[0]["batch"]
+    for r, rec in zip(rows, records, strict=True):
+        nxt = rec["batch"]["next"]
+        done = nxt["done"].squeeze(-1)
+        assert done.any()
+        ret = nxt["episode_return"].squeeze(-1)
+        assert float(r["episode_return"]) == pytest.approx(float(ret[done].mean()), rel=1e-6)
+        assert float(r["falls_per_1k_steps"]) == pytest.approx(1000 * float(nxt["terminated"].sum()) / done.numel())
+        for term in ("torque", "joint_velocity", "orientation", "velocity", "heading"):
+            assert float(r[f"reward_{term}"]) == pytest.approx(float(nxt["reward_terms", term].mean()), rel=1e-6)
+    # the first episodes of the run lie wholly in the first batch: return = sum of their rewards
+    reward = first_batch["next", "reward"].squeeze(-1)
+    ret = first_batch["next", "episode_return"].squeeze(-1)
+    for env_idx in range(reward.shape[0]):
+        ends = first_batch["next", "done"].squeeze(-1)[env_idx].nonzero().flatten().tolist()
+        starts = [0] + [e + 1 for e in ends[:-1]]
+        for s, e in zip(starts, ends):
+            torch.testing.assert_close(ret[env_idx, e], reward[env_idx, s:e + 1].sum(), rtol=1e-5, atol=1e-5)
+            assert e - s + 1 == EPISODE_STEPS
+
+
 @pytest.mark.xfail(strict=True, reason="BUG: episode_length is logged as steps / number of episode "
                    "ends in the batch (sparsevis/train.py batch_statistics), not the mean length of "
                    "the episodes that ended")
@@ -372,7 +398,6 @@ def test_checkpoint_every_zero_is_rejected_before_training(tmp_path, no_env):
 
 
 # --------------------------------------------------------------------------- two workers
-@pytest.mark.slow
 def test_two_worker_collection(tmp_path, capture_updates):
     """MultiSyncCollector path: frames per iteration = num_envs * rollout_steps, on-policy
     batches (weights and normaliser statistics reach the workers)."""
