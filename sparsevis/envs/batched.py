@@ -50,10 +50,8 @@ from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainArena
 
 N_ACTIONS = 12
-_BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
-_BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
-_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
-_BADCTRL = int(mujoco.mjtWarning.mjWARN_BADCTRL)
+_UNSTABLE = np.array([int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                                         mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL)])
 
 
 def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None) -> composer.Environment:
@@ -173,8 +171,7 @@ class LocomotionEnv(EnvBase):
         """Count of MuJoCo's invalid-state warnings (NaN/huge qpos, qvel, qacc, ctrl), which
         make ``Physics.check_invalid_state`` raise; MuJoCo resets such a state itself. (The
         other warnings it counts -- buffer sizes, inertia -- cannot arise on a step here.)"""
-        w = d.warning
-        return w[_BADQPOS].number + w[_BADQVEL].number + w[_BADQACC].number + w[_BADCTRL].number
+        return int(d.warning.number[_UNSTABLE].sum())
 
     def _write(self, i: int, env: composer.Environment, obs, diverged: bool = False) -> None:
         buf, task = self._buffers, env.task

@@ -161,6 +161,9 @@ class LocomotionTask(composer.Task):
         self._joint_qpos = np.asarray(joints.qposadr, dtype=int)
         self._joint_qvel = np.asarray(joints.dofadr, dtype=int)
         self._act_ids = np.asarray(physics.bind(self._robot.actuators).element_id, dtype=int)
+        fingerprint = np.random.default_rng(12345)  # fixed weights: any state change moves the dot product
+        self._fp_qpos = fingerprint.uniform(1.0, 2.0, model.nq)
+        self._fp_qvel = fingerprint.uniform(1.0, 2.0, model.nv)
 
     def set_task_sampler(self, sampler: TaskSampler) -> None:
         """Sampler for the next episodes (the curriculum's hook into the task)."""
@@ -245,11 +248,10 @@ class LocomotionTask(composer.Task):
     def _measure(self, physics) -> dict:
         """Every quantity of a control step, computed once per physics state."""
         data = self._d
-        key = (data.time, self._episode)
-        # Valid for one physical state: same time, episode and generalised coordinates (a
-        # state written from outside at the same time must not read stale quantities).
-        if (key == self._cache_key and np.array_equal(data.qpos, self._cache_qpos)
-                and np.array_equal(data.qvel, self._cache_qvel)):
+        # Valid for one physical state: same time, episode and a fingerprint of (qpos, qvel),
+        # so a state written from outside at the same time is not read stale.
+        key = (data.time, self._episode, float(data.qpos @ self._fp_qpos + data.qvel @ self._fp_qvel))
+        if key == self._cache_key:
             return self._state
         q0, v0 = self._qpos_adr, self._qvel_adr
         pos = data.qpos[q0:q0 + 3].copy()  # the free joint's body is the base: qpos is exact
@@ -274,7 +276,6 @@ class LocomotionTask(composer.Task):
         }
         s["fallen"] = self._is_fall(data, s)
         self._state, self._cache_key = s, key
-        self._cache_qpos, self._cache_qvel = data.qpos.copy(), data.qvel.copy()
         return s
 
     def _is_fall(self, data, s) -> bool:
