@@ -130,6 +130,19 @@ def test_cli_typo_exits_nonzero_naming_the_key(tmp_path):
     assert not run_dir.exists()
 
 
+def test_cli_resume_continues_the_run_in_its_own_directory(smoke_run, copy_run, tmp_path):
+    """``resume=<dir>`` makes <dir> the Hydra run directory (not a new runs/<date>)."""
+    from _train_util import TINY
+
+    run_dir = copy_run(smoke_run[0])
+    proc = _cli(*TINY, f"total_frames={3 * FRAMES_PER_ITER}", f"resume={run_dir}",
+                f"run_dir={tmp_path / 'not_this_one'}", timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    _, rows = read_log(run_dir)
+    assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
+    assert not (tmp_path / "not_this_one").exists()
+
+
 def test_cli_multirun_runs_one_job_per_seed(tmp_path):
     sweep = tmp_path / "sweep"
     proc = _cli("-m", "seed=0,1", "env.num_envs=2", "algo.rollout_steps=4", "algo.minibatches=1",
