@@ -39,7 +39,7 @@ import torch  # before dm_control (see the notes on an EGL import-order crash)
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict
 from torchrl.collectors import Collector, MultiSyncCollector
-from torchrl.envs import RewardSum, TransformedEnv
+from torchrl.envs import Compose, RewardSum, StepCounter, TransformedEnv
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
@@ -93,6 +93,20 @@ def check_config(cfg: Mapping) -> Curriculum:
                          f"collector.workers={workers}")
     if cfg["logger"]["backend"] not in ("csv", "tensorboard", "wandb"):
         raise ValueError(f"logger.backend={cfg['logger']['backend']!r}; allowed: csv, tensorboard, wandb")
+    for key, low in (("checkpoint_every", 1), ("total_frames", 0), ("max_hours", 0)):
+        value = cfg.get(key)
+        if value is None and key != "checkpoint_every":
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value < low \
+                or (key != "max_hours" and not isinstance(value, int)):
+            raise ValueError(f"{key}={value!r} must be {'an integer' if key != 'max_hours' else 'a number'} >= {low}")
+    threads = cfg["collector"]["threads_per_worker"]
+    if not (isinstance(threads, int) and threads >= 1):
+        raise ValueError(f"collector.threads_per_worker={threads!r} must be an integer >= 1")
+    from sparsevis.envs.batched import N_ACTIONS
+    from sparsevis.envs.task import PROPRIO_DIM
+
+    build_actor_critic(cfg["policy"], {"proprio": PROPRIO_DIM, "rays": cfg["env"]["sensor"]["n_rays"]}, N_ACTIONS)
     curriculum = curriculum_from_config(cfg["curriculum"])
     if cfg.get("stage") is not None:
         curriculum.start_at(cfg["stage"], alone=True)
@@ -120,11 +134,12 @@ def resolve_workers(cfg: Mapping) -> int:
 # --------------------------------------------------------------------------------------
 def make_train_env(env_cfg: Mapping, transforms_cfg: Mapping, num_envs: int, seed: int,
                    sampler, threads: int = 1):
-    """One collector worker's env: batched locomotion env -> sensor pipeline -> episode return."""
+    """One collector worker's env: batched locomotion env -> sensor pipeline -> episode return
+    and length (``episode_return``, ``step_count``)."""
     torch.set_num_threads(threads)
     env = make_env({**env_cfg, "num_envs": num_envs}, seed=seed, task_sampler=sampler)
-    return TransformedEnv(env, sensor_pipeline(transforms_cfg)).append_transform(
-        RewardSum(in_keys=["reward"], out_keys=["episode_return"]))
+    episode_stats = Compose(RewardSum(in_keys=["reward"], out_keys=["episode_return"]), StepCounter())
+    return TransformedEnv(env, sensor_pipeline(transforms_cfg)).append_transform(episode_stats)
 
 
 def make_collector(cfg: Mapping, actor, sampler, seed: int):
@@ -136,7 +151,9 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int):
     env_fns = [functools.partial(make_train_env, cfg["env"], cfg["transforms"], per_worker,
                                  seed + 1000 * w, sampler, threads) for w in range(workers)]
     if workers == 1:
-        return Collector(env_fns[0](), actor, frames_per_batch=frames, total_frames=-1)
+        # The MLP policy needs no extra env transforms (no recurrent state to track).
+        return Collector(env_fns[0](), actor, frames_per_batch=frames, total_frames=-1,
+                         auto_register_policy_transforms=False)
     return MultiSyncCollector(env_fns, actor, frames_per_batch=frames, total_frames=-1,
                               cat_results=0)
 
@@ -198,7 +215,7 @@ def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
     steps = batch.numel()
     stats = {
         "episode_return": float(ret.mean()) if ret.numel() else float("nan"),
-        "episode_length": float(steps / max(int(done.sum()), 1)) if done.any() else float("nan"),
+        "episode_length": float(nxt.get("step_count").squeeze(-1)[done].float().mean()) if done.any() else float("nan"),
         "falls_per_1k_steps": 1000.0 * float(terminated.sum()) / steps,
         "success_rate": float(nxt.get("success").squeeze(-1)[done].float().mean()) if done.any() else float("nan"),
     }
@@ -251,6 +268,23 @@ class CSVLog:
         self._file.close()
 
 
+def truncate_log(path: Path, last_iteration: int) -> None:
+    """Drop the rows logged after the checkpoint a run resumes from (atomically)."""
+    if not path.exists():
+        return
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    keep = [r for r in rows if int(r["iteration"]) <= last_iteration]
+    if len(keep) == len(rows):
+        return
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=LOG_COLUMNS)
+        writer.writeheader()
+        writer.writerows({k: r.get(k, "") for k in LOG_COLUMNS} for r in keep)
+    os.replace(tmp, path)
+
+
 def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool) -> None:
     """Refuse to start a new run where one exists; write the resolved config."""
     if not resuming and ((run_dir / "checkpoints").exists() or (run_dir / "train_log.csv").exists()):
@@ -266,8 +300,8 @@ def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool) -> None:
 # --------------------------------------------------------------------------------------
 def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
     """Train; returns the final counters. ``cfg`` is the composed config as plain dicts."""
-    run_dir = Path(run_dir)
     resuming = cfg.get("resume") is not None
+    run_dir = Path(cfg["resume"] if resuming else run_dir)  # a resumed run continues in its own directory
     curriculum = check_config(cfg)
     prepare_run_dir(run_dir, cfg, resuming)
     torch.manual_seed(cfg["seed"])
@@ -283,6 +317,7 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
         curriculum.load_state_dict(ckpt["curriculum"])
         counters = dict(ckpt["counters"])
         set_rng_state(ckpt["rng"])
+        truncate_log(run_dir / "train_log.csv", counters["iteration"])
 
     extra_logger = None
     if cfg["logger"]["backend"] != "csv":
@@ -314,7 +349,11 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
 
         progress = tqdm(total=cfg.get("total_frames"), initial=counters["frames"], unit="frames",
                         dynamic_ncols=True)
-    stop = False
+    def budget_spent() -> bool:
+        return ((cfg.get("total_frames") is not None and counters["frames"] >= cfg["total_frames"])
+                or (max_s is not None and counters["wall_time_s"] >= max_s))
+
+    stop = budget_spent()
     while not curriculum.finished and not stop:
         stage = curriculum.current_stage.name
         collector = make_collector(cfg, actor, curriculum.current_sampler(), cfg["seed"] + counters["iteration"])
@@ -350,8 +389,7 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
                 if ended:
                     save(run_dir / "checkpoints" / f"stage_{stage}.pt", stage)
                     curriculum.advance()
-                out_of_budget = ((cfg.get("total_frames") is not None and counters["frames"] >= cfg["total_frames"])
-                                 or (max_s is not None and counters["wall_time_s"] >= max_s))
+                out_of_budget = budget_spent()
                 if ended or out_of_budget or counters["iteration"] % cfg["checkpoint_every"] == 0:
                     save(run_dir / "checkpoints" / "last.pt", stage)
                 if out_of_budget:

@@ -8,11 +8,11 @@
 # Train part of it: curriculum.start=alpha (then beta..delta), or one stage alone:
 #   curriculum.start=alpha curriculum.stop_after=alpha
 defaults:
-  - /stage@stages.warmup: warmup
-  - /stage@stages.alpha: alpha
-  - /stage@stages.beta: beta
-  - /stage@stages.gamma: gamma
-  - /stage@stages.delta: delta
+  - /curriculum/stage@stages.warmup: warmup
+  - /curriculum/stage@stages.alpha: alpha
+  - /curriculum/stage@stages.beta: beta
+  - /curriculum/stage@stages.gamma: gamma
+  - /curriculum/stage@stages.delta: delta
   - _self_
 
 order: [warmup, alpha, beta, gamma, delta]

@@ -3,7 +3,7 @@
 # policy noise).  Set the budget to the curriculum's total frames:
 #   curriculum=uniform curriculum.stages.uniform.max_frames=<frames>
 defaults:
-  - /stage@stages.uniform: uniform
+  - /curriculum/stage@stages.uniform: uniform
   - _self_
 
 order: [uniform]

@@ -1,7 +1,7 @@
 """Training curriculum of the paper (Sec. II-C-3): stages as data, a task sampler per stage,
 and the rule that ends a stage (policy noise reaching its 0.2 floor, or a frame budget).
 
-The numbers live in ``conf/stage/*.yaml`` and ``conf/curriculum/*.yaml``.
+The numbers live in ``conf/curriculum/stage/*.yaml`` and ``conf/curriculum/*.yaml``.
 """
 
 from ._interface import TERRAIN_KINDS, TaskDraw

@@ -2,7 +2,7 @@
 
 Layout (``conf/``)::
 
-    stage/<name>.yaml         one stage: name, terrain_probs, commands, max_frames, end_on_noise
+    curriculum/stage/<name>.yaml       one stage: name, terrain_probs, commands, max_frames, end_on_noise
     curriculum/paper.yaml     warmup, alpha, beta, gamma, delta composed under ``stages.<name>``
     curriculum/uniform.yaml   the single ``uniform`` stage (the paper's Fig. 5 baseline)
 
@@ -45,7 +45,7 @@ def _check_keys(node: Mapping, allowed: tuple[str, ...], what: str) -> None:
 
 
 def stage_from_config(cfg: Any, name: str | None = None) -> Stage:
-    """Build a :class:`Stage` from a stage node (``conf/stage/*.yaml``) or a plain mapping.
+    """Build a :class:`Stage` from a stage node (``conf/curriculum/stage/*.yaml``) or a plain mapping.
 
     ``name`` is the stage's key when it comes from a curriculum's ``stages``; a ``name`` in
     the node must then agree with it.  Without ``name`` the node must have one.

@@ -8,7 +8,7 @@ velocity is drawn on that terrain (``commands``).  Terrain *parameters* (step he
 ramp angles, ...) are not part of a stage; the environment samples them from its terrain
 config.
 
-The numbers live in ``conf/stage/*.yaml``; this module only checks them.
+The numbers live in ``conf/curriculum/stage/*.yaml``; this module only checks them.
 """
 
 from __future__ import annotations

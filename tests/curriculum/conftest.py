@@ -76,7 +76,7 @@ def all_stages(paper_cfg, uniform_cfg):
 
 
 def load_stage_yaml(name: str):
-    return OmegaConf.load(CONF_DIR / "stage" / f"{name}.yaml")
+    return OmegaConf.load(CONF_DIR / "curriculum" / "stage" / f"{name}.yaml")
 
 
 @pytest.fixture(scope="session")

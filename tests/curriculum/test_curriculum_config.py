@@ -1,4 +1,4 @@
-"""conf/stage and conf/curriculum compose with Hydra into the paper's curriculum."""
+"""conf/curriculum/stage and conf/curriculum compose with Hydra into the paper's curriculum."""
 
 from __future__ import annotations
 
@@ -52,7 +52,7 @@ def test_uniform_curriculum_is_one_budgeted_stage(uniform_cfg, paper_table):
 
 @pytest.mark.parametrize("name", STAGE_FILES)
 def test_each_stage_file_loads_alone(name, paper_table):
-    node = OmegaConf.load(CONF_DIR / "stage" / f"{name}.yaml")
+    node = OmegaConf.load(CONF_DIR / "curriculum" / "stage" / f"{name}.yaml")
     stage = stage_from_config(node)
     assert stage.name == name
     assert stage.terrain_probs == paper_table[name][0]
@@ -158,7 +158,7 @@ def test_bad_curriculum_configs_raise_naming_the_value(paper_cfg, edit, match):
 
 
 def test_stage_config_needs_a_name():
-    node = OmegaConf.load(CONF_DIR / "stage" / "alpha.yaml")
+    node = OmegaConf.load(CONF_DIR / "curriculum" / "stage" / "alpha.yaml")
     del node["name"]
     with pytest.raises(ValueError, match="needs a name"):
         stage_from_config(node)
@@ -176,9 +176,10 @@ def test_stage_group_selected_at_top_level(tmp_path):
     # a primary config may select one stage directly (e.g. `stage=alpha`) and wrap it
     from hydra import compose, initialize_config_dir
 
-    (tmp_path / "primary.yaml").write_text("defaults:\n  - stage: warmup\n  - _self_\n")
+    (tmp_path / "primary.yaml").write_text("defaults:\n  - curriculum/stage@stage: warmup\n  - _self_\n")
     with initialize_config_dir(config_dir=str(tmp_path), version_base="1.3"):
-        cfg = compose("primary", overrides=[f"hydra.searchpath=[file://{CONF_DIR}]", "stage=alpha"])
+        cfg = compose("primary", overrides=[f"hydra.searchpath=[file://{CONF_DIR}]",
+                                            "curriculum/stage@stage=alpha"])
     stage = stage_from_config(cfg.stage)
     assert stage.name == "alpha" and stage.terrain_probs["stairs"] == 0.5
     cur = Curriculum([stage], min_policy_noise=0.2)

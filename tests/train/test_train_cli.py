@@ -89,7 +89,7 @@ def test_bad_values_are_refused_before_any_env_is_built(override, match, tmp_pat
 
 def test_an_unknown_stage_is_refused_naming_it(tmp_path, no_env):
     cfg = tiny_cfg()
-    cfg["stage"] = "omega"  # what stage=omega would set (see the xfail in test_train_run.py)
+    cfg["stage"] = "omega"  # what stage=omega sets
     with pytest.raises(ValueError, match="omega"):
         check_config(cfg)
     with pytest.raises(ValueError, match="omega"):
@@ -97,9 +97,6 @@ def test_an_unknown_stage_is_refused_naming_it(tmp_path, no_env):
     assert not (tmp_path / "run").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: check_config does not check the policy group "
-                   "(min_std/init_std/obs_keys): the error comes later from build_actor_critic, after "
-                   "prepare_run_dir has created the run directory and written config.yaml")
 def test_bad_policy_values_are_refused_by_check_config(tmp_path, no_env):
     cfg = tiny_cfg("policy.min_std=2.0")
     with pytest.raises(ValueError, match="min_std"):

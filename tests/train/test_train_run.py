@@ -142,9 +142,6 @@ def test_logged_episode_statistics_are_the_batchs(smoke_run):
             assert e - s + 1 == EPISODE_STEPS
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: episode_length is logged as steps / number of episode "
-                   "ends in the batch (sparsevis/train.py batch_statistics), not the mean length of "
-                   "the episodes that ended")
 def test_episode_length_is_the_length_of_finished_episodes(smoke_run):
     """Episodes last exactly EPISODE_STEPS control steps here (time limit, no falls)."""
     run_dir, _, _ = smoke_run
@@ -218,9 +215,6 @@ def test_resume_a_finished_curriculum_trains_nothing(stage_run, copy_run):
     assert counters["iteration"] == 2
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: total_frames is checked only after an iteration "
-                   "(sparsevis/train.py loop), so resuming a run that already reached its budget "
-                   "trains one more iteration")
 def test_resume_with_the_budget_already_spent_trains_nothing(smoke_run, copy_run):
     run_dir = copy_run(smoke_run[0])
     lines = log_lines(run_dir)
@@ -228,9 +222,6 @@ def test_resume_with_the_budget_already_spent_trains_nothing(smoke_run, copy_run
     assert log_lines(run_dir) == lines
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: on resume train.py appends to train_log.csv without "
-                   "dropping the rows logged after the checkpoint it resumes from, so a run killed "
-                   "between checkpoints repeats iteration numbers")
 def test_resume_after_a_kill_between_checkpoints_does_not_repeat_iterations(resumed_run, copy_run):
     from sparsevis.policy import atomic_save
 
@@ -244,9 +235,6 @@ def test_resume_after_a_kill_between_checkpoints_does_not_repeat_iterations(resu
     assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: train(cfg, run_dir) with cfg['resume'] set loads "
-                   "run_dir/checkpoints/last.pt instead of cfg['resume'] (which check_config "
-                   "validated); with run_dir != resume it fails after writing into run_dir")
 def test_resume_continues_the_run_named_by_resume(smoke_run, copy_run, tmp_path):
     run_dir = copy_run(smoke_run[0])
     other = tmp_path / "elsewhere"
@@ -324,9 +312,6 @@ def test_a_stage_alone_from_an_init_policy(stage_run, tmp_path, capture_updates)
     assert load_ckpt(run_dir / "checkpoints" / "stage_alpha.pt")["meta"]["stage"] == "alpha"
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: conf/train.yaml's key 'stage' has the name of the "
-                   "config group conf/stage/, so Hydra reads the documented override stage=alpha as "
-                   "a group choice and refuses it (ConfigCompositionException)")
 def test_stage_override_from_the_command_line_composes():
     cfg = tiny_cfg("stage=alpha")
     assert cfg["stage"] == "alpha"
@@ -389,9 +374,6 @@ def test_periodic_checkpoints(tmp_path, monkeypatch):
     assert saved[-1] == ("last.pt", 3)
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: check_config does not validate checkpoint_every; "
-                   "checkpoint_every=0 raises ZeroDivisionError after the first iteration, leaving a "
-                   "train_log.csv without checkpoint (a run dir that can be neither resumed nor reused)")
 def test_checkpoint_every_zero_is_rejected_before_training(tmp_path, no_env):
     with pytest.raises(ValueError, match="checkpoint_every"):
         train(tiny_cfg("checkpoint_every=0", f"total_frames={FRAMES_PER_ITER}"), tmp_path / "run")
