@@ -32,7 +32,7 @@ import random
 import subprocess
 import time
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Mapping
 
 import numpy as np
 import torch  # before dm_control (see the notes on an EGL import-order crash)

@@ -4,7 +4,8 @@ and the rule that ends a stage (policy noise reaching its 0.2 floor, or a frame 
 The numbers live in ``conf/curriculum/stage/*.yaml`` and ``conf/curriculum/*.yaml``.
 """
 
-from ._interface import TERRAIN_KINDS, TaskDraw
+from sparsevis.envs.task_spec import TaskDraw
+from sparsevis.envs.terrain import TERRAIN_KINDS
 from .config import curriculum_from_config, stage_from_config
 from .sampler import TaskSampler
 from .schedule import NOISE_TOL, Curriculum, StageRecord

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._interface import TaskDraw
+from sparsevis.envs.task_spec import TaskDraw
 from .stage import Stage
 
 __all__ = ["TaskSampler"]

@@ -19,7 +19,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from ._interface import TERRAIN_KINDS
+from sparsevis.envs.terrain import TERRAIN_KINDS
 
 __all__ = ["CommandRange", "FrozenMapping", "Stage", "TERRAIN_KINDS"]
 

@@ -40,7 +40,7 @@ import numpy as np
 import torch
 from dm_control import composer
 from tensordict import TensorDict, TensorDictBase
-from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.data import Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from sparsevis.envs.robot import AnymalB

@@ -40,7 +40,7 @@ import math
 from typing import Mapping
 
 import numpy as np
-from dm_control import composer, mjcf
+from dm_control import composer
 from dm_control.composer.observation import observable
 
 from sparsevis.envs import rewards
@@ -100,6 +100,8 @@ class LocomotionTask(composer.Task):
         self._spawn_height = float(spawn_height)
         self._goal = goal
         self._freejoint = arena.add_free_entity(robot).freejoint
+        # The robot model's solver options (Menagerie's elliptic cones, impratio 100) belong to
+        # the root model: attaching an entity does not carry its <option> over.
         option = arena.mjcf_model.option
         option.timestep = physics_dt
         option.cone = "elliptic"

@@ -24,7 +24,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np

@@ -45,7 +45,6 @@ from sparsevis.evaluation import records as rec_mod
 from sparsevis.evaluation.scenarios import (
     SCENARIO_KEYS,
     EvaluationError,
-    Scenario,
     Study,
     env_config,
     single_study,

@@ -4,7 +4,6 @@ stepping path against composer.Environment.step, specs, truncation and divergenc
 from __future__ import annotations
 
 import copy
-import math
 
 import mujoco
 import numpy as np

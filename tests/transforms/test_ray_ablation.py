@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -15,7 +14,7 @@ from torchrl.data import Bounded, Composite, LazyTensorStorage, ReplayBuffer, Un
 from torchrl.envs import Compose, SerialEnv, TransformedEnv
 from torchrl.envs.utils import check_env_specs
 
-from _ray_mock_env import ABLATED_RAY, NUM_RAYS, RANDOM_P, RayMockEnv, clean_rays
+from _ray_mock_env import ABLATED_RAY, NUM_RAYS, RayMockEnv, clean_rays
 from sparsevis.transforms import RayAblation, RayClip
 
 BATCH_SHAPES = [(), (4,), (4, 3)]
