@@ -15,7 +15,8 @@ Fast path: ``_step`` replays ``composer.Environment.step`` for this task -- the 
 ``before_step``, the physics sub-steps in dm_control's order (``mj_step2``, ``mj_step``,
 ``mj_step1``, so derived quantities match the new state), the same warning check as
 ``Physics.check_invalid_state``, ``after_step``, reward, discount, termination and time
-limit -- but skips composer's observation buffers and per-sub-step hook dispatch, which cost
+limit, with the Task's quantities measured for all robots in one vectorised
+``task.measure_tasks`` call (the same code a single Task runs on a list of one) -- but skips composer's observation buffers and per-sub-step hook dispatch, which cost
 more than the physics here. It is exact because the Task and the robot define no sub-step
 hooks (checked at construction) and the observables are read once per control step;
 ``tests/envs/test_batched.py`` pins it equal to ``composer.Environment.step``. Resets run
@@ -45,7 +46,7 @@ from torchrl.envs import EnvBase
 
 from sparsevis.envs.robot import AnymalB
 from sparsevis.envs.sensors import RayFan
-from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask
+from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask, measure_tasks
 from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainArena
 
@@ -110,6 +111,7 @@ class LocomotionEnv(EnvBase):
         # 400 x 0.0025 s is 0.99999999999999, one step short of 1.0 s.
         self._max_steps = int(round(cfg["episode_length_s"] / cfg["control_dt"]))
         self._steps = np.zeros(n, dtype=np.int64)
+        self._warnings = np.zeros(n, dtype=np.int64)  # MuJoCo's instability warnings so far
         self.n_rays = int(cfg["sensor"]["n_rays"])
         self._make_specs(n)
         self._buffers = {
@@ -235,6 +237,7 @@ class LocomotionEnv(EnvBase):
                 physics.after_reset()
                 proprio, rays = task.observe(physics)
                 self._steps[i] = 0
+                self._warnings[i] = self._instability_warnings(physics.data.ptr)
                 self._buffers["terms"][i] = 0.0
                 self._write(i, env, {"proprio": proprio, "rays": rays})
         td = self._output()
@@ -251,23 +254,30 @@ class LocomotionEnv(EnvBase):
         truncated = np.zeros((n, 1), bool)
         terms = self._buffers["terms"]
         n_sub = self._n_sub
+        stepped = []
         for i, env in enumerate(self._envs):
             task, physics = env.task, env.physics
             m, d = physics.model.ptr, physics.data.ptr
-            rs = env.random_state
-            task.before_step(physics, actions[i], rs)
-            warnings = self._instability_warnings(d)
+            task.before_step(physics, actions[i], env.random_state)
             mujoco.mj_step2(m, d)
             if n_sub > 1:
                 mujoco.mj_step(m, d, n_sub - 1)
             mujoco.mj_step1(m, d)
-            if self._instability_warnings(d) > warnings:
+            warnings, self._warnings[i] = self._warnings[i], self._instability_warnings(d)
+            if self._warnings[i] > warnings:
                 terminated[i] = True
                 terms[i] = 0.0
                 self._write(i, env, None, diverged=True)
                 continue
+            stepped.append(i)
+        if stepped:  # the Task's quantities for all robots in one vectorised pass (its cache)
+            measure_tasks([self._envs[i].task for i in stepped])
+        for i in stepped:
+            env = self._envs[i]
+            task, physics = env.task, env.physics
+            task.trust_cache(True)  # measured just above; nothing changes the state until untrusted
             self._steps[i] += 1
-            task.after_step(physics, rs)
+            task.after_step(physics, env.random_state)
             reward[i] = task.get_reward(physics)
             terms[i] = task.last_reward_terms
             if task.should_terminate_episode(physics):
@@ -276,6 +286,7 @@ class LocomotionEnv(EnvBase):
             elif self._steps[i] >= self._max_steps:
                 truncated[i] = True
             proprio, rays = task.observe(physics)
+            task.trust_cache(False)
             self._write(i, env, {"proprio": proprio, "rays": rays})
         td = self._output()
         td.set("reward", torch.from_numpy(reward))

@@ -20,22 +20,28 @@ def wrap_angle(angle):
     return (np.asarray(angle) + math.pi) % (2 * math.pi) - math.pi
 
 
-def torque_reward(torque: np.ndarray, c_tau: float) -> float:
+# Every term broadcasts over leading batch dimensions: the batched env evaluates them for all
+# its robots at once, a single Task for one; the last axis holds vector components.
+
+
+def torque_reward(torque, c_tau: float):
     """Eq. 2: ``r_tau = c_tau ||tau||^2`` with ``c_tau < 0``; torques in N m."""
-    return float(c_tau * np.dot(torque, torque))
+    torque = np.asarray(torque)
+    return c_tau * np.einsum("...i,...i->...", torque, torque)
 
 
-def joint_velocity_reward(qvel: np.ndarray, c_qdot: float) -> float:
+def joint_velocity_reward(qvel, c_qdot: float):
     """Eq. 3: ``r_qdot = c_qdot ||qdot||^2`` with ``c_qdot < 0``; joint velocities in rad/s."""
-    return float(c_qdot * np.dot(qvel, qvel))
+    qvel = np.asarray(qvel)
+    return c_qdot * np.einsum("...i,...i->...", qvel, qvel)
 
 
-def orientation_reward(roll: float, pitch: float, c_orient: float) -> float:
+def orientation_reward(roll, pitch, c_orient: float):
     """Eq. 4: ``r_phi_theta = c (|phi| + |theta|) / pi`` with ``c < 0``; angles in rad."""
-    return float(c_orient * (abs(roll) + abs(pitch)) / math.pi)
+    return c_orient * (np.abs(roll) + np.abs(pitch)) / math.pi
 
 
-def velocity_reward(v_ref: np.ndarray, v: np.ndarray, c_v: float, v_ref_min: float) -> float:
+def velocity_reward(v_ref, v, c_v: float, v_ref_min: float):
     """Eq. 5: ``r_v = 1 - c_v ||(v_ref - v) / ||v_ref|| ||^2`` with ``c_v > 0``.
 
     Planar velocities in m/s in the heading (yaw) frame. The paper divides by ``||v_ref||``,
@@ -45,18 +51,19 @@ def velocity_reward(v_ref: np.ndarray, v: np.ndarray, c_v: float, v_ref_min: flo
     command and standing still is rewarded 1 at zero velocity, with a velocity error scaled
     as if the command were 0.15 m/s.
     """
-    scale = max(math.hypot(v_ref[0], v_ref[1]), v_ref_min)
-    ex, ey = (v_ref[0] - v[0]) / scale, (v_ref[1] - v[1]) / scale
-    return float(1.0 - c_v * (ex * ex + ey * ey))
+    v_ref, v = np.asarray(v_ref, dtype=np.float64), np.asarray(v, dtype=np.float64)
+    scale = np.maximum(np.linalg.norm(v_ref, axis=-1), v_ref_min)
+    err = v_ref - v
+    return 1.0 - c_v * np.einsum("...i,...i->...", err, err) / scale**2
 
 
-def heading_reward(yaw_error: float, c_psi: float, psi_clip: float) -> float:
+def heading_reward(yaw_error, c_psi: float, psi_clip: float):
     """Eq. 6: ``r_psi = c_psi min(|(psi_ref - psi) / pi|, psi_clip)`` with ``c_psi < 0``."""
-    return float(c_psi * min(abs(wrap_angle(float(yaw_error))) / math.pi, psi_clip))
+    return c_psi * np.minimum(np.abs(wrap_angle(np.asarray(yaw_error, dtype=np.float64))) / math.pi, psi_clip)
 
 
 # name -> term(step quantities, reward coefficients); the Task sums them all.
-REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, float]], float]] = {
+REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, float]], np.ndarray]] = {
     "torque": lambda s, c: torque_reward(s["torque"], c["c_tau"]),
     "joint_velocity": lambda s, c: joint_velocity_reward(s["qvel"], c["c_qdot"]),
     "orientation": lambda s, c: orientation_reward(s["roll"], s["pitch"], c["c_orient"]),

@@ -37,7 +37,7 @@ a margin); on flat ground, success is not falling.
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import numpy as np
 from dm_control import composer
@@ -53,19 +53,61 @@ PROPRIO_DIM = 37
 REWARD_TERM_NAMES = tuple(rewards.REWARD_TERMS)
 
 
-def euler_from_matrix(rot: np.ndarray) -> tuple[float, float, float]:
-    """(roll, pitch, yaw) in rad, Z-Y-X convention, of a body-to-world rotation matrix."""
-    pitch = -math.asin(max(-1.0, min(1.0, rot[2, 0])))
-    roll = math.atan2(rot[2, 1], rot[2, 2])
-    yaw = math.atan2(rot[1, 0], rot[0, 0])
+def euler_from_matrix(rot: np.ndarray):
+    """(roll, pitch, yaw) in rad, Z-Y-X convention, of body-to-world rotation matrices
+    ``(..., 3, 3)``."""
+    pitch = -np.arcsin(np.clip(rot[..., 2, 0], -1.0, 1.0))
+    roll = np.arctan2(rot[..., 2, 1], rot[..., 2, 2])
+    yaw = np.arctan2(rot[..., 1, 0], rot[..., 0, 0])
     return roll, pitch, yaw
 
 
-def heading_frame(v_world_xy, yaw: float) -> tuple[float, float]:
-    """The planar part (x, y) of a world vector expressed in the yaw-only (heading) frame."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    vx, vy = float(v_world_xy[0]), float(v_world_xy[1])
-    return (c * vx + s * vy, -s * vx + c * vy)
+def heading_frame(v_world: np.ndarray, yaw) -> np.ndarray:
+    """The planar part (x, y) of world vectors ``(..., >=2)`` in the yaw-only (heading) frame."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    vx, vy = v_world[..., 0], v_world[..., 1]
+    return np.stack([c * vx + s * vy, -s * vx + c * vy], axis=-1)
+
+
+def measure_tasks(tasks: Sequence["LocomotionTask"]) -> None:
+    """Measure the current state of every task at once, vectorised over the tasks.
+
+    Fills each task's per-state cache: ``state`` (the quantities below, one row per task),
+    the proprioceptive vector, the reward terms and the fall flag. One Task measures itself
+    with a list of one; the batched env measures all its sub-environments in one call. The
+    tasks must share one model layout (they are built from one config).
+    """
+    t0 = tasks[0]
+    q0, v0 = t0._qpos_adr, t0._qvel_adr
+    qpos = np.stack([t._d.qpos for t in tasks])
+    qvel = np.stack([t._d.qvel for t in tasks])
+    rot = np.stack([t._d.xmat[t0._base_id] for t in tasks]).reshape(-1, 3, 3)
+    torque = np.stack([t._d.actuator_force for t in tasks])[:, t0._act_ids]
+    pos = qpos[:, q0:q0 + 3]  # the free joint's body is the base: qpos is exact
+    v_world, w_body = qvel[:, v0:v0 + 3], qvel[:, v0 + 3:v0 + 6]
+    roll, pitch, yaw = euler_from_matrix(rot)
+    draws = [t._draw for t in tasks]
+    v_ref = np.array([(d.vx, d.vy) for d in draws])
+    yaw_ref = np.array([t._yaw0 + d.yaw_ref if d.yaw_lead is None else np.nan for t, d in zip(tasks, draws)])
+    yaw_ref = np.where(np.isnan(yaw_ref), yaw + np.array([d.yaw_lead or 0.0 for d in draws]), yaw_ref)
+    batch = {
+        "base_pos": pos, "rot": rot, "roll": roll, "pitch": pitch, "yaw": yaw,
+        "yaw_error": rewards.wrap_angle(yaw_ref - yaw), "v_ref": v_ref,
+        "v_heading": heading_frame(v_world, yaw), "v_body": np.einsum("nji,nj->ni", rot, v_world),
+        "w_body": w_body, "q": qpos[:, t0._joint_qpos], "qvel": qvel[:, t0._joint_qvel], "torque": torque,
+    }
+    coeffs = t0._reward_cfg
+    terms = np.stack([fn(batch, coeffs) for fn in rewards.REWARD_TERMS.values()], axis=-1)
+    proprio = np.concatenate([
+        pos[:, 2:3], rot[:, 2], batch["yaw_error"][:, None], v_ref - batch["v_heading"],
+        batch["q"], batch["v_body"], w_body, batch["qvel"],
+    ], axis=1).astype(np.float32)
+    tilted = rot[:, 2, 2] < t0._cos_max_tilt
+    for i, t in enumerate(tasks):
+        state = {k: v[i] for k, v in batch.items()}
+        state["fallen"] = bool(tilted[i]) or t._is_fall_contact() or t._is_below_min_height(pos[i])
+        t._state, t._terms, t._proprio_vec = state, terms[i], proprio[i]
+        t._cache_key = t._cache_key_now()  # the very expression _measure compares
 
 
 class LocomotionTask(composer.Task):
@@ -130,6 +172,7 @@ class LocomotionTask(composer.Task):
         self._reached_goal = False
         self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
         self._cache_key = None
+        self._cache_trusted = False
         self._episode = 0
         self._state: dict = {}
         self._cos_max_tilt = math.cos(self._termination["max_tilt"])
@@ -205,9 +248,8 @@ class LocomotionTask(composer.Task):
 
     def get_reward(self, physics):
         s = self._measure(physics)
-        terms = self.reward_terms(physics)
-        self.last_reward_terms = np.fromiter(terms.values(), dtype=np.float64, count=len(terms))
-        return float(self.last_reward_terms.sum()) + (self._fall_penalty if s["fallen"] else 0.0)
+        self.last_reward_terms = self._terms
+        return float(self._terms.sum()) + (self._fall_penalty if s["fallen"] else 0.0)
 
     def should_terminate_episode(self, physics):
         return self._fallen
@@ -244,66 +286,46 @@ class LocomotionTask(composer.Task):
         return self._reached_goal and not self._fallen
 
     def reward_terms(self, physics) -> dict[str, float]:
-        s = self._measure(physics)
-        return {name: fn(s, self._reward_cfg) for name, fn in rewards.REWARD_TERMS.items()}
+        self._measure(physics)
+        return dict(zip(REWARD_TERM_NAMES, map(float, self._terms)))
+
+    def _cache_key_now(self) -> tuple:
+        # Valid for one physical state: same time, episode and a fingerprint of (qpos, qvel),
+        # so a state written from outside at the same time is not read stale.
+        d = self._d
+        return (d.time, self._episode, float(d.qpos @ self._fp_qpos + d.qvel @ self._fp_qvel))
 
     def _measure(self, physics) -> dict:
         """Every quantity of a control step, computed once per physics state."""
-        data = self._d
-        # Valid for one physical state: same time, episode and a fingerprint of (qpos, qvel),
-        # so a state written from outside at the same time is not read stale.
-        key = (data.time, self._episode, float(data.qpos @ self._fp_qpos + data.qvel @ self._fp_qvel))
-        if key == self._cache_key:
-            return self._state
-        q0, v0 = self._qpos_adr, self._qvel_adr
-        pos = data.qpos[q0:q0 + 3].copy()  # the free joint's body is the base: qpos is exact
-        rot = data.xmat[self._base_id].reshape(3, 3).copy()
-        roll, pitch, yaw = euler_from_matrix(rot)
-        v_world = data.qvel[v0:v0 + 3]
-        draw = self._draw
-        yaw_ref = yaw + draw.yaw_lead if draw.yaw_lead is not None else self._yaw0 + draw.yaw_ref
-        v_ref = (draw.vx, draw.vy)
-        s = {
-            "base_pos": pos,
-            "rot": rot,
-            "roll": roll, "pitch": pitch, "yaw": yaw,
-            "yaw_error": rewards.wrap_angle(yaw_ref - yaw),
-            "v_ref": v_ref,
-            "v_heading": heading_frame(v_world, yaw),
-            "v_body": rot.T @ v_world,
-            "w_body": data.qvel[v0 + 3:v0 + 6].copy(),
-            "q": data.qpos[self._joint_qpos],
-            "qvel": data.qvel[self._joint_qvel],
-            "torque": data.actuator_force[self._act_ids],
-        }
-        s["fallen"] = self._is_fall(data, s)
-        self._state, self._cache_key = s, key
-        return s
+        if not self._cache_trusted and self._cache_key_now() != self._cache_key:
+            measure_tasks([self])
+        return self._state
 
-    def _is_fall(self, data, s) -> bool:
-        ncon = data.ncon
-        if ncon:
-            geom = data.contact.geom
-            g1, g2 = geom[:, 0], geom[:, 1]
-            if ((self._is_terrain[g1] & self._is_fatal[g2]) | (self._is_terrain[g2] & self._is_fatal[g1])).any():
-                return True
-        x, y, z = s["base_pos"]
+    def trust_cache(self, trusted: bool) -> None:
+        """While trusted, ``_measure`` skips validating its cache against the physics state:
+        for a caller that has just measured the state and changes nothing until it untrusts."""
+        self._cache_trusted = trusted
+
+    def _is_fall_contact(self) -> bool:
+        d = self._d
+        if not d.ncon:
+            return False
+        geom = d.contact.geom
+        g1, g2 = geom[:, 0], geom[:, 1]
+        return bool(((self._is_terrain[g1] & self._is_fatal[g2]) | (self._is_terrain[g2] & self._is_fatal[g1])).any())
+
+    def _is_below_min_height(self, pos) -> bool:
         min_height = self._termination["min_base_height"]
-        if z < min_height + self._max_top and z - float(self._terrain.height_at(x, y)) < min_height:
-            return True
-        return s["rot"][2, 2] < self._cos_max_tilt
+        z = pos[2]
+        return z < min_height + self._max_top and z - float(self._terrain.height_at(pos[0], pos[1])) < min_height
 
     def observe(self, physics) -> tuple[np.ndarray, np.ndarray]:
         """(proprio, rays) of the current state, as the observables report them."""
         return self._proprio(physics), self._rays(physics)
 
     def _proprio(self, physics) -> np.ndarray:
-        s = self._measure(physics)
-        return np.concatenate([
-            [s["base_pos"][2]], s["rot"][2], [s["yaw_error"]],
-            [s["v_ref"][0] - s["v_heading"][0], s["v_ref"][1] - s["v_heading"][1]],
-            s["q"], s["v_body"], s["w_body"], s["qvel"],
-        ]).astype(np.float32)
+        self._measure(physics)
+        return self._proprio_vec
 
     def _rays(self, physics) -> np.ndarray:
         data = self._d
