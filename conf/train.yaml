@@ -10,6 +10,12 @@ defaults:
   - override hydra/job_logging: stdout   # Hydra writes no log file into the run directory
   - _self_
 
+# Training adds a cost on falling to the paper's reward (Table I): with r_v = 0 for standing
+# and negative for flailing, a policy without it learns to fall at once (README, results/).
+env:
+  reward:
+    fall_penalty: -50.0
+
 seed: 0
 run_dir: runs/${now:%Y-%m-%d_%H-%M-%S}   # refused if it already holds a run (use resume=)
 resume: null          # a run directory to continue exactly where it stopped

@@ -82,10 +82,10 @@ class AnymalB(composer.Entity):
     def _build(
         self,
         nominal_pose: Sequence[float],
-        kp: float = 100.0,
-        kd: float = 2.0,
+        kp: float = 50.0,
+        kd: float = 0.2,
         torque_limit: float = 40.0,
-        action_scale: float = 0.5,
+        action_scale: float = 0.3,
         action_clip: float = 3.0,
         source: str = "bundled",
         foot_condim: int = 3,
