@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
 from typing import Any, Mapping
 
@@ -22,9 +24,15 @@ _SHORTCUTS = {
 }
 
 
-def default_env_config() -> dict:
-    """The env config of ``conf/make_env.yaml`` (the paper's defaults) as a plain dict."""
+@functools.lru_cache(maxsize=1)
+def _composed_default_env_config() -> dict:
     return to_container(compose("make_env"))["env"]
+
+
+def default_env_config() -> dict:
+    """The env config of ``conf/make_env.yaml`` (the paper's defaults) as a plain dict (a fresh
+    copy; composed once per process, as composing costs ~0.3 s)."""
+    return copy.deepcopy(_composed_default_env_config())
 
 
 def _range(value, name: str) -> list[float]:
