@@ -3,5 +3,5 @@
 kind: scripted
 gait: stand              # stand (nominal pose) | trot (open-loop diagonal trot)
 frequency: 2.5           # Hz, trot
-hip_amplitude: 0.15      # rad, trot HFE swing (forward in swing)
-knee_amplitude: 0.4      # rad, trot KFE flexion in swing
+hip_amplitude: 0.1       # rad, trot HFE swing (forward in swing); stable with the paper's PD gains
+knee_amplitude: 0.3      # rad, trot KFE flexion in swing

@@ -33,8 +33,8 @@ _KNEE_SIGN = (-1.0, -1.0, 1.0, 1.0)    # flexion direction of KFE (fore -, hind 
 class ScriptedPolicy:
     """A scripted controller with the ``act(td)`` interface of ``LoadedPolicy``."""
 
-    def __init__(self, gait: str = "stand", *, control_dt: float = 0.01, action_scale: float = 0.5,
-                 frequency: float = 2.5, hip_amplitude: float = 0.15, knee_amplitude: float = 0.4,
+    def __init__(self, gait: str = "stand", *, control_dt: float = 0.01, action_scale: float = 0.3,
+                 frequency: float = 2.5, hip_amplitude: float = 0.1, knee_amplitude: float = 0.3,
                  n_actions: int = 12):
         if gait not in GAITS:
             raise ValueError(f"scripted gait {gait!r}; allowed: {list(GAITS)}")
