@@ -77,23 +77,23 @@ def bench_env(num_envs_list=(1, 16, 64, 100), seconds: float = 3.0, terrain: str
               f"= {rate * n_sub / raw:.2f} x raw (1 core)")
         env.close()
 
-    env = make_env(num_envs=1, terrain="stairs")
+    n_reset = 16
+    env = make_env(num_envs=n_reset, terrain="stairs")
     model = env.composer_envs[0].physics.model.ptr
-    reset_all = env.reset  # the batched env's reset: new terrain, robot placed, first observation
-    k, t0 = 100, time.perf_counter()
+    k, t0 = 20, time.perf_counter()
     for _ in range(k):
-        reset_all()
-    reset_ms = (time.perf_counter() - t0) / k * 1e3
+        env.reset()  # every sub-env: new terrain, robot placed, first observation
+    reset_ms = (time.perf_counter() - t0) / (k * n_reset) * 1e3
     cenv = env.composer_envs[0]
+    recompiled = cenv.physics.model.ptr is not model
     cenv.reset()  # composer compiles once more on its first reset, then never again
-    model = cenv.physics.model.ptr
     t0 = time.perf_counter()
     for _ in range(k):
         cenv.reset()
     composer_ms = (time.perf_counter() - t0) / k * 1e3
-    print(f"reset with a new stairs terrain: {reset_ms:.2f} ms per sub-env (batched env, incl. "
-          f"TorchRL), composer.Environment.reset {composer_ms:.2f} ms; model recompiled: "
-          f"{env.composer_envs[0].physics.model.ptr is not model}")
+    print(f"reset with a new stairs terrain: {reset_ms:.2f} ms per sub-env (batched env of {n_reset}, "
+          f"incl. TorchRL), composer.Environment.reset {composer_ms:.2f} ms; batched resets "
+          f"recompiled the model: {recompiled}")
 
 
 def bench_train(iterations: int = 3, seconds: float = 3.0, overrides=()) -> None:
