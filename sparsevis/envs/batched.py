@@ -51,8 +51,9 @@ from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainArena
 
 N_ACTIONS = 12
-_UNSTABLE = np.array([int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
-                                         mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL)])
+_TERRAIN_INDEX = {kind: k for k, kind in enumerate(TERRAIN_KINDS)}
+_QPOS, _QVEL, _QACC, _CTRL = (int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                                                  mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL))
 
 
 def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None) -> composer.Environment:
@@ -173,7 +174,8 @@ class LocomotionEnv(EnvBase):
         """Count of MuJoCo's invalid-state warnings (NaN/huge qpos, qvel, qacc, ctrl), which
         make ``Physics.check_invalid_state`` raise; MuJoCo resets such a state itself. (The
         other warnings it counts -- buffer sizes, inertia -- cannot arise on a step here.)"""
-        return int(d.warning.number[_UNSTABLE].sum())
+        w = d.warning.number
+        return int(w[_QPOS] + w[_QVEL] + w[_QACC] + w[_CTRL])
 
     def _write(self, i: int, env: composer.Environment, obs, diverged: bool = False) -> None:
         buf, task = self._buffers, env.task
@@ -187,7 +189,7 @@ class LocomotionEnv(EnvBase):
         if state is not None and not diverged:
             buf["base_pos"][i] = state["base_pos"]
         draw = task.draw
-        buf["terrain"][i, 0] = TERRAIN_KINDS.index(draw.terrain)
+        buf["terrain"][i, 0] = _TERRAIN_INDEX[draw.terrain]
         yaw_ref = (state["yaw"] + state["yaw_error"]) if state is not None and not diverged else draw.yaw_ref
         buf["command"][i] = (draw.vx, draw.vy, yaw_ref)
         buf["goal_x"][i, 0] = task.goal_x
@@ -255,10 +257,12 @@ class LocomotionEnv(EnvBase):
         terms = self._buffers["terms"]
         n_sub = self._n_sub
         stepped = []
+        # Task.before_step for every robot: the action -> PD-target map once for the batch.
+        targets = self._envs[0].task.robot.joint_targets(actions)
         for i, env in enumerate(self._envs):
             task, physics = env.task, env.physics
             m, d = physics.model.ptr, physics.data.ptr
-            task.before_step(physics, actions[i], env.random_state)
+            task.set_joint_targets(targets[i])
             mujoco.mj_step2(m, d)
             if n_sub > 1:
                 mujoco.mj_step(m, d, n_sub - 1)

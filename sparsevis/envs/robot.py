@@ -155,7 +155,7 @@ class AnymalB(composer.Entity):
         return self._nominal.copy()
 
     def joint_targets(self, action: np.ndarray) -> np.ndarray:
-        """Desired joint angles (rad) for a policy action (pure map, no physics)."""
+        """Desired joint angles (rad) for policy actions ``(..., 12)`` (pure map, no physics)."""
         a = np.asarray(action, dtype=np.float64)
         return self._nominal + self._action_scale * np.minimum(np.maximum(a, -self._action_clip), self._action_clip)
 

@@ -50,6 +50,7 @@ from sparsevis.envs.task_spec import TaskDraw, TaskSampler
 from sparsevis.envs.terrain import TerrainArena, TerrainSpec, generate_terrain_from_config
 
 PROPRIO_DIM = 37
+_MEASURED_IN_BATCH = object()
 REWARD_TERM_NAMES = tuple(rewards.REWARD_TERMS)
 
 
@@ -107,7 +108,7 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> None:
         state = {k: v[i] for k, v in batch.items()}
         state["fallen"] = bool(tilted[i]) or t._is_fall_contact() or t._is_below_min_height(pos[i])
         t._state, t._terms, t._proprio_vec = state, terms[i], proprio[i]
-        t._cache_key = t._cache_key_now()  # the very expression _measure compares
+        t._cache_key = _MEASURED_IN_BATCH  # keyed on the state at its first untrusted use
 
 
 class LocomotionTask(composer.Task):
@@ -199,6 +200,8 @@ class LocomotionTask(composer.Task):
         fatal_body = np.zeros(model.nbody, dtype=bool)
         fatal_body[physics.bind(self._fatal_bodies).element_id] = True
         self._is_fatal = fatal_body[model.geom_bodyid]
+        # geom pair -> a fall: one side terrain, the other a body that must not touch it
+        self._fatal_pair = np.outer(self._is_terrain, self._is_fatal) | np.outer(self._is_fatal, self._is_terrain)
         fj = physics.bind(self._freejoint)
         self._qpos_adr = int(fj.qposadr)
         self._qvel_adr = int(fj.dofadr)
@@ -238,7 +241,12 @@ class LocomotionTask(composer.Task):
         self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
 
     def before_step(self, physics, action, random_state):
-        self._d.ctrl[self._act_ids] = self._robot.joint_targets(action)
+        self.set_joint_targets(self._robot.joint_targets(action))
+
+    def set_joint_targets(self, q_des: np.ndarray) -> None:
+        """The PD targets (rad) of ``before_step``, for a caller that mapped actions to targets
+        for many robots at once with ``AnymalB.joint_targets`` (a pure, vectorised map)."""
+        self._d.ctrl[self._act_ids] = q_des
 
     def after_step(self, physics, random_state):
         s = self._measure(physics)
@@ -258,6 +266,10 @@ class LocomotionTask(composer.Task):
         return 0.0 if self._fallen else 1.0
 
     # -- quantities -------------------------------------------------------------------------
+    @property
+    def robot(self) -> AnymalB:
+        return self._robot
+
     @property
     def draw(self) -> TaskDraw:
         return self._draw
@@ -297,8 +309,15 @@ class LocomotionTask(composer.Task):
 
     def _measure(self, physics) -> dict:
         """Every quantity of a control step, computed once per physics state."""
-        if not self._cache_trusted and self._cache_key_now() != self._cache_key:
-            measure_tasks([self])
+        if not self._cache_trusted:
+            key = self._cache_key_now()
+            if self._cache_key is _MEASURED_IN_BATCH:
+                # Measured by a caller that trusted the cache for this step: the first untrusted
+                # use re-measures once, then the state is keyed.
+                self._cache_key = None
+            if key != self._cache_key:
+                measure_tasks([self])
+                self._cache_key = key
         return self._state
 
     def trust_cache(self, trusted: bool) -> None:
@@ -311,8 +330,7 @@ class LocomotionTask(composer.Task):
         if not d.ncon:
             return False
         geom = d.contact.geom
-        g1, g2 = geom[:, 0], geom[:, 1]
-        return bool(((self._is_terrain[g1] & self._is_fatal[g2]) | (self._is_terrain[g2] & self._is_fatal[g1])).any())
+        return bool(self._fatal_pair[geom[:, 0], geom[:, 1]].any())
 
     def _is_below_min_height(self, pos) -> bool:
         min_height = self._termination["min_base_height"]
