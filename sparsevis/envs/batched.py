@@ -275,7 +275,12 @@ class LocomotionEnv(EnvBase):
                 continue
             stepped.append(i)
         if stepped:  # the Task's quantities for all robots in one vectorised pass (its cache)
-            measure_tasks([self._envs[i].task for i in stepped])
+            batch, proprio = measure_tasks([self._envs[i].task for i in stepped])
+            rows = np.asarray(stepped)
+            buf = self._buffers
+            buf["proprio"][rows] = proprio
+            buf["base_pos"][rows] = batch["base_pos"]
+            buf["command"][rows, 2] = batch["yaw"] + batch["yaw_error"]  # psi_ref moves with yaw_lead
         for i in stepped:
             env = self._envs[i]
             task, physics = env.task, env.physics
@@ -289,9 +294,11 @@ class LocomotionEnv(EnvBase):
                 truncated[i] = not terminated[i]
             elif self._steps[i] >= self._max_steps:
                 truncated[i] = True
-            proprio, rays = task.observe(physics)
+            _, rays = task.observe(physics)  # its proprio part is the row written above
             task.trust_cache(False)
-            self._write(i, env, {"proprio": proprio, "rays": rays})
+            buf["rays"][i] = rays
+            buf["success"][i, 0] = task.success
+            buf["diverged"][i, 0] = False
         td = self._output()
         td.set("reward", torch.from_numpy(reward))
         td.set("terminated", torch.from_numpy(terminated))

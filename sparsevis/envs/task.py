@@ -70,13 +70,14 @@ def heading_frame(v_world: np.ndarray, yaw) -> np.ndarray:
     return np.stack([c * vx + s * vy, -s * vx + c * vy], axis=-1)
 
 
-def measure_tasks(tasks: Sequence["LocomotionTask"]) -> None:
+def measure_tasks(tasks: Sequence["LocomotionTask"]) -> tuple[dict, np.ndarray]:
     """Measure the current state of every task at once, vectorised over the tasks.
 
     Fills each task's per-state cache: ``state`` (the quantities below, one row per task),
     the proprioceptive vector, the reward terms and the fall flag. One Task measures itself
     with a list of one; the batched env measures all its sub-environments in one call. The
-    tasks must share one model layout (they are built from one config).
+    tasks must share one model layout (they are built from one config). Returns the batch
+    of quantities and the proprioceptive vectors ``(n, 37)`` as well.
     """
     t0 = tasks[0]
     q0, v0 = t0._qpos_adr, t0._qvel_adr
@@ -109,6 +110,7 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> None:
         state["fallen"] = bool(tilted[i]) or t._is_fall_contact() or t._is_below_min_height(pos[i])
         t._state, t._terms, t._proprio_vec = state, terms[i], proprio[i]
         t._cache_key = _MEASURED_IN_BATCH  # keyed on the state at its first untrusted use
+    return batch, proprio
 
 
 class LocomotionTask(composer.Task):
@@ -223,9 +225,10 @@ class LocomotionTask(composer.Task):
         self._terrain = generate_terrain_from_config(self._draw.terrain, rng, self._terrain_cfg)
         self._goal_x = self._terrain.goals.get(self._goal, self._terrain.goals["end"])
         self._arena.apply(physics, self._terrain)
-        # Upper bound of the terrain height: below it the base-height test needs height_at.
-        self._max_top = max((b.center[2] + float(np.linalg.norm(b.half_size)) for b in self._terrain.boxes),
-                            default=0.0)
+        # The highest point of the terrain: only a base below it plus the minimum height needs
+        # the height query. A box pitched by p tops out at cz + |sin p| hx + cos p hz.
+        self._max_top = max((b.center[2] + abs(math.sin(b.pitch)) * b.half_size[0] + math.cos(b.pitch) * b.half_size[2]
+                             for b in self._terrain.boxes), default=0.0)
         data = self._d
         q0 = self._qpos_adr
         data.qpos[q0:q0 + 3] = (0.0, 0.0, self._spawn_height)

@@ -730,15 +730,11 @@ def _refit_body_bvh(model, body: int) -> None:
 
 def _quat_to_mat(quat: np.ndarray) -> np.ndarray:
     """(n, 4) unit quaternions (w, x, y, z) -> (n, 3, 3) rotation matrices."""
-    w, x, y, z = np.moveaxis(np.asarray(quat, dtype=float), -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
+    quat = np.asarray(quat, dtype=float).reshape(-1, 4)
+    out = np.empty((len(quat), 9))
+    for q, m in zip(quat, out):  # MuJoCo's own conversion: a C call per quaternion
+        mujoco.mju_quat2Mat(m, q)
+    return out.reshape(-1, 3, 3)
 
 
 class TerrainArena(composer.Arena):
