@@ -17,9 +17,11 @@ Run directory (``run_dir``, or ``resume``): ``config.yaml`` (resolved), ``train_
 (one row per iteration: frames, stage, episode_return, policy_loss, policy_noise, ...),
 ``checkpoints/last.pt`` (everything needed to continue: networks with the observation
 normaliser, optimiser, curriculum, counters, RNG states), ``checkpoints/stage_*.pt``.
-Checkpoints are written atomically. ``resume=<run_dir>`` continues from ``last.pt``: the
-networks, optimiser, curriculum and counters continue exactly; the environments start new
-episodes (their mid-episode state is not saved).
+Checkpoints are written atomically. ``resume=<run_dir>`` continues from ``last.pt`` with the
+run's own ``config.yaml`` (the command line may change only ``RESUME_SETTINGS``: budget,
+checkpointing, progress, collector, logger): the networks, optimiser, curriculum and
+counters continue exactly; the environments start new episodes (their mid-episode state is
+not saved).
 """
 
 from __future__ import annotations
@@ -268,6 +270,25 @@ class CSVLog:
         self._file.close()
 
 
+# What a resumed run takes from the new command line; everything else is the run's own config.
+RESUME_SETTINGS = ("resume", "total_frames", "max_hours", "checkpoint_every", "progress", "collector", "logger")
+
+
+def resumed_config(run_dir: Path, cfg: Mapping) -> dict:
+    """The config a resumed run continues with: its saved ``config.yaml`` (the task, the
+    networks, PPO and the curriculum stay those it was trained with), with the budget and
+    run-time settings of ``RESUME_SETTINGS`` from the new command line."""
+    if not run_dir.exists():
+        raise FileNotFoundError(f"resume={str(run_dir)!r} does not exist")
+    if not (run_dir / "checkpoints" / "last.pt").exists():
+        raise FileNotFoundError(f"resume={str(run_dir)!r} holds no checkpoints/last.pt to continue")
+    path = run_dir / "config.yaml"
+    if not path.exists():
+        raise FileNotFoundError(f"resume={str(run_dir)!r} holds no config.yaml")
+    saved = to_container(OmegaConf.load(path))
+    return {**saved, **{k: cfg[k] for k in RESUME_SETTINGS if k in cfg}}
+
+
 def truncate_log(path: Path, last_iteration: int) -> None:
     """Drop the rows logged after the checkpoint a run resumes from (atomically)."""
     if not path.exists():
@@ -302,6 +323,8 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
     """Train; returns the final counters. ``cfg`` is the composed config as plain dicts."""
     resuming = cfg.get("resume") is not None
     run_dir = Path(cfg["resume"] if resuming else run_dir)  # a resumed run continues in its own directory
+    if resuming:
+        cfg = resumed_config(run_dir, cfg)
     curriculum = check_config(cfg)
     prepare_run_dir(run_dir, cfg, resuming)
     torch.manual_seed(cfg["seed"])

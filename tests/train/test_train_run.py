@@ -393,3 +393,19 @@ def test_two_worker_collection(tmp_path, capture_updates):
         assert rec["batch"].shape == (4, 8)
         torch.testing.assert_close(rec["loc_now"], rec["batch"]["loc"], rtol=1e-5, atol=1e-6)
     assert float(capture_updates[1]["actor"][NORM_COUNT]) == 32
+
+
+def test_resume_continues_with_the_runs_own_config(tmp_path):
+    """A resumed run keeps what it was trained with (here algo.lr, env.reward.fall_penalty) and
+    takes only the budget and run-time settings from the new command line."""
+    run_dir = tmp_path / "run"
+    train(tiny_cfg("total_frames=16", "algo.lr=3e-4", "env.reward.fall_penalty=-7"), run_dir)
+    counters = train(tiny_cfg(f"resume={run_dir}", "total_frames=32", "algo.lr=1.0",
+                              "env.reward.fall_penalty=0"), tmp_path / "elsewhere")
+    assert counters["frames"] == 32
+    resumed = sorted(run_dir.glob("config.resume-*.yaml"))
+    assert len(resumed) == 1
+    cfg = OmegaConf.load(resumed[0])
+    assert cfg.algo.lr == pytest.approx(3e-4) and cfg.env.reward.fall_penalty == -7
+    assert cfg.total_frames == 32
+    assert not (tmp_path / "elsewhere").exists()
