@@ -355,9 +355,11 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
     start_wall = time.time() - counters["wall_time_s"]
     max_s = None if cfg.get("max_hours") is None else 3600.0 * float(cfg["max_hours"])
 
+    commit = git_commit()  # the code this (part of the) run trains with
+
     def save(path: Path, stage: str) -> None:
         meta = {"stage": stage, "frames": counters["frames"], "iteration": counters["iteration"],
-                "wall_time_s": counters["wall_time_s"], "seed": cfg["seed"], "commit": git_commit(),
+                "wall_time_s": counters["wall_time_s"], "seed": cfg["seed"], "commit": commit,
                 "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in curriculum.history]}
         payload = policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta)
         if path.name.startswith("stage_"):
