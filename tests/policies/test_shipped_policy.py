@@ -1,0 +1,42 @@
+"""Regression test of the shipped artifact: the policy under policies/ walks.
+
+Issue: on flat ground with a 0.5 m/s forward command it must walk at least 2 m forward in
+5 s without falling, with deterministic actions (the mean of its action distribution), in
+the env and sensor pipeline it was trained with.
+"""
+
+from pathlib import Path
+
+import torch
+from torchrl.envs import TransformedEnv
+
+import sparsevis
+from sparsevis.envs import make_env
+from sparsevis.transforms import sensor_pipeline
+
+SHIPPED = Path(__file__).resolve().parents[2] / "policies" / "anymal_b_warmup"
+
+
+def test_shipped_policy_loads_with_its_provenance():
+    policy = sparsevis.load_policy(SHIPPED)
+    for key in ("stage", "frames", "wall_time_s", "seed", "commit"):
+        assert key in policy.meta, key
+    assert policy.meta["stage"] == "warmup"
+    assert policy.obs_keys == ["proprio", "rays"]
+
+
+def test_shipped_policy_walks_two_metres_in_five_seconds_on_flat_ground():
+    policy = sparsevis.load_policy(SHIPPED)
+    cfg = dict(policy.env_cfg)
+    cfg.update(num_envs=2, episode_length_s=5.0)
+    cfg["task"] = {**cfg["task"], "terrain": "flat", "vx": [0.5, 0.5], "vy": [0.0, 0.0], "zero_below": 0.0}
+    env = TransformedEnv(make_env(cfg, seed=7), sensor_pipeline(policy.transforms_cfg))
+    td = env.reset()
+    x0 = td["base_pos"][:, 0].clone()
+    fell = torch.zeros(2, dtype=torch.bool)
+    for _ in range(500):  # 5 s at 100 Hz
+        td = env.step(policy.act(td))["next"]
+        fell |= td["terminated"].squeeze(-1)
+    distance = td["base_pos"][:, 0] - x0
+    assert not fell.any(), f"the shipped policy fell: {fell.tolist()}"
+    assert (distance >= 2.0).all(), f"walked only {distance.tolist()} m in 5 s at 0.5 m/s"
