@@ -83,6 +83,13 @@ class NormalisedMLP(nn.Module):
         return self.net(self.norm(torch.cat(obs, dim=-1)))
 
 
+def env_observation_dims(env_cfg: Mapping) -> dict[str, int]:
+    """Width of each observation the env emits (``proprio``, ``rays``) for an env config."""
+    from sparsevis.envs.task import PROPRIO_DIM
+
+    return {"proprio": PROPRIO_DIM, "rays": int(env_cfg["sensor"]["n_rays"])}
+
+
 def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actions: int):
     """(actor, critic, normaliser) from ``conf/policy``.
 
@@ -162,12 +169,10 @@ class LoadedPolicy:
         self.env_cfg = payload["env_cfg"]
         self.transforms_cfg = payload["transforms_cfg"]
         self.meta = payload.get("meta", {})
-        n_rays = int(self.env_cfg["sensor"]["n_rays"])
-        from sparsevis.envs.task import PROPRIO_DIM
         from sparsevis.envs.batched import N_ACTIONS
 
         self.actor, self.critic, self.norm = build_actor_critic(
-            self.policy_cfg, {"proprio": PROPRIO_DIM, "rays": n_rays}, N_ACTIONS)
+            self.policy_cfg, env_observation_dims(self.env_cfg), N_ACTIONS)
         try:
             self.actor.load_state_dict(payload["actor"])
             self.critic.load_state_dict(payload["critic"])

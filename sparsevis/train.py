@@ -48,7 +48,7 @@ from torchrl.objectives.value import GAE
 from sparsevis.config import to_container
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
-from sparsevis.policy import (action_std_parameter, atomic_save, build_actor_critic,
+from sparsevis.policy import (action_std_parameter, atomic_save, build_actor_critic, env_observation_dims,
                               load_policy, policy_noise, policy_payload)
 from sparsevis.transforms import sensor_pipeline
 
@@ -106,9 +106,8 @@ def check_config(cfg: Mapping) -> Curriculum:
     if not (isinstance(threads, int) and threads >= 1):
         raise ValueError(f"collector.threads_per_worker={threads!r} must be an integer >= 1")
     from sparsevis.envs.batched import N_ACTIONS
-    from sparsevis.envs.task import PROPRIO_DIM
 
-    build_actor_critic(cfg["policy"], {"proprio": PROPRIO_DIM, "rays": cfg["env"]["sensor"]["n_rays"]}, N_ACTIONS)
+    build_actor_critic(cfg["policy"], env_observation_dims(cfg["env"]), N_ACTIONS)
     curriculum = curriculum_from_config(cfg["curriculum"])
     if cfg.get("stage") is not None:
         curriculum.start_at(cfg["stage"], alone=True)
@@ -162,10 +161,8 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int):
 
 def make_learner(cfg: Mapping, init_from: str | None):
     from sparsevis.envs.batched import N_ACTIONS
-    from sparsevis.envs.task import PROPRIO_DIM
 
-    dims = {"proprio": PROPRIO_DIM, "rays": int(cfg["env"]["sensor"]["n_rays"])}
-    actor, critic, norm = build_actor_critic(cfg["policy"], dims, N_ACTIONS)
+    actor, critic, norm = build_actor_critic(cfg["policy"], env_observation_dims(cfg["env"]), N_ACTIONS)
     if init_from is not None:
         src = load_policy(init_from)
         if src.policy_cfg["obs_keys"] != cfg["policy"]["obs_keys"]:

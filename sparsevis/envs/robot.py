@@ -159,5 +159,3 @@ class AnymalB(composer.Entity):
         a = np.asarray(action, dtype=np.float64)
         return self._nominal + self._action_scale * np.minimum(np.maximum(a, -self._action_clip), self._action_clip)
 
-    def apply_action(self, physics, action, random_state=None):
-        physics.bind(self._actuators).ctrl = self.joint_targets(action)

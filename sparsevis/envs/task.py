@@ -314,11 +314,8 @@ class LocomotionTask(composer.Task):
         """Every quantity of a control step, computed once per physics state."""
         if not self._cache_trusted:
             key = self._cache_key_now()
-            if self._cache_key is _MEASURED_IN_BATCH:
-                # Measured by a caller that trusted the cache for this step: the first untrusted
-                # use re-measures once, then the state is keyed.
-                self._cache_key = None
-            if key != self._cache_key:
+            # A batch measurement carries no key (its callers trust it): re-measure once here.
+            if self._cache_key is _MEASURED_IN_BATCH or key != self._cache_key:
                 measure_tasks([self])
                 self._cache_key = key
         return self._state
