@@ -122,6 +122,7 @@ def bench_train(iterations: int = 3, seconds: float = 3.0, overrides=()) -> None
     sampler = FixedTerrainSampler("flat", (0.0, 0.7), (0.0, 0.0), zero_below=0.15)
     collector = make_collector(cfg, actor, sampler, seed=0)
     dt = cfg["env"]["control_dt"]
+    updates = []
     try:
         t0 = time.perf_counter()
         for i, batch in enumerate(collector):
@@ -132,6 +133,7 @@ def bench_train(iterations: int = 3, seconds: float = 3.0, overrides=()) -> None
             update_s = time.perf_counter() - t1
             n = batch.numel()
             if i > 0:  # the first iteration includes worker start-up
+                updates.append(update_s)
                 print(f"iteration {i}: {n} frames, collect {collect_s:.2f} s ({n / collect_s:,.0f} steps/s), "
                       f"update {update_s:.2f} s; loop {n / (collect_s + update_s):,.0f} steps/s = "
                       f"{n * dt / (collect_s + update_s):.0f}x real time "
@@ -141,6 +143,12 @@ def bench_train(iterations: int = 3, seconds: float = 3.0, overrides=()) -> None
             t0 = time.perf_counter()
     finally:
         collector.shutdown()
+    # What this machine allows at best: raw physics on every core with no env, sensor or
+    # collector cost, plus the measured update (collection and update take turns).
+    physics_s = n * n_sub / (raw * workers)
+    update_s = float(np.median(updates))
+    print(f"ceiling: raw physics {physics_s:.2f} s + update {update_s:.2f} s per {n} frames = "
+          f"{n * dt / (physics_s + update_s):.0f}x real time")
 
 
 def main(argv=None) -> None:

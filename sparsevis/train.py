@@ -6,7 +6,7 @@ and set in ``conf/`` (``conf/train.yaml`` and its groups).
 
 One iteration: collect ``algo.rollout_steps`` control steps from every environment with
 torchrl's collector (``MultiSyncCollector`` over one batched env per CPU core), then
-``algo.epochs`` epochs of GAE + ``algo.minibatches`` minibatches of ``ClipPPOLoss``, then
+GAE, ``algo.epochs`` epochs of ``algo.minibatches`` minibatches of ``ClipPPOLoss``, then
 the std floor, the observation statistics, the curriculum's stage test and the logs.
 
 Stage advancement (Sec. II-C-3): the first policy whose noise (action std averaged over
@@ -82,6 +82,9 @@ def check_config(cfg: Mapping) -> Curriculum:
     for key in ("critic_coeff", "entropy_coeff"):
         if algo[key] < 0:
             raise ValueError(f"algo.{key}={algo[key]} must be >= 0")
+    for key in ("normalize_advantage", "advantage_every_epoch"):
+        if not isinstance(algo[key], bool):
+            raise ValueError(f"algo.{key}={algo[key]!r} must be true or false")
     for key in ("epochs", "minibatches", "rollout_steps"):
         if not (isinstance(algo[key], int) and algo[key] >= 1):
             raise ValueError(f"algo.{key}={algo[key]!r} must be an integer >= 1")
@@ -122,7 +125,7 @@ def check_config(cfg: Mapping) -> Curriculum:
 def resolve_workers(cfg: Mapping) -> int:
     workers = cfg["collector"]["workers"]
     if workers == "auto":
-        workers = max(1, min(os.cpu_count() or 1, cfg["env"]["num_envs"]))
+        workers = max(1, min(usable_cores(), cfg["env"]["num_envs"]))
         while cfg["env"]["num_envs"] % workers:
             workers -= 1
     if not (isinstance(workers, int) and workers >= 1):
@@ -151,12 +154,26 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int):
     threads = cfg["collector"]["threads_per_worker"]
     env_fns = [functools.partial(make_train_env, cfg["env"], cfg["transforms"], per_worker,
                                  seed + 1000 * w, sampler, threads) for w in range(workers)]
+    # Collection and the PPO update take turns (the workers wait while the learner updates),
+    # so the update may use every core.  Left alone, MultiSyncCollector would give this
+    # process cores - workers threads (1 on a 2-core machine: a 1.6 s instead of 1.0 s update).
+    learner_threads = usable_cores()
     if workers == 1:
         # The MLP policy needs no extra env transforms (no recurrent state to track).
-        return Collector(env_fns[0](), actor, frames_per_batch=frames, total_frames=-1,
-                         auto_register_policy_transforms=False)
+        collector = Collector(env_fns[0](), actor, frames_per_batch=frames, total_frames=-1,
+                              auto_register_policy_transforms=False)
+        torch.set_num_threads(learner_threads)  # make_train_env set the worker's count here
+        return collector
     return MultiSyncCollector(env_fns, actor, frames_per_batch=frames, total_frames=-1,
-                              cat_results=0)
+                              cat_results=0, num_threads=learner_threads)
+
+
+def usable_cores() -> int:
+    """CPU cores this process may run on (the affinity mask where the OS has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
 
 
 def make_learner(cfg: Mapping, init_from: str | None):
@@ -180,14 +197,20 @@ def make_learner(cfg: Mapping, init_from: str | None):
 
 
 def ppo_update(batch: TensorDict, loss, gae, optim, algo: Mapping, min_std: float, actor) -> dict:
-    """``epochs`` x (GAE on the whole batch, then ``minibatches`` clipped-PPO steps)."""
+    """GAE on the whole batch, then ``epochs`` x ``minibatches`` clipped-PPO steps.
+
+    With ``algo.advantage_every_epoch`` the advantages are recomputed with the current critic
+    before every epoch (torchrl's PPO recipe); by default they are computed once, before the
+    first epoch, as raisimGymTorch (the paper's stack) does, which also spares 3 of the 4
+    critic passes over the batch."""
     flat_size = batch.numel()
     mb_size = flat_size // algo["minibatches"]
     sums = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0}
     log_std = action_std_parameter(actor)
-    for _ in range(algo["epochs"]):
-        with torch.no_grad():
-            gae(batch)  # advantages with the current critic, as torchrl's PPO recipe does
+    for epoch in range(algo["epochs"]):
+        if epoch == 0 or algo["advantage_every_epoch"]:
+            with torch.no_grad():
+                gae(batch)
         flat = batch.reshape(-1)
         perm = torch.randperm(flat_size)
         for k in range(algo["minibatches"]):
@@ -283,6 +306,8 @@ def resumed_config(run_dir: Path, cfg: Mapping) -> dict:
     if not path.exists():
         raise FileNotFoundError(f"resume={str(run_dir)!r} holds no config.yaml")
     saved = to_container(OmegaConf.load(path))
+    # Runs saved before algo.advantage_every_epoch existed recomputed GAE every epoch.
+    saved.setdefault("algo", {}).setdefault("advantage_every_epoch", True)
     return {**saved, **{k: cfg[k] for k in RESUME_SETTINGS if k in cfg}}
 
 

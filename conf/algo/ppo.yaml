@@ -10,3 +10,4 @@ minibatches: 4           # N mini batches
 max_grad_norm: 0.5
 rollout_steps: 100       # control steps per environment per iteration (1 s of simulated time)
 normalize_advantage: true
+advantage_every_epoch: false  # GAE once per iteration (raisimGymTorch); true: before every epoch (torchrl's recipe)

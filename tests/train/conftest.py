@@ -16,7 +16,7 @@ from _train_util import FRAMES_PER_ITER, STAGE_SWITCH, load_ckpt, obs_keys, tiny
 
 def install_capture(monkeypatch) -> list[dict]:
     """Wrap ``sparsevis.train.ppo_update``. Each call appends a record: before the update,
-    the actor's and the optimiser's state, the batch, and the ``loc`` the current actor gives
+    the actor's and the optimiser's state, the batch, torch's thread count, and the ``loc`` the current actor gives
     on the batch's observations; after it, the actor's log-std parameter and the losses."""
     import sparsevis.train as train_mod
     from sparsevis.policy import action_std_parameter
@@ -26,7 +26,7 @@ def install_capture(monkeypatch) -> list[dict]:
 
     def wrapped(batch, loss, gae, optim, algo, min_std, actor):
         rec = {"actor": copy.deepcopy(actor.state_dict()), "optim": copy.deepcopy(optim.state_dict()),
-               "batch": batch.clone()}
+               "batch": batch.clone(), "threads": torch.get_num_threads()}
         with torch.no_grad():
             rec["loc_now"] = actor(batch.select(*obs_keys(actor)).clone())["loc"]
         out = real(batch, loss, gae, optim, algo, min_std, actor)

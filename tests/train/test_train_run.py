@@ -16,7 +16,7 @@ from omegaconf import OmegaConf
 from _train_util import (EPISODE_STEPS, FRAMES_PER_ITER, STAGE_SWITCH, env_for, finite, load_ckpt,
                          log_lines, read_log, state_equal, tiny_cfg)
 from sparsevis.policy import POLICY_FORMAT, action_std_parameter, load_policy, policy_noise
-from sparsevis.train import LOG_COLUMNS, train
+from sparsevis.train import LOG_COLUMNS, make_learner, ppo_update, train, usable_cores
 
 TIMING = ("fps", "real_time_factor", "collect_s", "update_s", "wall_time_s")
 NORM_COUNT = "module.0.module.0.module.norm.count"  # the actor's observation normaliser
@@ -103,6 +103,8 @@ def test_collection_is_on_policy_in_process(smoke_run):
     # and the normaliser was updated between the two collections
     assert float(records[0]["actor"][NORM_COUNT]) == 0
     assert float(records[1]["actor"][NORM_COUNT]) == FRAMES_PER_ITER
+    # the in-process env set this process to one thread; the update gets every core back
+    assert all(rec["threads"] == usable_cores() for rec in records)
 
 
 def test_a_run_is_reproducible_from_its_seed(tmp_path, smoke_run):
@@ -393,6 +395,45 @@ def test_two_worker_collection(tmp_path, capture_updates):
         assert rec["batch"].shape == (4, 8)
         torch.testing.assert_close(rec["loc_now"], rec["batch"]["loc"], rtol=1e-5, atol=1e-6)
     assert float(capture_updates[1]["actor"][NORM_COUNT]) == 32
+    # The workers wait during the update, so it runs on every core (not cores - workers).
+    assert all(rec["threads"] == usable_cores() for rec in capture_updates)
+
+
+def _counting(gae):
+    calls = []
+
+    def counted(batch):
+        calls.append(batch.numel())
+        return gae(batch)
+
+    return counted, calls
+
+
+@pytest.mark.parametrize("every_epoch, expected_calls", [(False, 1), (True, 4)])
+def test_advantages_once_per_update_or_every_epoch(tmp_path, capture_updates, every_epoch, expected_calls):
+    """By default GAE runs once, before the first epoch (raisimGymTorch); with
+    algo.advantage_every_epoch it runs before each of the 4 epochs (torchrl's recipe)."""
+    cfg = tiny_cfg("total_frames=16")
+    train(cfg, tmp_path / "run")
+    batch = capture_updates[0]["batch"]
+    cfg["algo"]["advantage_every_epoch"] = every_epoch
+    actor, critic, _, loss, gae, optim = make_learner(cfg, None)
+    expected = batch.clone()
+    with torch.no_grad():
+        gae(expected)  # the advantages of the critic before any step
+    counted, calls = _counting(gae)
+    ppo_update(batch, loss, counted, optim, cfg["algo"], cfg["policy"]["min_std"], actor)
+    assert cfg["algo"]["epochs"] == 4 and calls == [batch.numel()] * expected_calls
+    if every_epoch:  # recomputed with a critic that has taken 3 epochs of steps
+        assert not torch.allclose(batch["advantage"], expected["advantage"])
+    else:
+        torch.testing.assert_close(batch["advantage"], expected["advantage"])
+
+
+def test_advantage_every_epoch_must_be_a_bool(tmp_path, no_env):
+    with pytest.raises(ValueError, match=r"algo\.advantage_every_epoch='yes' must be true or false"):
+        train(tiny_cfg("algo.advantage_every_epoch=yes"), tmp_path / "run")
+    assert not (tmp_path / "run").exists()
 
 
 def test_resume_continues_with_the_runs_own_config(tmp_path):
@@ -409,3 +450,15 @@ def test_resume_continues_with_the_runs_own_config(tmp_path):
     assert cfg.algo.lr == pytest.approx(3e-4) and cfg.env.reward.fall_penalty == -7
     assert cfg.total_frames == 32
     assert not (tmp_path / "elsewhere").exists()
+
+
+def test_resuming_a_run_saved_before_advantage_every_epoch_keeps_its_schedule(tmp_path):
+    """Runs saved before the key existed recomputed GAE every epoch; resumed, they still do."""
+    run_dir = tmp_path / "run"
+    train(tiny_cfg("total_frames=16"), run_dir)
+    saved = OmegaConf.load(run_dir / "config.yaml")
+    del saved.algo["advantage_every_epoch"]
+    OmegaConf.save(saved, run_dir / "config.yaml")
+    train(tiny_cfg(f"resume={run_dir}", "total_frames=32"), run_dir)
+    resumed = OmegaConf.load(sorted(run_dir.glob("config.resume-*.yaml"))[0])
+    assert resumed.algo.advantage_every_epoch is True
