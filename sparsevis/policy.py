@@ -193,9 +193,33 @@ class LoadedPolicy:
     __call__ = act
 
 
+def shipped_policies() -> dict[str, Path]:
+    """The policies shipped with the package: name -> directory holding ``policy.pt``.
+
+    They are the repository's ``policies/``, installed as the package ``sparsevis.policies``
+    (like ``conf/``), so ``load_policy("<name>")`` works from any install and any directory.
+    """
+    from importlib.resources import files
+
+    try:
+        root = files("sparsevis.policies")
+    except ModuleNotFoundError:
+        return {}
+    return {entry.name: Path(str(entry)) for entry in sorted(root.iterdir(), key=lambda e: e.name)
+            if entry.is_dir() and (entry / "policy.pt").is_file()}
+
+
 def load_policy(path: str | os.PathLike) -> LoadedPolicy:
-    """Load a policy file or a training checkpoint; clear errors for a missing or foreign file."""
+    """Load a policy file, a training checkpoint, a directory holding either, or a shipped
+    policy by name (:func:`shipped_policies`); clear errors for a missing or foreign file."""
     path = str(path)
+    if not os.path.exists(path) and os.sep not in path:
+        shipped = shipped_policies()
+        if path in shipped:
+            path = str(shipped[path])
+        else:
+            raise FileNotFoundError(f"checkpoint {path!r} does not exist; shipped policies: "
+                                    f"{', '.join(shipped) or 'none'}")
     if os.path.isdir(path):
         for candidate in ("policy.pt", "checkpoints/last.pt"):
             if os.path.exists(os.path.join(path, candidate)):

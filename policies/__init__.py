@@ -1,0 +1,1 @@
+"""Policies shipped with sparsevis (``sparsevis.load_policy("<name>")``); one directory each."""
