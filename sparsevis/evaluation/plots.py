@@ -183,7 +183,7 @@ def read_training_log(run_dir: str) -> dict[str, np.ndarray]:
             rows = list(reader)
         out = {"frames": np.array([_float(r["frames"]) for r in rows])}
         out["stage"] = np.array([r.get("stage", "") or "" for r in rows], dtype=object)
-        for m in _METRICS:
+        for m in (*_METRICS, "wall_time_s"):
             out[m] = np.array([_float(r.get(m)) for r in rows])
         return out
     scalars = glob.glob(os.path.join(run_dir, "**", "scalars", "*.csv"), recursive=True)
@@ -206,20 +206,68 @@ def read_training_log(run_dir: str) -> dict[str, np.ndarray]:
                                     dtype=object)
         else:
             out["stage"] = np.array([""] * len(frames), dtype=object)
+        out["wall_time_s"] = np.full(frames.shape, np.nan)
         return out
     raise FileNotFoundError(
         f"no training log under {run_dir!r}: expected a CSV with columns {list(TRAINING_COLUMNS)} "
         "or TorchRL CSVLogger files scalars/{episode_return,policy_loss,policy_noise}.csv")
 
 
+def chain_training_logs(logs: Sequence[Mapping[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """One curriculum trained in consecutive runs (a warm-up run, then a run started from its
+    policy with ``init_from``) as one log: each run's frames and wall time continue from the
+    previous run's last values."""
+    if not logs:
+        raise ValueError("chain_training_logs needs at least one log")
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in logs[0]}
+    frames0 = wall0 = 0.0
+    for log in logs:
+        for key in parts:
+            value = np.asarray(log[key])
+            if key == "frames":
+                value = value + frames0
+            elif key == "wall_time_s":
+                value = value + wall0
+            parts[key].append(value)
+        if len(log["frames"]):
+            frames0 = float(parts["frames"][-1][-1])
+            wall = np.asarray(log["wall_time_s"], dtype=float)
+            wall0 += float(np.nanmax(wall)) if np.isfinite(wall).any() else 0.0
+    return {k: np.concatenate(v) for k, v in parts.items()}
+
+
+def stage_summary(log: Mapping[str, np.ndarray]) -> list[dict]:
+    """Per stage, in training order: frames, wall-clock hours (from ``wall_time_s``; NaN
+    without it) and the policy noise at the stage's last logged iteration."""
+    stages, frames = log["stage"], np.asarray(log["frames"], dtype=float)
+    wall = np.asarray(log.get("wall_time_s", np.full(frames.shape, np.nan)), dtype=float)
+    rows: list[dict] = []
+    start = 0
+    for k in range(1, len(stages) + 1):
+        if k < len(stages) and stages[k] == stages[start]:
+            continue
+        f0 = frames[start - 1] if start else 0.0
+        w0 = wall[start - 1] if start else 0.0
+        rows.append({"stage": str(stages[start]), "frames": int(frames[k - 1] - f0),
+                     "hours": float(wall[k - 1] - w0) / 3600.0,
+                     "final_noise": float(log["policy_noise"][k - 1])})
+        start = k
+    return rows
+
+
 def plot_training(run_dirs: Sequence[str], path: str, *, labels: Sequence[str] | None = None,
-                  width: int = 1200, height: int = 900, dpi: int = 150) -> str:
+                  width: int = 1200, height: int = 900, dpi: int = 150, chain: bool = False) -> str:
     """Fig. 5: episode return, policy loss and policy noise vs frames, one line per run;
-    stage changes (where the ``stage`` column changes) as dashed vertical lines."""
+    stage changes (where the ``stage`` column changes) as dashed vertical lines.  With
+    ``chain`` the runs are consecutive parts of one curriculum, drawn as one line."""
     fig, axes = _figure(width, height, dpi, 3)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for j, run in enumerate(run_dirs):
-        log = read_training_log(run)
+    logs = [read_training_log(run) for run in run_dirs]
+    if chain:
+        logs = [chain_training_logs(logs)]
+        labels = labels or [" + ".join(os.path.basename(os.path.normpath(r)) for r in run_dirs)]
+    for j, log in enumerate(logs):
+        run = run_dirs[j]
         c = colors[j % len(colors)]
         name = labels[j] if labels else os.path.basename(os.path.normpath(run))
         for ax, m in zip(axes[:, 0], _METRICS):
@@ -242,7 +290,7 @@ def plot_training(run_dirs: Sequence[str], path: str, *, labels: Sequence[str] |
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """``python -m sparsevis.evaluation.plots RUN_DIR [RUN_DIR ...] --out fig5.png``."""
+    """``python -m sparsevis.evaluation.plots RUN_DIR [RUN_DIR ...] --out fig5.png [--chain]``."""
     import argparse
 
     parser = argparse.ArgumentParser(description="Plot training curves (Fig. 5) of run directories.")
@@ -250,8 +298,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--out", default="training_curves.png")
     parser.add_argument("--width", type=int, default=1200)
     parser.add_argument("--height", type=int, default=900)
+    parser.add_argument("--chain", action="store_true",
+                        help="the runs are consecutive parts of one curriculum (one line)")
     args = parser.parse_args(argv)
-    print(plot_training(args.runs, args.out, width=args.width, height=args.height))
+    print(plot_training(args.runs, args.out, width=args.width, height=args.height, chain=args.chain))
+    if args.chain:
+        print("| stage | frames | wall-clock [h] | final policy noise |\n|---|---:|---:|---:|")
+        for row in stage_summary(chain_training_logs([read_training_log(r) for r in args.runs])):
+            print(f"| {row['stage']} | {row['frames']:,} | {row['hours']:.2f} | {row['final_noise']:.3f} |")
 
 
 if __name__ == "__main__":

@@ -50,6 +50,32 @@ def test_training_log_wide_csv_and_fig5(tmp_path):
     assert mpimg.imread(path).shape[:2] == (900, 900)
 
 
+def test_chained_runs_continue_frames_and_wall_time_and_split_by_stage():
+    """A warm-up run and a run started from its policy read as one curriculum."""
+    warm = {"frames": np.array([100.0, 200.0]), "stage": np.array(["warmup", "warmup"], dtype=object),
+            "episode_return": np.array([1.0, 2.0]), "policy_loss": np.array([0.1, 0.1]),
+            "policy_noise": np.array([0.9, 0.6]), "wall_time_s": np.array([360.0, 720.0])}
+    rest = {"frames": np.array([50.0, 100.0, 150.0]), "stage": np.array(["alpha", "alpha", "beta"], dtype=object),
+            "episode_return": np.array([3.0, 4.0, 5.0]), "policy_loss": np.array([0.2, 0.2, 0.2]),
+            "policy_noise": np.array([0.62, 0.5, 0.45]), "wall_time_s": np.array([180.0, 360.0, 1080.0])}
+    log = plots.chain_training_logs([warm, rest])
+    assert log["frames"].tolist() == [100, 200, 250, 300, 350]
+    assert log["wall_time_s"].tolist() == [360, 720, 900, 1080, 1800]
+    rows = plots.stage_summary(log)
+    assert [(r["stage"], r["frames"]) for r in rows] == [("warmup", 200), ("alpha", 100), ("beta", 50)]
+    assert [r["hours"] for r in rows] == pytest.approx([0.2, 0.1, 0.2])
+    assert [r["final_noise"] for r in rows] == pytest.approx([0.6, 0.5, 0.45])
+
+
+def test_chained_fig5_from_two_run_directories(tmp_path):
+    for name, stages in (("warm", ("warmup", "warmup")), ("rest", ("alpha", "beta"))):
+        (tmp_path / name).mkdir()
+        _write_wide_log(tmp_path / name / "train_log.csv", stages)
+    path = plots.plot_training([str(tmp_path / "warm"), str(tmp_path / "rest")], str(tmp_path / "fig5.png"),
+                               width=600, height=600, dpi=100, chain=True)
+    assert mpimg.imread(path).shape[:2] == (600, 600)
+
+
 def test_training_log_torchrl_csvlogger_layout(tmp_path):
     scalars = tmp_path / "run2" / "exp" / "scalars"
     scalars.mkdir(parents=True)
