@@ -16,6 +16,10 @@ only: null               # run only these scenarios of the study (list of names)
 seed: 0                  # episode j of every scenario runs with env seed seed + j
 batch_envs: 60           # sub-environments simulated at once (repetitions run in batches)
 stop_at_goal: true       # end an obstacle episode when its goal line is passed (rollout.py)
+# Initial-state noise of every episode (env.init_noise: uniform, rad). With none, the
+# deterministic policy repeats one episode on flat ground (every repetition starts in the
+# same state); null keeps the policy's own (0). env.init_noise.* on the command line wins.
+init_noise: {joint_pos: 0.05, base_yaw: 0.05}
 skip_s: 1.0              # s, error statistics ignore the first skip_s of every episode
 out: null                # output dir; default results/eval/<checkpoint-name>/<study-or-scenario>
 overwrite: false         # replace an earlier result in out

@@ -10,6 +10,12 @@ physics_dt: 0.0025       # s, 400 Hz physics
 control_dt: 0.01         # s, 100 Hz policy and PD targets
 episode_length_s: 8.0    # s, time limit (truncation)
 spawn_height: 0.50       # m, initial base height; the nominal pose settles at ~0.46 m
+# Initial-state noise of every episode, uniform in [-a, a]; 0 (the paper states none) starts
+# every episode in the nominal pose facing +x.  Evaluation sets it (conf/evaluate.yaml) so
+# that repetitions of a deterministic policy on flat ground are not one episode repeated.
+init_noise:
+  joint_pos: 0.0         # rad, added to each joint of the nominal pose
+  base_yaw: 0.0          # rad, initial heading (the heading reference follows it; a course stays along +x)
 goal: end                # key of TerrainSpec.goals that success is measured against
 
 # The default task when no curriculum drives the env: a terrain and uniform command ranges.

@@ -69,7 +69,7 @@ def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None
     task = LocomotionTask(
         robot, arena, fan, s["position"], cfg["terrain"], cfg["reward"], cfg["termination"],
         task_sampler, physics_dt=cfg["physics_dt"], control_dt=cfg["control_dt"],
-        spawn_height=cfg["spawn_height"], goal=cfg["goal"],
+        spawn_height=cfg["spawn_height"], goal=cfg["goal"], init_noise=cfg["init_noise"],
     )
     return composer.Environment(
         # composer compares float physics time: half a step of slack ends a 1.0 s episode after

@@ -35,6 +35,21 @@ def default_env_config() -> dict:
     return copy.deepcopy(_composed_default_env_config())
 
 
+#: Env keys added after policies and runs were first saved, with the value that reproduces
+#: how those configs behaved; ``upgrade_env_config`` fills them into an older config.
+ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}}
+
+
+def upgrade_env_config(cfg: Mapping) -> dict:
+    """A copy of an env config with every key of :data:`ADDED_ENV_KEYS` it lacks filled in
+    (a policy file or run saved before the key existed keeps its behaviour)."""
+    cfg = dict(to_container(cfg))
+    for key, value in ADDED_ENV_KEYS.items():
+        if key not in cfg:
+            cfg[key] = copy.deepcopy(value)
+    return cfg
+
+
 def _range(value, name: str) -> list[float]:
     if _is_number(value):
         return [float(value), float(value)]
@@ -69,6 +84,7 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
     from sparsevis.envs.robot import BODY_NAMES, SOURCES, JOINT_NAMES
 
     reference = default_env_config() if reference is None else reference
+    cfg = upgrade_env_config(cfg)
     check_keys(cfg, reference, "env", open_keys=("env.terrain",))
     check_keys(reference, cfg, "env", open_keys=("env.terrain",), missing=True)
     n = cfg["num_envs"]
@@ -80,6 +96,10 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
     if abs(ratio - round(ratio)) > 1e-6:
         raise ValueError(f"env.control_dt={cfg['control_dt']} must be a multiple of "
                          f"env.physics_dt={cfg['physics_dt']}")
+    noise = cfg["init_noise"]
+    for key, high in (("joint_pos", 0.5), ("base_yaw", math.pi)):
+        if not (_is_number(noise[key]) and 0 <= noise[key] <= high):
+            raise ValueError(f"env.init_noise.{key}={noise[key]!r} must be a number in [0, {high:g}] rad")
     r = cfg["robot"]
     if r["source"] not in SOURCES:
         raise ValueError(f"env.robot.source={r['source']!r}; allowed: {list(SOURCES)}")
@@ -146,7 +166,7 @@ def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
     from sparsevis.envs.batched import LocomotionEnv
 
     reference = default_env_config()
-    cfg = reference if cfg is None else to_container(cfg)
+    cfg = reference if cfg is None else upgrade_env_config(cfg)
     cfg = {k: (dict(v) if isinstance(v, dict) else v) for k, v in cfg.items()}
     for key, value in overrides.items():
         if key not in _SHORTCUTS:

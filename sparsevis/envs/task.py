@@ -128,12 +128,15 @@ class LocomotionTask(composer.Task):
         physics_dt, control_dt: time steps (s); the paper uses 400 Hz and 100 Hz.
         spawn_height: initial base height (m).
         goal: key of ``TerrainSpec.goals`` success is measured against.
+        init_noise: ``{"joint_pos", "base_yaw"}`` half-widths (rad) of the uniform noise on
+            the initial joint angles and heading; 0 starts in the nominal pose facing +x.
     """
 
     def __init__(self, robot: AnymalB, arena: TerrainArena, fan: RayFan, sensor_pos,
                  terrain_cfg: Mapping, reward_cfg: Mapping, termination_cfg: Mapping,
                  task_sampler: TaskSampler, physics_dt: float = 0.0025,
-                 control_dt: float = 0.01, spawn_height: float = 0.5, goal: str = "end"):
+                 control_dt: float = 0.01, spawn_height: float = 0.5, goal: str = "end",
+                 init_noise: Mapping | None = None):
         self._robot = robot
         self._arena = arena
         self._fan = fan
@@ -144,6 +147,9 @@ class LocomotionTask(composer.Task):
         self._sampler = task_sampler
         self._spawn_height = float(spawn_height)
         self._goal = goal
+        noise = dict(init_noise or {})
+        self._joint_noise = float(noise.get("joint_pos", 0.0))
+        self._yaw_noise = float(noise.get("base_yaw", 0.0))
         self._freejoint = arena.add_free_entity(robot).freejoint
         # The robot model's solver options (Menagerie's elliptic cones, impratio 100) belong to
         # the root model: attaching an entity does not carry its <option> over.
@@ -229,14 +235,20 @@ class LocomotionTask(composer.Task):
         # the height query. A box pitched by p tops out at cz + |sin p| hx + cos p hz.
         self._max_top = max((b.center[2] + abs(math.sin(b.pitch)) * b.half_size[0] + math.cos(b.pitch) * b.half_size[2]
                              for b in self._terrain.boxes), default=0.0)
+        # Drawn after the task and terrain, and only when asked for: without noise an
+        # episode's draws (and so every seeded result) are what they were before it existed.
+        joints = np.asarray(self._robot.nominal_pose, dtype=float)
+        if self._joint_noise > 0:
+            joints = joints + rng.uniform(-self._joint_noise, self._joint_noise, joints.shape)
+        yaw = rng.uniform(-self._yaw_noise, self._yaw_noise) if self._yaw_noise > 0 else 0.0
         data = self._d
         q0 = self._qpos_adr
         data.qpos[q0:q0 + 3] = (0.0, 0.0, self._spawn_height)
-        data.qpos[q0 + 3:q0 + 7] = (1.0, 0.0, 0.0, 0.0)
-        data.qpos[self._joint_qpos] = self._robot.nominal_pose
+        data.qpos[q0 + 3:q0 + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        data.qpos[self._joint_qpos] = joints
         data.qvel[:] = 0.0
         data.ctrl[self._act_ids] = self._robot.nominal_pose
-        self._yaw0 = 0.0
+        self._yaw0 = yaw
         self._fallen = False
         self._reached_goal = False
         self._cache_key = None

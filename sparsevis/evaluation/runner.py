@@ -41,6 +41,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from sparsevis.config import to_container
+from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
 from sparsevis.evaluation.scenarios import (
     SCENARIO_KEYS,
@@ -201,13 +202,22 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
         raise EvaluationError(f"checkpoint not found: {err}") from err
     except (ValueError, KeyError, TypeError, RuntimeError) as err:
         raise EvaluationError(f"incompatible checkpoint {ckpt!r}: {err}") from err
-    env_cfg = to_container(policy.env_cfg)
+    env_cfg = upgrade_env_config(policy.env_cfg)  # a policy saved before a key was added
     env_update = command_line_values(cfg, overrides, "env")
     if env_update:
         env_cfg = _merge_values(env_cfg, env_update)
     info = {"policy": "checkpoint", "checkpoint": os.path.abspath(policy.path),
             "meta": to_container(policy.meta)}
     return policy, env_cfg, to_container(policy.transforms_cfg), policy_name_of(ckpt), info
+
+
+def with_init_noise(env_base: Mapping, init_noise: Mapping | None, overrides: Sequence[str]) -> dict:
+    """The base env config with the evaluation's initial-state noise (``init_noise`` of
+    conf/evaluate.yaml), unless it is null or the command line set ``env.init_noise``."""
+    env_base = upgrade_env_config(env_base)
+    if init_noise is None or any(k.split(".")[0] == "init_noise" for k in _override_keys(overrides, "env")):
+        return env_base
+    return {**env_base, "init_noise": dict(to_container(init_noise))}
 
 
 def default_out(policy_name: str, study: Study, root: str = "results/eval") -> str:
@@ -299,6 +309,7 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
     cfg_plain = _plain(cfg)
     study = resolve_study(cfg_plain, choices)
     policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
+    env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
     check_out(out, bool(cfg_plain.get("overwrite", False)))
     batch_envs = int(cfg_plain.get("batch_envs", 60))

@@ -202,3 +202,27 @@ def test_a_training_policy_config_is_not_an_evaluation_policy(evaluate_with, no_
     # conf/policy/ holds the training networks; evaluate adds checkpoint and scripted to it.
     with pytest.raises(EvaluationError, match="policy='perceptual' is not an evaluation policy"):
         evaluate_with("policy=perceptual", "scenario=flat_vx05", out=tmp_path / "o")
+
+
+def _episode_distances(out: str, scenario: str) -> list[float]:
+    import csv as _csv
+
+    with open(os.path.join(out, "scenarios", scenario, "episodes.csv"), newline="") as f:
+        return [float(r["distance_m"]) for r in _csv.DictReader(f)]
+
+
+def test_repetitions_on_flat_ground_differ_by_their_initial_state(evaluate_with, tmp_path):
+    """conf/evaluate.yaml's init_noise makes the repetitions of a deterministic policy on flat
+    ground distinct episodes; with init_noise=null they are one episode repeated."""
+    common = ("policy=scripted", "scenario=flat_vx05", "repetitions=3", "episode_length_s=1",
+              "plots=false", "save_trajectories=false")
+    _, out = evaluate_with(*common, out=tmp_path / "noisy")
+    noisy = _episode_distances(out, "flat_vx05")
+    _, out = evaluate_with(*common, "init_noise=null", out=tmp_path / "plain")
+    plain = _episode_distances(out, "flat_vx05")
+    assert len(set(noisy)) == 3
+    assert len(set(plain)) == 1
+    # the command line's env.init_noise wins over the evaluation's
+    result, out = evaluate_with(*common, "env.init_noise.joint_pos=0", "env.init_noise.base_yaw=0",
+                                out=tmp_path / "cli")
+    assert _episode_distances(out, "flat_vx05") == plain
