@@ -1,10 +1,11 @@
 """``python -m sparsevis.demo``: the shipped policy at work, in a couple of minutes.
 
-Evaluates the best shipped policy (:data:`DEMO_POLICY`, under ``policies/``) on the paper's
-stairs task (Table III, v_x = 0.6 m/s, 20 cm steps) with :data:`DEMO_REPETITIONS`
-repetitions and writes what ``python -m sparsevis.evaluate`` writes -- the table
-(``table.md``), per-episode CSV/JSON, plots and an MP4 of the first episode -- into a new
-directory ``runs/demo/<date>`` (nothing earlier is overwritten).
+Evaluates the best shipped policy (:data:`DEMO_POLICY`, under ``policies/``) on three
+Table III tasks (``conf/study/demo.yaml``: flat ground at 0.5 m/s, a ramp and stairs at
+0.6 m/s) with :data:`DEMO_REPETITIONS` repetitions each and writes what
+``python -m sparsevis.evaluate`` writes -- the table (``table.md``), per-episode CSV/JSON,
+plots and an MP4 of flat ground and of stairs -- into a new directory ``runs/demo/<date>``
+(nothing earlier is overwritten).
 
 Any ``sparsevis.evaluate`` override replaces the demo's choice of that key::
 
@@ -25,17 +26,20 @@ import torchrl  # noqa: E402,F401
 
 #: The shipped policy the demo shows (a name of ``sparsevis.policy.shipped_policies()``).
 DEMO_POLICY = "anymal_b_warmup"
-DEMO_SCENARIO = "stairs_v06"
-DEMO_REPETITIONS = 10
+DEMO_STUDY = "demo"
+DEMO_REPETITIONS = 5
+DEMO_VIDEOS = "[flat_vx05,stairs_v06]"
 
 
 def demo_overrides(argv: list[str], now: float | None = None) -> list[str]:
     """The evaluate overrides of a demo run: the demo's defaults, each replaced by an
     ``argv`` override of the same key."""
     stamp = time.strftime("%Y-%m-%d_%H-%M-%S", time.localtime(now))
-    defaults = {"checkpoint": DEMO_POLICY, "scenario": DEMO_SCENARIO,
-                "repetitions": str(DEMO_REPETITIONS), "video": "true", "out": f"runs/demo/{stamp}"}
+    defaults = {"checkpoint": DEMO_POLICY, "study": DEMO_STUDY, "repetitions": str(DEMO_REPETITIONS),
+                "video": "true", "video_opts.scenarios": DEMO_VIDEOS, "out": f"runs/demo/{stamp}"}
     given = {arg.split("=", 1)[0].lstrip("+~") for arg in argv if "=" in arg}
+    if "scenario" in given:  # one scenario instead of the demo's study, filmed
+        given |= {"study", "video_opts.scenarios"}
     return [f"{k}={v}" for k, v in defaults.items() if k not in given] + list(argv)
 
 

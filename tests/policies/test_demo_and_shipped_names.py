@@ -24,9 +24,25 @@ def test_an_unknown_policy_name_lists_the_shipped_ones():
 
 
 def test_demo_overrides_replace_the_demos_choices():
+    got = demo.demo_overrides(["repetitions=2"], now=0)
+    assert got[:4] == [f"checkpoint={demo.DEMO_POLICY}", "study=demo", "video=true",
+                       f"video_opts.scenarios={demo.DEMO_VIDEOS}"]
+    assert got[4].startswith("out=runs/demo/") and got[5:] == ["repetitions=2"]
+    # one scenario replaces the demo's study (and is the one filmed)
     got = demo.demo_overrides(["scenario=flat_vx05", "episode_length_s=2"], now=0)
     assert got[:3] == [f"checkpoint={demo.DEMO_POLICY}", f"repetitions={demo.DEMO_REPETITIONS}", "video=true"]
     assert got[3].startswith("out=runs/demo/") and got[4:] == ["scenario=flat_vx05", "episode_length_s=2"]
+
+
+def test_the_demo_study_runs_flat_ramp_and_stairs_and_films_two(tmp_path):
+    from sparsevis.evaluation.runner import compose_evaluate, resolve_study
+
+    overrides = demo.demo_overrides([f"out={tmp_path}"])
+    cfg, choices = compose_evaluate(overrides)
+    study = resolve_study(cfg, choices)
+    assert [s.terrain for s in study.scenarios] == ["flat", "ramp", "stairs"]
+    assert all(s.repetitions == demo.DEMO_REPETITIONS for s in study.scenarios)
+    assert list(cfg.video_opts.scenarios) == ["flat_vx05", "stairs_v06"] and cfg.video
 
 
 def test_demo_writes_the_table_and_a_video_into_a_new_directory(tmp_path):
