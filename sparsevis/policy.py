@@ -193,6 +193,48 @@ class LoadedPolicy:
     __call__ = act
 
 
+def export_policy(src: str | os.PathLike, dest: str | os.PathLike, *, description: str = "") -> Path:
+    """Write a self-contained policy directory, as ``policies/`` holds them: ``policy.pt`` (the
+    policy file of ``src``, a policy file or training checkpoint), ``config.yaml`` (its policy,
+    env and sensor configs and meta) and ``README.md`` (``description`` and the provenance).
+    An existing ``dest`` is refused: nothing shipped is overwritten."""
+    from omegaconf import OmegaConf
+
+    dest = Path(dest)
+    if dest.exists():
+        raise FileExistsError(f"{str(dest)!r} exists; export to a new directory")
+    policy = load_policy(src)  # validates the file before anything is written
+    payload = torch.load(policy.path, map_location="cpu", weights_only=False)
+    payload = payload.get("policy", payload)
+    dest.mkdir(parents=True)
+    atomic_save(payload, dest / "policy.pt")
+    configs = {"policy": policy.policy_cfg, "env": policy.env_cfg, "transforms": policy.transforms_cfg,
+               "meta": policy.meta}
+    (dest / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(_plain_types(configs))))
+    meta = policy.meta
+    hours = float(meta.get("wall_time_s", float("nan"))) / 3600.0
+    lines = [f"# {dest.name}", "", description.strip(), "",
+             f"- stage: {meta.get('stage')}; frames: {meta.get('frames'):,}; wall-clock: {hours:.2f} h; "
+             f"seed: {meta.get('seed')}; commit: {meta.get('commit')}",
+             f"- observations: {', '.join(policy.obs_keys)}; load: `sparsevis.load_policy({dest.name!r})`; "
+             f"evaluate: `python -m sparsevis.evaluate checkpoint={dest.name} study=table3`"]
+    for rec in meta.get("stage_history") or []:
+        lines.append(f"- stage {rec.get('stage')}: {rec.get('frames'):,} frames, ended by "
+                     f"{rec.get('reason')} (noise {rec.get('noise')})")
+    (dest / "README.md").write_text("\n".join(line for line in lines) + "\n")
+    return dest
+
+
+def _plain_types(obj: Any) -> Any:
+    if isinstance(obj, Mapping):
+        return {str(k): _plain_types(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain_types(v) for v in obj]
+    if isinstance(obj, torch.Tensor):
+        return obj.tolist()
+    return obj
+
+
 def shipped_policies() -> dict[str, Path]:
     """The policies shipped with the package: name -> directory holding ``policy.pt``.
 

@@ -67,3 +67,20 @@ def test_demo_refuses_an_unknown_scenario_before_simulating(tmp_path, capsys):
     assert err.value.code == 2
     assert "stairz" in capsys.readouterr().err
     assert not (tmp_path / "demo").exists()
+
+
+def test_export_policy_writes_a_loadable_directory_and_refuses_to_overwrite(tmp_path):
+    from sparsevis.policy import export_policy
+
+    src = shipped_policies()[demo.DEMO_POLICY]
+    dest = export_policy(src, tmp_path / "mine", description="A copy for the test.")
+    again = sparsevis.load_policy(dest)
+    original = sparsevis.load_policy(src)
+    assert again.meta == original.meta and again.obs_keys == original.obs_keys
+    for key, value in original.actor.state_dict().items():
+        assert (again.actor.state_dict()[key] == value).all()
+    readme = (dest / "README.md").read_text()
+    assert "A copy for the test." in readme and f"stage: {original.meta['stage']}" in readme
+    assert "env:" in (dest / "config.yaml").read_text()
+    with pytest.raises(FileExistsError, match="mine"):
+        export_policy(src, dest)
