@@ -26,7 +26,10 @@ Reward: the sum of the terms of ``rewards.REWARD_TERMS`` with the coefficients o
 Termination (a fall, discount 0 so that returns do not bootstrap through it): a contact
 between the terrain and any robot body listed in ``termination.contact_bodies`` (base, hips,
 thighs: everything but the shanks and feet), the base lower than ``min_base_height`` above
-the terrain under it, or a tilt of the base z axis beyond ``max_tilt`` rad from vertical.
+the lowest terrain under the base and its four hips, or a tilt of the base z axis beyond
+``max_tilt`` rad from vertical.  (The lowest under the whole body, not the height under the
+base centre: a robot whose base has just passed over the edge of a 20 cm step, hind legs
+still below, stands 0.46 - 0.20 m above the step, which is no fall.)
 The time limit truncates (discount 1).
 
 Success: no fall before the time limit and, on terrains with an obstacle course, the base
@@ -201,6 +204,9 @@ class LocomotionTask(composer.Task):
         self._m, self._d = physics.model.ptr, physics.data.ptr
         model = self._m
         self._base_id = int(physics.bind(self._robot.base).element_id)
+        # The base and its four hips: where the height-above-terrain test looks down.
+        hips = [self._robot.mjcf_model.find("body", n) for n in ("LF_HIP", "RF_HIP", "LH_HIP", "RH_HIP")]
+        self._height_bodies = np.array([self._base_id, *(int(physics.bind(h).element_id) for h in hips)])
         self._site_id = int(physics.bind(self._site).element_id)
         self._site_local = np.asarray(self._site.pos, dtype=np.float64)
         self._is_terrain = np.zeros(model.ngeom, dtype=bool)
@@ -347,7 +353,10 @@ class LocomotionTask(composer.Task):
     def _is_below_min_height(self, pos) -> bool:
         min_height = self._termination["min_base_height"]
         z = pos[2]
-        return z < min_height + self._max_top and z - float(self._terrain.height_at(pos[0], pos[1])) < min_height
+        if z >= min_height + self._max_top:  # above every box: no terrain query needed
+            return False
+        xy = self._d.xpos[self._height_bodies, :2]
+        return bool(z - float(self._terrain.height_at(xy[:, 0], xy[:, 1]).min()) < min_height)
 
     def observe(self, physics) -> tuple[np.ndarray, np.ndarray]:
         """(proprio, rays) of the current state, as the observables report them."""

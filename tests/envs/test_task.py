@@ -291,3 +291,33 @@ def test_joint_targets_and_pd_torques(env, env_cfg):
     tau = np.clip(r["kp"] * (q_des - d.qpos[jq]) - r["kd"] * d.qvel[jv], -r["torque_limit"], r["torque_limit"])
     assert np.asarray(d.actuator_force) == pytest.approx(tau, abs=1e-6)
     assert np.abs(tau).max() == pytest.approx(r["torque_limit"])  # the saturation was exercised
+
+
+# ------------------------------------------------------------------ height above the terrain
+@pytest.fixture(scope="module")
+def step_env(env_cfg):
+    """A 20 cm step whose front edge is at x = 1.5 m."""
+    cfg = copy.deepcopy(env_cfg)
+    cfg.update(num_envs=1)
+    cfg["task"] = {**cfg["task"], "terrain": "step", "vx": [0.5, 0.5], "zero_below": 0.0}
+    cfg["terrain"] = {**cfg["terrain"], "start_x": [1.5, 1.5], "step": {"height": [0.2, 0.2], "platform_length": 2.0}}
+    e = make_env(cfg, seed=0)
+    e.reset()
+    yield e
+    e.close()
+
+
+@pytest.mark.parametrize("base_x, base_z, fallen", [
+    (1.55, 0.46, False),  # base just past the edge, hind hips over the ground: 0.46 m above it
+    (1.00, 0.46, False),  # on the ground before the step
+    (2.50, 0.66, False),  # standing on the platform: 0.46 m above it
+    (2.50, 0.45, True),   # the whole body over the platform, 0.25 m above it: collapsed
+    (1.00, 0.25, True),   # on the ground, 0.25 m above it
+])
+def test_height_test_looks_at_the_lowest_terrain_under_the_body(step_env, base_x, base_z, fallen):
+    """The base's height is measured above the lowest terrain under the base and its hips
+    (x +- 0.277 m): passing over a 20 cm step edge is not a fall, sinking onto it is."""
+    task, physics = step_env.composer_envs[0].task, step_env.composer_envs[0].physics
+    assert task._terrain.height_at(1.55, 0.0) == pytest.approx(0.2)  # the course is what we think
+    set_state(physics, (base_x, 0.0, base_z))
+    assert task._is_below_min_height(np.array([base_x, 0.0, base_z])) is fallen
