@@ -36,8 +36,11 @@ import time
 from pathlib import Path
 from typing import Mapping
 
-import numpy as np
-import torch  # before dm_control (see the notes on an EGL import-order crash)
+if __name__ == "__main__":  # training renders nothing: no GL backend, no GLFW warning without a display
+    os.environ.setdefault("MUJOCO_GL", "disable")
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402  - before dm_control (see the notes on an EGL import-order crash)
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict
 from torchrl.collectors import Collector, MultiSyncCollector

@@ -23,8 +23,8 @@ from sparsevis.train import LOG_COLUMNS, check_config, train
 REPO = Path(__file__).resolve().parents[2]
 
 
-def _cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    env = dict(os.environ, HYDRA_FULL_ERROR="0")
+def _cli(*args: str, timeout: float = 120, without: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in dict(os.environ, HYDRA_FULL_ERROR="0").items() if k not in without}
     return subprocess.run([sys.executable, "-m", "sparsevis.train", *args], cwd=REPO, env=env,
                           capture_output=True, text=True, timeout=timeout)
 
@@ -138,6 +138,18 @@ def test_cli_resume_continues_the_run_in_its_own_directory(smoke_run, copy_run, 
     _, rows = read_log(run_dir)
     assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
     assert not (tmp_path / "not_this_one").exists()
+
+
+def test_cli_trains_with_no_gl_backend_and_no_display_warning(tmp_path):
+    """Training renders nothing: without MUJOCO_GL (and DISPLAY) it picks no GL backend, so
+    no GLFW warning about a missing display reaches the user's log."""
+    from _train_util import TINY
+
+    proc = _cli(*TINY, "total_frames=16", f"run_dir={tmp_path / 'run'}", timeout=120,
+                without=("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "GLFW" not in proc.stderr and "DISPLAY" not in proc.stderr, proc.stderr[-2000:]
+    assert (tmp_path / "run" / "checkpoints" / "last.pt").is_file()
 
 
 def test_cli_multirun_runs_one_job_per_seed(tmp_path):
