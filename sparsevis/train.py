@@ -52,7 +52,7 @@ from sparsevis.config import to_container
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
 from sparsevis.policy import (action_std_parameter, atomic_save, build_actor_critic, env_observation_dims,
-                              load_policy, policy_noise, policy_payload)
+                              load_policy, policy_noise, policy_payload, shipped_policies)
 from sparsevis.transforms import sensor_pipeline
 
 LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return", "episode_length",
@@ -118,8 +118,13 @@ def check_config(cfg: Mapping) -> Curriculum:
     if cfg.get("stage") is not None:
         curriculum.start_at(cfg["stage"], alone=True)
     for key in ("init_from", "resume"):
-        if cfg.get(key) is not None and not os.path.exists(cfg[key]):
-            raise FileNotFoundError(f"{key}={cfg[key]!r} does not exist")
+        value = cfg.get(key)
+        if value is None or os.path.exists(value):
+            continue
+        if key == "init_from" and str(value) in shipped_policies():
+            continue  # a shipped policy by name (load_policy resolves it)
+        allowed = f"; shipped policies: {', '.join(shipped_policies())}" if key == "init_from" else ""
+        raise FileNotFoundError(f"{key}={value!r} does not exist{allowed}")
     if cfg.get("resume") is not None and not (Path(cfg["resume"]) / "checkpoints" / "last.pt").exists():
         raise FileNotFoundError(f"resume={cfg['resume']!r} holds no checkpoints/last.pt to continue")
     return curriculum

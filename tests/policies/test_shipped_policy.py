@@ -1,12 +1,11 @@
-"""Regression test of the shipped artifact: the policy under policies/ walks.
+"""Regression test of the shipped artifacts: every policy under policies/ walks.
 
 Issue: on flat ground with a 0.5 m/s forward command it must walk at least 2 m forward in
 5 s without falling, with deterministic actions (the mean of its action distribution), in
 the env and sensor pipeline it was trained with.
 """
 
-from pathlib import Path
-
+import pytest
 import torch
 from torchrl.envs import TransformedEnv
 
@@ -14,19 +13,29 @@ import sparsevis
 from sparsevis.envs import make_env
 from sparsevis.transforms import sensor_pipeline
 
-SHIPPED = Path(__file__).resolve().parents[2] / "policies" / "anymal_b_warmup"
+from sparsevis.demo import DEMO_POLICY
+from sparsevis.policy import shipped_policies
+
+SHIPPED = sorted(shipped_policies())  # policies/<name>: anymal_b_<stage>
 
 
-def test_shipped_policy_loads_with_its_provenance():
-    policy = sparsevis.load_policy(SHIPPED)
+def test_every_stage_reached_is_shipped_and_the_demo_shows_one():
+    assert {"anymal_b_warmup", "anymal_b_alpha", "anymal_b_beta", "anymal_b_gamma"} <= set(SHIPPED)
+    assert DEMO_POLICY in SHIPPED
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_policy_loads_with_its_provenance(name):
+    policy = sparsevis.load_policy(name)
     for key in ("stage", "frames", "wall_time_s", "seed", "commit"):
         assert key in policy.meta, key
-    assert policy.meta["stage"] == "warmup"
+    assert name == f"anymal_b_{policy.meta['stage']}"
     assert policy.obs_keys == ["proprio", "rays"]
 
 
-def test_shipped_policy_walks_two_metres_in_five_seconds_on_flat_ground():
-    policy = sparsevis.load_policy(SHIPPED)
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_policy_walks_two_metres_in_five_seconds_on_flat_ground(name):
+    policy = sparsevis.load_policy(name)
     cfg = dict(policy.env_cfg)
     cfg.update(num_envs=2, episode_length_s=5.0)
     cfg["task"] = {**cfg["task"], "terrain": "flat", "vx": [0.5, 0.5], "vy": [0.0, 0.0], "zero_below": 0.0}

@@ -327,6 +327,20 @@ def test_curriculum_start_and_stop_after_train_one_stage(stage_run, tmp_path):
     assert [r["stage"] for r in read_log(run_dir)[1]] == ["alpha"]
 
 
+def test_init_from_a_shipped_policy_by_name(tmp_path, capture_updates):
+    """init_from=<name of policies/...> starts from that policy's weights."""
+    run_dir = tmp_path / "run"
+    train(tiny_cfg("init_from=anymal_b_warmup", "curriculum.start=alpha", "total_frames=16"), run_dir)
+    shipped = load_policy("anymal_b_warmup").actor.state_dict()
+    assert state_equal(capture_updates[0]["actor"], shipped)
+
+
+def test_an_unknown_init_from_names_the_shipped_policies(tmp_path, no_env):
+    with pytest.raises(FileNotFoundError, match=r"init_from='anymal_x' does not exist; shipped policies: .*anymal_b_warmup"):
+        train(tiny_cfg("init_from=anymal_x"), tmp_path / "run")
+    assert not (tmp_path / "run").exists()
+
+
 def test_init_from_a_policy_reading_other_observations_is_refused(tmp_path, blind_run, no_env):
     with pytest.raises(ValueError, match="reads"):
         train(tiny_cfg(f"init_from={blind_run / 'checkpoints' / 'last.pt'}"), tmp_path / "run")
