@@ -25,7 +25,7 @@ import torch  # noqa: E402,F401  - torch/torchrl before dm_control (import-order
 import torchrl  # noqa: E402,F401
 
 #: The shipped policy the demo shows (a name of ``sparsevis.policy.shipped_policies()``).
-DEMO_POLICY = "anymal_b_warmup"
+DEMO_POLICY = "anymal_b_alpha"
 DEMO_STUDY = "demo"
 DEMO_REPETITIONS = 5
 DEMO_VIDEOS = "[flat_vx05,stairs_v06]"
