@@ -210,7 +210,7 @@ def export_policy(src: str | os.PathLike, dest: str | os.PathLike, *, descriptio
     atomic_save(payload, dest / "policy.pt")
     configs = {"policy": policy.policy_cfg, "env": policy.env_cfg, "transforms": policy.transforms_cfg,
                "meta": policy.meta}
-    (dest / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(_plain_types(configs))))
+    (dest / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(configs)))
     meta = policy.meta
     hours = float(meta.get("wall_time_s", float("nan"))) / 3600.0
     lines = [f"# {dest.name}", "", description.strip(), "",
@@ -223,16 +223,6 @@ def export_policy(src: str | os.PathLike, dest: str | os.PathLike, *, descriptio
                      f"{rec.get('reason')} (noise {rec.get('noise')})")
     (dest / "README.md").write_text("\n".join(line for line in lines) + "\n")
     return dest
-
-
-def _plain_types(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _plain_types(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain_types(v) for v in obj]
-    if isinstance(obj, torch.Tensor):
-        return obj.tolist()
-    return obj
 
 
 def shipped_policies() -> dict[str, Path]:

@@ -214,9 +214,8 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
 def with_init_noise(env_base: Mapping, init_noise: Mapping | None, overrides: Sequence[str]) -> dict:
     """The base env config with the evaluation's initial-state noise (``init_noise`` of
     conf/evaluate.yaml), unless it is null or the command line set ``env.init_noise``."""
-    env_base = upgrade_env_config(env_base)
     if init_noise is None or any(k.split(".")[0] == "init_noise" for k in _override_keys(overrides, "env")):
-        return env_base
+        return dict(env_base)
     return {**env_base, "init_noise": dict(to_container(init_noise))}
 
 
