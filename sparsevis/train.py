@@ -52,7 +52,7 @@ from sparsevis.config import to_container
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
 from sparsevis.policy import (action_std_parameter, atomic_save, build_actor_critic, env_observation_dims,
-                              load_policy, policy_noise, policy_payload, shipped_policies)
+                              load_policy, policy_noise, policy_payload)
 from sparsevis.transforms import sensor_pipeline
 
 LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return", "episode_length",
@@ -117,14 +117,13 @@ def check_config(cfg: Mapping) -> Curriculum:
     curriculum = curriculum_from_config(cfg["curriculum"])
     if cfg.get("stage") is not None:
         curriculum.start_at(cfg["stage"], alone=True)
-    for key in ("init_from", "resume"):
-        value = cfg.get(key)
-        if value is None or os.path.exists(value):
-            continue
-        if key == "init_from" and str(value) in shipped_policies():
-            continue  # a shipped policy by name (load_policy resolves it)
-        allowed = f"; shipped policies: {', '.join(shipped_policies())}" if key == "init_from" else ""
-        raise FileNotFoundError(f"{key}={value!r} does not exist{allowed}")
+    if cfg.get("init_from") is not None:
+        try:  # a path or a shipped policy's name, resolved as make_learner will load it
+            load_policy(cfg["init_from"])
+        except FileNotFoundError as err:
+            raise FileNotFoundError(f"init_from={cfg['init_from']!r}: {err}") from err
+    if cfg.get("resume") is not None and not os.path.exists(cfg["resume"]):
+        raise FileNotFoundError(f"resume={cfg['resume']!r} does not exist")
     if cfg.get("resume") is not None and not (Path(cfg["resume"]) / "checkpoints" / "last.pt").exists():
         raise FileNotFoundError(f"resume={cfg['resume']!r} holds no checkpoints/last.pt to continue")
     return curriculum

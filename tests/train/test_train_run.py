@@ -336,7 +336,7 @@ def test_init_from_a_shipped_policy_by_name(tmp_path, capture_updates):
 
 
 def test_an_unknown_init_from_names_the_shipped_policies(tmp_path, no_env):
-    with pytest.raises(FileNotFoundError, match=r"init_from='anymal_x' does not exist; shipped policies: .*anymal_b_warmup"):
+    with pytest.raises(FileNotFoundError, match=r"init_from='anymal_x': checkpoint 'anymal_x' does not exist; shipped policies: .*anymal_b_warmup"):
         train(tiny_cfg("init_from=anymal_x"), tmp_path / "run")
     assert not (tmp_path / "run").exists()
 
