@@ -41,7 +41,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 __all__ = ["TRAINING_COLUMNS", "save_figure", "mean_std_band", "plot_velocities", "plot_joints",
-           "plot_success_bars", "read_training_log", "plot_training", "velocity_series"]
+           "plot_success_bars", "read_training_log", "plot_training", "velocity_series",
+           "chain_training_logs", "stage_summary", "noise_trend", "truncate_log"]
 
 TRAINING_COLUMNS = ("frames", "stage", "episode_return", "policy_loss", "policy_noise")
 _METRICS = ("episode_return", "policy_loss", "policy_noise")
@@ -255,17 +256,46 @@ def stage_summary(log: Mapping[str, np.ndarray]) -> list[dict]:
     return rows
 
 
+def noise_trend(log: Mapping[str, np.ndarray]) -> dict:
+    """How a run's policy noise moved: its first and last logged values and the least-squares
+    slope in noise per million frames (the stage-ending signal of the paper is the noise
+    reaching 0.2, so a positive slope means the stage can only end on its budget).  Rows
+    without a noise value are skipped; fewer than two rows give a NaN slope."""
+    frames = np.asarray(log["frames"], dtype=float)
+    noise = np.asarray(log["policy_noise"], dtype=float)
+    ok = np.isfinite(frames) & np.isfinite(noise)
+    frames, noise = frames[ok], noise[ok]
+    if len(frames) < 2 or np.ptp(frames) == 0:
+        slope = math.nan
+    else:
+        slope = float(np.polyfit(frames / 1e6, noise, 1)[0])
+    first = float(noise[0]) if len(noise) else math.nan
+    last = float(noise[-1]) if len(noise) else math.nan
+    return {"frames": float(frames[-1] - frames[0]) if len(frames) else 0.0,
+            "first": first, "last": last, "slope_per_million": slope}
+
+
+def truncate_log(log: Mapping[str, np.ndarray], max_frames: float) -> dict[str, np.ndarray]:
+    """The rows of a log up to ``max_frames`` frames (to compare runs over the same budget)."""
+    keep = np.asarray(log["frames"], dtype=float) <= max_frames
+    return {k: np.asarray(v)[keep] for k, v in log.items()}
+
+
 def plot_training(run_dirs: Sequence[str], path: str, *, labels: Sequence[str] | None = None,
-                  width: int = 1200, height: int = 900, dpi: int = 150, chain: bool = False) -> str:
+                  width: int = 1200, height: int = 900, dpi: int = 150, chain: bool = False,
+                  max_frames: float | None = None) -> str:
     """Fig. 5: episode return, policy loss and policy noise vs frames, one line per run;
     stage changes (where the ``stage`` column changes) as dashed vertical lines.  With
-    ``chain`` the runs are consecutive parts of one curriculum, drawn as one line."""
+    ``chain`` the runs are consecutive parts of one curriculum, drawn as one line; with
+    ``max_frames`` only the rows up to that many frames (of each run, or of the chain)."""
     fig, axes = _figure(width, height, dpi, 3)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     logs = [read_training_log(run) for run in run_dirs]
     if chain:
         logs = [chain_training_logs(logs)]
         labels = labels or [" + ".join(os.path.basename(os.path.normpath(r)) for r in run_dirs)]
+    if max_frames is not None:
+        logs = [truncate_log(log, max_frames) for log in logs]
     for j, log in enumerate(logs):
         run = run_dirs[j]
         c = colors[j % len(colors)]
@@ -300,11 +330,28 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--height", type=int, default=900)
     parser.add_argument("--chain", action="store_true",
                         help="the runs are consecutive parts of one curriculum (one line)")
+    parser.add_argument("--max-frames", type=float, default=None,
+                        help="only the rows up to this many frames (compare runs over one budget)")
+    parser.add_argument("--labels", nargs="+", default=None,
+                        help="one legend label per run (default: the run directories' names)")
     args = parser.parse_args(argv)
-    print(plot_training(args.runs, args.out, width=args.width, height=args.height, chain=args.chain))
+    if args.labels is not None and len(args.labels) != (1 if args.chain else len(args.runs)):
+        parser.error(f"--labels needs {1 if args.chain else len(args.runs)} label(s), "
+                     f"got {len(args.labels)}: {args.labels}")
+    print(plot_training(args.runs, args.out, width=args.width, height=args.height, chain=args.chain,
+                        labels=args.labels, max_frames=args.max_frames))
+    if not args.chain:
+        print("| run | frames | policy noise first -> last | slope [per 1M frames] |\n|---|---:|---:|---:|")
+        for j, run in enumerate(args.runs):
+            log = read_training_log(run)
+            t = noise_trend(log if args.max_frames is None else truncate_log(log, args.max_frames))
+            name = args.labels[j] if args.labels else run
+            print(f"| {name} | {t['frames']:,.0f} | {t['first']:.3f} -> {t['last']:.3f} | "
+                  f"{t['slope_per_million']:+.3f} |")
     if args.chain:
         print("| stage | frames | wall-clock [h] | final policy noise |\n|---|---:|---:|---:|")
-        for row in stage_summary(chain_training_logs([read_training_log(r) for r in args.runs])):
+        log = chain_training_logs([read_training_log(r) for r in args.runs])
+        for row in stage_summary(log if args.max_frames is None else truncate_log(log, args.max_frames)):
             print(f"| {row['stage']} | {row['frames']:,} | {row['hours']:.2f} | {row['final_noise']:.3f} |")
 
 

@@ -90,3 +90,40 @@ def test_training_log_torchrl_csvlogger_layout(tmp_path):
 def test_missing_training_log_names_the_expected_layouts(tmp_path):
     with pytest.raises(FileNotFoundError, match="frames.*episode_return"):
         plots.read_training_log(str(tmp_path))
+
+
+def test_noise_trend_is_the_least_squares_slope_per_million_frames():
+    # noise 1.0 - 0.03 per row, rows 6,400 frames apart: -0.03 / 6400 * 1e6 = -4.6875 per 1M.
+    frames = (np.arange(20) + 1) * 6400.0
+    log = {"frames": frames, "policy_noise": 1.0 - 0.03 * np.arange(20)}
+    trend = plots.noise_trend(log)
+    assert trend["slope_per_million"] == pytest.approx(-0.03 / 6400 * 1e6)
+    assert trend["first"] == pytest.approx(1.0) and trend["last"] == pytest.approx(1.0 - 0.57)
+    assert trend["frames"] == pytest.approx(19 * 6400)
+    # A rising noise has a positive slope; missing values are skipped, not counted as 0.
+    rising = {"frames": np.array([0.0, 1e6, 2e6, 3e6]), "policy_noise": np.array([0.5, np.nan, 0.6, 0.65])}
+    assert plots.noise_trend(rising)["slope_per_million"] == pytest.approx(
+        np.polyfit([0.0, 2.0, 3.0], [0.5, 0.6, 0.65], 1)[0])
+    assert math.isnan(plots.noise_trend({"frames": np.array([1.0]), "policy_noise": np.array([0.3])})["slope_per_million"])
+
+
+def test_cli_labels_runs_and_prints_their_noise_trends(tmp_path, capsys):
+    for name in ("a", "b"):
+        (tmp_path / name).mkdir()
+        _write_wide_log(tmp_path / name / "train_log.csv")
+    out = tmp_path / "ab.png"
+    plots.main([str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(out), "--labels", "ent 0.01", "ent 0.001",
+                "--width", "600", "--height", "600"])
+    text = capsys.readouterr().out
+    assert out.exists() and "| ent 0.01 | 121,600 | 1.000 -> 0.430 | -4.688 |" in text
+    with pytest.raises(SystemExit):
+        plots.main([str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(out), "--labels", "only one"])
+
+
+def test_cli_max_frames_compares_runs_over_one_budget(tmp_path, capsys):
+    (tmp_path / "a").mkdir()
+    _write_wide_log(tmp_path / "a" / "train_log.csv")
+    plots.main([str(tmp_path / "a"), "--out", str(tmp_path / "a.png"), "--max-frames", "64000",
+                "--width", "600", "--height", "600"])
+    # rows 1..10 (frames 6,400..64,000): noise 1.0 -> 0.73, slope -4.688 per 1M as before.
+    assert "| " + str(tmp_path / "a") + " | 57,600 | 1.000 -> 0.730 | -4.688 |" in capsys.readouterr().out
