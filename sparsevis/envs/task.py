@@ -343,6 +343,25 @@ class LocomotionTask(composer.Task):
         for a caller that has just measured the state and changes nothing until it untrusts."""
         self._cache_trusted = trusted
 
+    def fall_causes(self) -> tuple[str, ...]:
+        """Which fall tests the current state fails, for diagnosis (empty when none does):
+        ``"tilt"``, ``"height"``, and ``"contact:<body>"`` for each robot body (robot-model
+        name, e.g. ``LH_HIP``) touching the terrain.  Reads the physics state as it is now, so
+        call it on the step that ended in a fall, before the env resets that sub-env."""
+        self._measure(None)
+        causes = []
+        if self._state["rot"][2, 2] < self._cos_max_tilt:
+            causes.append("tilt")
+        if self._is_below_min_height(self._state["base_pos"]):
+            causes.append("height")
+        d, bodies = self._d, set()
+        for geom in (d.contact.geom[: d.ncon] if d.ncon else ()):
+            if self._fatal_pair[geom[0], geom[1]]:
+                g = geom[0] if self._is_fatal[geom[0]] else geom[1]
+                bodies.add(self._m.body(int(self._m.geom_bodyid[g])).name.split("/")[-1])
+        causes.extend(f"contact:{b}" for b in sorted(bodies))
+        return tuple(causes)
+
     def _is_fall_contact(self) -> bool:
         d = self._d
         if not d.ncon:

@@ -3,6 +3,8 @@
 Episode record (one row of ``episodes.csv`` / an object of ``episodes.json``)::
 
     scenario, episode, seed, terrain, success, fell, diverged, end_reason,
+    fall_cause    for a fall, the fall tests its last state failed (``tilt``, ``height``,
+                  ``contact:<body>``, space-separated); empty otherwise
     time_s        duration of the episode (s)
     distance_m    planar straight-line distance of the base from its start (m)
     progress_x_m  base x displacement (m)
@@ -14,7 +16,8 @@ Episode record (one row of ``episodes.csv`` / an object of ``episodes.json``)::
     param_<name>  the terrain parameters drawn for the episode (e.g. param_riser)
 
 Scenario summary (one row of ``summary.csv``): the scenario's settings, ``episodes``,
-``success_rate``, ``fall_rate``, ``diverged``, the pooled ``{vx,vy,yaw}_{n,mse,mean,std}``,
+``success_rate``, ``fall_rate``, ``fall_causes`` (each cause with the number of falls it
+was part of, e.g. ``contact:LH_HIP 48, tilt 12``), ``diverged``, the pooled ``{vx,vy,yaw}_{n,mse,mean,std}``,
 ``yaw_rate_{mean,std}``, ``time_mean_s``, ``t_reach_mean_s``, and for Table IV rows the
 ``ratio_{vx,vy,yaw}_{mse,mean,std}`` to the reference scenario.
 """
@@ -31,7 +34,7 @@ import numpy as np
 from sparsevis.evaluation import metrics
 from sparsevis.evaluation.metrics import ERROR_TERMS, ErrorStats
 
-__all__ = ["FOOT_RADIUS", "episode_errors", "reach_time", "episode_records", "scenario_summary",
+__all__ = ["FOOT_RADIUS", "count_fall_causes", "episode_errors", "reach_time", "episode_records", "scenario_summary",
            "add_ratios", "write_csv", "write_json", "read_json"]
 
 FOOT_RADIUS = 0.031  # m, ANYmal B foot sphere
@@ -79,6 +82,7 @@ def episode_records(scenario, eps, *, skip_s: float = metrics.DEFAULT_SKIP_S):
             "fell": bool(eps.fell[i]),
             "diverged": bool(eps.diverged[i]),
             "end_reason": eps.end_reason[i],
+            "fall_cause": eps.fall_cause[i] if eps.fall_cause else "",
             "time_s": L * eps.control_dt,
             "distance_m": metrics.planar_distance(xy, eps.start_pos[i, :2]) if L else 0.0,
             "progress_x_m": float(xy[-1, 0] - eps.start_pos[i, 0]) if L else 0.0,
@@ -99,6 +103,16 @@ def episode_records(scenario, eps, *, skip_s: float = metrics.DEFAULT_SKIP_S):
     return records, per_term, yaw_rate_stats
 
 
+def count_fall_causes(records: Iterable[Mapping]) -> str:
+    """``"contact:LH_HIP 48, tilt 12"``: each fall cause with the number of falls it was part
+    of, most frequent first (one fall may have several causes); ``""`` without falls."""
+    counts: dict[str, int] = {}
+    for r in records:
+        for cause in str(r.get("fall_cause") or "").split():
+            counts[cause] = counts.get(cause, 0) + 1
+    return ", ".join(f"{c} {k}" for c, k in sorted(counts.items(), key=lambda ck: (-ck[1], ck[0])))
+
+
 def scenario_summary(scenario, records: Sequence[Mapping], per_term: Mapping[str, Sequence[ErrorStats]],
                      yaw_rate_stats: Sequence[ErrorStats]) -> dict[str, Any]:
     """One summary row (see module docstring)."""
@@ -116,6 +130,7 @@ def scenario_summary(scenario, records: Sequence[Mapping], per_term: Mapping[str
         "episodes": len(records),
         "success_rate": metrics.success_rate([r["success"] for r in records]),
         "fall_rate": metrics.success_rate([r["fell"] for r in records]),
+        "fall_causes": count_fall_causes(records),
         "diverged": int(sum(r["diverged"] for r in records)),
         "time_mean_s": float(np.mean([r["time_s"] for r in records])) if records else math.nan,
     }

@@ -53,6 +53,9 @@ class EpisodeBatch:
         command: ``(vx, vy, psi_ref)`` of the first step, ``[E, 3]``.
         goal_x, start_x: goal line and first obstacle edge (m), ``[E]``.
         terrain_params: the terrain parameters drawn for each episode.
+        fall_cause: for a fall, the fall tests its last state failed, space-separated
+            (``LocomotionTask.fall_causes``: ``tilt``, ``height``, ``contact:<body>``);
+            ``""`` for every other ending, ``[E]``.
     """
 
     control_dt: float
@@ -71,6 +74,7 @@ class EpisodeBatch:
     start_x: np.ndarray
     terrain_params: list[dict] = field(default_factory=list)
     terrain_kind: list[str] = field(default_factory=list)
+    fall_cause: list[str] = field(default_factory=list)
 
     @property
     def n_episodes(self) -> int:
@@ -105,6 +109,7 @@ class EpisodeBatch:
             start_x=cat("start_x"),
             terrain_params=sum((b.terrain_params for b in batches), []),
             terrain_kind=sum((b.terrain_kind for b in batches), []),
+            fall_cause=sum((b.fall_cause for b in batches), []),
         )
 
 
@@ -163,6 +168,7 @@ def rollout(tenv, base_env, policy, *, max_steps: int, control_dt: float,
     fell = np.zeros(n, bool)
     diverged = np.zeros(n, bool)
     reason = ["max_steps"] * n
+    fall_cause = [""] * n
     rec = recorder if recorder is not None and recorder.env_index < n else None
     if rec is not None:
         rec.start(physics[rec.env_index], start[rec.env_index])
@@ -193,6 +199,8 @@ def rollout(tenv, base_env, policy, *, max_steps: int, control_dt: float,
             fell[i] = bool(term[i]) and not div[i]
             reason[i] = ("diverged" if div[i] else "fall" if term[i] else
                          "goal" if goal[i] and not done[i] else "time_limit")
+            if fell[i]:  # the sub-env still holds the fallen state (it resets on the next step)
+                fall_cause[i] = " ".join(tasks[i].fall_causes())
         if rec is not None and active[rec.env_index]:
             rec.step(k, pos[rec.env_index])
         active &= ~ended
@@ -210,6 +218,7 @@ def rollout(tenv, base_env, policy, *, max_steps: int, control_dt: float,
         command=command, goal_x=goal_x,
         start_x=np.array([t.start_x for t in terrains], dtype=np.float64),
         terrain_params=[dict(t.params) for t in terrains], terrain_kind=kinds,
+        fall_cause=fall_cause,
     )
 
 

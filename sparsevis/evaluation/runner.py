@@ -388,7 +388,8 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
                 rel(os.path.join(sdir, "joints.png"))
         r = summaries[s.name]
         log(f"[{s.name}] {r['episodes']} episodes, success {tables.format_rate(r['success_rate'])}, "
-            f"falls {tables.format_rate(r['fall_rate'])} ({time.time() - t0:.1f} s)")
+            f"falls {tables.format_rate(r['fall_rate'])}"
+            f"{' (' + r['fall_causes'] + ')' if r['fall_causes'] else ''} ({time.time() - t0:.1f} s)")
 
     if study.reference is not None:
         ref = summaries[study.reference]

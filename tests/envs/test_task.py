@@ -321,3 +321,21 @@ def test_height_test_looks_at_the_lowest_terrain_under_the_body(step_env, base_x
     assert task._terrain.height_at(1.55, 0.0) == pytest.approx(0.2)  # the course is what we think
     set_state(physics, (base_x, 0.0, base_z))
     assert task._is_below_min_height(np.array([base_x, 0.0, base_z])) is fallen
+
+
+@pytest.mark.parametrize("pos, quat, expected", [
+    ((1.0, 0.0, 0.46), (1.0, 0.0, 0.0, 0.0), ()),                          # standing: no fall
+    ((1.0, 0.0, 0.25), (1.0, 0.0, 0.0, 0.0), ("height",)),                 # sunk 0.25 m above the ground
+    ((1.0, 0.0, 0.15), tuple(quat_about("x", math.pi)), ("tilt", "height", "contact:base")),  # upside down on the floor
+])
+def test_fall_causes_name_the_tests_a_state_fails(step_env, pos, quat, expected):
+    """The diagnosis of a fall names each failed test: tilt beyond max_tilt, the base below
+    min_base_height, and every forbidden body touching the terrain."""
+    task, physics = step_env.composer_envs[0].task, step_env.composer_envs[0].physics
+    set_state(physics, pos, quat)
+    causes = task.fall_causes()
+    assert tuple(c for c in causes if not c.startswith("contact:")) == tuple(
+        c for c in expected if not c.startswith("contact:"))
+    assert all(c in causes for c in expected)  # the base on the floor (hips, thighs may touch too)
+    # The diagnosis agrees with the fall flag the env ends episodes on.
+    assert bool(causes) == task._measure(physics)["fallen"]

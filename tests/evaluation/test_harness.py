@@ -226,3 +226,20 @@ def test_repetitions_on_flat_ground_differ_by_their_initial_state(evaluate_with,
     result, out = evaluate_with(*common, "env.init_noise.joint_pos=0", "env.init_noise.base_yaw=0",
                                 out=tmp_path / "cli")
     assert _episode_distances(out, "flat_vx05") == plain
+
+
+def test_a_fall_is_recorded_with_the_test_it_failed(evaluate_with, tmp_path):
+    """A fall's record names the fall test that ended it: with the minimum base height raised
+    above the standing height (0.46 m), standing still fails the height test and nothing else."""
+    result, out = evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=3", "episode_length_s=1",
+                                "plots=false", "save_trajectories=false", "env.termination.min_base_height=0.6",
+                                out=tmp_path / "fall")
+    episodes = _csv(os.path.join(out, "scenarios", "flat_vx05", "episodes.csv"))
+    assert [(e["end_reason"], e["fall_cause"]) for e in episodes] == [("fall", "height")] * 3
+    row = result["summaries"]["flat_vx05"]
+    assert row["fall_rate"] == 1.0 and row["fall_causes"] == "height 3"
+    # without the raised threshold nobody falls and no cause is recorded
+    result, out = evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=3", "episode_length_s=1",
+                                "plots=false", "save_trajectories=false", out=tmp_path / "stand")
+    assert all(e["fall_cause"] == "" for e in _csv(os.path.join(out, "scenarios", "flat_vx05", "episodes.csv")))
+    assert result["summaries"]["flat_vx05"]["fall_causes"] == ""

@@ -88,3 +88,12 @@ def test_first_crossing_time_and_planar_distance():
     assert metrics.first_crossing_time(x, 1.2, 0.01) == pytest.approx(0.04)
     assert math.isnan(metrics.first_crossing_time(x, 1.2, 0.01, length=3))
     assert metrics.planar_distance([[0, 0], [1, 1], [3, 4]]) == pytest.approx(5.0)
+
+
+def test_fall_causes_are_counted_per_cause_most_frequent_first():
+    from sparsevis.evaluation.records import count_fall_causes
+
+    records = [{"fall_cause": "tilt contact:LH_HIP"}, {"fall_cause": "contact:LH_HIP"}, {"fall_cause": ""},
+               {"fall_cause": "height"}, {"fall_cause": "contact:LH_HIP height"}, {}]
+    assert count_fall_causes(records) == "contact:LH_HIP 3, height 2, tilt 1"
+    assert count_fall_causes([{"fall_cause": ""}]) == ""
