@@ -1,10 +1,10 @@
 """``python -m sparsevis.demo``: the shipped policy at work, in a couple of minutes.
 
-Evaluates the best shipped policy (:data:`DEMO_POLICY`, under ``policies/``) on three
-Table III tasks (``conf/study/demo.yaml``: flat ground at 0.5 m/s, a ramp and stairs at
-0.6 m/s) with :data:`DEMO_REPETITIONS` repetitions each and writes what
+Evaluates the best shipped policy (:data:`DEMO_POLICY`, under ``policies/``) on four
+Table III tasks (``conf/study/demo.yaml``: flat ground at +0.5 and -0.5 m/s, a ramp and
+stairs at 0.6 m/s) with :data:`DEMO_REPETITIONS` repetitions each and writes what
 ``python -m sparsevis.evaluate`` writes -- the table (``table.md``), per-episode CSV/JSON,
-plots and an MP4 of flat ground and of stairs -- into a new directory ``runs/demo/<date>``
+plots and an MP4 of backward walking and of stairs -- into a new directory ``runs/demo/<date>``
 (nothing earlier is overwritten).
 
 Any ``sparsevis.evaluate`` override replaces the demo's choice of that key::
@@ -25,10 +25,10 @@ import torch  # noqa: E402,F401  - torch/torchrl before dm_control (import-order
 import torchrl  # noqa: E402,F401
 
 #: The shipped policy the demo shows (a name of ``sparsevis.policy.shipped_policies()``).
-DEMO_POLICY = "anymal_b_alpha"
+DEMO_POLICY = "anymal_b_delta"
 DEMO_STUDY = "demo"
 DEMO_REPETITIONS = 5
-DEMO_VIDEOS = "[flat_vx05,stairs_v06]"
+DEMO_VIDEOS = "[flat_vxm05,stairs_v06]"
 
 
 def demo_overrides(argv: list[str], now: float | None = None) -> list[str]:

@@ -34,15 +34,16 @@ def test_demo_overrides_replace_the_demos_choices():
     assert got[3].startswith("out=runs/demo/") and got[4:] == ["scenario=flat_vx05", "episode_length_s=2"]
 
 
-def test_the_demo_study_runs_flat_ramp_and_stairs_and_films_two(tmp_path):
+def test_the_demo_study_runs_flat_both_ways_ramp_and_stairs_and_films_two(tmp_path):
     from sparsevis.evaluation.runner import compose_evaluate, resolve_study
 
     overrides = demo.demo_overrides([f"out={tmp_path}"])
     cfg, choices = compose_evaluate(overrides)
     study = resolve_study(cfg, choices)
-    assert [s.terrain for s in study.scenarios] == ["flat", "ramp", "stairs"]
+    assert [(s.terrain, s.vx) for s in study.scenarios] == [("flat", 0.5), ("flat", -0.5), ("ramp", 0.6),
+                                                             ("stairs", 0.6)]
     assert all(s.repetitions == demo.DEMO_REPETITIONS for s in study.scenarios)
-    assert list(cfg.video_opts.scenarios) == ["flat_vx05", "stairs_v06"] and cfg.video
+    assert list(cfg.video_opts.scenarios) == ["flat_vxm05", "stairs_v06"] and cfg.video
 
 
 def test_demo_writes_the_table_and_a_video_into_a_new_directory(tmp_path):

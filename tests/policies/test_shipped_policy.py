@@ -20,7 +20,7 @@ SHIPPED = sorted(shipped_policies())  # policies/<name>: anymal_b_<stage>
 
 
 def test_every_stage_reached_is_shipped_and_the_demo_shows_one():
-    assert {"anymal_b_warmup", "anymal_b_alpha", "anymal_b_beta", "anymal_b_gamma"} <= set(SHIPPED)
+    assert {"anymal_b_warmup", "anymal_b_alpha", "anymal_b_beta", "anymal_b_gamma", "anymal_b_delta"} <= set(SHIPPED)
     assert DEMO_POLICY in SHIPPED
 
 
