@@ -156,9 +156,9 @@ transforms:
     resample: episode
 meta:
   stage: delta
-  frames: 7390000
-  iteration: 739
-  wall_time_s: 2810.8366718292236
+  frames: 9200000
+  iteration: 920
+  wall_time_s: 3532.9054741859436
   seed: 0
-  commit: a62cbdc
+  commit: f9408c7
   stage_history: []

@@ -189,7 +189,7 @@ init_noise:
   base_yaw: 0.05
 skip_s: 1.0
 out: null
-overwrite: false
+overwrite: true
 repetitions: null
 episode_length_s: null
 noise_std: null
