@@ -51,14 +51,19 @@ from torchrl.objectives.value import GAE
 from sparsevis.config import to_container
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
+from sparsevis.envs.terrain import TERRAIN_KINDS
 from sparsevis.policy import (action_std_parameter, atomic_save, build_actor_critic, env_observation_dims,
                               load_policy, policy_noise, policy_payload)
 from sparsevis.transforms import sensor_pipeline
 
+#: Terrains of the training curriculum; the log splits falls by them (an obstacle's falls
+#: are otherwise lost in the flat-ground majority).
+TRAINING_TERRAINS = ("flat", "step", "ramp", "stairs")
 LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return", "episode_length",
                "falls_per_1k_steps", "success_rate", "policy_loss", "value_loss", "entropy_loss",
                "policy_noise", "fps", "real_time_factor", "collect_s", "update_s", "wall_time_s",
-               *(f"reward_{k}" for k in ("torque", "joint_velocity", "orientation", "velocity", "heading")))
+               *(f"reward_{k}" for k in ("torque", "joint_velocity", "orientation", "velocity", "heading")),
+               *(f"falls_per_1k_steps_{k}" for k in TRAINING_TERRAINS))
 
 if not OmegaConf.has_resolver("sv_run_dir"):
     # hydra.run.dir: the run to resume if given, else run_dir.
@@ -250,6 +255,13 @@ def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
     }
     for key in ("torque", "joint_velocity", "orientation", "velocity", "heading"):
         stats[f"reward_{key}"] = float(nxt.get(("reward_terms", key)).mean())
+    # Falls per 1,000 control steps spent on each terrain (NaN where none was stepped).
+    kind = batch.get(("task", "terrain")).reshape(terminated.shape)
+    for name in TRAINING_TERRAINS:
+        on = kind == TERRAIN_KINDS.index(name)
+        n_on = int(on.sum())
+        stats[f"falls_per_1k_steps_{name}"] = (1000.0 * float((terminated & on).sum()) / n_on
+                                               if n_on else float("nan"))
     return stats
 
 
@@ -280,6 +292,8 @@ class CSVLog:
     def __init__(self, path: Path, extra=None):
         self.path, self.extra = path, extra
         new = not path.exists()
+        if not new:
+            _upgrade_log_header(path)
         self._file = open(path, "a", newline="")
         self._writer = csv.DictWriter(self._file, fieldnames=LOG_COLUMNS)
         if new:
@@ -318,6 +332,26 @@ def resumed_config(run_dir: Path, cfg: Mapping) -> dict:
     return {**saved, **{k: cfg[k] for k in RESUME_SETTINGS if k in cfg}}
 
 
+def _rewrite_log(path: Path, rows) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=LOG_COLUMNS)
+        writer.writeheader()
+        writer.writerows({k: r.get(k, "") for k in LOG_COLUMNS} for r in rows)
+    os.replace(tmp, path)
+
+
+def _upgrade_log_header(path: Path) -> None:
+    """Rewrite a log written before a column was added under today's header (its rows keep
+    their values; the new columns stay empty), so that resumed rows line up with the header."""
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        if tuple(reader.fieldnames or ()) == LOG_COLUMNS:
+            return
+        rows = list(reader)
+    _rewrite_log(path, rows)
+
+
 def truncate_log(path: Path, last_iteration: int) -> None:
     """Drop the rows logged after the checkpoint a run resumes from (atomically)."""
     if not path.exists():
@@ -327,12 +361,7 @@ def truncate_log(path: Path, last_iteration: int) -> None:
     keep = [r for r in rows if int(r["iteration"]) <= last_iteration]
     if len(keep) == len(rows):
         return
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    with open(tmp, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=LOG_COLUMNS)
-        writer.writeheader()
-        writer.writerows({k: r.get(k, "") for k in LOG_COLUMNS} for r in keep)
-    os.replace(tmp, path)
+    _rewrite_log(path, keep)
 
 
 def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool) -> None:
