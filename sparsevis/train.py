@@ -63,7 +63,8 @@ LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return",
                "falls_per_1k_steps", "success_rate", "policy_loss", "value_loss", "entropy_loss",
                "policy_noise", "fps", "real_time_factor", "collect_s", "update_s", "wall_time_s",
                *(f"reward_{k}" for k in ("torque", "joint_velocity", "orientation", "velocity", "heading")),
-               *(f"falls_per_1k_steps_{k}" for k in TRAINING_TERRAINS))
+               *(f"falls_per_1k_steps_{k}" for k in TRAINING_TERRAINS),
+               *(f"terrain_level_{k}" for k in TRAINING_TERRAINS if k != "flat"))
 
 if not OmegaConf.has_resolver("sv_run_dir"):
     # hydra.run.dir: the run to resume if given, else run_dir.
@@ -262,6 +263,11 @@ def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
         n_on = int(on.sum())
         stats[f"falls_per_1k_steps_{name}"] = (1000.0 * float((terminated & on).sum()) / n_on
                                                if n_on else float("nan"))
+    # Mean terrain level (env.terrain_levels) over the steps on each obstacle; NaN without levels.
+    level = batch.get(("task", "level")).reshape(terminated.shape)
+    for name in (k for k in TRAINING_TERRAINS if k != "flat"):
+        on = (kind == TERRAIN_KINDS.index(name)) & (level >= 0)
+        stats[f"terrain_level_{name}"] = float(level[on].float().mean()) if on.any() else float("nan")
     return stats
 
 

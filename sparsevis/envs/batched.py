@@ -70,6 +70,7 @@ def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None
         robot, arena, fan, s["position"], cfg["terrain"], cfg["reward"], cfg["termination"],
         task_sampler, physics_dt=cfg["physics_dt"], control_dt=cfg["control_dt"],
         spawn_height=cfg["spawn_height"], goal=cfg["goal"], init_noise=cfg["init_noise"],
+        terrain_levels=cfg.get("terrain_levels"),
     )
     return composer.Environment(
         # composer compares float physics time: half a step of slack ends a 1.0 s episode after
@@ -122,6 +123,7 @@ class LocomotionEnv(EnvBase):
             "terrain": np.zeros((n, 1), np.int64),
             "command": np.zeros((n, 3), np.float32),
             "goal_x": np.zeros((n, 1), np.float32),
+            "level": np.full((n, 1), -1, np.int64),
             "success": np.zeros((n, 1), bool),
             "diverged": np.zeros((n, 1), bool),
             "terms": np.zeros((n, len(REWARD_TERM_NAMES)), np.float32),
@@ -156,6 +158,8 @@ class LocomotionEnv(EnvBase):
                 terrain=Categorical(len(TERRAIN_KINDS), (*b, 1), dtype=torch.int64),
                 command=Unbounded((*b, 3)),
                 goal_x=Unbounded((*b, 1)),
+                # the episode's terrain level (env.terrain_levels); -1: none
+                level=Unbounded((*b, 1), dtype=torch.int64),
                 shape=b,
             ),
             reward_terms=terms,
@@ -193,6 +197,7 @@ class LocomotionEnv(EnvBase):
         yaw_ref = (state["yaw"] + state["yaw_error"]) if state is not None and not diverged else draw.yaw_ref
         buf["command"][i] = (draw.vx, draw.vy, yaw_ref)
         buf["goal_x"][i, 0] = task.goal_x
+        buf["level"][i, 0] = task.terrain_level
         buf["success"][i, 0] = task.success and not diverged
         buf["diverged"][i, 0] = diverged
 
@@ -211,6 +216,7 @@ class LocomotionEnv(EnvBase):
                         "terrain": torch.from_numpy(buf["terrain"].copy()),
                         "command": torch.from_numpy(buf["command"].copy()),
                         "goal_x": torch.from_numpy(buf["goal_x"].copy()),
+                        "level": torch.from_numpy(buf["level"].copy()),
                     },
                     batch_size=n,
                 ),

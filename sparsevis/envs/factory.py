@@ -12,6 +12,7 @@ from omegaconf import DictConfig
 from sparsevis.config import check_keys, compose, to_container
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, validate_terrain_config
+from sparsevis.envs.terrain_levels import validate_terrain_levels
 
 # make_env(**overrides) keywords and where they land in the env config.
 _SHORTCUTS = {
@@ -37,7 +38,7 @@ def default_env_config() -> dict:
 
 #: Env keys added after policies and runs were first saved, with the value that reproduces
 #: how those configs behaved; ``upgrade_env_config`` fills them into an older config.
-ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}}
+ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}, "terrain_levels": None}
 
 
 def upgrade_env_config(cfg: Mapping) -> dict:
@@ -85,8 +86,9 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
 
     reference = default_env_config() if reference is None else reference
     cfg = upgrade_env_config(cfg)
-    check_keys(cfg, reference, "env", open_keys=("env.terrain",))
-    check_keys(reference, cfg, "env", open_keys=("env.terrain",), missing=True)
+    open_keys = ("env.terrain", "env.terrain_levels")  # checked by their own validators below
+    check_keys(cfg, reference, "env", open_keys=open_keys)
+    check_keys(reference, cfg, "env", open_keys=open_keys, missing=True)
     n = cfg["num_envs"]
     if not (isinstance(n, int) and not isinstance(n, bool) and n >= 1):
         raise ValueError(f"env.num_envs={n!r} must be an integer >= 1")
@@ -120,6 +122,7 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
         raise ValueError(f"env.task.terrain={terrain!r} is not a terrain; allowed: {list(TERRAIN_KINDS)}")
     sampler_from_config(cfg["task"])  # command ranges
     validate_terrain_config(cfg["terrain"])
+    validate_terrain_levels(cfg["terrain_levels"], cfg["terrain"])
     if cfg["goal"] not in ("end", "first_block"):
         raise ValueError(f"env.goal={cfg['goal']!r}; allowed: ['end', 'first_block']")
     for key, value in cfg["reward"].items():

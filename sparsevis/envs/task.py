@@ -51,6 +51,7 @@ from sparsevis.envs.robot import AnymalB
 from sparsevis.envs.sensors import RayFan
 from sparsevis.envs.task_spec import TaskDraw, TaskSampler
 from sparsevis.envs.terrain import TerrainArena, TerrainSpec, generate_terrain_from_config
+from sparsevis.envs.terrain_levels import TerrainLevels
 
 PROPRIO_DIM = 37
 _MEASURED_IN_BATCH = object()
@@ -133,13 +134,16 @@ class LocomotionTask(composer.Task):
         goal: key of ``TerrainSpec.goals`` success is measured against.
         init_noise: ``{"joint_pos", "base_yaw"}`` half-widths (rad) of the uniform noise on
             the initial joint angles and heading; 0 starts in the nominal pose facing +x.
+        terrain_levels: ``env.terrain_levels`` (``sparsevis.envs.terrain_levels``): obstacle
+            sizes that follow this robot's own successes; ``None`` (the paper) draws them
+            from ``terrain_cfg`` alone.
     """
 
     def __init__(self, robot: AnymalB, arena: TerrainArena, fan: RayFan, sensor_pos,
                  terrain_cfg: Mapping, reward_cfg: Mapping, termination_cfg: Mapping,
                  task_sampler: TaskSampler, physics_dt: float = 0.0025,
                  control_dt: float = 0.01, spawn_height: float = 0.5, goal: str = "end",
-                 init_noise: Mapping | None = None):
+                 init_noise: Mapping | None = None, terrain_levels: Mapping | None = None):
         self._robot = robot
         self._arena = arena
         self._fan = fan
@@ -148,6 +152,7 @@ class LocomotionTask(composer.Task):
         self._fall_penalty = float(self._reward_cfg.pop("fall_penalty", 0.0))
         self._termination = dict(termination_cfg)
         self._sampler = task_sampler
+        self._levels = TerrainLevels(terrain_levels) if terrain_levels is not None else None
         self._spawn_height = float(spawn_height)
         self._goal = goal
         noise = dict(init_noise or {})
@@ -182,6 +187,8 @@ class LocomotionTask(composer.Task):
         self._yaw0 = 0.0
         self._fallen = False
         self._reached_goal = False
+        self._last_x = 0.0
+        self._level = -1
         self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
         self._cache_key = None
         self._cache_trusted = False
@@ -233,8 +240,16 @@ class LocomotionTask(composer.Task):
 
     def initialize_episode(self, physics, random_state):
         rng = np.random.default_rng(random_state.randint(2**31 - 1))
+        terrain_cfg = self._terrain_cfg
+        if self._levels is not None:
+            if self._episode > 0:  # the episode that just ended moves its terrain's level
+                self._levels.update(self._draw.terrain, fell=self._fallen,
+                                    progress=self._last_x - self._terrain.start_x)
         self._draw = self._sampler.sample(rng)
-        self._terrain = generate_terrain_from_config(self._draw.terrain, rng, self._terrain_cfg)
+        if self._levels is not None:
+            terrain_cfg = self._levels.terrain_config(self._draw.terrain, terrain_cfg)
+            self._level = self._levels.level(self._draw.terrain)
+        self._terrain = generate_terrain_from_config(self._draw.terrain, rng, terrain_cfg)
         self._goal_x = self._terrain.goals.get(self._goal, self._terrain.goals["end"])
         self._arena.apply(physics, self._terrain)
         # The highest point of the terrain: only a base below it plus the minimum height needs
@@ -257,6 +272,7 @@ class LocomotionTask(composer.Task):
         self._yaw0 = yaw
         self._fallen = False
         self._reached_goal = False
+        self._last_x = 0.0
         self._cache_key = None
         self._episode += 1
         self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
@@ -272,6 +288,7 @@ class LocomotionTask(composer.Task):
     def after_step(self, physics, random_state):
         s = self._measure(physics)
         self._fallen = s["fallen"]
+        self._last_x = float(s["base_pos"][0])
         if s["base_pos"][0] >= self._goal_x:
             self._reached_goal = True
 
@@ -303,6 +320,16 @@ class LocomotionTask(composer.Task):
     def state(self) -> dict:
         """The quantities of the last measured control step (see ``_measure``)."""
         return self._state
+
+    @property
+    def terrain_level(self) -> int:
+        """The terrain level this episode was drawn at; -1 without terrain levels or on a
+        terrain kind that has none (flat ground)."""
+        return self._level
+
+    @property
+    def terrain_levels(self) -> TerrainLevels | None:
+        return self._levels
 
     @property
     def goal_x(self) -> float:

@@ -339,6 +339,9 @@ def env_config(scenario: Scenario, base_env_cfg: Mapping, num_envs: int) -> dict
     terrain[scenario.terrain] = {**dict(terrain.get(scenario.terrain) or {}),
                                  **copy.deepcopy(dict(scenario.terrain_params))}
     cfg["terrain"] = terrain
+    # A scenario is one fixed terrain distribution: a policy trained with terrain levels is
+    # evaluated on the scenario's obstacle sizes, not on the levels it reached.
+    cfg["terrain_levels"] = None
     return cfg
 
 

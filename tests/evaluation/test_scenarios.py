@@ -7,6 +7,7 @@ import pytest
 from hydra.errors import MissingConfigException
 from torchrl.envs import TransformedEnv
 
+from sparsevis.config import to_container
 from sparsevis.envs import make_env
 from sparsevis.envs.terrain import generate_terrain_from_config
 from sparsevis.evaluation.runner import compose_evaluate, resolve_study
@@ -152,3 +153,16 @@ def test_command_line_sensor_overrides_win_over_the_scenario():
     t = transforms_config(s, {"noise": {"std": 0.0}}, command_line_values(cfg, overrides, "transforms"))
     assert t["noise"]["std"] == 0.07
     assert transforms_config(s, {"noise": {"std": 0.0}})["noise"]["std"] == 0.03
+
+
+def test_a_policy_trained_with_terrain_levels_is_evaluated_on_the_scenario_sizes():
+    """Terrain levels narrow risers to what a robot already climbs: a scenario turns them
+    off, so Table III's stairs are the paper's 10-20 cm for every policy."""
+    s = load_scenario("stairs_v06")
+    cfg, _ = compose_evaluate(["policy=scripted"])
+    trained = to_container(cfg.env)
+    trained["terrain_levels"] = {"n_levels": 10, "start_level": 0, "promote_distance": 1.0,
+                                 "params": {"stairs": {"riser": [0.02, 0.20]}}}
+    ecfg = env_config(s, trained, 1)
+    assert ecfg["terrain_levels"] is None
+    assert ecfg["terrain"]["stairs"]["riser"] == [0.10, 0.20]

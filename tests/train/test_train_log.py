@@ -20,7 +20,8 @@ def _batch(terrain: list[int], terminated: list[bool]) -> TensorDict:
     nxt = TensorDict({"done": term.clone(), "terminated": term, "success": torch.zeros(n, 1, dtype=torch.bool),
                       "episode_return": z.clone(), "step_count": torch.ones(n, 1, dtype=torch.int64),
                       "reward_terms": reward_terms}, [n])
-    task = TensorDict({"terrain": torch.tensor(terrain).reshape(n, 1)}, [n])
+    task = TensorDict({"terrain": torch.tensor(terrain).reshape(n, 1),
+                       "level": torch.full((n, 1), -1, dtype=torch.int64)}, [n])
     return TensorDict({"task": task, "next": nxt}, [n])
 
 
@@ -35,6 +36,16 @@ def test_falls_are_counted_per_terrain_per_1k_steps_on_that_terrain():
     # no step was spent on step or ramp: no number, rather than a misleading 0
     assert math.isnan(stats["falls_per_1k_steps_step"]) and math.isnan(stats["falls_per_1k_steps_ramp"])
     assert {f"falls_per_1k_steps_{k}" for k in ("flat", "step", "ramp", "stairs")} <= set(LOG_COLUMNS)
+    assert math.isnan(stats["terrain_level_stairs"])  # no terrain levels: no level to report
+
+
+def test_the_log_reports_the_mean_terrain_level_of_the_steps_on_each_obstacle():
+    flat, stairs = TERRAIN_KINDS.index("flat"), TERRAIN_KINDS.index("stairs")
+    batch = _batch([flat] * 2 + [stairs] * 4, [False] * 6)
+    batch["task", "level"] = torch.tensor([-1, -1, 1, 1, 2, 4]).reshape(6, 1)
+    stats = batch_statistics(batch, control_dt=0.01)
+    assert stats["terrain_level_stairs"] == (1 + 1 + 2 + 4) / 4
+    assert math.isnan(stats["terrain_level_step"])
 
 
 def test_a_log_from_before_the_terrain_columns_is_upgraded_when_a_run_resumes(tmp_path):
