@@ -13,6 +13,10 @@ Level ``l`` of ``n_levels`` draws each listed parameter uniformly from the ``l``
 top level draws from the hardest slice only.  Parameters not listed keep the terrain
 config's own ranges.
 
+The levels live in the sub-environments (in the collector's worker processes) and are not
+saved in checkpoints: a resumed run starts again from ``start_level``, as legged_gym's
+runs start from their initial level.  Evaluation scenarios turn levels off.
+
 Config (``env.terrain_levels``; ``null``, the default, turns the mechanism off)::
 
     terrain_levels:

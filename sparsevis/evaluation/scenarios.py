@@ -247,9 +247,22 @@ def ablate_tag(rays: Sequence[int]) -> str:
     return "+".join(str(r) for r in rays)
 
 
+def _number_tag(x: Any) -> str:
+    return f"{x:g}".replace(".", "p").replace("-", "m") if isinstance(x, (int, float)) else str(x)
+
+
+def _params_text(params: Mapping[str, Any]) -> str:
+    """``{"riser": [0.02, 0.05]}`` -> ``"riser 0.02-0.05"`` (row labels of a terrain grid)."""
+    return ", ".join(f"{k} {'-'.join(f'{x:g}' for x in v)}" if isinstance(v, (list, tuple)) else f"{k} {v:g}"
+                     for k, v in params.items())
+
+
 def _value_tag(key: str, value: Any) -> str:
     if key == "ablate":
         return f"ablate{ablate_tag(value if isinstance(value, (list, tuple)) else [value])}"
+    if key == "terrain_params":  # {"riser": [0.02, 0.05]} -> "riser0p02-0p05"
+        return "_".join(f"{k}{'-'.join(map(_number_tag, v)) if isinstance(v, (list, tuple)) else _number_tag(v)}"
+                        for k, v in to_container(value).items())
     if isinstance(value, float):
         return f"{key}{value:g}".replace(".", "").replace("-", "m")
     return f"{key}{value}"
@@ -287,6 +300,8 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
                 variant = dict(zip(keys, values))
                 tag = "_".join(_value_tag(k, v) for k, v in variant.items())
                 s = base.with_overrides(**variant)
+                if "terrain_params" in variant:  # rows must say which terrain they ran on
+                    s = replace(s, label=f"{base.label}, {_params_text(to_container(variant['terrain_params']))}")
                 scenarios.append(replace(s, name=f"{base.name}_{tag}", base=base.name,
                                          variant=variant))
     else:

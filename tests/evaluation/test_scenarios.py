@@ -166,3 +166,15 @@ def test_a_policy_trained_with_terrain_levels_is_evaluated_on_the_scenario_sizes
     ecfg = env_config(s, trained, 1)
     assert ecfg["terrain_levels"] is None
     assert ecfg["terrain"]["stairs"]["riser"] == [0.10, 0.20]
+
+
+def test_the_riser_sweep_covers_2_to_20_cm_in_contiguous_bands_with_distinct_rows():
+    study = load_study("risers")
+    bands = [s.terrain_params["riser"] for s in study.scenarios]
+    assert bands[0][0] == 0.02 and bands[-1][1] == 0.20
+    assert all(hi == pytest.approx(lo) for (_, hi), (lo, _) in zip(bands, bands[1:]))
+    assert len({s.label for s in study.scenarios}) == len(bands)  # one table row per band
+    assert all(s.terrain == "stairs" and s.vx == 0.6 and s.terrain_params["tread"] == 0.30
+               for s in study.scenarios)
+    cfg, _ = compose_evaluate(["policy=scripted"])
+    assert env_config(study.scenarios[1], cfg.env, 1)["terrain"]["stairs"]["riser"] == [0.05, 0.08]
