@@ -2,9 +2,10 @@
 
 Evaluates the best shipped policy (:data:`DEMO_POLICY`, under ``policies/``) on four
 Table III tasks (``conf/study/demo.yaml``: flat ground at +0.5 and -0.5 m/s, a ramp and
-stairs at 0.6 m/s) with :data:`DEMO_REPETITIONS` repetitions each and writes what
-``python -m sparsevis.evaluate`` writes -- the table (``table.md``), per-episode CSV/JSON,
-plots and an MP4 of backward walking and of stairs -- into a new directory ``runs/demo/<date>``
+stairs at 0.6 m/s) and on stairs with 2-5 cm risers, with :data:`DEMO_REPETITIONS`
+repetitions each, and writes what ``python -m sparsevis.evaluate`` writes -- the table
+(``table.md``), per-episode CSV/JSON, plots and an MP4 of backward walking and of the low
+stairs -- into a new directory ``runs/demo/<date>``
 (nothing earlier is overwritten).
 
 Any ``sparsevis.evaluate`` override replaces the demo's choice of that key::
@@ -28,7 +29,7 @@ import torchrl  # noqa: E402,F401
 DEMO_POLICY = "anymal_b_delta"
 DEMO_STUDY = "demo"
 DEMO_REPETITIONS = 5
-DEMO_VIDEOS = "[flat_vxm05,stairs_v06]"
+DEMO_VIDEOS = "[flat_vxm05,stairs_low_v06]"
 
 
 def demo_overrides(argv: list[str], now: float | None = None) -> list[str]:

@@ -53,8 +53,8 @@ env:
     flat: {}
     step:
       height:
-      - 0.1
-      - 0.2
+      - 0.05
+      - 0.14
       platform_length: 2.0
     ramp:
       slope_deg:
@@ -64,8 +64,8 @@ env:
       plateau_length: 1.0
     stairs:
       riser:
-      - 0.1
-      - 0.2
+      - 0.05
+      - 0.14
       tread: 0.3
       n_steps: 4
       landing_length: 1.0
@@ -106,6 +106,7 @@ env:
     joint_pos: 0.0
     base_yaw: 0.0
   goal: end
+  terrain_levels: null
   task:
     terrain: flat
     vx:
@@ -156,9 +157,9 @@ transforms:
     resample: episode
 meta:
   stage: delta
-  frames: 9200000
-  iteration: 920
-  wall_time_s: 3532.9054741859436
+  frames: 2730000
+  iteration: 273
+  wall_time_s: 2165.0667431354523
   seed: 0
-  commit: f9408c7
+  commit: c0c3e6b
   stage_history: []

@@ -41,9 +41,11 @@ def test_the_demo_study_runs_flat_both_ways_ramp_and_stairs_and_films_two(tmp_pa
     cfg, choices = compose_evaluate(overrides)
     study = resolve_study(cfg, choices)
     assert [(s.terrain, s.vx) for s in study.scenarios] == [("flat", 0.5), ("flat", -0.5), ("ramp", 0.6),
-                                                             ("stairs", 0.6)]
+                                                             ("stairs", 0.6), ("stairs", 0.6)]
+    # the paper's stairs (10-20 cm risers) and the low ones the shipped policy climbs
+    assert [s.terrain_params.get("riser") for s in study.scenarios[3:]] == [[0.10, 0.20], [0.02, 0.05]]
     assert all(s.repetitions == demo.DEMO_REPETITIONS for s in study.scenarios)
-    assert list(cfg.video_opts.scenarios) == ["flat_vxm05", "stairs_v06"] and cfg.video
+    assert list(cfg.video_opts.scenarios) == ["flat_vxm05", "stairs_low_v06"] and cfg.video
 
 
 def test_demo_writes_the_table_and_a_video_into_a_new_directory(tmp_path):

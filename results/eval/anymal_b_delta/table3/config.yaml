@@ -95,6 +95,7 @@ env:
     joint_pos: 0.0
     base_yaw: 0.0
   goal: end
+  terrain_levels: null
   task:
     terrain: flat
     vx:

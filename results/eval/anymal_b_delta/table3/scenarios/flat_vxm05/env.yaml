@@ -41,8 +41,8 @@ terrain:
   flat: {}
   step:
     height:
-    - 0.1
-    - 0.2
+    - 0.05
+    - 0.14
     platform_length: 2.0
   ramp:
     slope_deg:
@@ -52,8 +52,8 @@ terrain:
     plateau_length: 1.0
   stairs:
     riser:
-    - 0.1
-    - 0.2
+    - 0.05
+    - 0.14
     tread: 0.3
     n_steps: 4
     landing_length: 1.0
@@ -94,6 +94,7 @@ init_noise:
   joint_pos: 0.05
   base_yaw: 0.05
 goal: end
+terrain_levels: null
 task:
   terrain: flat
   vx:
