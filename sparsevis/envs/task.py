@@ -241,10 +241,9 @@ class LocomotionTask(composer.Task):
     def initialize_episode(self, physics, random_state):
         rng = np.random.default_rng(random_state.randint(2**31 - 1))
         terrain_cfg = self._terrain_cfg
-        if self._levels is not None:
-            if self._episode > 0:  # the episode that just ended moves its terrain's level
-                self._levels.update(self._draw.terrain, fell=self._fallen,
-                                    progress=self._last_x - self._terrain.start_x)
+        if self._levels is not None and self._episode > 0:  # the episode that just ended moves its level
+            self._levels.update(self._draw.terrain, fell=self._fallen,
+                                progress=self._last_x - self._terrain.start_x)
         self._draw = self._sampler.sample(rng)
         if self._levels is not None:
             terrain_cfg = self._levels.terrain_config(self._draw.terrain, terrain_cfg)
@@ -326,10 +325,6 @@ class LocomotionTask(composer.Task):
         """The terrain level this episode was drawn at; -1 without terrain levels or on a
         terrain kind that has none (flat ground)."""
         return self._level
-
-    @property
-    def terrain_levels(self) -> TerrainLevels | None:
-        return self._levels
 
     @property
     def goal_x(self) -> float:

@@ -30,7 +30,6 @@ Config (``env.terrain_levels``; ``null``, the default, turns the mechanism off):
 
 from __future__ import annotations
 
-import copy
 from typing import Mapping
 
 from sparsevis.envs.terrain import TERRAIN_KINDS
@@ -99,9 +98,8 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
     # The easiest and the hardest level must both be terrains the generators can build.
     from sparsevis.envs.terrain import validate_terrain_config
 
-    levels = TerrainLevels(cfg)
     for level in (0, n - 1):
-        levels._levels = dict.fromkeys(levels.params, level)
+        levels = TerrainLevels({**cfg, "start_level": level})
         for kind in levels.params:
             try:
                 validate_terrain_config(levels.terrain_config(kind, terrain_cfg))
@@ -143,6 +141,3 @@ class TerrainLevels:
         own = dict(base.get(kind) or {})
         own.update({p: level_range(a, b, level, self.n_levels) for p, (a, b) in self.params[kind].items()})
         return {**base, kind: own}
-
-    def state_dict(self) -> dict:
-        return copy.deepcopy(self._levels)
