@@ -256,18 +256,19 @@ def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
     }
     for key in ("torque", "joint_velocity", "orientation", "velocity", "heading"):
         stats[f"reward_{key}"] = float(nxt.get(("reward_terms", key)).mean())
-    # Falls per 1,000 control steps spent on each terrain (NaN where none was stepped).
+    # Per terrain: falls per 1,000 control steps spent on it, and on an obstacle the mean
+    # terrain level (env.terrain_levels) of those steps; NaN where there is nothing to count.
     kind = batch.get(("task", "terrain")).reshape(terminated.shape)
+    level = batch.get(("task", "level")).reshape(terminated.shape)
     for name in TRAINING_TERRAINS:
         on = kind == TERRAIN_KINDS.index(name)
         n_on = int(on.sum())
         stats[f"falls_per_1k_steps_{name}"] = (1000.0 * float((terminated & on).sum()) / n_on
                                                if n_on else float("nan"))
-    # Mean terrain level (env.terrain_levels) over the steps on each obstacle; NaN without levels.
-    level = batch.get(("task", "level")).reshape(terminated.shape)
-    for name in (k for k in TRAINING_TERRAINS if k != "flat"):
-        on = (kind == TERRAIN_KINDS.index(name)) & (level >= 0)
-        stats[f"terrain_level_{name}"] = float(level[on].float().mean()) if on.any() else float("nan")
+        if name != "flat":
+            leveled = on & (level >= 0)
+            stats[f"terrain_level_{name}"] = (float(level[leveled].float().mean()) if leveled.any()
+                                              else float("nan"))
     return stats
 
 
