@@ -34,6 +34,7 @@ hit), ``action`` (12), ``reward`` (1), ``success`` (1, see ``task``), ``diverged
 from __future__ import annotations
 
 import math
+import time
 from typing import Mapping, Sequence
 
 import mujoco
@@ -46,7 +47,7 @@ from torchrl.envs import EnvBase
 
 from sparsevis.envs.robot import AnymalB
 from sparsevis.envs.sensors import RayFan
-from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask, measure_tasks
+from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask, cast_rays, measure_tasks, step_reward
 from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainArena
 
@@ -98,7 +99,11 @@ class LocomotionEnv(EnvBase):
         super().__init__(device=device, batch_size=torch.Size([n]))
         self._cfg = cfg
         self._envs = [build_composer_env(cfg, task_sampler, seed + i) for i in range(n)]
-        task = self._envs[0].task
+        self._tasks = [e.task for e in self._envs]
+        #: ``{}`` to accumulate the seconds ``_step`` spends in physics, ray casting and the
+        #: rest of the step (``sparsevis.bench``); ``None``, the default, records nothing.
+        self.step_times: dict[str, float] | None = None
+        task = self._tasks[0]
         for hook in ("before_substep", "after_substep"):
             if getattr(type(task), hook) is not getattr(composer.Task, hook):
                 raise TypeError(f"{type(task).__name__}.{hook} is defined: the batched fast path "
@@ -137,7 +142,7 @@ class LocomotionEnv(EnvBase):
 
     @property
     def tasks(self) -> Sequence[LocomotionTask]:
-        return [e.task for e in self._envs]
+        return list(self._tasks)
 
     def set_task_sampler(self, sampler: TaskSampler) -> None:
         """Sampler of the next episodes of every sub-environment (curriculum stage change)."""
@@ -255,61 +260,66 @@ class LocomotionEnv(EnvBase):
         return td
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        clock = time.perf_counter
+        t_start = clock()
         actions = tensordict.get("action").detach().cpu().numpy().astype(np.float64)
-        n = len(self._envs)
-        reward = np.zeros((n, 1), np.float32)
-        terminated = np.zeros((n, 1), bool)
-        truncated = np.zeros((n, 1), bool)
-        terms = self._buffers["terms"]
-        n_sub = self._n_sub
-        stepped = []
+        tasks, n_sub = self._tasks, self._n_sub
         # Task.before_step for every robot: the action -> PD-target map once for the batch.
-        targets = self._envs[0].task.robot.joint_targets(actions)
-        for i, env in enumerate(self._envs):
-            task, physics = env.task, env.physics
-            m, d = physics.model.ptr, physics.data.ptr
+        targets = tasks[0].robot.joint_targets(actions)
+        t_physics = clock()
+        for i, task in enumerate(tasks):
+            m, d = task._m, task._d
             task.set_joint_targets(targets[i])
             mujoco.mj_step2(m, d)
             if n_sub > 1:
                 mujoco.mj_step(m, d, n_sub - 1)
             mujoco.mj_step1(m, d)
-            warnings, self._warnings[i] = self._warnings[i], self._instability_warnings(d)
-            if self._warnings[i] > warnings:
-                terminated[i] = True
-                terms[i] = 0.0
-                self._write(i, env, None, diverged=True)
-                continue
-            stepped.append(i)
-        if stepped:  # the Task's quantities for all robots in one vectorised pass (its cache)
-            batch, proprio = measure_tasks([self._envs[i].task for i in stepped])
-            rows = np.asarray(stepped)
-            buf = self._buffers
-            buf["proprio"][rows] = proprio
-            buf["base_pos"][rows] = batch["base_pos"]
-            buf["command"][rows, 2] = batch["yaw"] + batch["yaw_error"]  # psi_ref moves with yaw_lead
-        for i in stepped:
-            env = self._envs[i]
-            task, physics = env.task, env.physics
-            task.trust_cache(True)  # measured just above; nothing changes the state until untrusted
-            self._steps[i] += 1
-            task.after_step(physics, env.random_state)
-            reward[i] = task.get_reward(physics)
-            terms[i] = task.last_reward_terms
-            if task.should_terminate_episode(physics):
-                terminated[i] = task.get_discount(physics) == 0.0
-                truncated[i] = not terminated[i]
-            elif self._steps[i] >= self._max_steps:
-                truncated[i] = True
-            _, rays = task.observe(physics)  # its proprio part is the row written above
-            task.trust_cache(False)
-            buf["rays"][i] = rays
-            buf["success"][i, 0] = task.success
-            buf["diverged"][i, 0] = False
+        t_physics = clock() - t_physics
+        warnings = np.array([self._instability_warnings(t._d) for t in tasks])
+        diverged = warnings > self._warnings
+        self._warnings = warnings
+        buf = self._buffers
+        n = len(tasks)
+        reward = np.zeros((n, 1), np.float32)
+        terminated = diverged[:, None].copy()
+        truncated = np.zeros((n, 1), bool)
+        for i in np.flatnonzero(diverged):
+            buf["terms"][i] = 0.0
+            self._write(i, self._envs[i], None, diverged=True)
+        stepped = np.flatnonzero(~diverged)
+        t_rays = 0.0
+        if len(stepped):
+            # The Task's quantities, after_step, reward and termination for all robots at once.
+            live = [tasks[i] for i in stepped]
+            batch, proprio = measure_tasks(live)
+            fallen, x = batch["fallen"], batch["base_pos"][:, 0]
+            for j, task in enumerate(live):
+                task.record_step(bool(fallen[j]), float(x[j]))
+                task.last_reward_terms = batch["terms"][j]
+            self._steps[stepped] += 1
+            reward[stepped, 0] = step_reward(batch["terms"], fallen, live[0].fall_penalty)
+            terminated[stepped, 0] = fallen  # a fall ends with discount 0 (Task.get_discount)
+            truncated[stepped, 0] = ~fallen & (self._steps[stepped] >= self._max_steps)
+            t_rays = clock()
+            rays = cast_rays(live)
+            t_rays = clock() - t_rays
+            buf["proprio"][stepped] = proprio
+            buf["rays"][stepped] = rays
+            buf["base_pos"][stepped] = batch["base_pos"]
+            buf["command"][stepped, 2] = batch["yaw"] + batch["yaw_error"]  # psi_ref moves with yaw_lead
+            buf["terms"][stepped] = batch["terms"]
+            buf["success"][stepped, 0] = np.array([t.success for t in live])
+            buf["diverged"][stepped, 0] = False
         td = self._output()
         td.set("reward", torch.from_numpy(reward))
         td.set("terminated", torch.from_numpy(terminated))
         td.set("truncated", torch.from_numpy(truncated))
         td.set("done", torch.from_numpy(terminated | truncated))
+        if self.step_times is not None:
+            times = self.step_times
+            times["physics"] = times.get("physics", 0.0) + t_physics
+            times["rays"] = times.get("rays", 0.0) + t_rays
+            times["env_other"] = times.get("env_other", 0.0) + clock() - t_start - t_physics - t_rays
         return td
 
     def _set_seed(self, seed: int | None) -> None:

@@ -85,9 +85,6 @@ class RayFan:
         self.max_distance = float(max_distance)
         self._geomgroup = np.zeros(6, dtype=np.uint8)
         self._geomgroup[terrain_group] = 1
-        self._geomid = np.empty(n_rays, dtype=np.int32)
-        self._dist = np.empty(n_rays, dtype=np.float64)
-        self._vec = np.empty((n_rays, 3), dtype=np.float64)
 
     @property
     def n_rays(self) -> int:
@@ -99,11 +96,23 @@ class RayFan:
 
         ``rotation`` maps base-frame vectors to the world frame (``xmat`` reshaped 3x3).
         """
-        np.dot(self.directions_body, np.reshape(rotation, (3, 3)).T, out=self._vec)
-        mujoco.mj_multiRay(model, data, origin, self._vec.reshape(-1), self._geomgroup, 1, -1,
-                           self._geomid, self._dist, None, self.n_rays, self.max_distance)
-        out = self._dist.copy()
+        return self.cast_many([model], [data], np.reshape(origin, (1, 3)), np.reshape(rotation, (1, 3, 3)))[0]
+
+    def cast_many(self, models, datas, origins: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+        """``cast`` for many robots, each in its own model and data: distances ``(n, n_rays)``
+        from ``origins`` ``(n, 3)`` for base rotations ``(n, 3, 3)``. The directions and the
+        range test are computed once for the batch; only ``mj_multiRay`` runs per robot.
+        Each row equals what ``cast`` gives for that robot alone."""
+        n = len(datas)
+        vec = np.matmul(self.directions_body, np.swapaxes(np.reshape(rotations, (n, 3, 3)), 1, 2))
+        vec = np.ascontiguousarray(vec).reshape(n, -1)
+        origins = np.ascontiguousarray(origins, dtype=np.float64)
+        dist = np.empty((n, self.n_rays), dtype=np.float64)
+        geomid = np.empty((n, self.n_rays), dtype=np.int32)
+        for i in range(n):
+            mujoco.mj_multiRay(models[i], datas[i], origins[i], vec[i], self._geomgroup, 1, -1,
+                               geomid[i], dist[i], None, self.n_rays, self.max_distance)
         # mj_multiRay's cutoff prunes geoms by bounding sphere only (never the infinite plane),
         # so the range is enforced here too.
-        out[(self._geomid < 0) | (out > self.max_distance)] = NO_HIT
-        return out
+        dist[(geomid < 0) | (dist > self.max_distance)] = NO_HIT
+        return dist

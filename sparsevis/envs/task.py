@@ -40,7 +40,8 @@ a margin); on flat ground, success is not falling.
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from collections.abc import Mapping
+from typing import Sequence
 
 import numpy as np
 from dm_control import composer
@@ -74,6 +75,33 @@ def heading_frame(v_world: np.ndarray, yaw) -> np.ndarray:
     return np.stack([c * vx + s * vy, -s * vx + c * vy], axis=-1)
 
 
+class StateRow(Mapping):
+    """One task's row of a batch measurement, read lazily: ``row[k]`` is ``batch[k][i]``.
+
+    The batched env measures every robot at every step and reads few rows one by one, so a
+    row is a view into the batch rather than a dict copied per robot."""
+
+    __slots__ = ("_batch", "_i")
+
+    def __init__(self, batch: Mapping[str, np.ndarray], i: int):
+        self._batch, self._i = batch, i
+
+    def __getitem__(self, key):
+        return self._batch[key][self._i]
+
+    def __iter__(self):
+        return iter(self._batch)
+
+    def __len__(self):
+        return len(self._batch)
+
+
+def step_reward(terms: np.ndarray, fallen, fall_penalty: float):
+    """The reward of a control step: the sum of the Table I terms (last axis) plus
+    ``fall_penalty`` on the step that ends in a fall; broadcasts over robots."""
+    return terms.sum(axis=-1) + np.where(fallen, fall_penalty, 0.0)
+
+
 def measure_tasks(tasks: Sequence["LocomotionTask"]) -> tuple[dict, np.ndarray]:
     """Measure the current state of every task at once, vectorised over the tasks.
 
@@ -81,21 +109,25 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> tuple[dict, np.ndarray]:
     the proprioceptive vector, the reward terms and the fall flag. One Task measures itself
     with a list of one; the batched env measures all its sub-environments in one call. The
     tasks must share one model layout (they are built from one config). Returns the batch
-    of quantities and the proprioceptive vectors ``(n, 37)`` as well.
+    of quantities (with ``"fallen"`` and ``"terms"``) and the proprioceptive vectors
+    ``(n, 37)``.
     """
     t0 = tasks[0]
     q0, v0 = t0._qpos_adr, t0._qvel_adr
-    qpos = np.stack([t._d.qpos for t in tasks])
-    qvel = np.stack([t._d.qvel for t in tasks])
-    rot = np.stack([t._d.xmat[t0._base_id] for t in tasks]).reshape(-1, 3, 3)
-    torque = np.stack([t._d.actuator_force for t in tasks])[:, t0._act_ids]
+    # The per-task arrays are views into each MjData, cached at compile time (after_compile).
+    qpos = np.stack([t._qpos_v for t in tasks])
+    qvel = np.stack([t._qvel_v for t in tasks])
+    rot = np.stack([t._base_xmat_v for t in tasks]).reshape(-1, 3, 3)
+    torque = np.stack([t._force_v for t in tasks])[:, t0._act_ids]
     pos = qpos[:, q0:q0 + 3]  # the free joint's body is the base: qpos is exact
     v_world, w_body = qvel[:, v0:v0 + 3], qvel[:, v0 + 3:v0 + 6]
     roll, pitch, yaw = euler_from_matrix(rot)
-    draws = [t._draw for t in tasks]
-    v_ref = np.array([(d.vx, d.vy) for d in draws])
-    yaw_ref = np.array([t._yaw0 + d.yaw_ref if d.yaw_lead is None else np.nan for t, d in zip(tasks, draws)])
-    yaw_ref = np.where(np.isnan(yaw_ref), yaw + np.array([d.yaw_lead or 0.0 for d in draws]), yaw_ref)
+    v_ref = np.array([t._v_ref for t in tasks])
+    # psi_ref: fixed for the episode, or yaw_lead ahead of the measured yaw (NaN marks it).
+    yaw_ref = np.array([t._yaw_ref for t in tasks])
+    lead = np.isnan(yaw_ref)
+    if lead.any():
+        yaw_ref = np.where(lead, yaw + np.array([t._draw.yaw_lead or 0.0 for t in tasks]), yaw_ref)
     batch = {
         "base_pos": pos, "rot": rot, "roll": roll, "pitch": pitch, "yaw": yaw,
         "yaw_error": rewards.wrap_angle(yaw_ref - yaw), "v_ref": v_ref,
@@ -108,13 +140,27 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> tuple[dict, np.ndarray]:
         pos[:, 2:3], rot[:, 2], batch["yaw_error"][:, None], v_ref - batch["v_heading"],
         batch["q"], batch["v_body"], w_body, batch["qvel"],
     ], axis=1).astype(np.float32)
-    tilted = rot[:, 2, 2] < t0._cos_max_tilt
+    # A fall: tilt, a fatal contact, or the base too low. The height test needs the terrain
+    # only for a base below the highest box top plus the minimum height.
+    fallen = rot[:, 2, 2] < t0._cos_max_tilt
+    fallen |= np.array([t._is_fall_contact() for t in tasks])
+    low = pos[:, 2] < t0._termination["min_base_height"] + np.array([t._max_top for t in tasks])
+    for i in np.flatnonzero(low & ~fallen):
+        fallen[i] = tasks[i]._is_below_min_height(pos[i])
+    batch["fallen"], batch["terms"] = fallen, terms
     for i, t in enumerate(tasks):
-        state = {k: v[i] for k, v in batch.items()}
-        state["fallen"] = bool(tilted[i]) or t._is_fall_contact() or t._is_below_min_height(pos[i])
-        t._state, t._terms, t._proprio_vec = state, terms[i], proprio[i]
+        t._state, t._terms, t._proprio_vec = StateRow(batch, i), terms[i], proprio[i]
         t._cache_key = _MEASURED_IN_BATCH  # keyed on the state at its first untrusted use
     return batch, proprio
+
+
+def cast_rays(tasks: Sequence["LocomotionTask"]) -> np.ndarray:
+    """Every task's ray fan on its current state, ``(n, n_rays)`` float32 (one batch op)."""
+    t0 = tasks[0]
+    origins = np.stack([t._site_xpos_v for t in tasks])
+    rotations = np.stack([t._base_xmat_v for t in tasks])
+    return t0._fan.cast_many([t._m for t in tasks], [t._d for t in tasks], origins,
+                             rotations).astype(np.float32)
 
 
 class LocomotionTask(composer.Task):
@@ -185,6 +231,8 @@ class LocomotionTask(composer.Task):
         self._terrain = generate_terrain_from_config("flat", np.random.default_rng(0), terrain_cfg)
         self._goal_x = self._terrain.goals["end"]
         self._yaw0 = 0.0
+        self._max_top = 0.0
+        self._set_command_arrays()
         self._fallen = False
         self._reached_goal = False
         self._last_x = 0.0
@@ -233,6 +281,12 @@ class LocomotionTask(composer.Task):
         fingerprint = np.random.default_rng(12345)  # fixed weights: any state change moves the dot product
         self._fp_qpos = fingerprint.uniform(1.0, 2.0, model.nq)
         self._fp_qvel = fingerprint.uniform(1.0, 2.0, model.nv)
+        # Views into this physics' data (valid until the next compile), read every step.
+        data = self._d
+        self._qpos_v, self._qvel_v, self._force_v = data.qpos, data.qvel, data.actuator_force
+        self._base_xmat_v = data.xmat[self._base_id]
+        self._site_xpos_v = data.site_xpos[self._site_id]
+        self._ctrl_v = data.ctrl
 
     def set_task_sampler(self, sampler: TaskSampler) -> None:
         """Sampler for the next episodes (the curriculum's hook into the task)."""
@@ -269,6 +323,7 @@ class LocomotionTask(composer.Task):
         data.qvel[:] = 0.0
         data.ctrl[self._act_ids] = self._robot.nominal_pose
         self._yaw0 = yaw
+        self._set_command_arrays()
         self._fallen = False
         self._reached_goal = False
         self._last_x = 0.0
@@ -276,25 +331,36 @@ class LocomotionTask(composer.Task):
         self._episode += 1
         self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
 
+    def _set_command_arrays(self) -> None:
+        # The episode's command as measure_tasks reads it: v_ref, and psi_ref (NaN: yaw_lead).
+        d = self._draw
+        self._v_ref = np.array((d.vx, d.vy))
+        self._yaw_ref = self._yaw0 + d.yaw_ref if d.yaw_lead is None else math.nan
+
     def before_step(self, physics, action, random_state):
         self.set_joint_targets(self._robot.joint_targets(action))
 
     def set_joint_targets(self, q_des: np.ndarray) -> None:
         """The PD targets (rad) of ``before_step``, for a caller that mapped actions to targets
         for many robots at once with ``AnymalB.joint_targets`` (a pure, vectorised map)."""
-        self._d.ctrl[self._act_ids] = q_des
+        self._ctrl_v[self._act_ids] = q_des
 
     def after_step(self, physics, random_state):
         s = self._measure(physics)
-        self._fallen = s["fallen"]
-        self._last_x = float(s["base_pos"][0])
-        if s["base_pos"][0] >= self._goal_x:
+        self.record_step(bool(s["fallen"]), float(s["base_pos"][0]))
+
+    def record_step(self, fallen: bool, x: float) -> None:
+        """What ``after_step`` keeps of a measured step (a fall, the base's x, the goal line),
+        for a caller that measured many tasks at once with ``measure_tasks``."""
+        self._fallen = fallen
+        self._last_x = x
+        if x >= self._goal_x:
             self._reached_goal = True
 
     def get_reward(self, physics):
         s = self._measure(physics)
         self.last_reward_terms = self._terms
-        return float(self._terms.sum()) + (self._fall_penalty if s["fallen"] else 0.0)
+        return float(step_reward(self._terms, s["fallen"], self._fall_penalty))
 
     def should_terminate_episode(self, physics):
         return self._fallen
@@ -306,6 +372,11 @@ class LocomotionTask(composer.Task):
     @property
     def robot(self) -> AnymalB:
         return self._robot
+
+    @property
+    def fall_penalty(self) -> float:
+        """Reward added on the step that ends in a fall (``env.reward.fall_penalty``)."""
+        return self._fall_penalty
 
     @property
     def draw(self) -> TaskDraw:
@@ -408,7 +479,4 @@ class LocomotionTask(composer.Task):
         return self._proprio_vec
 
     def _rays(self, physics) -> np.ndarray:
-        data = self._d
-        rot = data.xmat[self._base_id]
-        origin = data.site_xpos[self._site_id]
-        return self._fan.cast(self._m, data, origin, rot).astype(np.float32)
+        return cast_rays([self])[0]
