@@ -41,6 +41,11 @@ reward:
   psi_clip: 0.3
   v_ref_min: 0.15        # m/s, r_v divides by max(||v_ref||, v_ref_min) (v_ref = 0 in the warm-up)
   fall_penalty: 0.0      # added on the step that ends in a fall (paper: none)
+  # Not in the paper: legged_gym's `collision` term, c_collision per body of collision_bodies
+  # touching the terrain (foot spheres excluded); 0 and [] leave the paper's reward.
+  # conf/contacts/legged_gym.yaml sets legged_gym's choice (+contacts=legged_gym).
+  c_collision: 0.0
+  collision_bodies: []
 
 # A fall ends the episode with discount 0.
 termination:

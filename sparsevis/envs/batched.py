@@ -27,8 +27,11 @@ the Task's ``initialize_episode`` between ``mj_resetData`` and ``Physics.after_r
 Keys (batch ``[num_envs]``): ``proprio`` (37), ``rays`` (n_rays, raw metres, +inf for no
 hit), ``action`` (12), ``reward`` (1), ``success`` (1, see ``task``), ``diverged`` (1),
 ``base_pos`` (3, world m), ``("task", "terrain")`` (index into ``TERRAIN_KINDS``),
-``("task", "command")`` (vx, vy in m/s, psi_ref in rad), ``("task", "goal_x")`` (m) and
-``("reward_terms", name)`` for every term of ``rewards.REWARD_TERMS``.
+``("task", "command")`` (vx, vy in m/s, psi_ref in rad), ``("task", "goal_x")`` (m),
+``("task", "level")`` (the episode's terrain level, -1: none), ``("task", "levels")``
+(``len(TERRAIN_KINDS)``: the robot's level of every kind, what its next episode of that kind
+draws; -1: none), ``("task", "obstacle_height")`` (riser or step height in m, NaN on other
+terrains) and ``("reward_terms", name)`` for every term of ``rewards.REWARD_TERMS``.
 """
 
 from __future__ import annotations
@@ -49,6 +52,7 @@ from sparsevis.envs.sensors import RayFan
 from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask, measure_tasks
 from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainArena
+from sparsevis.envs.terrain_levels import TerrainLevels
 
 N_ACTIONS = 12
 _TERRAIN_INDEX = {kind: k for k, kind in enumerate(TERRAIN_KINDS)}
@@ -56,8 +60,10 @@ _QPOS, _QVEL, _QACC, _CTRL = (int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS,
                                                   mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL))
 
 
-def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None) -> composer.Environment:
-    """One composer environment of the locomotion task from the env config (plain dict)."""
+def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None,
+                       initial_levels: Sequence[int] | None = None) -> composer.Environment:
+    """One composer environment of the locomotion task from the env config (plain dict);
+    ``initial_levels``: its terrain levels to start from (``TerrainLevels``' ``initial``)."""
     r, s = cfg["robot"], cfg["sensor"]
     robot = AnymalB(
         nominal_pose=r["nominal_pose"], kp=r["kp"], kd=r["kd"], torque_limit=r["torque_limit"],
@@ -70,7 +76,8 @@ def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None
         robot, arena, fan, s["position"], cfg["terrain"], cfg["reward"], cfg["termination"],
         task_sampler, physics_dt=cfg["physics_dt"], control_dt=cfg["control_dt"],
         spawn_height=cfg["spawn_height"], goal=cfg["goal"], init_noise=cfg["init_noise"],
-        terrain_levels=cfg.get("terrain_levels"),
+        terrain_levels=None if cfg.get("terrain_levels") is None else TerrainLevels(
+            cfg["terrain_levels"], episode_length_s=cfg["episode_length_s"], initial=initial_levels, seed=seed),
     )
     return composer.Environment(
         # composer compares float physics time: half a step of slack ends a 1.0 s episode after
@@ -91,13 +98,21 @@ class LocomotionEnv(EnvBase):
         task_sampler: draws each episode's terrain kind and command.
         seed: seeds sub-environment ``i`` with ``seed + i``.
         device: torch device of the output tensors.
+        initial_levels: ``[num_envs, len(TERRAIN_KINDS)]`` terrain levels to start from (the
+            ``("task", "levels")`` of an earlier env); ``None``: the config's start levels.
     """
 
-    def __init__(self, cfg: Mapping, task_sampler: TaskSampler, seed: int = 0, device="cpu"):
+    def __init__(self, cfg: Mapping, task_sampler: TaskSampler, seed: int = 0, device="cpu",
+                 initial_levels=None):
         n = int(cfg["num_envs"])
         super().__init__(device=device, batch_size=torch.Size([n]))
         self._cfg = cfg
-        self._envs = [build_composer_env(cfg, task_sampler, seed + i) for i in range(n)]
+        if initial_levels is not None and np.shape(initial_levels) != (n, len(TERRAIN_KINDS)):
+            raise ValueError(f"initial_levels of shape {list(np.shape(initial_levels))} must be "
+                             f"[num_envs={n}, {len(TERRAIN_KINDS)} terrain kinds]")
+        self._envs = [build_composer_env(cfg, task_sampler, seed + i,
+                                         None if initial_levels is None else initial_levels[i])
+                      for i in range(n)]
         task = self._envs[0].task
         for hook in ("before_substep", "after_substep"):
             if getattr(type(task), hook) is not getattr(composer.Task, hook):
@@ -124,6 +139,8 @@ class LocomotionEnv(EnvBase):
             "command": np.zeros((n, 3), np.float32),
             "goal_x": np.zeros((n, 1), np.float32),
             "level": np.full((n, 1), -1, np.int64),
+            "levels": np.full((n, len(TERRAIN_KINDS)), -1, np.int64),
+            "obstacle_height": np.full((n, 1), np.nan, np.float32),
             "success": np.zeros((n, 1), bool),
             "diverged": np.zeros((n, 1), bool),
             "terms": np.zeros((n, len(REWARD_TERM_NAMES)), np.float32),
@@ -160,6 +177,8 @@ class LocomotionEnv(EnvBase):
                 goal_x=Unbounded((*b, 1)),
                 # the episode's terrain level (env.terrain_levels); -1: none
                 level=Unbounded((*b, 1), dtype=torch.int64),
+                levels=Unbounded((*b, len(TERRAIN_KINDS)), dtype=torch.int64),  # per kind; -1: none
+                obstacle_height=Unbounded((*b, 1)),  # m, riser or step height; NaN: none
                 shape=b,
             ),
             reward_terms=terms,
@@ -198,6 +217,8 @@ class LocomotionEnv(EnvBase):
         buf["command"][i] = (draw.vx, draw.vy, yaw_ref)
         buf["goal_x"][i, 0] = task.goal_x
         buf["level"][i, 0] = task.terrain_level
+        buf["levels"][i] = task.terrain_levels
+        buf["obstacle_height"][i, 0] = task.obstacle_height
         buf["success"][i, 0] = task.success and not diverged
         buf["diverged"][i, 0] = diverged
 
@@ -217,6 +238,8 @@ class LocomotionEnv(EnvBase):
                         "command": torch.from_numpy(buf["command"].copy()),
                         "goal_x": torch.from_numpy(buf["goal_x"].copy()),
                         "level": torch.from_numpy(buf["level"].copy()),
+                        "levels": torch.from_numpy(buf["levels"].copy()),
+                        "obstacle_height": torch.from_numpy(buf["obstacle_height"].copy()),
                     },
                     batch_size=n,
                 ),

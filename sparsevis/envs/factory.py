@@ -38,16 +38,21 @@ def default_env_config() -> dict:
 
 #: Env keys added after policies and runs were first saved, with the value that reproduces
 #: how those configs behaved; ``upgrade_env_config`` fills them into an older config.
-ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}, "terrain_levels": None}
+ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}, "terrain_levels": None,
+                                  "reward.c_collision": 0.0, "reward.collision_bodies": []}
 
 
 def upgrade_env_config(cfg: Mapping) -> dict:
     """A copy of an env config with every key of :data:`ADDED_ENV_KEYS` it lacks filled in
     (a policy file or run saved before the key existed keeps its behaviour)."""
     cfg = dict(to_container(cfg))
-    for key, value in ADDED_ENV_KEYS.items():
-        if key not in cfg:
-            cfg[key] = copy.deepcopy(value)
+    for path, value in ADDED_ENV_KEYS.items():  # "group.key" is a key inside a group
+        *group, key = path.split(".")
+        node = cfg
+        if group:
+            node = cfg[group[0]] = dict(cfg.get(group[0]) or {})
+        if key not in node:
+            node[key] = copy.deepcopy(value)
     return cfg
 
 
@@ -126,8 +131,17 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
     if cfg["goal"] not in ("end", "first_block"):
         raise ValueError(f"env.goal={cfg['goal']!r}; allowed: ['end', 'first_block']")
     for key, value in cfg["reward"].items():
-        if not _is_number(value):
+        if key != "collision_bodies" and not _is_number(value):
             raise ValueError(f"env.reward.{key}={value!r} must be a number")
+    c_collision, collision_bodies = cfg["reward"]["c_collision"], cfg["reward"]["collision_bodies"]
+    if c_collision > 0:
+        raise ValueError(f"env.reward.c_collision={c_collision!r} must be <= 0 (a cost per contact)")
+    if not (isinstance(collision_bodies, (list, tuple)) and all(b in BODY_NAMES for b in collision_bodies)):
+        raise ValueError(f"env.reward.collision_bodies={collision_bodies!r} must list bodies of the robot; "
+                         f"allowed: {list(BODY_NAMES)}")
+    if c_collision != 0 and not collision_bodies:
+        raise ValueError(f"env.reward.c_collision={c_collision!r} with no env.reward.collision_bodies "
+                         "counts nothing; list the bodies (e.g. +contacts=legged_gym)")
     t = cfg["termination"]
     _positive("termination.min_base_height", t["min_base_height"])
     if not (_is_number(t["max_tilt"]) and 0 < t["max_tilt"] <= math.pi):
@@ -149,7 +163,8 @@ def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
 
 
 def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
-             task_sampler: TaskSampler | None = None, device: str = "cpu", **overrides: Any):
+             task_sampler: TaskSampler | None = None, device: str = "cpu", initial_levels=None,
+             **overrides: Any):
     """The batched TorchRL locomotion env (``batch_size == [num_envs]``).
 
     Args:
@@ -157,6 +172,8 @@ def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
             (``conf/env/paper.yaml``) when omitted.
         seed: sub-environment ``i`` is seeded with ``seed + i``.
         task_sampler: draws each episode's terrain and command; by default ``env.task``.
+        initial_levels: ``[num_envs, len(TERRAIN_KINDS)]`` terrain levels to start from (with
+            ``env.terrain_levels``; e.g. ``("task", "levels")`` of an earlier env or run).
         **overrides: shortcuts for common knobs: ``num_envs``, ``terrain``, ``vx``, ``vy``
             (a number or a [low, high] range), ``episode_length_s``, ``n_rays``.
 
@@ -182,4 +199,6 @@ def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
         node[leaf] = value
     validate_env_config(cfg, reference)
     sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
-    return LocomotionEnv(cfg, sampler, seed=seed, device=device)
+    if initial_levels is not None and cfg["terrain_levels"] is None:
+        raise ValueError("make_env got initial_levels but env.terrain_levels is null")
+    return LocomotionEnv(cfg, sampler, seed=seed, device=device, initial_levels=initial_levels)

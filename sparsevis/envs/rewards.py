@@ -1,7 +1,8 @@
 """Reward terms of the paper (Eq. 2-6, Table I) as pure functions.
 
 Each term takes plain arrays (SI units: N m, rad/s, rad, m/s) and its coefficient, so it can
-be tested without a simulator. ``REWARD_TERMS`` is the table the Task sums; the
+be tested without a simulator.  ``collision`` is not the paper's (its coefficient is 0 by
+default): legged_gym's penalty on terrain contacts of the legs. ``REWARD_TERMS`` is the table the Task sums; the
 coefficients come from ``conf/env/*.yaml`` (``env.reward``).
 """
 
@@ -62,6 +63,28 @@ def heading_reward(yaw_error, c_psi: float, psi_clip: float):
     return c_psi * np.minimum(np.abs(wrap_angle(np.asarray(yaw_error, dtype=np.float64))) / math.pi, psi_clip)
 
 
+def penalised_contact_count(contact_geoms, is_terrain, is_penalised, geom_body) -> int:
+    """Distinct robot bodies in contact with the terrain through a penalised geom.
+
+    ``contact_geoms`` ``(k, 2)``: the geom pairs of the current contacts; ``is_terrain`` and
+    ``is_penalised`` ``(ngeom,)`` masks; ``geom_body`` ``(ngeom,)`` each geom's body.  A body
+    counts once however many of its geoms touch (legged_gym counts bodies)."""
+    pairs = np.asarray(contact_geoms).reshape(-1, 2)
+    g0, g1 = pairs[:, 0], pairs[:, 1]
+    robot_geom = np.concatenate([g1[is_terrain[g0] & is_penalised[g1]], g0[is_terrain[g1] & is_penalised[g0]]])
+    return int(np.unique(geom_body[robot_geom]).size)
+
+
+def collision_reward(count, c_collision: float):
+    """Not in the paper: legged_gym's ``collision`` term, ``c_collision`` per penalised body
+    touching the terrain (``count``), with ``c_collision <= 0``.
+
+    legged_gym (``_reward_collision``, scale -1) multiplies every scale by its control dt, as
+    it does its velocity-tracking term (scale 1); our Eq. 5 term is 1 per control step at
+    perfect tracking, so -1 per body and step keeps legged_gym's ratio of the two."""
+    return c_collision * np.asarray(count, dtype=np.float64)
+
+
 # name -> term(step quantities, reward coefficients); the Task sums them all.
 REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, float]], np.ndarray]] = {
     "torque": lambda s, c: torque_reward(s["torque"], c["c_tau"]),
@@ -69,4 +92,5 @@ REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, floa
     "orientation": lambda s, c: orientation_reward(s["roll"], s["pitch"], c["c_orient"]),
     "velocity": lambda s, c: velocity_reward(s["v_ref"], s["v_heading"], c["c_v"], c["v_ref_min"]),
     "heading": lambda s, c: heading_reward(s["yaw_error"], c["c_psi"], c["psi_clip"]),
+    "collision": lambda s, c: collision_reward(s["collision_count"], c["c_collision"]),
 }

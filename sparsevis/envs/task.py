@@ -21,7 +21,10 @@ Observations (two separate observables, so transforms can target the rays):
 ``rays`` (n_rays, float32) -- raw distances (m), +inf for no hit (see ``sensors``).
 
 Reward: the sum of the terms of ``rewards.REWARD_TERMS`` with the coefficients of
-``env.reward``, plus ``fall_penalty`` on the step that ends in a fall.
+``env.reward``, plus ``fall_penalty`` on the step that ends in a fall.  The ``collision``
+term (not in the paper; 0 unless ``c_collision`` is set) counts the bodies of
+``reward.collision_bodies`` touching the terrain, their foot spheres excluded (legged_gym's
+``penalize_contacts_on``).
 
 Termination (a fall, discount 0 so that returns do not bootstrap through it): a contact
 between the terrain and any robot body listed in ``termination.contact_bodies`` (base, hips,
@@ -50,12 +53,15 @@ from sparsevis.envs import rewards
 from sparsevis.envs.robot import AnymalB
 from sparsevis.envs.sensors import RayFan
 from sparsevis.envs.task_spec import TaskDraw, TaskSampler
-from sparsevis.envs.terrain import TerrainArena, TerrainSpec, generate_terrain_from_config
-from sparsevis.envs.terrain_levels import TerrainLevels
+from sparsevis.envs.terrain import (DEFAULT_CONFIG, TERRAIN_KINDS, TerrainArena, TerrainSpec,
+                                    generate_terrain_from_config)
+from sparsevis.envs.terrain_levels import EpisodeEnd, TerrainLevels
 
 PROPRIO_DIM = 37
 _MEASURED_IN_BATCH = object()
 REWARD_TERM_NAMES = tuple(rewards.REWARD_TERMS)
+#: The parameter that is an obstacle's height (m) per terrain kind, for logs by height band.
+OBSTACLE_HEIGHT_PARAM = {"step": "height", "stairs": "riser", "alternating_stairs": "riser"}
 
 
 def euler_from_matrix(rot: np.ndarray):
@@ -101,6 +107,7 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> tuple[dict, np.ndarray]:
         "yaw_error": rewards.wrap_angle(yaw_ref - yaw), "v_ref": v_ref,
         "v_heading": heading_frame(v_world, yaw), "v_body": np.einsum("nji,nj->ni", rot, v_world),
         "w_body": w_body, "q": qpos[:, t0._joint_qpos], "qvel": qvel[:, t0._joint_qvel], "torque": torque,
+        "collision_count": np.array([t._penalised_contact_count() for t in tasks], dtype=np.float64),
     }
     coeffs = t0._reward_cfg
     terms = np.stack([fn(batch, coeffs) for fn in rewards.REWARD_TERMS.values()], axis=-1)
@@ -134,25 +141,29 @@ class LocomotionTask(composer.Task):
         goal: key of ``TerrainSpec.goals`` success is measured against.
         init_noise: ``{"joint_pos", "base_yaw"}`` half-widths (rad) of the uniform noise on
             the initial joint angles and heading; 0 starts in the nominal pose facing +x.
-        terrain_levels: ``env.terrain_levels`` (``sparsevis.envs.terrain_levels``): obstacle
-            sizes that follow this robot's own successes; ``None`` (the paper) draws them
-            from ``terrain_cfg`` alone.
+        terrain_levels: ``env.terrain_levels`` (``sparsevis.envs.terrain_levels``), or its
+            ``TerrainLevels`` state: obstacle sizes that follow this robot's own successes;
+            ``None`` (the paper) draws them from ``terrain_cfg`` alone.
     """
 
     def __init__(self, robot: AnymalB, arena: TerrainArena, fan: RayFan, sensor_pos,
                  terrain_cfg: Mapping, reward_cfg: Mapping, termination_cfg: Mapping,
                  task_sampler: TaskSampler, physics_dt: float = 0.0025,
                  control_dt: float = 0.01, spawn_height: float = 0.5, goal: str = "end",
-                 init_noise: Mapping | None = None, terrain_levels: Mapping | None = None):
+                 init_noise: Mapping | None = None,
+                 terrain_levels: Mapping | TerrainLevels | None = None):
         self._robot = robot
         self._arena = arena
         self._fan = fan
         self._terrain_cfg = terrain_cfg
         self._reward_cfg = dict(reward_cfg)
         self._fall_penalty = float(self._reward_cfg.pop("fall_penalty", 0.0))
+        self._reward_cfg.setdefault("c_collision", 0.0)
+        collision_names = list(self._reward_cfg.pop("collision_bodies", ()))
         self._termination = dict(termination_cfg)
         self._sampler = task_sampler
-        self._levels = TerrainLevels(terrain_levels) if terrain_levels is not None else None
+        self._levels = (terrain_levels if terrain_levels is None or isinstance(terrain_levels, TerrainLevels)
+                        else TerrainLevels(terrain_levels))
         self._spawn_height = float(spawn_height)
         self._goal = goal
         noise = dict(init_noise or {})
@@ -173,6 +184,13 @@ class LocomotionTask(composer.Task):
             raise ValueError(f"termination.contact_bodies={list(termination_cfg['contact_bodies'])} "
                              "names a body the robot does not have")
         self._fatal_bodies = bodies
+        penalised = [robot.mjcf_model.find("body", n) for n in collision_names]
+        if any(b is None for b in penalised):
+            raise ValueError(f"reward.collision_bodies={collision_names} names a body the robot does not have")
+        self._penalised_bodies = penalised
+        # The foot spheres hang off the shanks: their contacts are steps, not collisions.
+        self._foot_geoms = [g for g in robot.mjcf_model.find_all("geom")
+                            if g.dclass is not None and g.dclass.dclass == "foot"]
         n_sub = int(round(control_dt / physics_dt))
         self._task_observables = {
             "proprio": observable.Generic(self._proprio, update_interval=n_sub),
@@ -188,6 +206,7 @@ class LocomotionTask(composer.Task):
         self._fallen = False
         self._reached_goal = False
         self._last_x = 0.0
+        self._last_y = 0.0
         self._level = -1
         self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
         self._cache_key = None
@@ -223,6 +242,14 @@ class LocomotionTask(composer.Task):
         self._is_fatal = fatal_body[model.geom_bodyid]
         # geom pair -> a fall: one side terrain, the other a body that must not touch it
         self._fatal_pair = np.outer(self._is_terrain, self._is_fatal) | np.outer(self._is_fatal, self._is_terrain)
+        penalised_body = np.zeros(model.nbody, dtype=bool)
+        if self._penalised_bodies:
+            penalised_body[physics.bind(self._penalised_bodies).element_id] = True
+        self._is_penalised = penalised_body[model.geom_bodyid]
+        if self._foot_geoms:
+            self._is_penalised[physics.bind(self._foot_geoms).element_id] = False
+        self._geom_body = np.asarray(model.geom_bodyid)
+        self._any_penalised = bool(self._is_penalised.any())
         fj = physics.bind(self._freejoint)
         self._qpos_adr = int(fj.qposadr)
         self._qvel_adr = int(fj.dofadr)
@@ -242,8 +269,7 @@ class LocomotionTask(composer.Task):
         rng = np.random.default_rng(random_state.randint(2**31 - 1))
         terrain_cfg = self._terrain_cfg
         if self._levels is not None and self._episode > 0:  # the episode that just ended moves its level
-            self._levels.update(self._draw.terrain, fell=self._fallen,
-                                progress=self._last_x - self._terrain.start_x)
+            self._levels.update(self._draw.terrain, self._episode_end())
         self._draw = self._sampler.sample(rng)
         if self._levels is not None:
             terrain_cfg = self._levels.terrain_config(self._draw.terrain, terrain_cfg)
@@ -272,6 +298,7 @@ class LocomotionTask(composer.Task):
         self._fallen = False
         self._reached_goal = False
         self._last_x = 0.0
+        self._last_y = 0.0
         self._cache_key = None
         self._episode += 1
         self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
@@ -288,6 +315,7 @@ class LocomotionTask(composer.Task):
         s = self._measure(physics)
         self._fallen = s["fallen"]
         self._last_x = float(s["base_pos"][0])
+        self._last_y = float(s["base_pos"][1])
         if s["base_pos"][0] >= self._goal_x:
             self._reached_goal = True
 
@@ -325,6 +353,29 @@ class LocomotionTask(composer.Task):
         """The terrain level this episode was drawn at; -1 without terrain levels or on a
         terrain kind that has none (flat ground)."""
         return self._level
+
+    @property
+    def terrain_levels(self) -> np.ndarray:
+        """This robot's level per terrain kind (``TERRAIN_KINDS`` order; -1: none), as the
+        next episode of each kind will draw it."""
+        if self._levels is None:
+            return np.full(len(TERRAIN_KINDS), -1, dtype=np.int64)
+        return self._levels.levels_vector()
+
+    @property
+    def obstacle_height(self) -> float:
+        """This episode's riser or step height (m; ``OBSTACLE_HEIGHT_PARAM``); NaN on other
+        terrains."""
+        name = OBSTACLE_HEIGHT_PARAM.get(self._terrain.kind)
+        return float(self._terrain.params.get(name, math.nan)) if name else math.nan
+
+    def _episode_end(self) -> EpisodeEnd:
+        """The episode that has just ended, as the terrain-level rules read it."""
+        margin = float(self._terrain_cfg.get("goal_margin", DEFAULT_CONFIG["goal_margin"]))
+        return EpisodeEnd(fell=self._fallen, progress=self._last_x - self._terrain.start_x,
+                          distance=math.hypot(self._last_x, self._last_y),  # the spawn is at (0, 0)
+                          command_speed=math.hypot(self._draw.vx, self._draw.vy),
+                          course_length=self._terrain.goals["end"] - margin)
 
     @property
     def goal_x(self) -> float:
@@ -390,6 +441,14 @@ class LocomotionTask(composer.Task):
             return False
         geom = d.contact.geom
         return bool(self._fatal_pair[geom[:, 0], geom[:, 1]].any())
+
+    def _penalised_contact_count(self) -> int:
+        """Bodies of ``reward.collision_bodies`` touching the terrain now (feet excluded)."""
+        d = self._d
+        if not (self._any_penalised and d.ncon):
+            return 0
+        return rewards.penalised_contact_count(d.contact.geom[: d.ncon], self._is_terrain,
+                                               self._is_penalised, self._geom_body)
 
     def _is_below_min_height(self, pos) -> bool:
         min_height = self._termination["min_base_height"]

@@ -3,8 +3,21 @@
 Not in the paper, which samples step and riser heights uniformly in 10-20 cm from the first
 obstacle stage on.  This is the terrain curriculum of legged_gym (Rudin et al., 2022,
 ``legged_gym/envs/base/legged_robot.py: _update_terrain_curriculum``): every sub-environment
-holds a level per terrain kind; an episode that ends in a fall moves it one level down, one
-that walks far enough past the first obstacle edge without falling moves it one level up.
+holds a level per terrain kind, moved after each episode of that kind by one of two rules
+(``rule``):
+
+- ``progress`` (the default): one level down after a fall, one up after walking
+  ``promote_distance`` (m) past the first obstacle edge without one; every robot starts at
+  ``start_level``.
+- ``legged_gym``: legged_gym's own rule.  One up when the base ended more than half the
+  course length from its spawn point (legged_gym: ``distance > env_length / 2``), else one
+  down when it ended less than half the commanded distance from it
+  (``distance < |v_cmd| * episode_length_s * 0.5``), falls and time-outs alike; a robot that
+  is promoted from the top level is sent to a level drawn uniformly from all levels, and the
+  start levels are drawn uniformly from ``[0, max_init_level]`` (legged_gym: 5 of 10 levels,
+  the default here is ``n_levels // 2``).  Distances are planar, from the spawn point; the
+  course length is the x of the course's end (the spawn is at x = 0).
+
 A robot's levels so hover where it succeeds about half the time, the frontier of what it
 can do, instead of failing every episode on risers it cannot climb yet.
 
@@ -13,14 +26,18 @@ Level ``l`` of ``n_levels`` draws each listed parameter uniformly from the ``l``
 top level draws from the hardest slice only.  Parameters not listed keep the terrain
 config's own ranges.
 
-The levels live in the sub-environments (in the collector's worker processes) and are not
-saved in checkpoints: a resumed run starts again from ``start_level``, as legged_gym's
-runs start from their initial level.  Evaluation scenarios turn levels off.
+The levels live in the sub-environments (in the collector's worker processes).  Each
+reports its whole level vector (``levels_vector``: one entry per ``TERRAIN_KINDS``, -1 for
+kinds without levels) as ``("task", "levels")``; training keeps the last batch's vectors,
+saves them in ``checkpoints/last.pt`` and hands them back as the initial levels of the
+rebuilt environments on ``resume=`` and at a curriculum stage change (``initial``).
+Evaluation scenarios turn levels off.
 
 Config (``env.terrain_levels``; ``null``, the default, turns the mechanism off)::
 
     terrain_levels:
-      n_levels: 10
+      rule: progress               # optional; or legged_gym (then no start_level /
+      n_levels: 10                 #   promote_distance, and optionally max_init_level)
       start_level: 0
       promote_distance: 1.0        # m past the first obstacle edge, without a fall
       params:
@@ -30,13 +47,35 @@ Config (``env.terrain_levels``; ``null``, the default, turns the mechanism off):
 
 from __future__ import annotations
 
-from typing import Mapping
+import math
+from typing import Mapping, NamedTuple, Sequence
+
+import numpy as np
 
 from sparsevis.envs.terrain import TERRAIN_KINDS
 
-__all__ = ["TerrainLevels", "level_range", "next_level", "validate_terrain_levels", "LEVEL_KEYS"]
+__all__ = ["TerrainLevels", "EpisodeEnd", "level_range", "next_level", "next_level_legged_gym",
+           "initial_level_legged_gym", "validate_terrain_levels", "RULES", "RULE_KEYS",
+           "levels_checkpoint", "levels_from_checkpoint", "levels_slice"]
 
-LEVEL_KEYS = ("n_levels", "start_level", "promote_distance", "params")
+#: The keys each rule takes (all required but ``rule`` and legged_gym's ``max_init_level``).
+RULE_KEYS = {
+    "progress": ("n_levels", "start_level", "promote_distance", "params"),
+    "legged_gym": ("n_levels", "params", "max_init_level"),
+}
+RULES = tuple(RULE_KEYS)
+_OPTIONAL = {"rule", "max_init_level"}
+LEVEL_KEYS = RULE_KEYS["progress"]  # the keys of the default rule (kept for older imports)
+
+
+class EpisodeEnd(NamedTuple):
+    """What the rules read of an episode that just ended (SI units, world frame)."""
+
+    fell: bool  # ended in a fall (discount 0)
+    progress: float  # m: final base x minus the x of the first obstacle edge
+    distance: float  # m: planar distance of the final base position from the spawn point
+    command_speed: float  # m/s: |(vx, vy)| of the episode's command
+    course_length: float  # m: x of the course's end (the spawn is at x = 0)
 
 
 def level_range(easiest: float, hardest: float, level: int, n_levels: int) -> list[float]:
@@ -47,14 +86,40 @@ def level_range(easiest: float, hardest: float, level: int, n_levels: int) -> li
 
 def next_level(level: int, n_levels: int, *, fell: bool, progress: float,
                promote_distance: float) -> int:
-    """The level after an episode: one down after a fall, one up after walking at least
-    ``promote_distance`` (m) past the first obstacle edge, else unchanged; within
-    ``[0, n_levels - 1]``."""
+    """Rule ``progress``: the level after an episode: one down after a fall, one up after
+    walking at least ``promote_distance`` (m) past the first obstacle edge, else unchanged;
+    within ``[0, n_levels - 1]``."""
     if fell:
         return max(level - 1, 0)
     if progress >= promote_distance:
         return min(level + 1, n_levels - 1)
     return level
+
+
+def next_level_legged_gym(level: int, n_levels: int, *, distance: float, command_speed: float,
+                          episode_length_s: float, course_length: float,
+                          rng: np.random.Generator) -> int:
+    """Rule ``legged_gym`` (``_update_terrain_curriculum``): one up when ``distance`` (m, from
+    the spawn point) exceeds half the course length, else one down when it is below half the
+    commanded distance ``command_speed * episode_length_s``; a robot promoted from the top
+    level gets a level drawn from ``rng`` uniformly in ``[0, n_levels - 1]``; never below 0.
+    Falls count only through the distance they leave (as in legged_gym)."""
+    move_up = distance > course_length / 2
+    move_down = (not move_up) and distance < command_speed * episode_length_s * 0.5
+    level = level + int(move_up) - int(move_down)
+    if level >= n_levels:
+        return int(rng.integers(n_levels))
+    return max(level, 0)
+
+
+def initial_level_legged_gym(max_init_level: int, rng: np.random.Generator) -> int:
+    """legged_gym's start level: uniform in ``[0, max_init_level]`` (its ``randint(0,
+    max_init_terrain_level + 1)``)."""
+    return int(rng.integers(max_init_level + 1))
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
 
 
 def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
@@ -63,20 +128,26 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
         return
     if not isinstance(cfg, Mapping):
         raise ValueError(f"env.terrain_levels={cfg!r} must be null or a mapping with keys {list(LEVEL_KEYS)}")
-    unknown = sorted(set(cfg) - set(LEVEL_KEYS))
-    missing = [k for k in LEVEL_KEYS if k not in cfg]
+    rule = cfg.get("rule", "progress")
+    if rule not in RULE_KEYS:
+        raise ValueError(f"env.terrain_levels.rule={rule!r}; allowed: {list(RULES)}")
+    allowed = ("rule", *RULE_KEYS[rule])
+    unknown = sorted(set(cfg) - set(allowed))
+    missing = [k for k in RULE_KEYS[rule] if k not in cfg and k not in _OPTIONAL]
     if unknown or missing:
-        raise ValueError(f"env.terrain_levels: unknown keys {unknown}, missing keys {missing}; "
-                         f"allowed: {list(LEVEL_KEYS)}")
+        raise ValueError(f"env.terrain_levels (rule {rule}): unknown keys {unknown}, missing keys "
+                         f"{missing}; allowed: {list(allowed)}")
     n = cfg["n_levels"]
-    if not (isinstance(n, int) and not isinstance(n, bool) and n >= 1):
+    if not (_is_int(n) and n >= 1):
         raise ValueError(f"env.terrain_levels.n_levels={n!r} must be an integer >= 1")
-    s = cfg["start_level"]
-    if not (isinstance(s, int) and not isinstance(s, bool) and 0 <= s < n):
-        raise ValueError(f"env.terrain_levels.start_level={s!r} must be an integer in [0, {n - 1}]")
-    d = cfg["promote_distance"]
-    if not (isinstance(d, (int, float)) and not isinstance(d, bool) and d > 0):
-        raise ValueError(f"env.terrain_levels.promote_distance={d!r} must be a number > 0 (m)")
+    for key in ("start_level", "max_init_level"):
+        s = cfg.get(key, 0)
+        if not (_is_int(s) and 0 <= s < n):
+            raise ValueError(f"env.terrain_levels.{key}={s!r} must be an integer in [0, {n - 1}]")
+    if rule == "progress":
+        d = cfg["promote_distance"]
+        if not (isinstance(d, (int, float)) and not isinstance(d, bool) and d > 0):
+            raise ValueError(f"env.terrain_levels.promote_distance={d!r} must be a number > 0 (m)")
     params = cfg["params"]
     if not isinstance(params, Mapping) or not params:
         raise ValueError(f"env.terrain_levels.params={params!r} must map terrain kinds to "
@@ -99,7 +170,7 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
     from sparsevis.envs.terrain import validate_terrain_config
 
     for level in (0, n - 1):
-        levels = TerrainLevels({**cfg, "start_level": level})
+        levels = TerrainLevels(cfg, episode_length_s=1.0, initial=_vector_at(cfg, level))
         for kind in levels.params:
             try:
                 validate_terrain_config(levels.terrain_config(kind, terrain_cfg))
@@ -108,30 +179,83 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
                                  f"terrain: {err}") from None
 
 
+def _vector_at(cfg: Mapping, level: int) -> list[int]:
+    return [level if k in cfg["params"] else -1 for k in TERRAIN_KINDS]
+
+
 class TerrainLevels:
     """One sub-environment's level per terrain kind (the state of the terrain curriculum).
 
+    Args:
+        cfg: ``env.terrain_levels`` (validated by ``validate_terrain_levels``).
+        episode_length_s: the time limit (s); rule ``legged_gym`` needs it.
+        initial: start levels, one per ``TERRAIN_KINDS`` (a ``levels_vector`` saved earlier;
+            entries of kinds without levels are ignored); by default the rule's start levels.
+        seed: seeds the draws of rule ``legged_gym`` (start levels, after the top level),
+            from a generator of its own, so that levels leave the episodes' draws unchanged.
+
     ``terrain_config(kind, base)`` is the terrain config to draw the next ``kind`` episode
-    from; ``update(kind, fell=..., progress=...)`` moves the kind's level after an episode.
+    from; ``update(kind, end)`` moves the kind's level after an episode (``EpisodeEnd``).
     Kinds without listed parameters (flat ground) have no level (``level(kind)`` is -1).
     """
 
-    def __init__(self, cfg: Mapping):
+    def __init__(self, cfg: Mapping, *, episode_length_s: float | None = None,
+                 initial: Sequence[int] | None = None, seed: int | None = None):
+        self.rule = cfg.get("rule", "progress")
         self.n_levels = int(cfg["n_levels"])
-        self.promote_distance = float(cfg["promote_distance"])
         self.params = {k: {p: (float(a), float(b)) for p, (a, b) in dict(v).items()}
                        for k, v in dict(cfg["params"]).items()}
-        self._levels = {k: int(cfg["start_level"]) for k in self.params}
+        self._rng = np.random.default_rng(None if seed is None else [int(seed), 0x1E7E1])
+        if self.rule == "legged_gym":
+            if episode_length_s is None or not episode_length_s > 0:
+                raise ValueError(f"terrain levels of rule legged_gym need the episode length "
+                                 f"(s, > 0), got episode_length_s={episode_length_s!r}")
+            self.promote_distance = math.nan
+            self.max_init_level = int(cfg.get("max_init_level", self.n_levels // 2))
+        else:
+            self.promote_distance = float(cfg["promote_distance"])
+        self.episode_length_s = episode_length_s
+        if initial is not None:
+            self._levels = self._checked_initial(initial)
+        elif self.rule == "legged_gym":
+            self._levels = {k: initial_level_legged_gym(self.max_init_level, self._rng) for k in self.params}
+        else:
+            self._levels = {k: int(cfg["start_level"]) for k in self.params}
+
+    def _checked_initial(self, initial: Sequence[int]) -> dict[str, int]:
+        values = [int(v) for v in np.asarray(initial).reshape(-1)]
+        if len(values) != len(TERRAIN_KINDS):
+            raise ValueError(f"initial terrain levels {values} must hold one level per terrain kind "
+                             f"{list(TERRAIN_KINDS)}")
+        levels = dict(zip(TERRAIN_KINDS, values))
+        for kind in self.params:
+            if not 0 <= levels[kind] < self.n_levels:
+                raise ValueError(f"initial terrain level of {kind}={levels[kind]} must lie in "
+                                 f"[0, {self.n_levels - 1}] (env.terrain_levels.n_levels={self.n_levels})")
+        return {k: levels[k] for k in self.params}
 
     def level(self, kind: str) -> int:
         return self._levels.get(kind, -1)
 
-    def update(self, kind: str, *, fell: bool, progress: float) -> int:
+    def levels_vector(self) -> np.ndarray:
+        """Every kind's level in ``TERRAIN_KINDS`` order (int64), -1 for kinds without one."""
+        return np.array([self._levels.get(k, -1) for k in TERRAIN_KINDS], dtype=np.int64)
+
+    def update(self, kind: str, end: EpisodeEnd) -> int:
         """Move ``kind``'s level after one of its episodes; returns the new level."""
-        if kind in self._levels:
-            self._levels[kind] = next_level(self._levels[kind], self.n_levels, fell=fell,
-                                            progress=progress, promote_distance=self.promote_distance)
-        return self.level(kind)
+        if kind not in self._levels:
+            return -1
+        level = self._levels[kind]
+        if self.rule == "legged_gym":
+            level = next_level_legged_gym(level, self.n_levels, distance=end.distance,
+                                          command_speed=end.command_speed,
+                                          episode_length_s=self.episode_length_s,
+                                          course_length=end.course_length, rng=self._rng)
+        else:
+            level = next_level(level, self.n_levels, fell=end.fell, progress=end.progress,
+                               promote_distance=self.promote_distance)
+        self._levels[kind] = level
+        return level
 
     def terrain_config(self, kind: str, base: Mapping) -> Mapping:
         """``base`` (``env.terrain``) with ``kind``'s listed parameters narrowed to its level."""
@@ -141,3 +265,33 @@ class TerrainLevels:
         own = dict(base.get(kind) or {})
         own.update({p: level_range(a, b, level, self.n_levels) for p, (a, b) in self.params[kind].items()})
         return {**base, kind: own}
+
+
+# -- training's side: every robot's levels in a checkpoint ----------------------------------
+def levels_checkpoint(levels) -> dict | None:
+    """The ``terrain_levels`` entry of ``last.pt``: the kinds (columns) and one row of
+    levels per robot (``[num_envs, len(TERRAIN_KINDS)]``); ``None`` for none."""
+    if levels is None:
+        return None
+    return {"kinds": list(TERRAIN_KINDS), "levels": np.asarray(levels, dtype=np.int64).tolist()}
+
+
+def levels_from_checkpoint(entry: Mapping | None, num_envs: int) -> np.ndarray | None:
+    """Every robot's levels (``[num_envs, len(TERRAIN_KINDS)]``) from a ``last.pt`` entry
+    (columns matched by kind name, -1 for a kind it lacks); ``None`` for none."""
+    if entry is None:
+        return None
+    saved = np.asarray(entry["levels"], dtype=np.int64)
+    if saved.ndim != 2 or saved.shape[0] != num_envs or saved.shape[1] != len(entry["kinds"]):
+        raise ValueError(f"checkpoint terrain levels of shape {list(saved.shape)} do not hold one row "
+                         f"per robot (env.num_envs={num_envs}) and one column per kind {entry['kinds']}")
+    out = np.full((num_envs, len(TERRAIN_KINDS)), -1, dtype=np.int64)
+    for j, kind in enumerate(entry["kinds"]):
+        if kind in TERRAIN_KINDS:
+            out[:, TERRAIN_KINDS.index(kind)] = saved[:, j]
+    return out
+
+
+def levels_slice(levels, start: int, count: int):
+    """Rows ``start .. start + count - 1`` (the robots of one worker), or ``None``."""
+    return None if levels is None else np.asarray(levels)[start:start + count]

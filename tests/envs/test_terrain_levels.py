@@ -5,10 +5,21 @@ import pytest
 
 from sparsevis.envs import make_env
 from sparsevis.envs.factory import default_env_config
-from sparsevis.envs.terrain_levels import TerrainLevels, level_range, next_level, validate_terrain_levels
+from sparsevis.envs.terrain import TERRAIN_KINDS
+from sparsevis.envs.terrain_levels import (EpisodeEnd, TerrainLevels, initial_level_legged_gym, level_range,
+                                           levels_checkpoint, levels_from_checkpoint, next_level,
+                                           next_level_legged_gym, validate_terrain_levels)
 
 LEVELS = {"n_levels": 4, "start_level": 3, "promote_distance": 1.0,
           "params": {"stairs": {"riser": [0.02, 0.18]}}}
+LEGGED_GYM = {"rule": "legged_gym", "n_levels": 10, "max_init_level": 5,
+              "params": {"stairs": {"riser": [0.02, 0.20]}, "step": {"height": [0.02, 0.20]}}}
+STAIRS, STEP = TERRAIN_KINDS.index("stairs"), TERRAIN_KINDS.index("step")
+
+
+def _end(**kw) -> EpisodeEnd:
+    return EpisodeEnd(**{"fell": False, "progress": 0.0, "distance": 0.0, "command_speed": 0.0,
+                         "course_length": 0.0, **kw})
 
 
 def test_the_levels_split_the_range_into_equal_slices_from_easiest_to_hardest():
@@ -35,7 +46,7 @@ def test_only_the_listed_parameters_of_the_drawn_kind_are_narrowed():
     assert cfg["stairs"]["tread"] == base["stairs"]["tread"]
     assert cfg["step"] == base["step"] and base["stairs"]["riser"] == [0.10, 0.20]  # base untouched
     assert levels.terrain_config("flat", base) is base and levels.level("flat") == -1
-    assert levels.update("stairs", fell=False, progress=2.0) == 2
+    assert levels.update("stairs", _end(progress=2.0)) == 2
 
 
 @pytest.mark.parametrize("change, message", [
@@ -46,6 +57,8 @@ def test_only_the_listed_parameters_of_the_drawn_kind_are_narrowed():
     ({"start_level": 4}, "start_level=4 must be an integer in [0, 3]"),
     ({"promote_distance": -1}, "promote_distance=-1"),
     ({"n_level": 4}, "unknown keys ['n_level']"),
+    ({"rule": "games"}, "rule='games'; allowed: ['progress', 'legged_gym']"),
+    ({"rule": "legged_gym"}, "unknown keys ['promote_distance', 'start_level']"),
 ])
 def test_a_bad_level_config_is_refused_naming_the_value(change, message):
     base = default_env_config()["terrain"]
@@ -83,3 +96,97 @@ def test_every_fall_moves_the_robot_one_level_down_and_its_risers_follow():
         lo, hi = level_range(0.02, 0.18, level, 4)
         assert lo <= riser <= hi
     assert np.all(np.diff(risers[:4]) < 0)  # lower levels, lower risers
+
+
+# -- legged_gym's rule (legged_robot.py: _update_terrain_curriculum, _get_env_origins) -------
+def _lg(level, distance, *, speed=0.6, course=5.0, n=10, seed=0):
+    return next_level_legged_gym(level, n, distance=distance, command_speed=speed, episode_length_s=8.0,
+                                 course_length=course, rng=np.random.default_rng(seed))
+
+
+def test_legged_gym_promotes_past_half_the_course_and_demotes_short_of_half_the_command():
+    assert _lg(3, 2.51) == 4 and _lg(3, 2.5) != 4  # move_up = distance > env_length / 2 (strict)
+    # move_down = distance < |v_cmd| * max_episode_length_s * 0.5: 0.6 m/s * 8 s * 0.5 = 2.4 m
+    assert _lg(3, 2.39, course=10.0) == 2 and _lg(3, 2.4, course=10.0) == 3
+    assert _lg(3, 2.1, speed=1.0, course=4.0) == 4  # promoted although short of half the command
+    assert _lg(0, 0.0) == 0  # clipped at level 0
+    assert _lg(3, 0.0, speed=0.0) == 3  # a standing command never demotes
+
+
+def test_legged_gym_sends_a_robot_that_solves_the_top_level_to_a_random_level():
+    rng = np.random.default_rng(0)
+    after_top = [next_level_legged_gym(9, 10, distance=9.0, command_speed=0.6, episode_length_s=8.0,
+                                       course_length=5.0, rng=rng) for _ in range(400)]
+    assert set(after_top) == set(range(10))  # randint_like(levels, max_terrain_level): 0 .. 9
+    assert _lg(8, 9.0) == 9  # below the top: one level up
+
+
+def test_legged_gym_start_levels_are_uniform_up_to_max_init_level():
+    rng = np.random.default_rng(0)
+    draws = [initial_level_legged_gym(5, rng) for _ in range(600)]
+    assert set(draws) == set(range(6))  # randint(0, max_init_terrain_level + 1)
+    assert np.all(np.abs(np.bincount(draws) / 600 - 1 / 6) < 0.05)
+    levels = [TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=s) for s in range(40)]
+    starts = {(lv.level("stairs"), lv.level("step")) for lv in levels}
+    assert all(0 <= a <= 5 and 0 <= b <= 5 for a, b in starts) and len(starts) > 10  # per kind
+    assert TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=3).levels_vector().tolist() == \
+        TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=3).levels_vector().tolist()  # seeded
+    with pytest.raises(ValueError, match="episode length"):
+        TerrainLevels(LEGGED_GYM)
+    assert TerrainLevels({k: v for k, v in LEGGED_GYM.items() if k != "max_init_level"},
+                         episode_length_s=8.0).max_init_level == 5  # legged_gym's 5 of 10 levels
+
+
+def test_initial_levels_replace_the_start_levels_and_are_checked():
+    vector = [-1, 7, -1, 2, -1, -1, -1]
+    levels = TerrainLevels(LEGGED_GYM, episode_length_s=8.0, initial=vector)
+    assert levels.levels_vector().tolist() == vector
+    assert levels.update("stairs", _end(distance=0.0, command_speed=0.6, course_length=5.0)) == 1
+    assert levels.level("step") == 7  # one kind's episode moves that kind alone
+    with pytest.raises(ValueError, match="initial terrain level of step=10 must lie in"):
+        TerrainLevels(LEGGED_GYM, episode_length_s=8.0, initial=[-1, 10, -1, 2, -1, -1, -1])
+    with pytest.raises(ValueError, match="one level per terrain kind"):
+        TerrainLevels(LEGGED_GYM, episode_length_s=8.0, initial=[1, 2])
+
+
+def test_checkpoint_levels_come_back_row_for_row_matched_by_kind():
+    levels = np.arange(3 * len(TERRAIN_KINDS)).reshape(3, -1)
+    entry = levels_checkpoint(levels)
+    assert np.array_equal(levels_from_checkpoint(entry, 3), levels)
+    reordered = {"kinds": ["stairs", "step"], "levels": levels[:, [STAIRS, STEP]].tolist()}
+    back = levels_from_checkpoint(reordered, 3)
+    assert np.array_equal(back[:, [STAIRS, STEP]], levels[:, [STAIRS, STEP]]) and back[0, 0] == -1
+    assert levels_checkpoint(None) is None and levels_from_checkpoint(None, 3) is None
+    with pytest.raises(ValueError, match="env.num_envs=4"):
+        levels_from_checkpoint(entry, 4)
+
+
+def test_steps_follow_legged_gyms_levels_end_to_end_from_given_initial_levels():
+    """Steps under legged_gym's rule: robots that fall at once (a minimum base height above
+    the spawn height) walk 0 m < half the commanded distance, one level down per episode;
+    each starts from its own given levels and reports every kind's level."""
+    cfg = default_env_config()
+    cfg.update(num_envs=2, terrain_levels=LEGGED_GYM)
+    cfg["task"] = {**cfg["task"], "terrain": "step", "vx": [0.5, 0.5]}
+    cfg["termination"] = {**cfg["termination"], "min_base_height": 1.0}
+    initial = np.full((2, len(TERRAIN_KINDS)), -1)
+    initial[:, STEP], initial[:, STAIRS] = (4, 2), (9, 8)
+    env = make_env(cfg, seed=0, initial_levels=initial)
+    td = env.reset()
+    seen = []
+    for _ in range(4):
+        assert td["task", "levels"][:, STAIRS].tolist() == [9, 8]  # no stairs episode: unchanged
+        step_levels = td["task", "levels"][:, STEP].tolist()
+        assert td["task", "level"].squeeze(-1).tolist() == step_levels
+        for i, task in enumerate(env.tasks):
+            lo, hi = level_range(0.02, 0.20, step_levels[i], 10)
+            assert lo <= task.terrain.params["height"] <= hi
+            assert float(td["task", "obstacle_height"][i]) == pytest.approx(task.terrain.params["height"])
+        seen.append(step_levels)
+        td = env.step(td.set("action", env.action_spec.zero()))
+        assert td["next", "terminated"].all()
+        td = env.reset(td["next"].set("_reset", td["next", "done"].clone()))
+    env.close()
+    assert seen == [[4, 2], [3, 1], [2, 0], [1, 0]]
+    with pytest.raises(ValueError, match="initial_levels of shape"):
+        make_env(cfg, initial_levels=initial[:1])
