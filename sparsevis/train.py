@@ -16,12 +16,13 @@ as ``checkpoints/stage_<name>.pt`` (a policy file) and the next stage starts fro
 Run directory (``run_dir``, or ``resume``): ``config.yaml`` (resolved), ``train_log.csv``
 (one row per iteration: frames, stage, episode_return, policy_loss, policy_noise, ...),
 ``checkpoints/last.pt`` (everything needed to continue: networks with the observation
-normaliser, optimiser, curriculum, counters, RNG states), ``checkpoints/stage_*.pt``.
+normaliser, optimiser, curriculum, counters, RNG states, every robot's terrain levels),
+``checkpoints/stage_*.pt``.
 Checkpoints are written atomically. ``resume=<run_dir>`` continues from ``last.pt`` with the
 run's own ``config.yaml`` (the command line may change only ``RESUME_SETTINGS``: budget,
 checkpointing, progress, collector, logger): the networks, optimiser, curriculum and
 counters continue exactly; the environments start new episodes (their mid-episode state is
-not saved).
+not saved) at the terrain levels of the last batch (robot i at robot i's).
 """
 
 from __future__ import annotations
@@ -48,10 +49,12 @@ from torchrl.envs import Compose, RewardSum, StepCounter, TransformedEnv
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
+from sparsevis.band_log import BAND_COLUMNS, success_by_band
 from sparsevis.config import to_container
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
 from sparsevis.envs.terrain import TERRAIN_KINDS
+from sparsevis.envs.terrain_levels import levels_checkpoint, levels_from_checkpoint, levels_slice
 from sparsevis.policy import (action_std_parameter, atomic_save, build_actor_critic, env_observation_dims,
                               load_policy, policy_noise, policy_payload)
 from sparsevis.transforms import sensor_pipeline
@@ -64,7 +67,10 @@ LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return",
                "policy_noise", "fps", "real_time_factor", "collect_s", "update_s", "wall_time_s",
                *(f"reward_{k}" for k in ("torque", "joint_velocity", "orientation", "velocity", "heading")),
                *(f"falls_per_1k_steps_{k}" for k in TRAINING_TERRAINS),
-               *(f"terrain_level_{k}" for k in TRAINING_TERRAINS if k != "flat"))
+               *(f"terrain_level_{k}" for k in TRAINING_TERRAINS if k != "flat"),
+               # added later (appended: older logs are rewritten under this header on resume)
+               "reward_collision", *BAND_COLUMNS)
+REWARD_LOG_TERMS = ("torque", "joint_velocity", "orientation", "velocity", "heading", "collision")
 
 if not OmegaConf.has_resolver("sv_run_dir"):
     # hydra.run.dir: the run to resume if given, else run_dir.
@@ -150,23 +156,29 @@ def resolve_workers(cfg: Mapping) -> int:
 # pieces
 # --------------------------------------------------------------------------------------
 def make_train_env(env_cfg: Mapping, transforms_cfg: Mapping, num_envs: int, seed: int,
-                   sampler, threads: int = 1):
+                   sampler, threads: int = 1, initial_levels=None):
     """One collector worker's env: batched locomotion env -> sensor pipeline -> episode return
-    and length (``episode_return``, ``step_count``)."""
+    and length (``episode_return``, ``step_count``); ``initial_levels``: its robots' terrain
+    levels to start from (``[num_envs, len(TERRAIN_KINDS)]``)."""
     torch.set_num_threads(threads)
-    env = make_env({**env_cfg, "num_envs": num_envs}, seed=seed, task_sampler=sampler)
+    env = make_env({**env_cfg, "num_envs": num_envs}, seed=seed, task_sampler=sampler,
+                   initial_levels=initial_levels)
     episode_stats = Compose(RewardSum(in_keys=["reward"], out_keys=["episode_return"]), StepCounter())
     return TransformedEnv(env, sensor_pipeline(transforms_cfg)).append_transform(episode_stats)
 
 
-def make_collector(cfg: Mapping, actor, sampler, seed: int):
-    """torchrl collector over ``workers`` batched envs, each with num_envs / workers robots."""
+def make_collector(cfg: Mapping, actor, sampler, seed: int, initial_levels=None):
+    """torchrl collector over ``workers`` batched envs, each with num_envs / workers robots.
+    ``initial_levels`` (``[num_envs, len(TERRAIN_KINDS)]``, or None): row i goes to robot i,
+    the batch's row i (worker w holds rows w * num_envs / workers onwards)."""
     workers = resolve_workers(cfg)
     per_worker = cfg["env"]["num_envs"] // workers
     frames = cfg["env"]["num_envs"] * cfg["algo"]["rollout_steps"]
     threads = cfg["collector"]["threads_per_worker"]
     env_fns = [functools.partial(make_train_env, cfg["env"], cfg["transforms"], per_worker,
-                                 seed + 1000 * w, sampler, threads) for w in range(workers)]
+                                 seed + 1000 * w, sampler, threads,
+                                 levels_slice(initial_levels, w * per_worker, per_worker))
+               for w in range(workers)]
     # Collection and the PPO update take turns (the workers wait while the learner updates),
     # so the update may use every core.  Left alone, MultiSyncCollector would give this
     # process cores - workers threads (1 on a 2-core machine: a 1.6 s instead of 1.0 s update).
@@ -254,7 +266,7 @@ def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
         "falls_per_1k_steps": 1000.0 * float(terminated.sum()) / steps,
         "success_rate": float(nxt.get("success").squeeze(-1)[done].float().mean()) if done.any() else float("nan"),
     }
-    for key in ("torque", "joint_velocity", "orientation", "velocity", "heading"):
+    for key in REWARD_LOG_TERMS:
         stats[f"reward_{key}"] = float(nxt.get(("reward_terms", key)).mean())
     # Per terrain: falls per 1,000 control steps spent on it, and on an obstacle the mean
     # terrain level (env.terrain_levels) of those steps; NaN where there is nothing to count.
@@ -269,6 +281,10 @@ def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
             leveled = on & (level >= 0)
             stats[f"terrain_level_{name}"] = (float(level[leveled].float().mean()) if leveled.any()
                                               else float("nan"))
+    # Success of the episodes that ended, per obstacle and height band (on their last step).
+    stats.update(success_by_band(nxt.get(("task", "terrain")).reshape(done.shape),
+                                 nxt.get(("task", "obstacle_height")).reshape(done.shape),
+                                 nxt.get("success").reshape(done.shape), done))
     return stats
 
 
@@ -397,6 +413,10 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
     random.seed(cfg["seed"])
     actor, critic, norm, loss, gae, optim = make_learner(cfg, cfg.get("init_from"))
     counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
+    # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
+    # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
+    # config's start levels (a new run, or levels off).
+    levels = None
     if resuming:
         ckpt = torch.load(run_dir / "checkpoints" / "last.pt", map_location="cpu", weights_only=False)
         actor.load_state_dict(ckpt["policy"]["actor"])
@@ -405,6 +425,7 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
         curriculum.load_state_dict(ckpt["curriculum"])
         counters = dict(ckpt["counters"])
         set_rng_state(ckpt["rng"])
+        levels = levels_from_checkpoint(ckpt.get("terrain_levels"), cfg["env"]["num_envs"])
         truncate_log(run_dir / "train_log.csv", counters["iteration"])
 
     extra_logger = None
@@ -431,7 +452,8 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
             atomic_save(payload, path)
             return
         atomic_save({"policy": payload, "optimizer": optim.state_dict(), "curriculum": curriculum.state_dict(),
-                     "counters": dict(counters), "rng": rng_state(), "config": dict(cfg)}, path)
+                     "counters": dict(counters), "rng": rng_state(), "config": dict(cfg),
+                     "terrain_levels": levels_checkpoint(levels)}, path)
 
     progress = None
     if cfg.get("progress", True):
@@ -446,13 +468,16 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
     stop = budget_spent()
     while not curriculum.finished and not stop:
         stage = curriculum.current_stage.name
-        collector = make_collector(cfg, actor, curriculum.current_sampler(), cfg["seed"] + counters["iteration"])
+        collector = make_collector(cfg, actor, curriculum.current_sampler(), cfg["seed"] + counters["iteration"],
+                                   initial_levels=levels)
         t_collect = time.perf_counter()
         try:
             for batch in collector:
                 collect_s = time.perf_counter() - t_collect
                 t_update = time.perf_counter()
                 losses = ppo_update(batch, loss, gae, optim, algo, min_std, actor)
+                if env_cfg.get("terrain_levels") is not None:  # row i is robot i (make_collector)
+                    levels = batch.get(("next", "task", "levels"))[:, -1].numpy().copy()
                 # Statistics after the update: the batch's log-probs were taken under the old ones.
                 norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
                 collector.update_policy_weights_()

@@ -6,22 +6,27 @@ import math
 import torch
 from tensordict import TensorDict
 
+from sparsevis.band_log import BAND_COLUMNS
+from sparsevis.envs.task import REWARD_TERM_NAMES
 from sparsevis.envs.terrain import TERRAIN_KINDS
 from sparsevis.train import LOG_COLUMNS, CSVLog, batch_statistics, truncate_log
 
 
-def _batch(terrain: list[int], terminated: list[bool]) -> TensorDict:
+def _batch(terrain: list[int], terminated: list[bool], *, done=None, success=None, height=None) -> TensorDict:
     """One sub-environment's collected steps (batch [T]) with the keys the log reads."""
     n = len(terrain)
     z = torch.zeros(n, 1)
     term = torch.tensor(terminated).reshape(n, 1)
-    reward_terms = TensorDict({k: z.clone() for k in ("torque", "joint_velocity", "orientation",
-                                                      "velocity", "heading")}, [n])
-    nxt = TensorDict({"done": term.clone(), "terminated": term, "success": torch.zeros(n, 1, dtype=torch.bool),
+    done = term.clone() if done is None else torch.tensor(done).reshape(n, 1)
+    success = torch.zeros(n, 1, dtype=torch.bool) if success is None else torch.tensor(success).reshape(n, 1)
+    height = torch.full((n, 1), math.nan) if height is None else torch.tensor(height).reshape(n, 1)
+    reward_terms = TensorDict({k: z.clone() for k in REWARD_TERM_NAMES}, [n])
+    kind = torch.tensor(terrain).reshape(n, 1)
+    nxt = TensorDict({"done": done, "terminated": term, "success": success,
                       "episode_return": z.clone(), "step_count": torch.ones(n, 1, dtype=torch.int64),
-                      "reward_terms": reward_terms}, [n])
-    task = TensorDict({"terrain": torch.tensor(terrain).reshape(n, 1),
-                       "level": torch.full((n, 1), -1, dtype=torch.int64)}, [n])
+                      "reward_terms": reward_terms,
+                      "task": TensorDict({"terrain": kind, "obstacle_height": height}, [n])}, [n])
+    task = TensorDict({"terrain": kind.clone(), "level": torch.full((n, 1), -1, dtype=torch.int64)}, [n])
     return TensorDict({"task": task, "next": nxt}, [n])
 
 
@@ -46,6 +51,31 @@ def test_the_log_reports_the_mean_terrain_level_of_the_steps_on_each_obstacle():
     stats = batch_statistics(batch, control_dt=0.01)
     assert stats["terrain_level_stairs"] == (1 + 1 + 2 + 4) / 4
     assert math.isnan(stats["terrain_level_step"])
+
+
+def test_the_log_reports_success_of_ended_episodes_per_obstacle_and_height_band():
+    flat, step, stairs = (TERRAIN_KINDS.index(k) for k in ("flat", "step", "stairs"))
+    # stairs: two episodes end in 2-5 cm (one success), one in 17-20 cm (the band's top
+    # edge, a failure); a stairs step that did not end counts for nothing; one step episode
+    # ends in 11-14 cm with success; a flat episode has no height.
+    batch = _batch([stairs] * 5 + [step, flat], [False] * 7,
+                   done=[True, True, False, True, True, True, True],
+                   success=[True, False, True, False, False, True, True],
+                   height=[0.03, 0.049, 0.03, 0.20, 0.12, 0.12, math.nan])
+    stats = batch_statistics(batch, control_dt=0.01)
+    assert stats["success_rate_stairs_2_5cm"] == 0.5
+    assert stats["success_rate_stairs_17_20cm"] == 0.0
+    assert stats["success_rate_stairs_11_14cm"] == 0.0  # ended (done) and failed
+    assert stats["success_rate_step_11_14cm"] == 1.0
+    assert math.isnan(stats["success_rate_stairs_5_8cm"]) and math.isnan(stats["success_rate_step_2_5cm"])
+    assert set(BAND_COLUMNS) <= set(LOG_COLUMNS) and "reward_collision" in LOG_COLUMNS
+    assert stats["reward_collision"] == 0.0
+    # the bands are study=risers' bands, so training and evaluation columns line up
+    from sparsevis.config import compose, to_container
+
+    study = to_container(compose("evaluate", ["study=risers"]))["study"]
+    bands = ["{}_{}cm".format(*(round(100 * v) for v in p["riser"])) for p in study["grid"]["terrain_params"]]
+    assert [c.removeprefix("success_rate_stairs_") for c in BAND_COLUMNS if "stairs" in c] == bands
 
 
 def test_a_log_from_before_the_terrain_columns_is_upgraded_when_a_run_resumes(tmp_path):
