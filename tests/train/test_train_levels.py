@@ -15,22 +15,18 @@ LEVELS = ("+terrain_levels=legged_gym", "env.terrain_levels.max_init_level=9")
 OBSTACLES = [TERRAIN_KINDS.index(k) for k in ("step", "stairs")]
 
 
-def test_a_resumed_run_starts_from_the_levels_saved_in_last_pt(tmp_path, monkeypatch):
-    from conftest import install_capture  # the capture of several train() calls
-
+def test_a_resumed_run_starts_from_the_levels_saved_in_last_pt(tmp_path, capture_updates):
     run_dir = tmp_path / "run"
     first = (*LEVELS, "+contacts=legged_gym", "stage=delta")
-    with monkeypatch.context() as mp:
-        records = install_capture(mp)
-        train(tiny_cfg(*first, f"total_frames={2 * FRAMES_PER_ITER}"), run_dir)
+    train(tiny_cfg(*first, f"total_frames={2 * FRAMES_PER_ITER}"), run_dir)
+    records = list(capture_updates)
     saved = load_ckpt(run_dir / "checkpoints" / "last.pt")["terrain_levels"]
     last_batch = records[-1]["batch"]
     assert saved["kinds"] == list(TERRAIN_KINDS)
     assert torch.equal(torch.tensor(saved["levels"]), last_batch["next", "task", "levels"][:, -1])
     assert all(0 <= v <= 9 for row in saved["levels"] for v in np.array(row)[OBSTACLES])
-    with monkeypatch.context() as mp:
-        resumed = install_capture(mp)
-        train(tiny_cfg(*first, f"total_frames={3 * FRAMES_PER_ITER}", f"resume={run_dir}"), run_dir)
+    train(tiny_cfg(*first, f"total_frames={3 * FRAMES_PER_ITER}", f"resume={run_dir}"), run_dir)
+    resumed = capture_updates[len(records):]
     # robot i starts the resumed run at robot i's saved levels
     assert torch.equal(resumed[0]["batch"]["task", "levels"][:, 0], torch.tensor(saved["levels"]))
     header, rows = read_log(run_dir)
