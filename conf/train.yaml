@@ -33,6 +33,7 @@ collector:
 logger:
   backend: csv        # csv (train_log.csv) | tensorboard | wandb (through torchrl's loggers, also writing the csv)
   project: sparsevis
+  offline: false      # wandb: write the run under logs/wandb/ only (wandb sync uploads it later)
 
 hydra:
   run:

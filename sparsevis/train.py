@@ -316,6 +316,8 @@ class CSVLog:
 
     def close(self) -> None:
         self._file.close()
+        if self.extra is not None:  # flush and close the event file / finish the W&B run
+            self.extra.close()
 
 
 # What a resumed run takes from the new command line; everything else is the run's own config.
@@ -412,7 +414,9 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
         from torchrl.record.loggers import get_logger  # late: pulls optional dependencies
 
         extra_logger = get_logger(cfg["logger"]["backend"], logger_name=str(run_dir / "logs"),
-                                  experiment_name=run_dir.name, wandb_kwargs={"project": cfg["logger"]["project"]})
+                                  experiment_name=run_dir.name,
+                                  wandb_kwargs={"project": cfg["logger"]["project"],
+                                                "offline": bool(cfg["logger"].get("offline", False))})
     log = CSVLog(run_dir / "train_log.csv", extra_logger)
     algo, env_cfg = cfg["algo"], cfg["env"]
     min_std = float(cfg["policy"]["min_std"])

@@ -1,0 +1,66 @@
+"""torchrl's loggers for real: TensorBoard event files hold the scalars of train_log.csv
+(tensorboard's own reader), and W&B runs offline into the run directory."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from _train_util import FRAMES_PER_ITER, read_log, tiny_cfg
+from _extras import need
+
+NOT_SCALARS = ("iteration", "stage")  # the x axis is frames; the stage is a string
+
+
+def csv_scalars(run_dir) -> tuple[list[str], dict[str, list[tuple[int, float]]]]:
+    header, rows = read_log(run_dir)
+    names = [c for c in header if c not in NOT_SCALARS]
+    return names, {n: [(int(r["frames"]), float(r[n])) for r in rows if r[n] != ""] for n in names}
+
+
+def same(a: float, b: float) -> bool:
+    return (math.isnan(a) and math.isnan(b)) or a == pytest.approx(b, rel=1e-6, abs=1e-6)
+
+
+def test_tensorboard_event_files_hold_the_scalars_of_the_csv(tmp_path):
+    need("tensorboard")
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from sparsevis.train import train
+
+    run_dir = tmp_path / "run"
+    train(tiny_cfg("logger.backend=tensorboard", f"total_frames={2 * FRAMES_PER_ITER}"), run_dir)
+    events = sorted((run_dir / "logs").rglob("events.out.tfevents.*"))
+    assert events, f"no event file below {run_dir / 'logs'}"
+    acc = EventAccumulator(str(events[0].parent), size_guidance={"scalars": 0})
+    acc.Reload()
+    names, scalars = csv_scalars(run_dir)
+    assert set(acc.Tags()["scalars"]) == set(names)
+    for name in names:
+        logged = [(e.step, e.value) for e in acc.Scalars(name)]
+        assert [s for s, _ in logged] == [s for s, _ in scalars[name]] == [16, 32], name
+        assert all(same(a, b) for (_, a), (_, b) in zip(logged, scalars[name])), name
+
+
+def test_wandb_offline_writes_the_run_into_the_run_directory(tmp_path, monkeypatch):
+    need("wandb")
+    from sparsevis.train import train
+
+    monkeypatch.setenv("WANDB_SILENT", "true")
+    monkeypatch.delenv("WANDB_MODE", raising=False)
+    run_dir = tmp_path / "run"
+    train(tiny_cfg("logger.backend=wandb", "logger.offline=true", f"total_frames={2 * FRAMES_PER_ITER}"), run_dir)
+    runs = sorted((run_dir / "logs").rglob("offline-run-*"))
+    assert len(runs) == 1, f"expected one offline run below {run_dir / 'logs'}: {runs}"
+    (log,) = runs[0].glob("run-*.wandb")  # what `wandb sync` uploads later
+    # wandb 0.31 has no Python reader of this log (it moved into wandb-core): its history
+    # records hold each name and each value as JSON text, which is what is looked for.
+    data = log.read_bytes()
+    header, rows = read_log(run_dir)
+    for name in (c for c in header if c not in NOT_SCALARS):
+        assert name.encode() in data, name
+        for row in rows:
+            value = float(row[name])
+            text = row[name] if math.isfinite(value) else "NaN"
+            assert text.encode() in data, (name, text)
