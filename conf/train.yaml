@@ -29,6 +29,11 @@ progress: true        # tqdm progress bar
 collector:
   workers: auto       # processes stepping environments (auto: one per CPU core); 1 = in-process
   threads_per_worker: 1
+  backend: local      # local (torchrl's Collector / MultiSyncCollector) | ray (torchrl's RayCollector, sparsevis/distributed.py)
+  ray:                # collector.backend=ray only
+    address: null     # null: start a local Ray instance; auto or ray://<head>:10001: join a running cluster
+    num_cpus_per_worker: 1
+    object_store_memory_mb: 256   # a local instance's object store (batches are a few MB)
 
 logger:
   backend: csv        # csv (train_log.csv) | tensorboard | wandb (through torchrl's loggers, also writing the csv)

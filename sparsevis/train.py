@@ -117,6 +117,9 @@ def check_config(cfg: Mapping) -> Curriculum:
     threads = cfg["collector"]["threads_per_worker"]
     if not (isinstance(threads, int) and threads >= 1):
         raise ValueError(f"collector.threads_per_worker={threads!r} must be an integer >= 1")
+    from sparsevis.distributed import validate_collector_backend
+
+    validate_collector_backend(cfg["collector"])
     from sparsevis.envs.batched import N_ACTIONS
 
     build_actor_critic(cfg["policy"], env_observation_dims(cfg["env"]), N_ACTIONS)
@@ -171,6 +174,10 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int):
     # so the update may use every core.  Left alone, MultiSyncCollector would give this
     # process cores - workers threads (1 on a 2-core machine: a 1.6 s instead of 1.0 s update).
     learner_threads = usable_cores()
+    if cfg["collector"].get("backend", "local") == "ray":  # Ray actors (sparsevis/distributed.py)
+        from sparsevis.distributed import ray_collector
+
+        return ray_collector(cfg["collector"], env_fns, actor, frames)
     if workers == 1:
         # The MLP policy needs no extra env transforms (no recurrent state to track).
         collector = Collector(env_fns[0](), actor, frames_per_batch=frames, total_frames=-1,

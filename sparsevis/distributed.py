@@ -1,0 +1,85 @@
+"""``collector.backend=ray``: training's collection on Ray workers, through torchrl's
+``Collector(backend="ray")`` (its ``RayCollector``), one Ray actor per collector worker.
+
+    python -m sparsevis.train collector.backend=ray collector.workers=2                 # a local Ray instance
+    python -m sparsevis.train collector.backend=ray collector.workers=16 collector.ray.address=auto   # a cluster
+
+The batches are those of the local collector: keys, shapes ``[num_envs, rollout_steps]``
+(torchrl stacks one batch per worker, ``[workers, envs per worker, steps]``; the worker dim
+is folded into the env dim, in worker order as ``MultiSyncCollector(cat_results=0)`` does),
+and the workers get the learner's weights after every update. On a multi-node cluster
+(``ray start --head`` on one node, ``ray start --address=<head>:6379`` on the others) every
+node needs this package installed as on the driver; ``collector.ray.address=auto`` (or
+``ray://<head>:10001``) joins it.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Callable, Iterator, Mapping, Sequence
+
+from tensordict import TensorDictBase
+
+BACKENDS = ("local", "ray")
+
+
+def validate_collector_backend(collector_cfg: Mapping) -> None:
+    """Raise ``ValueError`` naming a bad ``collector.backend`` / ``collector.ray`` value."""
+    backend = collector_cfg.get("backend", "local")
+    if backend not in BACKENDS:
+        raise ValueError(f"collector.backend={backend!r}; allowed: {', '.join(BACKENDS)}")
+    ray_cfg = collector_cfg.get("ray") or {}
+    cpus = ray_cfg.get("num_cpus_per_worker", 1)
+    if isinstance(cpus, bool) or not isinstance(cpus, (int, float)) or cpus <= 0:
+        raise ValueError(f"collector.ray.num_cpus_per_worker={cpus!r} must be a number > 0")
+    address = ray_cfg.get("address")
+    if address is not None and not isinstance(address, str):
+        raise ValueError(f"collector.ray.address={address!r} must be null (a local instance) or a string")
+
+
+def ray_init_config(ray_cfg: Mapping, workers: int) -> dict:
+    """``ray.init`` keywords: join ``address``, or start a local instance sized for the workers."""
+    config = {"address": ray_cfg.get("address"), "include_dashboard": False, "log_to_driver": False}
+    if config["address"] is None:
+        config["num_cpus"] = max(workers * ray_cfg.get("num_cpus_per_worker", 1), 1)
+        mb = ray_cfg.get("object_store_memory_mb")
+        if mb:
+            config["object_store_memory"] = int(mb) * 1024 ** 2
+    return config
+
+
+class RayCollection:
+    """torchrl's Ray collector with the batch layout of the local collector."""
+
+    def __init__(self, collector, policy):
+        self.collector, self.policy = collector, policy
+        self.update_policy_weights_()  # the workers start from the learner's weights
+
+    def __iter__(self) -> Iterator[TensorDictBase]:
+        for batch in self.collector:
+            yield batch.flatten(0, 1)  # [workers, envs per worker, steps] -> [envs, steps]
+
+    def update_policy_weights_(self) -> None:
+        self.collector.update_policy_weights_(self.policy)
+
+    def shutdown(self) -> None:
+        self.collector.shutdown()
+
+
+def ray_collector(collector_cfg: Mapping, env_fns: Sequence[Callable], policy, frames_per_batch: int) -> RayCollection:
+    """One Ray actor per env constructor, synchronous: each batch holds every worker's share."""
+    from torchrl.collectors import Collector
+
+    ray_cfg = dict(collector_cfg.get("ray") or {})
+    collector = Collector(
+        list(env_fns), policy, backend="ray", sync=True, frames_per_batch=frames_per_batch,
+        # torchrl 0.14.1's RayCollector yields nothing for total_frames=-1 ("endless" elsewhere)
+        total_frames=sys.maxsize,
+        backend_options={
+            "ray_init_config": ray_init_config(ray_cfg, len(env_fns)),
+            # torchrl's default asks each actor for 0.2 GPU where CUDA is visible and 2 GB
+            "remote_configs": {"num_cpus": ray_cfg.get("num_cpus_per_worker", 1), "num_gpus": 0},
+            "collector_kwargs": {"auto_register_policy_transforms": False},
+        },
+    )
+    return RayCollection(collector, policy)
