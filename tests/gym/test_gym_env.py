@@ -8,13 +8,14 @@ import pytest
 import torch
 
 import sparsevis
-from sparsevis.gym_env import make_torchrl_env
 
 from _extras import need
 
 gymnasium = need("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from gymnasium.vector import AutoresetMode  # noqa: E402
+
+from sparsevis.gym_env import make_torchrl_env  # noqa: E402
 
 ID = sparsevis.GYM_ENV_ID
 STEPS = 5  # episode_length_s=0.05: the time limit truncates after 5 control steps
