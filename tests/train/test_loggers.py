@@ -51,6 +51,8 @@ def test_wandb_offline_writes_the_run_into_the_run_directory(tmp_path, monkeypat
     monkeypatch.delenv("WANDB_MODE", raising=False)
     run_dir = tmp_path / "run"
     train(tiny_cfg("logger.backend=wandb", "logger.offline=true", f"total_frames={2 * FRAMES_PER_ITER}"), run_dir)
+    wandb = need("wandb")
+    wandb.teardown()  # run.finish() returns before wandb-core's writer has flushed the log
     runs = sorted((run_dir / "logs").rglob("offline-run-*"))
     assert len(runs) == 1, f"expected one offline run below {run_dir / 'logs'}: {runs}"
     (log,) = runs[0].glob("run-*.wandb")  # what `wandb sync` uploads later
