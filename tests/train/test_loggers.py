@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import pytest
@@ -56,13 +57,25 @@ def test_wandb_offline_writes_the_run_into_the_run_directory(tmp_path, monkeypat
     runs = sorted((run_dir / "logs").rglob("offline-run-*"))
     assert len(runs) == 1, f"expected one offline run below {run_dir / 'logs'}: {runs}"
     (log,) = runs[0].glob("run-*.wandb")  # what `wandb sync` uploads later
-    # wandb 0.31 has no Python reader of this log (it moved into wandb-core): its history
-    # records hold each name and each value as JSON text, which is what is looked for.
     data = log.read_bytes()
-    header, rows = read_log(run_dir)
-    for name in (c for c in header if c not in NOT_SCALARS):
-        assert name.encode() in data, name
-        for row in rows:
-            value = float(row[name])
-            text = row[name] if math.isfinite(value) else "NaN"
-            assert text.encode() in data, (name, text)
+    assert data.startswith(b":W&B"), "not a W&B transaction log"
+    names, scalars = csv_scalars(run_dir)
+    for name in names:
+        values = [v for _, v in scalars[name]]
+        logged = logged_values(data, name)
+        assert logged, f"{name} is not in the W&B run"
+        assert all(any(same(a, b) for b in values) for a in logged), (name, logged, values)
+        assert all(any(same(a, b) for a in logged) for b in values), (name, logged, values)
+
+
+def logged_values(data: bytes, name: str) -> list[float]:
+    """The values logged under ``name`` in a W&B transaction log: each history/summary item
+    is ``nested_key`` (field 2: 0x12, length, name) then ``value_json`` (field 16: 0x82 0x01,
+    length, JSON). wandb 0.31 has no Python reader of this log (it moved into wandb-core);
+    the test's log is a few kB, so no record is split across the log's 32 kB blocks."""
+    key = b"\x12" + bytes([len(name)]) + name.encode() + b"\x82\x01"
+    out, pos = [], 0
+    while (pos := data.find(key, pos)) != -1:
+        pos += len(key)
+        out.append(float(json.loads(data[pos + 1:pos + 1 + data[pos]])))
+    return out
