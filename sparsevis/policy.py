@@ -7,10 +7,11 @@ perceptual policy reads ``("proprio", "rays")``, the blind baseline ``("proprio"
 a running mean/std normaliser that lives inside the networks, so one set of statistics is
 shared by every collector worker (it travels with the weights) and is saved with them.
 
-A *policy file* is what ``save_policy`` writes and ``load_policy`` reads: the network
+A *policy file* is what ``save_checked(policy_payload(...))`` writes and ``load_policy`` reads: the network
 weights (normaliser included), the policy config, the env and sensor-pipeline configs it
 was trained with, and metadata (stage, frames, wall time, seed, commit). Training
-checkpoints embed one under ``"policy"``, so either can be loaded.
+checkpoints embed one under ``"policy"``, so either can be loaded. Both carry a checksum and
+load weights-only (``sparsevis/checkpoint.py``).
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ from tensordict.nn import AddStateIndependentNormalScale, TensorDictModule, Tens
 from torch import nn
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import IndependentNormal, ProbabilisticActor, ValueOperator
+
+from sparsevis.checkpoint import IntegrityError, atomic_save, load_checked, save_checked  # noqa: F401 - re-exported
 
 POLICY_FORMAT = "sparsevis-policy/1"
 
@@ -135,15 +138,6 @@ def policy_noise(actor: nn.Module, min_std: float) -> float:
     return float(action_std_parameter(actor).detach().exp().clamp_min(min_std).mean())
 
 
-def atomic_save(obj: Any, path: str | os.PathLike) -> None:
-    """``torch.save`` to a temporary file then rename: a kill never leaves a torn file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
-
-
 def policy_payload(actor, critic, policy_cfg, env_cfg, transforms_cfg, meta) -> dict:
     return {
         "format": POLICY_FORMAT,
@@ -203,11 +197,11 @@ def export_policy(src: str | os.PathLike, dest: str | os.PathLike, *, descriptio
     dest = Path(dest)
     if dest.exists():
         raise FileExistsError(f"{str(dest)!r} exists; export to a new directory")
-    policy = load_policy(src)  # validates the file before anything is written
-    payload = torch.load(policy.path, map_location="cpu", weights_only=False)
+    policy = load_policy(src)  # validates the file (and its checksum) before anything is written
+    payload = load_checked(policy.path)
     payload = payload.get("policy", payload)
     dest.mkdir(parents=True)
-    atomic_save(payload, dest / "policy.pt")
+    save_checked(payload, dest / "policy.pt")
     configs = {"policy": policy.policy_cfg, "env": policy.env_cfg, "transforms": policy.transforms_cfg,
                "meta": policy.meta}
     (dest / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(configs)))
@@ -263,9 +257,9 @@ def load_policy(path: str | os.PathLike) -> LoadedPolicy:
     if not os.path.exists(path):
         raise FileNotFoundError(f"checkpoint {path!r} does not exist")
     try:
-        payload = torch.load(path, map_location="cpu", weights_only=False)
-    except Exception as err:  # noqa: BLE001 - any unreadable file is the same user error
-        raise ValueError(f"checkpoint {path!r} is not a readable torch file: {err}") from err
+        payload = load_checked(path)  # weights only, checksum verified
+    except IntegrityError as err:
+        raise IntegrityError(f"checkpoint {err}") from err
     if isinstance(payload, Mapping) and "policy" in payload:
         payload = payload["policy"]
     if not isinstance(payload, Mapping) or payload.get("format") != POLICY_FORMAT:

@@ -195,6 +195,8 @@ def test_load_policy_errors(tmp_path):
 def test_load_policy_refuses_weights_that_do_not_fit_their_config(smoke_run, tmp_path):
     payload = load_ckpt(smoke_run[0] / "checkpoints" / "last.pt")["policy"]
     payload["policy_cfg"] = dict(payload["policy_cfg"], hidden=[64, 64])
-    torch.save(payload, tmp_path / "bad.pt")
+    from sparsevis.checkpoint import save_checked
+
+    save_checked(payload, tmp_path / "bad.pt")  # a consistent file (its checksum renewed) of bad weights
     with pytest.raises(ValueError, match="does not match"):
         load_policy(tmp_path / "bad.pt")
