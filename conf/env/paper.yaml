@@ -22,6 +22,14 @@ goal: end                # key of TerrainSpec.goals that success is measured aga
 # See sparsevis/envs/terrain_levels.py; conf/curriculum/ has no say in it (an env concern).
 terrain_levels: null
 
+# Runaway physics (not in the paper): finite but unphysical states that MuJoCo does not flag.
+# A base faster than max_speed, beyond the ground plane (terrain.ground_size) or with its
+# height outside [min_height, max_height] ends the episode as diverged (reward 0, terminated).
+runaway:
+  max_speed: 50.0        # m/s, base linear speed
+  min_height: -1.0       # m, base z
+  max_height: 20.0       # m
+
 # The default task when no curriculum drives the env: a terrain and uniform command ranges.
 task:
   terrain: flat

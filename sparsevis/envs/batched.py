@@ -9,7 +9,9 @@ steps many of them and translates dm_env time steps into TorchRL's done flags:
 - ``terminated``: a fall (the Task returns discount 0) or diverged physics;
 - ``truncated``: the time limit (discount 1 on the last step);
 - ``diverged``: MuJoCo flagged an invalid state (NaN, bad accelerations) in that
-  sub-environment; its episode ends, its observation is zeroed, the batch goes on.
+  sub-environment, or its base ran away (``envs/runaway.py``: faster than 50 m/s or out of
+  the arena); its episode ends (terminated, reward 0), its observation is zeroed, the batch
+  goes on.
 
 Fast path: ``_step`` replays ``composer.Environment.step`` for this task -- the Task's
 ``before_step``, the physics sub-steps in dm_control's order (``mj_step2``, ``mj_step``,
@@ -45,6 +47,7 @@ from torchrl.data import Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from sparsevis.envs.robot import AnymalB
+from sparsevis.envs.runaway import is_runaway, runaway_limits
 from sparsevis.envs.sensors import RayFan
 from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask, measure_tasks
 from sparsevis.envs.task_spec import TaskSampler
@@ -114,6 +117,7 @@ class LocomotionEnv(EnvBase):
         self._max_steps = int(round(cfg["episode_length_s"] / cfg["control_dt"]))
         self._steps = np.zeros(n, dtype=np.int64)
         self._warnings = np.zeros(n, dtype=np.int64)  # MuJoCo's instability warnings so far
+        self._runaway = runaway_limits(cfg)
         self.n_rays = int(cfg["sensor"]["n_rays"])
         self._make_specs(n)
         self._buffers = {
@@ -274,7 +278,7 @@ class LocomotionEnv(EnvBase):
                 mujoco.mj_step(m, d, n_sub - 1)
             mujoco.mj_step1(m, d)
             warnings, self._warnings[i] = self._warnings[i], self._instability_warnings(d)
-            if self._warnings[i] > warnings:
+            if self._warnings[i] > warnings or is_runaway(d.qpos, d.qvel, self._runaway):
                 terminated[i] = True
                 terms[i] = 0.0
                 self._write(i, env, None, diverged=True)

@@ -10,6 +10,7 @@ from typing import Any, Mapping
 from omegaconf import DictConfig
 
 from sparsevis.config import check_keys, compose, to_container
+from sparsevis.envs.runaway import DEFAULT_RUNAWAY, validate_runaway
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, validate_terrain_config
 from sparsevis.envs.terrain_levels import validate_terrain_levels
@@ -38,7 +39,8 @@ def default_env_config() -> dict:
 
 #: Env keys added after policies and runs were first saved, with the value that reproduces
 #: how those configs behaved; ``upgrade_env_config`` fills them into an older config.
-ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}, "terrain_levels": None}
+ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}, "terrain_levels": None,
+                                   "runaway": dict(DEFAULT_RUNAWAY)}
 
 
 def upgrade_env_config(cfg: Mapping) -> dict:
@@ -86,7 +88,7 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
 
     reference = default_env_config() if reference is None else reference
     cfg = upgrade_env_config(cfg)
-    open_keys = ("env.terrain", "env.terrain_levels")  # checked by their own validators below
+    open_keys = ("env.terrain", "env.terrain_levels", "env.runaway")  # checked by their own validators below
     check_keys(cfg, reference, "env", open_keys=open_keys)
     check_keys(reference, cfg, "env", open_keys=open_keys, missing=True)
     n = cfg["num_envs"]
@@ -123,6 +125,7 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
     sampler_from_config(cfg["task"])  # command ranges
     validate_terrain_config(cfg["terrain"])
     validate_terrain_levels(cfg["terrain_levels"], cfg["terrain"])
+    validate_runaway(cfg["runaway"])
     if cfg["goal"] not in ("end", "first_block"):
         raise ValueError(f"env.goal={cfg['goal']!r}; allowed: ['end', 'first_block']")
     for key, value in cfg["reward"].items():
