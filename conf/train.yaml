@@ -18,7 +18,8 @@ env:
 
 seed: 0
 run_dir: runs/${now:%Y-%m-%d_%H-%M-%S}   # refused if it already holds a run (use resume=)
-resume: null          # a run directory to continue exactly where it stopped
+resume: null          # a run directory to continue exactly where it stopped (one without a checkpoint starts over)
+overwrite: false      # true: replace the run that run_dir holds (its log, checkpoints, configs)
 init_from: null       # a policy file / checkpoint to start from (e.g. with curriculum.start=alpha)
 stage: null           # shortcut: train this curriculum stage alone (e.g. stage=alpha init_from=...)
 total_frames: null    # stop after this many frames in all (null: when the curriculum finishes)

@@ -34,7 +34,7 @@ import random
 import subprocess
 import time
 from pathlib import Path
-from typing import Mapping
+from typing import Mapping, Sequence
 
 if __name__ == "__main__":  # training renders nothing: no GL backend, no GLFW warning without a display
     os.environ.setdefault("MUJOCO_GL", "disable")
@@ -52,8 +52,12 @@ from sparsevis.config import to_container
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.policy import (action_std_parameter, atomic_save, build_actor_critic, env_observation_dims,
+from sparsevis.checkpoint import load_checked, remove_stale_temporaries, save_checked, with_checksum
+from sparsevis.interrupt import StopRequest, ignore_interrupts
+from sparsevis.policy import (action_std_parameter, build_actor_critic, env_observation_dims,
                               load_policy, policy_noise, policy_payload)
+from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, ignored_in_training, resume_conflicts
+from sparsevis.seeding import rng_state, seed_everything, seeded_call, set_rng_state, worker_seed
 from sparsevis.transforms import sensor_pipeline
 
 #: Terrains of the training curriculum; the log splits falls by them (an obstacle's falls
@@ -77,6 +81,14 @@ if not OmegaConf.has_resolver("sv_run_dir"):
 def check_config(cfg: Mapping) -> Curriculum:
     """Validate every group; return the curriculum positioned at its first stage."""
     validate_env_config(cfg["env"], default_env_config())
+    ignored = ignored_in_training(cfg, default_env_config())
+    if ignored:
+        raise ValueError(f"{', '.join(ignored)} set, but training never reads env.task: the curriculum draws "
+                         "every episode's terrain and command (curriculum.stages.<stage>.terrain_probs and "
+                         "its command ranges); drop the override or set the curriculum's")
+    seed = cfg.get("seed")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
+        raise ValueError(f"seed={seed!r} must be an integer in [0, 2^31)")
     if "obs_keys" not in cfg["policy"]:
         raise ValueError(f"policy={cfg['policy'].get('kind', cfg['policy'])!r} is an evaluation "
                          "policy; train one of conf/policy's networks: perceptual, blind")
@@ -130,8 +142,6 @@ def check_config(cfg: Mapping) -> Curriculum:
             raise FileNotFoundError(f"init_from={cfg['init_from']!r}: {err}") from err
     if cfg.get("resume") is not None and not os.path.exists(cfg["resume"]):
         raise FileNotFoundError(f"resume={cfg['resume']!r} does not exist")
-    if cfg.get("resume") is not None and not (Path(cfg["resume"]) / "checkpoints" / "last.pt").exists():
-        raise FileNotFoundError(f"resume={cfg['resume']!r} holds no checkpoints/last.pt to continue")
     return curriculum
 
 
@@ -166,7 +176,7 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int):
     frames = cfg["env"]["num_envs"] * cfg["algo"]["rollout_steps"]
     threads = cfg["collector"]["threads_per_worker"]
     env_fns = [functools.partial(make_train_env, cfg["env"], cfg["transforms"], per_worker,
-                                 seed + 1000 * w, sampler, threads) for w in range(workers)]
+                                 worker_seed(seed, w), sampler, threads) for w in range(workers)]
     # Collection and the PPO update take turns (the workers wait while the learner updates),
     # so the update may use every core.  Left alone, MultiSyncCollector would give this
     # process cores - workers threads (1 on a 2-core machine: a 1.6 s instead of 1.0 s update).
@@ -177,6 +187,10 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int):
                               auto_register_policy_transforms=False)
         torch.set_num_threads(learner_threads)  # make_train_env set the worker's count here
         return collector
+    # Each worker process seeds its own torch/numpy/python RNGs (action sampling, noise) too.
+    # SIGINT is ignored there: the learner stops the run (sparsevis/interrupt.py).
+    env_fns = [functools.partial(ignore_interrupts, seeded_call, worker_seed(seed, w), fn)
+               for w, fn in enumerate(env_fns)]
     return MultiSyncCollector(env_fns, actor, frames_per_batch=frames, total_frames=-1,
                               cat_results=0, num_threads=learner_threads)
 
@@ -283,16 +297,6 @@ def git_commit() -> str:
         return "unknown"
 
 
-def rng_state() -> dict:
-    return {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}
-
-
-def set_rng_state(state: Mapping) -> None:
-    torch.set_rng_state(state["torch"])
-    np.random.set_state(state["numpy"])
-    random.setstate(state["python"])
-
-
 class CSVLog:
     """Appends one row per iteration to ``train_log.csv`` (kept across resumes)."""
 
@@ -318,22 +322,21 @@ class CSVLog:
         self._file.close()
 
 
-# What a resumed run takes from the new command line; everything else is the run's own config.
-RESUME_SETTINGS = ("resume", "total_frames", "max_hours", "checkpoint_every", "progress", "collector", "logger")
-
-
-def resumed_config(run_dir: Path, cfg: Mapping) -> dict:
+def resumed_config(run_dir: Path, cfg: Mapping, overrides: Sequence[str] | None = None) -> dict:
     """The config a resumed run continues with: its saved ``config.yaml`` (the task, the
     networks, PPO and the curriculum stay those it was trained with), with the budget and
-    run-time settings of ``RESUME_SETTINGS`` from the new command line."""
+    run-time settings of ``RESUME_SETTINGS`` from the new command line. Any other key the
+    command line changes is refused, naming it (``run_config.resume_conflicts``)."""
     if not run_dir.exists():
         raise FileNotFoundError(f"resume={str(run_dir)!r} does not exist")
-    if not (run_dir / "checkpoints" / "last.pt").exists():
-        raise FileNotFoundError(f"resume={str(run_dir)!r} holds no checkpoints/last.pt to continue")
     path = run_dir / "config.yaml"
     if not path.exists():
-        raise FileNotFoundError(f"resume={str(run_dir)!r} holds no config.yaml")
+        raise FileNotFoundError(f"resume={str(run_dir)!r} holds no config.yaml: not a training run "
+                                "directory (a run writes config.yaml, then checkpoints/last.pt)")
     saved = to_container(OmegaConf.load(path))
+    conflicts = resume_conflicts(saved, cfg, overrides)
+    if conflicts:
+        raise ResumeConflict(describe_conflicts(conflicts, saved, cfg, str(run_dir)))
     # Runs saved before algo.advantage_every_epoch existed recomputed GAE every epoch.
     saved.setdefault("algo", {}).setdefault("advantage_every_epoch", True)
     return {**saved, **{k: cfg[k] for k in RESUME_SETTINGS if k in cfg}}
@@ -371,40 +374,80 @@ def truncate_log(path: Path, last_iteration: int) -> None:
     _rewrite_log(path, keep)
 
 
-def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool) -> None:
-    """Refuse to start a new run where one exists; write the resolved config."""
-    if not resuming and ((run_dir / "checkpoints").exists() or (run_dir / "train_log.csv").exists()):
+#: What a run writes into its directory; ``overwrite=true`` removes these (and only these).
+RUN_FILES = ("train_log.csv", "checkpoints", "logs", "config.yaml", "config.resume-*.yaml")
+
+
+def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool, overwrite: bool = False) -> None:
+    """Refuse to start a new run where one exists (unless ``overwrite``: its files are
+    removed); clean temporary files of killed writes; write the resolved config."""
+    holds_run = (run_dir / "checkpoints").exists() or (run_dir / "train_log.csv").exists()
+    if not resuming and holds_run and not overwrite:
         raise FileExistsError(f"run directory {str(run_dir)!r} already holds a run; continue it with "
-                              f"resume={str(run_dir)} or choose another run_dir=")
+                              f"resume={str(run_dir)}, replace it with overwrite=true, or choose another run_dir=")
+    if overwrite and holds_run:
+        import shutil
+
+        for pattern in RUN_FILES:
+            for path in run_dir.glob(pattern):
+                shutil.rmtree(path) if path.is_dir() else path.unlink()
     run_dir.mkdir(parents=True, exist_ok=True)
+    for folder in (run_dir, run_dir / "checkpoints"):
+        remove_stale_temporaries(folder)
     name = "config.yaml" if not resuming else f"config.resume-{time.strftime('%Y%m%d-%H%M%S')}.yaml"
     (run_dir / name).write_text(OmegaConf.to_yaml(OmegaConf.create(dict(cfg))))
+
+
+def prepare(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] | None = None):
+    """Every check of a run, then its directory: ``(cfg, run_dir, curriculum, resuming)``.
+
+    Raises (``ValueError``, ``FileNotFoundError``, ``FileExistsError``) before anything is
+    written or simulated. ``overrides``: the command line, for the resume rules."""
+    resuming = cfg.get("resume") is not None
+    overwrite = cfg.get("overwrite", False)
+    if not isinstance(overwrite, bool):
+        raise ValueError(f"overwrite={overwrite!r} must be true or false")
+    if resuming and overwrite:
+        raise ValueError("overwrite=true replaces a run and resume= continues one; give one of them")
+    run_dir = Path(cfg["resume"] if resuming else run_dir)  # a resumed run continues in its own directory
+    if resuming:  # (the saved config's own overwrite= is history, never acted on again)
+        cfg = {**resumed_config(run_dir, cfg, overrides), "overwrite": False}
+    curriculum = check_config(cfg)
+    prepare_run_dir(run_dir, cfg, resuming, overwrite)
+    return cfg, run_dir, curriculum, resuming
 
 
 # --------------------------------------------------------------------------------------
 # the loop
 # --------------------------------------------------------------------------------------
-def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
-    """Train; returns the final counters. ``cfg`` is the composed config as plain dicts."""
-    resuming = cfg.get("resume") is not None
-    run_dir = Path(cfg["resume"] if resuming else run_dir)  # a resumed run continues in its own directory
-    if resuming:
-        cfg = resumed_config(run_dir, cfg)
-    curriculum = check_config(cfg)
-    prepare_run_dir(run_dir, cfg, resuming)
-    torch.manual_seed(cfg["seed"])
-    np.random.seed(cfg["seed"])
-    random.seed(cfg["seed"])
+def train(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] | None = None) -> dict:
+    """Train; returns the final counters. ``cfg`` is the composed config as plain dicts;
+    ``overrides`` the command line it was composed with (for the resume rules).
+
+    SIGINT / SIGTERM (``interrupt.StopRequest``) end the run after the current iteration
+    with a checkpoint; the counters then hold ``"stopped_by"`` (the signal's name)."""
+    cfg, run_dir, curriculum, resuming = prepare(cfg, run_dir, overrides)
+    with StopRequest() as stop_request:
+        counters = _train(cfg, run_dir, curriculum, resuming, stop_request)
+    if stop_request.requested is not None:
+        counters["stopped_by"] = stop_request.requested.name
+    return counters
+
+
+def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest) -> dict:
+    seed_everything(cfg["seed"])
     actor, critic, norm, loss, gae, optim = make_learner(cfg, cfg.get("init_from"))
     counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
-    if resuming:
-        ckpt = torch.load(run_dir / "checkpoints" / "last.pt", map_location="cpu", weights_only=False)
+    last = run_dir / "checkpoints" / "last.pt"
+    if resuming and last.exists():
+        ckpt = load_checked(last)
         actor.load_state_dict(ckpt["policy"]["actor"])
         critic.load_state_dict(ckpt["policy"]["critic"])
         optim.load_state_dict(ckpt["optimizer"])
         curriculum.load_state_dict(ckpt["curriculum"])
         counters = dict(ckpt["counters"])
         set_rng_state(ckpt["rng"])
+    if resuming:  # without last.pt (killed before its first checkpoint) the run starts over
         truncate_log(run_dir / "train_log.csv", counters["iteration"])
 
     extra_logger = None
@@ -426,12 +469,12 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
         meta = {"stage": stage, "frames": counters["frames"], "iteration": counters["iteration"],
                 "wall_time_s": counters["wall_time_s"], "seed": cfg["seed"], "commit": commit,
                 "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in curriculum.history]}
-        payload = policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta)
+        payload = with_checksum(policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta))
         if path.name.startswith("stage_"):
-            atomic_save(payload, path)
+            save_checked(payload, path)
             return
-        atomic_save({"policy": payload, "optimizer": optim.state_dict(), "curriculum": curriculum.state_dict(),
-                     "counters": dict(counters), "rng": rng_state(), "config": dict(cfg)}, path)
+        save_checked({"policy": payload, "optimizer": optim.state_dict(), "curriculum": curriculum.state_dict(),
+                      "counters": dict(counters), "rng": rng_state(), "config": dict(cfg)}, path)
 
     progress = None
     if cfg.get("progress", True):
@@ -444,68 +487,133 @@ def train(cfg: Mapping, run_dir: str | os.PathLike) -> dict:
                 or (max_s is not None and counters["wall_time_s"] >= max_s))
 
     stop = budget_spent()
-    while not curriculum.finished and not stop:
-        stage = curriculum.current_stage.name
-        collector = make_collector(cfg, actor, curriculum.current_sampler(), cfg["seed"] + counters["iteration"])
-        t_collect = time.perf_counter()
-        try:
-            for batch in collector:
-                collect_s = time.perf_counter() - t_collect
-                t_update = time.perf_counter()
-                losses = ppo_update(batch, loss, gae, optim, algo, min_std, actor)
-                # Statistics after the update: the batch's log-probs were taken under the old ones.
-                norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
-                collector.update_policy_weights_()
-                update_s = time.perf_counter() - t_update
-                frames = batch.numel()
-                counters["iteration"] += 1
-                counters["frames"] += frames
-                counters["wall_time_s"] = time.time() - start_wall
-                noise = policy_noise(actor, min_std)
-                row = {"iteration": counters["iteration"], "frames": counters["frames"], "stage": stage,
-                       "stage_frames": curriculum.frames_in_stage + frames,
-                       "policy_loss": losses["loss_objective"] + losses["loss_entropy"],
-                       "value_loss": losses["loss_critic"], "entropy_loss": losses["loss_entropy"],
-                       "policy_noise": noise, "fps": frames / (collect_s + update_s),
-                       "real_time_factor": frames * control_dt / (collect_s + update_s),
-                       "collect_s": collect_s, "update_s": update_s,
-                       "wall_time_s": counters["wall_time_s"], **batch_statistics(batch, control_dt)}
-                log.write(row)
-                if progress is not None:
-                    progress.update(frames)
-                    progress.set_postfix(stage=stage, ret=f"{row['episode_return']:.1f}", noise=f"{noise:.3f}",
-                                         fps=f"{row['fps']:.0f}", rtf=f"{row['real_time_factor']:.0f}x")
-                ended = curriculum.observe(noise, frames)
-                if ended:
-                    save(run_dir / "checkpoints" / f"stage_{stage}.pt", stage)
-                    curriculum.advance()
-                out_of_budget = budget_spent()
-                if ended or out_of_budget or counters["iteration"] % cfg["checkpoint_every"] == 0:
-                    save(run_dir / "checkpoints" / "last.pt", stage)
-                if out_of_budget:
-                    stop = True
-                if ended or stop:
-                    break
-                t_collect = time.perf_counter()
-        finally:
-            collector.shutdown()
-    save(run_dir / "checkpoints" / "last.pt", curriculum.current_stage.name if not curriculum.finished else "done")
-    log.close()
-    if progress is not None:
-        progress.close()
+    try:
+        while not curriculum.finished and not stop and stop_request.requested is None:
+            stage = curriculum.current_stage.name
+            collector = make_collector(cfg, actor, curriculum.current_sampler(), cfg["seed"] + counters["iteration"])
+            t_collect = time.perf_counter()
+            try:
+                for batch in collector:
+                    collect_s = time.perf_counter() - t_collect
+                    t_update = time.perf_counter()
+                    losses = ppo_update(batch, loss, gae, optim, algo, min_std, actor)
+                    # Statistics after the update: the batch's log-probs were taken under the old ones.
+                    norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
+                    update_s = time.perf_counter() - t_update
+                    frames = batch.numel()
+                    counters["iteration"] += 1
+                    counters["frames"] += frames
+                    counters["wall_time_s"] = time.time() - start_wall
+                    noise = policy_noise(actor, min_std)
+                    row = {"iteration": counters["iteration"], "frames": counters["frames"], "stage": stage,
+                           "stage_frames": curriculum.frames_in_stage + frames,
+                           "policy_loss": losses["loss_objective"] + losses["loss_entropy"],
+                           "value_loss": losses["loss_critic"], "entropy_loss": losses["loss_entropy"],
+                           "policy_noise": noise, "fps": frames / (collect_s + update_s),
+                           "real_time_factor": frames * control_dt / (collect_s + update_s),
+                           "collect_s": collect_s, "update_s": update_s,
+                           "wall_time_s": counters["wall_time_s"], **batch_statistics(batch, control_dt)}
+                    log.write(row)
+                    if progress is not None:
+                        progress.update(frames)
+                        progress.set_postfix(stage=stage, ret=f"{row['episode_return']:.1f}", noise=f"{noise:.3f}",
+                                             fps=f"{row['fps']:.0f}", rtf=f"{row['real_time_factor']:.0f}x")
+                    ended = curriculum.observe(noise, frames)
+                    if ended:
+                        save(run_dir / "checkpoints" / f"stage_{stage}.pt", stage)
+                        curriculum.advance()
+                    out_of_budget = budget_spent()
+                    interrupted = stop_request.requested is not None
+                    if ended or out_of_budget or interrupted or counters["iteration"] % cfg["checkpoint_every"] == 0:
+                        save(last, stage)
+                    if out_of_budget:
+                        stop = True
+                    if ended or stop or stop_request.requested is not None:  # (a signal during the save too)
+                        break
+                    collector.update_policy_weights_()  # only for a next batch of this collector
+                    t_collect = time.perf_counter()
+            except Exception:
+                if stop_request.requested is None:
+                    raise
+                # Stopping, and the collector failed (its workers got the signal too): the
+                # iteration in flight is abandoned; the learner holds the last finished one.
+            finally:
+                collector.shutdown()
+    finally:
+        log.close()
+        if progress is not None:
+            progress.close()
+    save(last, curriculum.current_stage.name if not curriculum.finished else "done")
     return counters
 
 
 def main() -> None:
+    import sys
+
     import hydra
     from hydra.core.hydra_config import HydraConfig
+
+    if any(a in ("-h", "--help") for a in sys.argv[1:]):
+        print(USAGE)
 
     @hydra.main(config_path="pkg://sparsevis.conf", config_name="train", version_base="1.3")
     def _app(cfg: DictConfig) -> None:
         plain = to_container(cfg)
-        train(plain, HydraConfig.get().runtime.output_dir)
+        hc = HydraConfig.get()
+        out_dir = Path(hc.runtime.output_dir)
+        try:
+            prepared = prepare(plain, out_dir, list(hc.overrides.task))
+        except (ValueError, FileNotFoundError, FileExistsError) as err:
+            _remove_if_made_for_us(out_dir)
+            print(f"sparsevis.train: error: {err}", file=sys.stderr)
+            sys.exit(2)
+        cfg_r, run_dir, curriculum, resuming = prepared
+        with StopRequest() as stop_request:
+            try:
+                counters = _train(cfg_r, run_dir, curriculum, resuming, stop_request)
+            except KeyboardInterrupt:  # a second signal: the iteration in flight is abandoned
+                kept = run_dir / "checkpoints" / "last.pt"
+                print(f"stopped, the iteration in flight abandoned; "
+                      + (f"continue from the last checkpoint with: python -m sparsevis.train resume={run_dir}"
+                         if kept.exists() else f"no checkpoint yet: python -m sparsevis.train resume={run_dir} "
+                         "starts the run over"), file=sys.stderr)
+                sys.exit(stop_request.exit_status or 130)
+        if stop_request.requested is not None:
+            print(f"stopped at {counters['frames']} frames; continue with: python -m sparsevis.train "
+                  f"resume={run_dir}", file=sys.stderr)
+            sys.exit(stop_request.exit_status)
 
     _app()
+
+
+USAGE = """\
+usage: python -m sparsevis.train [key=value ...]      (every key of conf/train.yaml; -m sweeps)
+
+  run_dir=DIR         where the run is written (default runs/<date>); refused if it holds a run
+  resume=DIR          continue the run in DIR (its own config; may change only the budget,
+                      checkpointing, progress, collector and logger)
+  overwrite=true      replace the run in run_dir (its log, checkpoints and configs)
+  total_frames=N      stop after N frames in all (default: when the curriculum finishes)
+  max_hours=H         stop after H hours of wall-clock time
+  checkpoint_every=K  iterations between periodic checkpoints (checkpoints/last.pt)
+  seed=S  stage=NAME  init_from=POLICY  policy=blind  env.num_envs=N  collector.workers=N|auto
+
+Ctrl-C / SIGTERM: the current iteration finishes, checkpoints/last.pt is written, exit 130 / 143.
+The full configuration follows.
+"""
+
+
+def _remove_if_made_for_us(folder: Path) -> None:
+    """Hydra creates the run directory before the checks run: remove it again if it is empty
+    and was made by this process (refused configs leave nothing behind)."""
+    try:
+        if folder.is_dir() and not any(folder.iterdir()) and folder.stat().st_mtime >= _STARTED:
+            folder.rmdir()
+    except OSError:
+        pass
+
+
+_STARTED = time.time() - 1.0  # st_mtime has coarse resolution on some file systems
 
 
 if __name__ == "__main__":

@@ -46,7 +46,9 @@ def finite(value: str) -> bool:
 
 
 def load_ckpt(path) -> dict:
-    return torch.load(path, map_location="cpu", weights_only=False)
+    from sparsevis.checkpoint import load_checked
+
+    return load_checked(path)
 
 
 def state_equal(a, b) -> bool:

@@ -245,9 +245,9 @@ def test_resume_continues_the_run_named_by_resume(smoke_run, copy_run, tmp_path)
     assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
 
 
-def test_resume_needs_a_checkpoint(tmp_path, no_env):
+def test_resume_needs_a_run_directory(tmp_path, no_env):
     (tmp_path / "empty").mkdir()
-    with pytest.raises(FileNotFoundError, match="last.pt"):
+    with pytest.raises(FileNotFoundError, match="holds no config.yaml: not a training run directory"):
         train(tiny_cfg(f"resume={tmp_path / 'empty'}"), tmp_path / "empty")
     with pytest.raises(FileNotFoundError, match="resume"):
         train(tiny_cfg(f"resume={tmp_path / 'missing'}"), tmp_path / "missing")
@@ -378,13 +378,13 @@ def test_periodic_checkpoints(tmp_path, monkeypatch):
     import sparsevis.train as train_mod
 
     saved = []
-    real = train_mod.atomic_save
+    real = train_mod.save_checked
 
     def spy(obj, path):
         saved.append((os.path.basename(path), obj["counters"]["iteration"] if "counters" in obj else None))
         real(obj, path)
 
-    monkeypatch.setattr(train_mod, "atomic_save", spy)
+    monkeypatch.setattr(train_mod, "save_checked", spy)
     train(tiny_cfg("checkpoint_every=2", f"total_frames={3 * FRAMES_PER_ITER}"), tmp_path / "run")
     assert ("last.pt", 2) in saved and ("last.pt", 1) not in saved
     assert saved[-1] == ("last.pt", 3)
@@ -452,11 +452,12 @@ def test_advantage_every_epoch_must_be_a_bool(tmp_path, no_env):
 
 def test_resume_continues_with_the_runs_own_config(tmp_path):
     """A resumed run keeps what it was trained with (here algo.lr, env.reward.fall_penalty) and
-    takes only the budget and run-time settings from the new command line."""
+    takes only the budget and run-time settings from the new command line; a command line
+    that changes anything else is refused, naming each key (tests/train/test_faults.py)."""
     run_dir = tmp_path / "run"
     train(tiny_cfg("total_frames=16", "algo.lr=3e-4", "env.reward.fall_penalty=-7"), run_dir)
-    counters = train(tiny_cfg(f"resume={run_dir}", "total_frames=32", "algo.lr=1.0",
-                              "env.reward.fall_penalty=0"), tmp_path / "elsewhere")
+    counters = train(tiny_cfg(f"resume={run_dir}", "total_frames=32", "algo.lr=3e-4",
+                              "env.reward.fall_penalty=-7"), tmp_path / "elsewhere")
     assert counters["frames"] == 32
     resumed = sorted(run_dir.glob("config.resume-*.yaml"))
     assert len(resumed) == 1

@@ -1,0 +1,56 @@
+"""Graceful stop on SIGINT / SIGTERM: the training loop finishes its iteration, then stops.
+
+``StopRequest`` is a context manager that, in the main thread, replaces the handlers of
+SIGINT and SIGTERM with one that records the signal (``requested``) and returns, so that
+the loop can finish the iteration it is in, write its checkpoint and leave. A second signal
+abandons the iteration at once (``KeyboardInterrupt``): for a user who does not want to
+wait; the checkpoint of the last finished iteration stays. The previous handlers come back
+on exit. Worker processes ignore SIGINT (``ignore_interrupts``): Ctrl-C in a terminal
+reaches the whole process group, and the learner, not each worker, decides when to stop.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from typing import Callable
+
+__all__ = ["EXIT_STATUS", "StopRequest", "ignore_interrupts"]
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+#: The shell's convention: 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
+EXIT_STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+class StopRequest:
+    """Records SIGINT/SIGTERM while active; ``requested`` is the first signal or ``None``."""
+
+    def __init__(self) -> None:
+        self.requested: signal.Signals | None = None
+        self._previous: dict = {}
+
+    def _handle(self, signum, frame) -> None:
+        if self.requested is not None:
+            raise KeyboardInterrupt(f"second {signal.Signals(signum).name}: abandoning the iteration")
+        self.requested = signal.Signals(signum)
+
+    @property
+    def exit_status(self) -> int:
+        return EXIT_STATUS[self.requested] if self.requested is not None else 0
+
+    def __enter__(self) -> "StopRequest":
+        if threading.current_thread() is threading.main_thread():  # signal handlers live there only
+            for sig in SIGNALS:
+                self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        self._previous = {}
+
+
+def ignore_interrupts(fn: Callable, *args, **kwargs):
+    """Ignore SIGINT in this (worker) process, then ``fn(*args, **kwargs)``."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return fn(*args, **kwargs)
