@@ -186,6 +186,22 @@ class LoadedPolicy:
 
     __call__ = act
 
+    @torch.no_grad()
+    def act_rows(self, td: TensorDictBase) -> TensorDictBase:
+        """``act`` on each batch row alone: a row's actions are then bit-identical whatever
+        batch it sits in (a batched matrix product rounds differently for other batch sizes,
+        which would make an evaluation episode depend on ``batch_envs``)."""
+        td = self.act(td)
+        if td.batch_size[0] <= 1:
+            return td
+        # The deterministic action is the mean, the loc network's output: rerun it row by row.
+        net = next(m for m in self.actor.modules() if isinstance(m, NormalisedMLP))
+        obs = [td.get(k) for k in self.obs_keys]
+        loc = torch.cat([net(*(o[i:i + 1] for o in obs)) for i in range(td.batch_size[0])])
+        td.set("loc", loc)
+        td.set("action", loc.clone())
+        return td
+
 
 def export_policy(src: str | os.PathLike, dest: str | os.PathLike, *, description: str = "") -> Path:
     """Write a self-contained policy directory, as ``policies/`` holds them: ``policy.pt`` (the

@@ -1,8 +1,8 @@
 """Rolling a policy out on a batched env and keeping the first episode of every sub-env.
 
 ``run_scenario`` builds the env of a scenario (in batches of at most ``batch_envs``
-sub-environments, sub-env ``j`` of the scenario seeded ``seed + j`` whatever the
-batching), wraps it in the sensor pipeline, and steps it until the first episode of every
+sub-environments, sub-env ``j`` of the scenario and its sensor noise seeded ``seed + j``
+whatever the batching), wraps it in the sensor pipeline, and steps it until the first episode of every
 sub-environment has ended. An episode ends at
 
 * a fall (``terminated``) or diverged physics (``diverged``),
@@ -148,6 +148,8 @@ def rollout(tenv, base_env, policy, *, max_steps: int, control_dt: float,
     n = int(base_env.batch_size[0])
     if hasattr(policy, "reset"):
         policy.reset()
+    # A network policy acts row by row, so that an episode does not depend on its batch.
+    act = getattr(policy, "act_rows", policy.act)
     with torch.no_grad():
         td = tenv.reset()
     tasks = base_env.tasks
@@ -174,7 +176,7 @@ def rollout(tenv, base_env, policy, *, max_steps: int, control_dt: float,
         rec.start(physics[rec.env_index], start[rec.env_index])
     for k in range(max_steps):
         with torch.no_grad():
-            td = policy.act(td)
+            td = act(td)
             td = tenv.step(td)
         nxt = td.get("next")
         idx = np.flatnonzero(active)
@@ -230,8 +232,10 @@ def run_scenario(env_cfg: Mapping, transforms_cfg: Mapping, policy, *, repetitio
 
     ``env_cfg``/``transforms_cfg``: the scenario's full configs (``scenarios.env_config``,
     ``scenarios.transforms_config``); ``env_cfg["num_envs"]`` is replaced per batch.
-    Batch ``b`` seeds its env with ``seed + b * batch_envs`` (so episode ``j`` always gets
-    env seed ``seed + j``) and the global torch RNG (sensor noise) likewise.
+    Batch ``b`` seeds its env with ``seed + b * batch_envs``, so episode ``j`` always gets env
+    seed ``seed + j`` (terrain, command, initial state), and episode ``j``'s sensor noise and
+    random ablation come from its own generator seeded ``seed + j``: any ``batch_envs`` gives
+    the same episodes.
     ``video``: kwargs of ``VideoRecorder`` to film episode 0, or ``None``.
     """
     from torchrl.envs import TransformedEnv
@@ -249,8 +253,8 @@ def run_scenario(env_cfg: Mapping, transforms_cfg: Mapping, policy, *, repetitio
         n = min(batch_envs, repetitions - first)
         cfg = dict(env_cfg, num_envs=n)
         env = make_env(cfg, seed=seed + first)
-        tenv = TransformedEnv(env, sensor_pipeline(transforms_cfg))
-        torch.manual_seed(seed + first)
+        streams = [torch.Generator().manual_seed(seed + first + i) for i in range(n)]
+        tenv = TransformedEnv(env, sensor_pipeline(transforms_cfg, generator=streams))
         rec = VideoRecorder(**video) if (video is not None and b == 0) else None
         try:
             batches.append(rollout(tenv, env, policy, max_steps=max_steps,

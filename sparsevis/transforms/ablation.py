@@ -22,6 +22,7 @@ from sparsevis.transforms._utils import (
     _in_out_keys,
     _num_rays,
 )
+from sparsevis.transforms._utils import _random as _draw_random
 
 __all__ = ["RayAblation"]
 
@@ -145,7 +146,8 @@ class RayAblation(Transform):
             (:class:`RayClip`'s default minimum, as in the paper).
         p (float): probability in ``[0, 1]`` of dropping each ray at random. Defaults to 0.
         resample (str): ``"episode"`` or ``"step"``: when the random mask is redrawn.
-        generator (torch.Generator, optional): private RNG for the random mask.
+        generator (torch.Generator or sequence of them, optional): private RNG for the random
+            mask; a sequence holds one generator per batch row (see :class:`RayNoise`).
         in_keys (list of NestedKeys): entries to ablate. Defaults to ``["rays"]``.
         out_keys (list of NestedKeys): where to write the result. Defaults to ``in_keys``.
 
@@ -176,7 +178,7 @@ class RayAblation(Transform):
         fill: float = DEFAULT_LOW,
         p: float = 0.0,
         resample: str = "episode",
-        generator: torch.Generator | None = None,
+        generator: torch.Generator | Sequence[torch.Generator] | None = None,
         in_keys: Sequence[NestedKey] | NestedKey | None = None,
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
@@ -234,9 +236,8 @@ class RayAblation(Transform):
         return bool(self.p > 0)
 
     def _draw(self, obs: torch.Tensor) -> torch.Tensor:
-        device = self.generator.device if self.generator is not None else obs.device
-        u = torch.rand(obs.shape, generator=self.generator, device=device)
-        return (u < self.p.to(device)).to(obs.device)
+        u = _draw_random(torch.rand, obs.shape, self.generator, obs.device)
+        return u < self.p.to(obs.device)
 
     def _ablate(self, obs: torch.Tensor, random_mask: torch.Tensor | None) -> torch.Tensor:
         if obs.ndim == 0:

@@ -21,6 +21,7 @@ from sparsevis.transforms._utils import (
     _clip_distances,
     _in_out_keys,
     _num_rays,
+    _random,
 )
 
 __all__ = ["RayNoise", "set_ray_noise"]
@@ -93,7 +94,9 @@ class RayNoise(Transform):
         clip (tuple of two floats, optional): ``(low, high)`` sensor range to re-clip to
             after adding noise, e.g. ``(0.1, 8.0)``. Defaults to ``None`` (no re-clip).
         enabled (bool): whether noise is added. Defaults to ``True``.
-        generator (torch.Generator, optional): private RNG. Defaults to ``None``
+        generator (torch.Generator or sequence of them, optional): private RNG; a sequence
+            holds one generator per batch row (row ``i`` of the first dimension draws from the
+            ``i``-th only, so a row's noise does not depend on its batch). Defaults to ``None``
             (torch's global RNG, see above).
         in_keys (list of NestedKeys): entries to perturb. Defaults to ``["rays"]``.
         out_keys (list of NestedKeys): where to write the result. Defaults to ``in_keys``.
@@ -125,7 +128,7 @@ class RayNoise(Transform):
         *,
         clip: tuple[float, float] | None = None,
         enabled: bool = True,
-        generator: torch.Generator | None = None,
+        generator: torch.Generator | Sequence[torch.Generator] | None = None,
         in_keys: Sequence[NestedKey] | NestedKey | None = None,
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
@@ -182,9 +185,8 @@ class RayNoise(Transform):
                 f"{tuple(obs.shape)} (expected {std.shape[0]} rays in the last dimension)."
             )
         if self.enabled and bool((std > 0).any()):
-            device = self.generator.device if self.generator is not None else obs.device
-            noise = torch.randn(obs.shape, generator=self.generator, dtype=obs.dtype, device=device)
-            obs = obs + noise.to(obs.device) * std.to(device=obs.device, dtype=obs.dtype)
+            noise = _random(torch.randn, obs.shape, self.generator, obs.device, obs.dtype)
+            obs = obs + noise * std.to(device=obs.device, dtype=obs.dtype)
         if self.clip_low is not None:
             obs = _clip_distances(obs, self.clip_low, self.clip_high)
         return obs

@@ -61,7 +61,7 @@ def _is_zero_std(std: Any) -> bool:
     return False  # anything else: let RayNoise validate it
 
 
-def sensor_pipeline(cfg: Mapping[str, Any] | None = None, **kw: Any) -> Compose:
+def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = None, **kw: Any) -> Compose:
     """Builds the paper's sensor model as a :class:`~torchrl.envs.transforms.Compose`.
 
     The chain is, in this order:
@@ -86,6 +86,9 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, **kw: Any) -> Compose:
                 noise: {std: 0.0, reclip: true, enabled: true}   # std: float or one per ray
                 ablation: {rays: [], mask: null, fill: null, p: 0.0, resample: episode}
 
+        generator (torch.Generator or a sequence of them, optional): the private RNG of the
+            noise and the random ablation (a sequence: one per batch row, so that every row,
+            e.g. an evaluation episode, draws from its own stream); ``None``: torch's global RNG.
         **kw: the same top-level keys, merged over ``cfg`` (a section given here is
             merged key by key, e.g. ``noise={"std": 0.03}`` keeps ``reclip``).
 
@@ -130,6 +133,7 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, **kw: Any) -> Compose:
                 noise_cfg["std"],
                 clip=(clip_cfg["low"], clip_cfg["high"]) if noise_cfg["reclip"] else None,
                 enabled=noise_cfg["enabled"],
+                generator=generator,
                 in_keys=[key],
             )
         )
@@ -141,6 +145,7 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, **kw: Any) -> Compose:
         fill=clip_cfg["low"] if fill is None else fill,
         p=abl_cfg["p"],
         resample=abl_cfg["resample"],
+        generator=generator,
         in_keys=[key],
     )
     if ablation.ray_index.numel() or ablation._random:
