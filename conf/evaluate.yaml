@@ -13,7 +13,7 @@ checkpoint: null         # policy file or run directory (sparsevis.policy.load_p
 
 only: null               # run only these scenarios of the study (list of names)
 
-seed: 0                  # episode j of every scenario runs with env seed seed + j
+seed: 0                  # episode j of every scenario: env and sensor-noise seed seed + j (>= 0)
 batch_envs: 60           # sub-environments simulated at once (repetitions run in batches)
 stop_at_goal: true       # end an obstacle episode when its goal line is passed (rollout.py)
 # Initial-state noise of every episode (env.init_noise: uniform, rad). With none, the
@@ -21,7 +21,7 @@ stop_at_goal: true       # end an obstacle episode when its goal line is passed 
 # same state); null keeps the policy's own (0). env.init_noise.* on the command line wins.
 init_noise: {joint_pos: 0.05, base_yaw: 0.05}
 skip_s: 1.0              # s, error statistics ignore the first skip_s of every episode
-out: null                # output dir; default results/eval/<checkpoint-name>/<study-or-scenario>
+out: null                # output dir; default runs/eval/<checkpoint-name>/<study-or-scenario> (runs/ is git-ignored)
 overwrite: false         # replace an earlier result in out
 
 # Scenario overrides applied to every scenario of the run, study or single scenario (null:
@@ -60,7 +60,7 @@ hydra:
   run:
     dir: .
   sweep:
-    dir: results/eval/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    dir: runs/eval/multirun/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra.job.num}_${hydra.job.override_dirname}
   job:
     chdir: false

@@ -6,7 +6,7 @@ Examples::
     python -m sparsevis.evaluate checkpoint=runs/r1 scenario=stairs_v06 video=true
     python -m sparsevis.evaluate policy=scripted scenario=flat_vx05 repetitions=3 episode_length_s=2
     python -m sparsevis.evaluate -m checkpoint=... scenario=stairs_v06 transforms.noise.std=0.01,0.03
-    python -m sparsevis.evaluation.gather results/eval/multirun/<date>
+    python -m sparsevis.evaluation.gather runs/eval/multirun/<date>
 
 Actions are the policy's mean (deterministic); everything is seeded (``seed=``). The
 config is ``conf/evaluate.yaml``; the work is ``sparsevis.evaluation.runner.evaluate``.
@@ -53,5 +53,20 @@ def main(cfg: DictConfig) -> None:
     print(result["table"])
 
 
+USAGE = """\
+usage: python -m sparsevis.evaluate checkpoint=POLICY (study=NAME | scenario=NAME) [key=value ...]
+
+  checkpoint=POLICY   a shipped policy's name, a policy file or a run directory
+  study=NAME          table3 | table4 | table5 | risers  (conf/study/)
+  scenario=NAME       one scenario of conf/scenario/, e.g. stairs_v06
+  policy=scripted     the scripted baseline instead of a checkpoint
+  repetitions=N  batch_envs=N  seed=S  video=true  out=DIR (default runs/eval/...)  overwrite=true
+
+The full configuration follows.
+"""
+
+
 if __name__ == "__main__":
+    if any(a in ("-h", "--help") for a in sys.argv[1:]):
+        print(USAGE)
     main()

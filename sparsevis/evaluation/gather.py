@@ -1,7 +1,7 @@
 """Gather the summaries of a multirun into one table.
 
     python -m sparsevis.evaluate -m policy=... scenario=stairs_v06 noise_std=0,0.01,0.03
-    python -m sparsevis.evaluation.gather results/eval/multirun/<date> [--reference noise_std=0]
+    python -m sparsevis.evaluation.gather runs/eval/multirun/<date> [--reference noise_std=0]
 
 Reads every ``summary.json`` below the directory (one per job; ``evaluate`` writes it with the
 job's command-line overrides), and writes ``gathered.csv`` (every summary row, with ``run``

@@ -219,7 +219,7 @@ def with_init_noise(env_base: Mapping, init_noise: Mapping | None, overrides: Se
     return {**env_base, "init_noise": dict(to_container(init_noise))}
 
 
-def default_out(policy_name: str, study: Study, root: str = "results/eval") -> str:
+def default_out(policy_name: str, study: Study, root: str = "runs/eval") -> str:
     return os.path.join(root, policy_name, study.name)
 
 
@@ -306,6 +306,9 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
     from sparsevis.evaluation.video import write_mp4
 
     cfg_plain = _plain(cfg)
+    seed = cfg_plain.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
+        raise EvaluationError(f"seed={seed!r} must be an integer in [0, 2^31) (episode j is seeded seed + j)")
     study = resolve_study(cfg_plain, choices)
     policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
     env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)

@@ -177,7 +177,7 @@ def test_default_output_dir_is_named_after_checkpoint_and_study():
 
     assert policy_name_of("runs/r1/checkpoints/last.pt") == "r1-last"
     assert policy_name_of("runs/r1/policy.pt") == "r1-policy"
-    assert default_out("r1-last", load_study("table3")) == os.path.join("results/eval", "r1-last", "table3")
+    assert default_out("r1-last", load_study("table3")) == os.path.join("runs/eval", "r1-last", "table3")
 
 
 def test_turning_and_ablation_layouts_end_to_end(evaluate_with, tmp_path):
