@@ -17,11 +17,20 @@ Run directory (``run_dir``, or ``resume``): ``config.yaml`` (resolved), ``train_
 (one row per iteration: frames, stage, episode_return, policy_loss, policy_noise, ...),
 ``checkpoints/last.pt`` (everything needed to continue: networks with the observation
 normaliser, optimiser, curriculum, counters, RNG states), ``checkpoints/stage_*.pt``.
-Checkpoints are written atomically. ``resume=<run_dir>`` continues from ``last.pt`` with the
-run's own ``config.yaml`` (the command line may change only ``RESUME_SETTINGS``: budget,
-checkpointing, progress, collector, logger): the networks, optimiser, curriculum and
-counters continue exactly; the environments start new episodes (their mid-episode state is
-not saved).
+Checkpoints are written atomically and carry a checksum (``sparsevis/checkpoint.py``).
+``resume=<run_dir>`` continues from ``last.pt`` with the run's own ``config.yaml`` (the
+command line may change only ``RESUME_SETTINGS``: budget, checkpointing, progress,
+collector, logger; any other key it changes is refused by name): the networks, optimiser,
+curriculum, counters and the learner's RNG states continue exactly; the environments start
+new episodes (their mid-episode state is not saved), their workers seeded from ``seed`` and
+the iteration (``sparsevis/seeding.py``). A run directory without ``last.pt`` (killed before
+its first checkpoint) resumes from its ``config.yaml``, i.e. starts over; ``overwrite=true``
+replaces a run instead.
+
+SIGINT / SIGTERM (``sparsevis/interrupt.py``): the iteration in flight finishes, ``last.pt``
+is written, and ``python -m sparsevis.train`` prints ``stopped at N frames; continue with:
+python -m sparsevis.train resume=DIR`` and exits 130 / 143. A second signal abandons the
+iteration (the last checkpoint stays).
 """
 
 from __future__ import annotations
