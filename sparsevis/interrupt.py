@@ -5,8 +5,9 @@ SIGINT and SIGTERM with one that records the signal (``requested``) and returns,
 the loop can finish the iteration it is in, write its checkpoint and leave. A second signal
 abandons the iteration at once (``KeyboardInterrupt``): for a user who does not want to
 wait; the checkpoint of the last finished iteration stays. The previous handlers come back
-on exit. Worker processes ignore SIGINT (``ignore_interrupts``): Ctrl-C in a terminal
-reaches the whole process group, and the learner, not each worker, decides when to stop.
+on exit. Worker processes ignore both (``ignore_interrupts``): Ctrl-C in a terminal or a
+scheduler's SIGTERM reaches the whole process group, and the learner, not each worker,
+decides when to stop (and shuts the workers down).
 """
 
 from __future__ import annotations
@@ -51,6 +52,11 @@ class StopRequest:
 
 
 def ignore_interrupts(fn: Callable, *args, **kwargs):
-    """Ignore SIGINT in this (worker) process, then ``fn(*args, **kwargs)``."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    """Ignore SIGINT and SIGTERM in this (worker) process, then ``fn(*args, **kwargs)``.
+
+    The learner shuts its workers down when it stops; a worker killed by the signal instead
+    would leave its temporary files (``/tmp/pymp-*``). A worker whose learner died (kill -9)
+    exits when it finds its pipe closed."""
+    for sig in SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
     return fn(*args, **kwargs)

@@ -197,7 +197,7 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int):
         torch.set_num_threads(learner_threads)  # make_train_env set the worker's count here
         return collector
     # Each worker process seeds its own torch/numpy/python RNGs (action sampling, noise) too.
-    # SIGINT is ignored there: the learner stops the run (sparsevis/interrupt.py).
+    # SIGINT/SIGTERM are ignored there: the learner stops the run (sparsevis/interrupt.py).
     env_fns = [functools.partial(ignore_interrupts, seeded_call, worker_seed(seed, w), fn)
                for w, fn in enumerate(env_fns)]
     return MultiSyncCollector(env_fns, actor, frames_per_batch=frames, total_frames=-1,

@@ -162,12 +162,14 @@ def _wait_for_rows(proc, run_dir, n, timeout=240):
     raise AssertionError("no training progress")
 
 
-@pytest.mark.parametrize("sig,status,workers", [(signal.SIGINT, 130, 2), (signal.SIGTERM, 143, 1)],
-                         ids=["ctrl-c-to-the-group-2-workers", "sigterm-1-worker"])
+@pytest.mark.parametrize("sig,status,workers", [(signal.SIGINT, 130, 2), (signal.SIGTERM, 143, 2),
+                                                (signal.SIGTERM, 143, 1)],
+                         ids=["ctrl-c-to-the-group-2-workers", "sigterm-to-the-group-2-workers", "sigterm-1-worker"])
 def test_the_command_line_stops_with_one_line_and_the_shell_status(sig, status, workers, tmp_path):
     """Before: a 40-line KeyboardInterrupt traceback and no checkpoint. Now: exit 130 / 143, one
     line naming the resume command, no traceback, a checkpoint, no multiprocessing temp dirs.
-    SIGINT goes to the whole process group (as Ctrl-C in a terminal does), workers included."""
+    The signal goes to the whole process group (as Ctrl-C in a terminal, or a scheduler's
+    SIGTERM, does), workers included: SIGTERM kills them, the learner still checkpoints."""
     run_dir, tmp = tmp_path / "run", tmp_path / "tmp"
     tmp.mkdir()
     cfg = [a for a in TINY if not a.startswith(("collector.workers", "env.num_envs"))]
