@@ -9,7 +9,9 @@ steps many of them and translates dm_env time steps into TorchRL's done flags:
 - ``terminated``: a fall (the Task returns discount 0) or diverged physics;
 - ``truncated``: the time limit (discount 1 on the last step);
 - ``diverged``: MuJoCo flagged an invalid state (NaN, bad accelerations) in that
-  sub-environment; its episode ends, its observation is zeroed, the batch goes on.
+  sub-environment, or its base ran away (``envs/runaway.py``: faster than 50 m/s or out of
+  the arena); its episode ends (terminated, reward 0), its observation is zeroed, the batch
+  goes on.
 
 Fast path: ``_step`` replays ``composer.Environment.step`` for this task -- the Task's
 ``before_step``, the physics sub-steps in dm_control's order (``mj_step2``, ``mj_step``,
@@ -49,6 +51,7 @@ from torchrl.data import Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from sparsevis.envs.robot import AnymalB
+from sparsevis.envs.runaway import is_runaway, runaway_limits
 from sparsevis.envs.sensors import RayFan
 from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask, cast_rays, measure_tasks, step_reward
 from sparsevis.envs.task_spec import TaskSampler
@@ -134,6 +137,7 @@ class LocomotionEnv(EnvBase):
         self._max_steps = int(round(cfg["episode_length_s"] / cfg["control_dt"]))
         self._steps = np.zeros(n, dtype=np.int64)
         self._warnings = np.zeros(n, dtype=np.int64)  # MuJoCo's instability warnings so far
+        self._runaway = runaway_limits(cfg)
         self.n_rays = int(cfg["sensor"]["n_rays"])
         self._make_specs(n)
         self._buffers = {
@@ -299,7 +303,9 @@ class LocomotionEnv(EnvBase):
             mujoco.mj_step1(m, d)
         t_physics = clock() - t_physics
         warnings = np.array([self._instability_warnings(t._d) for t in tasks])
-        diverged = warnings > self._warnings
+        # MuJoCo's own warnings, or a finite state beyond physical bounds (envs/runaway.py).
+        diverged = (warnings > self._warnings) | np.array(
+            [is_runaway(t._qpos_v, t._qvel_v, self._runaway) for t in tasks])
         self._warnings = warnings
         buf = self._buffers
         n = len(tasks)
