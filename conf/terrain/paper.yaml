@@ -1,4 +1,4 @@
-# Terrain generators (sparsevis/envs/terrain.py), mounted at env.terrain.
+# Terrain generators (sparsevis/envs/terrain/), mounted at env.terrain.
 # Paper: Sec. II-C-3 (training terrains) and Sec. III (unseen terrains).
 # World frame: +x forward, +z up, ground plane z = 0, robot spawns at (0, 0) facing +x.
 # Units: metres; ramp slopes in degrees. A [low, high] pair is sampled uniformly once

@@ -1,4 +1,4 @@
-"""Facts about the terrain generators and the box-pool arena (sparsevis/envs/terrain.py)."""
+"""Facts about the terrain generators and the box-pool arena (sparsevis/envs/terrain/)."""
 
 import copy
 import math
