@@ -63,7 +63,7 @@ from sparsevis.band_log import BAND_COLUMNS, success_by_band
 from sparsevis.config import to_container
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
-from sparsevis.envs.terrain import TERRAIN_KINDS
+from sparsevis.envs.terrain import TERRAIN_KINDS, TRAINING_TERRAINS
 from sparsevis.envs.terrain_levels import levels_checkpoint, levels_from_checkpoint, levels_slice
 from sparsevis.checkpoint import load_checked, remove_stale_temporaries, save_checked, with_checksum
 from sparsevis.interrupt import StopRequest, ignore_interrupts
@@ -73,9 +73,8 @@ from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_confl
 from sparsevis.seeding import rng_state, seed_everything, seeded_call, set_rng_state, worker_seed
 from sparsevis.transforms import sensor_pipeline
 
-#: Terrains of the training curriculum; the log splits falls by them (an obstacle's falls
-#: are otherwise lost in the flat-ground majority).
-TRAINING_TERRAINS = ("flat", "step", "ramp", "stairs")
+# The log splits falls by the training terrains (an obstacle's falls are otherwise lost in
+# the flat-ground majority).
 LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return", "episode_length",
                "falls_per_1k_steps", "success_rate", "policy_loss", "value_loss", "entropy_loss",
                "policy_noise", "fps", "real_time_factor", "collect_s", "update_s", "wall_time_s",
