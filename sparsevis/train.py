@@ -42,7 +42,6 @@ import functools
 import math
 import os
 import random
-import subprocess
 import time
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -67,6 +66,7 @@ from sparsevis.envs.terrain import TERRAIN_KINDS, TRAINING_TERRAINS
 from sparsevis.envs.terrain_levels import levels_checkpoint, levels_from_checkpoint, levels_slice
 from sparsevis.checkpoint import load_checked, remove_stale_temporaries, save_checked, with_checksum
 from sparsevis.interrupt import StopRequest, ignore_interrupts
+from sparsevis.provenance import git_commit
 from sparsevis.policy import (action_std_parameter, build_actor_critic, env_observation_dims,
                               load_policy, policy_noise, policy_payload)
 from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, ignored_in_training, resume_conflicts
@@ -337,14 +337,6 @@ def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
 # --------------------------------------------------------------------------------------
 # run directory, checkpoints, logs
 # --------------------------------------------------------------------------------------
-def git_commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                              cwd=Path(__file__).parent, timeout=5).stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
 class CSVLog:
     """Appends one row per iteration to ``train_log.csv`` (kept across resumes)."""
 

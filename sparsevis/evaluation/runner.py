@@ -32,7 +32,6 @@ Output layout (``out``)::
 from __future__ import annotations
 
 import os
-import subprocess
 import time
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
@@ -43,6 +42,7 @@ from omegaconf import OmegaConf
 from sparsevis.config import to_container
 from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
+from sparsevis.provenance import git_commit
 from sparsevis.evaluation.scenarios import (
     SCENARIO_KEYS,
     EvaluationError,
@@ -249,14 +249,6 @@ def check_out(out: str, overwrite: bool) -> None:
                     os.rmdir(full)
 
 
-def _git_commit() -> str | None:
-    try:
-        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                              cwd=os.path.dirname(__file__), timeout=5).stdout.strip() or None
-    except Exception:  # noqa: BLE001 - provenance only
-        return None
-
-
 def _validate_configs(study: Study, env_base: Mapping, transforms_base, transforms_overrides,
                       batch_envs: int) -> dict[str, tuple[dict, dict]]:
     from sparsevis.envs import validate_env_config
@@ -445,7 +437,7 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
         "scenarios": [s.as_dict() for s in study.scenarios],
         "seed": seed,
         "overrides": list(overrides),
-        "commit": _git_commit(),
+        "commit": git_commit(),
         "wall_time_s": time.time() - t_start,
         "files": files + ["summary.json", MANIFEST],
     }
