@@ -7,7 +7,7 @@ The numbers live in ``conf/curriculum/stage/*.yaml`` and ``conf/curriculum/*.yam
 from sparsevis.envs.task_spec import TaskDraw
 from sparsevis.envs.terrain import TERRAIN_KINDS
 from .config import curriculum_from_config, stage_from_config
-from .sampler import TaskSampler
+from .sampler import StageSampler
 from .schedule import NOISE_TOL, Curriculum, StageRecord
 from .stage import CommandRange, Stage
 
@@ -19,7 +19,7 @@ __all__ = [
     "StageRecord",
     "TERRAIN_KINDS",
     "TaskDraw",
-    "TaskSampler",
+    "StageSampler",
     "curriculum_from_config",
     "stage_from_config",
 ]

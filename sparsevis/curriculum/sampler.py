@@ -1,9 +1,9 @@
-"""The task sampler: turns a :class:`~sparsevis.curriculum.stage.Stage` into task draws.
+"""The stage sampler: turns a :class:`~sparsevis.curriculum.stage.Stage` into task draws.
 
-It implements the environment's sampler protocol: a picklable object with
-``.sample(rng: np.random.Generator) -> TaskDraw``, called at every episode start of every
-sub-environment with that sub-environment's own generator.  The sampler holds no random
-state of its own, so a draw depends only on the generator it is given.
+It implements the environment's task-sampler protocol (``sparsevis.envs.task_spec.TaskSampler``):
+a picklable object with ``.sample(rng: np.random.Generator) -> TaskDraw``, called at every
+episode start of every sub-environment with that sub-environment's own generator.  The
+sampler holds no random state of its own, so a draw depends only on the generator it is given.
 """
 
 from __future__ import annotations
@@ -13,10 +13,10 @@ import numpy as np
 from sparsevis.envs.task_spec import TaskDraw
 from .stage import Stage
 
-__all__ = ["TaskSampler"]
+__all__ = ["StageSampler"]
 
 
-class TaskSampler:
+class StageSampler:
     """Draws a terrain kind from the stage's p(T), then a command from that kind's range.
 
     Every call consumes exactly three uniforms from ``rng`` (terrain, vx, vy), whatever the
@@ -27,7 +27,7 @@ class TaskSampler:
 
     def __init__(self, stage: Stage):
         if not isinstance(stage, Stage):
-            raise TypeError(f"TaskSampler needs a Stage, got {type(stage).__name__}")
+            raise TypeError(f"StageSampler needs a Stage, got {type(stage).__name__}")
         self.stage = stage
         kinds = stage.terrains
         probs = np.array([stage.terrain_probs[k] for k in kinds], dtype=np.float64)
@@ -53,10 +53,10 @@ class TaskSampler:
         return self.sample(rng)
 
     def __eq__(self, other) -> bool:
-        return isinstance(other, TaskSampler) and other.stage == self.stage
+        return isinstance(other, StageSampler) and other.stage == self.stage
 
     def __hash__(self) -> int:
         return hash(self.stage)
 
     def __repr__(self) -> str:
-        return f"TaskSampler(stage={self.stage.name!r})"
+        return f"StageSampler(stage={self.stage.name!r})"

@@ -30,7 +30,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from .sampler import TaskSampler
+from .sampler import StageSampler
 from .stage import Stage
 
 __all__ = ["Curriculum", "NOISE_TOL", "StageRecord"]
@@ -110,7 +110,7 @@ class Curriculum:
         self._stages = stages
         self.min_policy_noise = float(min_policy_noise)
         self.noise_tol = float(noise_tol)
-        self._samplers: dict[int, TaskSampler] = {}
+        self._samplers: dict[int, StageSampler] = {}
         self._history: list[StageRecord] = []
         self._total_frames = 0
         self._stop = len(stages) - 1
@@ -163,11 +163,11 @@ class Curriculum:
         """One record per stage that ended, in order."""
         return tuple(self._history)
 
-    def current_sampler(self) -> TaskSampler:
+    def current_sampler(self) -> StageSampler:
         """The task sampler of the current stage (one cached object per stage)."""
         stage = self.current_stage
         if self._index not in self._samplers:
-            self._samplers[self._index] = TaskSampler(stage)
+            self._samplers[self._index] = StageSampler(stage)
         return self._samplers[self._index]
 
     def __len__(self) -> int:

@@ -37,6 +37,9 @@ class TaskDraw:
 
 
 class TaskSampler(Protocol):
+    """The environment's sampler protocol; implemented by :class:`FixedTerrainSampler` here
+    and by the curriculum's ``StageSampler`` (one per stage)."""
+
     def sample(self, rng: np.random.Generator) -> TaskDraw: ...
 
 

@@ -8,7 +8,7 @@ import pickle
 import numpy as np
 import pytest
 
-from sparsevis.curriculum import TERRAIN_KINDS, Stage, TaskDraw, TaskSampler
+from sparsevis.curriculum import TERRAIN_KINDS, Stage, StageSampler, TaskDraw
 
 STAGES = ["warmup", "alpha", "beta", "gamma", "delta", "uniform"]
 N = 20_000
@@ -42,7 +42,7 @@ def chi2_stat(counts: np.ndarray, probs: np.ndarray) -> float:
 
 def draws_of(stage: Stage, n: int = N, seed: int = SEED):
     rng = np.random.default_rng(seed)
-    sampler = TaskSampler(stage)
+    sampler = StageSampler(stage)
     draws = [sampler.sample(rng) for _ in range(n)]
     return draws, (
         np.array([d.terrain for d in draws]),
@@ -182,7 +182,7 @@ def test_same_seed_same_draws(all_stages):
 
 def test_pickled_sampler_draws_identically(all_stages):
     # sub-environments may run in other processes: a pickled copy must behave the same
-    sampler = TaskSampler(all_stages["gamma"])
+    sampler = StageSampler(all_stages["gamma"])
     clone = pickle.loads(pickle.dumps(sampler))
     assert clone == sampler
     r1, r2 = np.random.default_rng(3), np.random.default_rng(3)
@@ -192,7 +192,7 @@ def test_pickled_sampler_draws_identically(all_stages):
 def test_each_draw_consumes_exactly_three_uniforms(all_stages):
     # a fixed consumption keeps each sub-environment's random stream aligned across stages
     for name in STAGES:
-        sampler = TaskSampler(all_stages[name])
+        sampler = StageSampler(all_stages[name])
         r1, r2 = np.random.default_rng(11), np.random.default_rng(11)
         for _ in range(5):
             sampler.sample(r1)
@@ -209,11 +209,11 @@ def test_sampling_does_not_depend_on_config_key_order(all_stages):
     )
     assert shuffled == alpha
     r1, r2 = np.random.default_rng(5), np.random.default_rng(5)
-    assert [TaskSampler(alpha).sample(r1) for _ in range(300)] == [
-        TaskSampler(shuffled).sample(r2) for _ in range(300)
+    assert [StageSampler(alpha).sample(r1) for _ in range(300)] == [
+        StageSampler(shuffled).sample(r2) for _ in range(300)
     ]
 
 
 def test_sampler_rejects_non_stage():
     with pytest.raises(TypeError, match="dict"):
-        TaskSampler({"flat": 1.0})
+        StageSampler({"flat": 1.0})

@@ -9,7 +9,7 @@ import pickle
 import numpy as np
 import pytest
 
-from sparsevis.curriculum import CommandRange, Curriculum, Stage, StageRecord, TaskSampler
+from sparsevis.curriculum import CommandRange, Curriculum, Stage, StageRecord, StageSampler
 
 PAPER_ORDER = ["warmup", "alpha", "beta", "gamma", "delta"]
 FLAT = {"flat": CommandRange(vx=(0.0, 0.7), zero_below=0.15)}
@@ -84,7 +84,7 @@ def test_sampler_follows_the_stage(paper_curriculum):
     cur.advance()
     kinds = {cur.current_sampler().sample(rng).terrain for _ in range(400)}
     assert kinds == {"flat", "step", "ramp", "stairs"}
-    assert isinstance(cur.current_sampler(), TaskSampler)
+    assert isinstance(cur.current_sampler(), StageSampler)
 
 
 def test_uniform_stage_ignores_noise_and_ends_on_its_budget(compose_cfg):
