@@ -3,11 +3,14 @@
 The configs are the top-level ``conf/`` folder of the repository, installed as the package
 ``sparsevis.conf`` (see pyproject.toml), so ``pkg://sparsevis.conf`` and ``config_dir()``
 resolve from editable and regular installs alike. The YAML files are the single source of
-truth for every default; ``check_keys`` uses them as the schema that catches typos.
+truth for every default; ``check_keys`` uses them as the schema that catches typos, and
+``check_finite`` refuses an inf or nan anywhere in a config.
 """
 
 from __future__ import annotations
 
+import math
+import numbers
 from importlib import resources
 from typing import Any, Iterable, Mapping
 
@@ -60,3 +63,34 @@ def check_keys(cfg: Mapping, reference: Mapping, where: str, open_keys: Iterable
             continue
         if isinstance(value, Mapping) and isinstance(reference[key], Mapping):
             check_keys(value, reference[key], path, open_keys, missing)
+
+
+#: Dotted keys that may hold inf or nan. None: every "no limit" of conf/ is null, never inf
+#: (a run with max_hours=inf never stops, a gain of inf diverges). A key added here must say so
+#: in its YAML comment.
+NON_FINITE_ALLOWED: frozenset[str] = frozenset()
+
+
+def check_finite(cfg: Any, where: str = "", allowed: Iterable[str] = NON_FINITE_ALLOWED) -> None:
+    """Raise ``ValueError`` naming the first inf or nan of a config (nested mappings and lists).
+
+    One rule for every group instead of a finiteness test per key: a non-finite number passes
+    ``> 0`` and ``<= high`` tests (nan fails every comparison, so ``nan < 0`` is no error) and
+    ends in NaN losses, a run that never stops or diverged physics. ``where``: the dotted path
+    of ``cfg`` (``"env"`` for an env config); ``allowed``: dotted keys exempt (list indices
+    dropped: ``a.b`` covers ``a.b[0]``). Integers, booleans, strings and null are not checked.
+    """
+    allowed = frozenset(allowed)
+
+    def walk(node: Any, path: str, key: str) -> None:
+        if isinstance(node, Mapping):
+            for k, v in node.items():
+                walk(v, f"{path}.{k}" if path else str(k), f"{key}.{k}" if key else str(k))
+        elif isinstance(node, (list, tuple)):
+            for i, v in enumerate(node):
+                walk(v, f"{path}[{i}]", key)
+        elif (isinstance(node, numbers.Real) and not isinstance(node, numbers.Integral)
+              and not math.isfinite(node) and key not in allowed):
+            raise ValueError(f"{path}={node!r} must be a finite number (no config key takes inf or nan)")
+
+    walk(cfg, where, where)

@@ -59,7 +59,7 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from sparsevis.band_log import BAND_COLUMNS, success_by_band
-from sparsevis.config import to_container
+from sparsevis.config import check_finite, to_container
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
 from sparsevis.envs.terrain import TERRAIN_KINDS, TRAINING_TERRAINS
@@ -95,6 +95,7 @@ if not OmegaConf.has_resolver("sv_run_dir"):
 # --------------------------------------------------------------------------------------
 def check_config(cfg: Mapping) -> Curriculum:
     """Validate every group; return the curriculum positioned at its first stage."""
+    check_finite(cfg)  # inf/nan anywhere (algo.lr=inf, max_hours=nan, ...), before any other rule
     validate_env_config(cfg["env"], default_env_config())
     ignored = ignored_in_training(cfg, default_env_config())
     if ignored:

@@ -9,7 +9,7 @@ from typing import Any, Mapping
 
 from omegaconf import DictConfig
 
-from sparsevis.config import check_keys, compose, to_container
+from sparsevis.config import check_finite, check_keys, compose, to_container
 from sparsevis.envs.runaway import DEFAULT_RUNAWAY, validate_runaway
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, validate_terrain_config
@@ -96,6 +96,7 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
     open_keys = ("env.terrain", "env.terrain_levels", "env.runaway")  # checked by their own validators below
     check_keys(cfg, reference, "env", open_keys=open_keys)
     check_keys(reference, cfg, "env", open_keys=open_keys, missing=True)
+    check_finite(cfg, "env")  # every group, terrain and shortcuts (make_env(vx=nan)) included
     n = cfg["num_envs"]
     if not (isinstance(n, int) and not isinstance(n, bool) and n >= 1):
         raise ValueError(f"env.num_envs={n!r} must be an integer >= 1")

@@ -39,7 +39,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 from omegaconf import OmegaConf
 
-from sparsevis.config import to_container
+from sparsevis.config import check_finite, to_container
 from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
 from sparsevis.provenance import git_commit
@@ -298,6 +298,10 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
     from sparsevis.evaluation.video import write_mp4
 
     cfg_plain = _plain(cfg)
+    try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...
+        check_finite(cfg_plain)
+    except ValueError as err:
+        raise EvaluationError(str(err)) from None
     seed = cfg_plain.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
         raise EvaluationError(f"seed={seed!r} must be an integer in [0, 2^31) (episode j is seeded seed + j)")

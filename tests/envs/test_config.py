@@ -4,6 +4,7 @@ naming the value and what is allowed; the configs come from the installed packag
 from __future__ import annotations
 
 import copy
+import math
 import os
 import subprocess
 import sys
@@ -11,6 +12,7 @@ import sys
 import pytest
 import yaml
 
+from _config_leaves import FINITE, number_leaves, with_leaf
 from sparsevis.config import config_dir
 from sparsevis.envs import batched, factory
 from sparsevis.envs.factory import default_env_config, make_env
@@ -97,6 +99,41 @@ def test_typo_in_a_terrain_block(no_build, env_cfg):
 
 def test_unknown_make_env_keyword(no_build):
     fails(["'num_env'", "num_envs", "terrain", "n_rays"], num_env=4)
+
+
+# Issue 15's env rows and make_env's shortcut: each was accepted and ended in NaN rewards or
+# diverged physics. One rule refuses them (sparsevis.config.check_finite).
+@pytest.mark.parametrize("kwargs, key", [
+    ({"vx": math.nan}, "env.task.vx=nan"),  # make_env(vx=float("nan"))
+    ({"vx": [0.0, math.inf]}, "env.task.vx[1]=inf"),
+    ({"episode_length_s": math.inf}, "env.episode_length_s=inf"),
+])
+def test_a_non_finite_make_env_keyword_is_refused(no_build, kwargs, key):
+    assert fails([], **kwargs) == f"{key} {FINITE}"
+
+
+@pytest.mark.parametrize("path, value", [("reward.c_v", math.nan), ("robot.kp", math.inf),
+                                         ("episode_length_s", math.inf)])
+def test_a_non_finite_env_config_value_is_refused(no_build, env_cfg, path, value):
+    assert fails([], edited(env_cfg, path, value)) == f"env.{path}={value!r} {FINITE}"
+
+
+@pytest.mark.parametrize("bad", [math.inf, math.nan], ids=["inf", "nan"])
+def test_every_number_of_the_env_config_refuses_inf_and_nan(no_build, env_cfg, bad):
+    paths = list(number_leaves(env_cfg))
+    assert {"physics_dt", "robot.kp", "sensor.position[2]", "terrain.ramp.slope_deg[1]"} <= set(paths)
+    for path in paths:
+        assert fails([], with_leaf(env_cfg, path, bad)) == f"env.{path}={bad!r} {FINITE}"
+
+
+def test_the_finite_rule_checks_only_numbers_and_exempts_only_listed_keys():
+    from sparsevis.config import NON_FINITE_ALLOWED, check_finite
+
+    assert NON_FINITE_ALLOWED == frozenset()  # no key of conf/ takes inf or nan today
+    check_finite({"a": None, "b": "inf", "c": True, "d": [1, 2.5], "e": {"f": -3}})
+    check_finite({"a": {"b": [0.0, math.inf]}}, allowed={"a.b"})  # list indices: the key's
+    with pytest.raises(ValueError, match=r"^x\.a\.c=nan must be a finite number"):
+        check_finite({"a": {"b": math.inf, "c": math.nan}}, "x", allowed={"x.a.b"})
 
 
 @pytest.mark.parametrize("path, value, parts", [

@@ -145,6 +145,19 @@ def test_incompatible_checkpoint_is_a_clear_error_before_simulation(evaluate_wit
     assert not (tmp_path / "o").exists()
 
 
+# Issue 15's env rows, and the evaluation's own numbers: one rule (sparsevis.config.check_finite)
+# refuses an inf or nan anywhere in the evaluation config, before the checkpoint is loaded.
+@pytest.mark.parametrize("policy", ["policy=scripted", "checkpoint=anymal_b_delta"])
+@pytest.mark.parametrize("override", ["env.reward.c_v=nan", "env.robot.kp=inf", "env.episode_length_s=inf",
+                                      "episode_length_s=inf", "vx=nan", "scenario.vx=nan", "skip_s=inf"])
+def test_a_non_finite_value_is_refused_naming_key_value_and_what_is_allowed(evaluate_with, no_simulation,
+                                                                             tmp_path, policy, override):
+    with pytest.raises(EvaluationError) as err:
+        evaluate_with(policy, "scenario=stairs_v06", override, out=tmp_path / "o")
+    assert str(err.value) == f"{override} must be a finite number (no config key takes inf or nan)"
+    assert not (tmp_path / "o").exists()
+
+
 def test_a_policy_file_is_evaluated_deterministically(evaluate_with, tmp_path):
     from sparsevis.config import to_container
     from sparsevis.envs.batched import N_ACTIONS

@@ -7,6 +7,7 @@ patched to fail); two subprocesses cover the real command line.
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -16,6 +17,7 @@ import pytest
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
+from _config_leaves import FINITE, number_leaves, with_leaf
 from _train_util import FRAMES_PER_ITER, read_log, tiny_cfg
 from sparsevis.config import compose, to_container
 from sparsevis.train import LOG_COLUMNS, check_config, train
@@ -85,6 +87,36 @@ def test_bad_values_are_refused_before_any_env_is_built(override, match, tmp_pat
     with pytest.raises(ValueError, match=match):
         train(cfg, tmp_path / "run")
     assert not (tmp_path / "run").exists()  # nothing written either
+
+
+# Issue 15's list: each was accepted and ended in NaN losses, a run that never stops, diverged
+# physics with exit 0, or NaN rewards. One rule refuses them (sparsevis.config.check_finite).
+@pytest.mark.parametrize("override", ["algo.lr=inf", "algo.entropy_coeff=nan", "env.reward.c_v=nan",
+                                      "env.robot.kp=inf", "max_hours=nan", "env.episode_length_s=inf"])
+def test_a_non_finite_value_is_refused_naming_key_value_and_what_is_allowed(override, tmp_path, no_env):
+    message = f"{override} {FINITE}"
+    cfg = tiny_cfg(override)
+    with pytest.raises(ValueError) as err:
+        check_config(cfg)
+    assert str(err.value) == message
+    with pytest.raises(ValueError) as err:
+        train(cfg, tmp_path / "run")
+    assert str(err.value) == message
+    assert not (tmp_path / "run").exists()  # nothing written either
+
+
+@pytest.mark.parametrize("bad", [math.inf, -math.inf, math.nan], ids=["inf", "-inf", "nan"])
+def test_every_number_of_the_training_config_refuses_inf_and_nan(bad, no_env):
+    """Any int or float of the composed config (env, transforms, algo, policy, curriculum,
+    the run's own keys), set to inf or nan, is refused by check_config naming it."""
+    cfg = tiny_cfg()
+    paths = list(number_leaves(cfg))
+    assert {"algo.lr", "env.robot.kp", "env.terrain.step.height[0]", "curriculum.min_policy_noise",
+            "transforms.clip.high", "checkpoint_every"} <= set(paths)
+    for path in paths:
+        with pytest.raises(ValueError) as err:
+            check_config(with_leaf(cfg, path, bad))
+        assert str(err.value) == f"{path}={bad!r} {FINITE}"
 
 
 def test_an_unknown_stage_is_refused_naming_it(tmp_path, no_env):
