@@ -66,9 +66,9 @@ from sparsevis.envs.terrain import TERRAIN_KINDS, TRAINING_TERRAINS
 from sparsevis.envs.terrain_levels import levels_checkpoint, levels_from_checkpoint, levels_slice
 from sparsevis.checkpoint import load_checked, remove_stale_temporaries, save_checked, with_checksum
 from sparsevis.interrupt import StopRequest, ignore_interrupts
-from sparsevis.provenance import git_commit
 from sparsevis.policy import (action_std_parameter, build_actor_critic, env_observation_dims,
                               load_policy, policy_noise, policy_payload)
+from sparsevis.provenance import git_commit
 from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, ignored_in_training, resume_conflicts
 from sparsevis.seeding import rng_state, seed_everything, seeded_call, set_rng_state, worker_seed
 from sparsevis.transforms import sensor_pipeline

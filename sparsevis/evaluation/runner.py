@@ -42,7 +42,6 @@ from omegaconf import OmegaConf
 from sparsevis.config import check_finite, to_container
 from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
-from sparsevis.provenance import git_commit
 from sparsevis.evaluation.scenarios import (
     SCENARIO_KEYS,
     EvaluationError,
@@ -51,6 +50,7 @@ from sparsevis.evaluation.scenarios import (
     single_study,
     transforms_config,
 )
+from sparsevis.provenance import git_commit
 
 __all__ = ["compose_evaluate", "resolve_study", "resolve_policy", "default_out", "check_out", "evaluate",
            "policy_name_of", "MANIFEST"]
