@@ -42,7 +42,6 @@ import functools
 import math
 import os
 import random
-import subprocess
 import time
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -60,22 +59,22 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from sparsevis.band_log import BAND_COLUMNS, success_by_band
-from sparsevis.config import to_container
+from sparsevis.config import check_finite, to_container
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, make_env, validate_env_config
-from sparsevis.envs.terrain import TERRAIN_KINDS
+from sparsevis.envs.terrain import TERRAIN_KINDS, TRAINING_TERRAINS
 from sparsevis.envs.terrain_levels import levels_checkpoint, levels_from_checkpoint, levels_slice
 from sparsevis.checkpoint import load_checked, remove_stale_temporaries, save_checked, with_checksum
 from sparsevis.interrupt import StopRequest, ignore_interrupts
 from sparsevis.policy import (action_std_parameter, build_actor_critic, env_observation_dims,
                               load_policy, policy_noise, policy_payload)
+from sparsevis.provenance import git_commit
 from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, ignored_in_training, resume_conflicts
 from sparsevis.seeding import rng_state, seed_everything, seeded_call, set_rng_state, worker_seed
 from sparsevis.transforms import sensor_pipeline
 
-#: Terrains of the training curriculum; the log splits falls by them (an obstacle's falls
-#: are otherwise lost in the flat-ground majority).
-TRAINING_TERRAINS = ("flat", "step", "ramp", "stairs")
+# The log splits falls by the training terrains (an obstacle's falls are otherwise lost in
+# the flat-ground majority).
 LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return", "episode_length",
                "falls_per_1k_steps", "success_rate", "policy_loss", "value_loss", "entropy_loss",
                "policy_noise", "fps", "real_time_factor", "collect_s", "update_s", "wall_time_s",
@@ -96,6 +95,7 @@ if not OmegaConf.has_resolver("sv_run_dir"):
 # --------------------------------------------------------------------------------------
 def check_config(cfg: Mapping) -> Curriculum:
     """Validate every group; return the curriculum positioned at its first stage."""
+    check_finite(cfg)  # inf/nan anywhere (algo.lr=inf, max_hours=nan, ...), before any other rule
     validate_env_config(cfg["env"], default_env_config())
     ignored = ignored_in_training(cfg, default_env_config())
     if ignored:
@@ -338,14 +338,6 @@ def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
 # --------------------------------------------------------------------------------------
 # run directory, checkpoints, logs
 # --------------------------------------------------------------------------------------
-def git_commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                              cwd=Path(__file__).parent, timeout=5).stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
 class CSVLog:
     """Appends one row per iteration to ``train_log.csv`` (kept across resumes)."""
 

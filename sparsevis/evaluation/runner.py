@@ -32,7 +32,6 @@ Output layout (``out``)::
 from __future__ import annotations
 
 import os
-import subprocess
 import time
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
@@ -40,7 +39,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 from omegaconf import OmegaConf
 
-from sparsevis.config import to_container
+from sparsevis.config import check_finite, to_container
 from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
 from sparsevis.evaluation.scenarios import (
@@ -51,6 +50,7 @@ from sparsevis.evaluation.scenarios import (
     single_study,
     transforms_config,
 )
+from sparsevis.provenance import git_commit
 
 __all__ = ["compose_evaluate", "resolve_study", "resolve_policy", "default_out", "check_out", "evaluate",
            "policy_name_of", "MANIFEST"]
@@ -249,14 +249,6 @@ def check_out(out: str, overwrite: bool) -> None:
                     os.rmdir(full)
 
 
-def _git_commit() -> str | None:
-    try:
-        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                              cwd=os.path.dirname(__file__), timeout=5).stdout.strip() or None
-    except Exception:  # noqa: BLE001 - provenance only
-        return None
-
-
 def _validate_configs(study: Study, env_base: Mapping, transforms_base, transforms_overrides,
                       batch_envs: int) -> dict[str, tuple[dict, dict]]:
     from sparsevis.envs import validate_env_config
@@ -306,6 +298,10 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
     from sparsevis.evaluation.video import write_mp4
 
     cfg_plain = _plain(cfg)
+    try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...
+        check_finite(cfg_plain)
+    except ValueError as err:
+        raise EvaluationError(str(err)) from None
     seed = cfg_plain.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
         raise EvaluationError(f"seed={seed!r} must be an integer in [0, 2^31) (episode j is seeded seed + j)")
@@ -445,7 +441,7 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
         "scenarios": [s.as_dict() for s in study.scenarios],
         "seed": seed,
         "overrides": list(overrides),
-        "commit": _git_commit(),
+        "commit": git_commit(),
         "wall_time_s": time.time() - t_start,
         "files": files + ["summary.json", MANIFEST],
     }
