@@ -70,6 +70,6 @@ def bench_physics(iterations: int = 1, repeats: int = 3, overrides: Sequence[str
         dq = np.abs(ends[name][:, :nq] - ref_end[:, :nq]).max(axis=1)
         dv = np.abs(ends[name][:, nq:] - ref_end[:, nq:]).max(axis=1)
         table.row(name, np.median(seconds[name]) * per,
-                  rate=f"{np.median(seconds[name]) / ref:.2f}x time; |dqpos| {np.median(dq):.1e} / "
-                       f"{np.percentile(dq, 99):.1e}; |dqvel| {np.median(dv):.1e} / {np.percentile(dv, 99):.1e}")
+                  rate=f"{np.median(seconds[name]) / ref:.2f}x time; max dqpos {np.median(dq):.1e} (p99 "
+                       f"{np.percentile(dq, 99):.1e}), max dqvel {np.median(dv):.1e} (p99 {np.percentile(dv, 99):.1e})")
     return table
