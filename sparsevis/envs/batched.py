@@ -17,9 +17,11 @@ Fast path: ``_step`` replays ``composer.Environment.step`` for this task -- the 
 ``before_step``, the physics sub-steps in dm_control's order (``mj_step2``, ``mj_step``,
 ``mj_step1``, so derived quantities match the new state), the same warning check as
 ``Physics.check_invalid_state``, ``after_step``, reward, discount, termination and time
-limit, with the Task's quantities measured for all robots in one vectorised
-``task.measure_tasks`` call (the same code a single Task runs on a list of one) -- but skips composer's observation buffers and per-sub-step hook dispatch, which cost
-more than the physics here. It is exact because the Task and the robot define no sub-step
+limit -- for all robots at once: the Task's quantities in one ``task.measure_tasks`` call
+(the code a single Task runs on a list of one), ``after_step``'s bookkeeping through
+``Task.record_step``, the reward through ``task.step_reward`` and the fans through
+``task.cast_rays``, the functions the Task's own hooks call. It skips composer's observation
+buffers and per-sub-step hook dispatch, which cost more than the physics here. It is exact because the Task and the robot define no sub-step
 hooks (checked at construction) and the observables are read once per control step;
 ``tests/envs/test_batched.py`` pins it equal to ``composer.Environment.step``. Resets run
 the Task's ``initialize_episode`` between ``mj_resetData`` and ``Physics.after_reset`` as

@@ -258,7 +258,6 @@ class LocomotionTask(composer.Task):
         self._level = -1
         self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
         self._cache_key = None
-        self._cache_trusted = False
         self._episode = 0
         self._state: dict = {}
         self._cos_max_tilt = math.cos(self._termination["max_tilt"])
@@ -474,18 +473,12 @@ class LocomotionTask(composer.Task):
 
     def _measure(self, physics) -> dict:
         """Every quantity of a control step, computed once per physics state."""
-        if not self._cache_trusted:
-            key = self._cache_key_now()
-            # A batch measurement carries no key (its callers trust it): re-measure once here.
-            if self._cache_key is _MEASURED_IN_BATCH or key != self._cache_key:
-                measure_tasks([self])
-                self._cache_key = key
+        key = self._cache_key_now()
+        # A batch measurement carries no key (its caller used it at once): re-measure once here.
+        if self._cache_key is _MEASURED_IN_BATCH or key != self._cache_key:
+            measure_tasks([self])
+            self._cache_key = key
         return self._state
-
-    def trust_cache(self, trusted: bool) -> None:
-        """While trusted, ``_measure`` skips validating its cache against the physics state:
-        for a caller that has just measured the state and changes nothing until it untrusts."""
-        self._cache_trusted = trusted
 
     def fall_causes(self) -> tuple[str, ...]:
         """Which fall tests the current state fails, for diagnosis (empty when none does):
