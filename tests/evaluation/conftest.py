@@ -12,9 +12,7 @@ import pytest  # noqa: E402
 
 from sparsevis.evaluation.runner import compose_evaluate  # noqa: E402
 
-# Few, short episodes: the harness, not the policy, is under test.
-SMALL = ["repetitions=3", "episode_length_s=1.5", "plot_opts.width=640", "plot_opts.height=480",
-         "plot_opts.dpi=80"]
+from evaluation_helpers import SMALL  # noqa: E402,F401
 
 
 @pytest.fixture

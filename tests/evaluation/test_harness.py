@@ -11,7 +11,7 @@ import matplotlib.image as mpimg
 import pytest
 import torch
 
-from conftest import SMALL
+from evaluation_helpers import SMALL
 from sparsevis.evaluation import tables
 from sparsevis.evaluation.scenarios import EvaluationError
 

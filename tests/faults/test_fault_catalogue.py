@@ -127,12 +127,13 @@ def test_an_interrupt_at_any_phase_stops_after_the_iteration_with_a_checkpoint(p
     with no frame lost. (checkpoint_every=100: no periodic checkpoint helps.)"""
     install, done, every = PHASES[phase]
     run_dir = tmp_path / "run"
+    before = signal.getsignal(sig)  # whatever the process had (an earlier test's library may set one)
     with pytest.MonkeyPatch.context() as mp:
         install(mp, sig)
         counters = train(tiny_cfg(f"checkpoint_every={every}", f"total_frames={10 * FRAMES_PER_ITER}"), run_dir)
     assert counters["stopped_by"] == sig.name
     assert counters["iteration"] == done
-    assert signal.getsignal(sig) in (signal.default_int_handler, signal.SIG_DFL)  # handlers restored
+    assert signal.getsignal(sig) is before  # the handler train() found is restored
     ckpt = load_ckpt(run_dir / "checkpoints" / "last.pt")
     assert ckpt["counters"]["iteration"] == done and ckpt["counters"]["frames"] == done * FRAMES_PER_ITER
     assert _iterations(run_dir) == list(range(1, done + 1))
