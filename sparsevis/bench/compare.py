@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import csv
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -41,9 +40,9 @@ def package_overlay(tree: Path, into: Path) -> Path:
 
 def train_fps(tree: Path, frames: int, overrides: Sequence[str], workdir: Path) -> float:
     """Loop frames/s of one ``python -m sparsevis.train`` run of ``tree`` (first iteration left out)."""
-    run_dir = Path(tempfile.mkdtemp(prefix="run-", dir=workdir))
-    shutil.rmtree(run_dir)
-    overlay = package_overlay(tree, Path(tempfile.mkdtemp(prefix="pkg-", dir=workdir)))
+    scratch = Path(tempfile.mkdtemp(prefix="train-", dir=workdir))
+    run_dir = scratch / "run"  # train refuses an existing run directory: let it make this one
+    overlay = package_overlay(tree, scratch / "pkg")
     env = {**os.environ, "PYTHONPATH": str(overlay), "MUJOCO_GL": "disable"}
     cmd = [sys.executable, "-m", "sparsevis.train", f"run_dir={run_dir}", f"total_frames={frames}",
            "progress=false", *overrides]

@@ -157,7 +157,7 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> tuple[dict, np.ndarray]:
     batch["fallen"], batch["terms"] = fallen, terms
     for i, t in enumerate(tasks):
         t._state, t._terms, t._proprio_vec = StateRow(batch, i), terms[i], proprio[i]
-        t._cache_key = _MEASURED_IN_BATCH  # keyed on the state at its first untrusted use
+        t._cache_key = _MEASURED_IN_BATCH  # a later _measure re-keys it on the state it finds
     return batch, proprio
 
 
