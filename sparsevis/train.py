@@ -82,8 +82,9 @@ LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return",
                *(f"falls_per_1k_steps_{k}" for k in TRAINING_TERRAINS),
                *(f"terrain_level_{k}" for k in TRAINING_TERRAINS if k != "flat"),
                # added later (appended: older logs are rewritten under this header on resume)
-               "reward_collision", *BAND_COLUMNS)
-REWARD_LOG_TERMS = ("torque", "joint_velocity", "orientation", "velocity", "heading", "collision")
+               "reward_collision", *BAND_COLUMNS, "reward_feet_air_time")
+REWARD_LOG_TERMS = ("torque", "joint_velocity", "orientation", "velocity", "heading", "collision",
+                    "feet_air_time")
 
 if not OmegaConf.has_resolver("sv_run_dir"):
     # hydra.run.dir: the run to resume if given, else run_dir.

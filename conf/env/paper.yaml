@@ -54,6 +54,12 @@ reward:
   # conf/contacts/legged_gym.yaml sets legged_gym's choice (+contacts=legged_gym).
   c_collision: 0.0
   collision_bodies: []
+  # Not in the paper: legged_gym's `feet_air_time` term, c_feet_air_time (t_air - threshold)
+  # per foot at touchdown, for commands above min_command (m/s); 0 leaves the paper's reward.
+  # conf/feet_air_time/legged_gym.yaml sets legged_gym's choice (+feet_air_time=legged_gym).
+  c_feet_air_time: 0.0
+  feet_air_time_threshold: 0.5   # s
+  feet_air_time_min_command: 0.1 # m/s
 
 # A fall ends the episode with discount 0.
 termination:

@@ -10,6 +10,7 @@ from typing import Any, Mapping
 from omegaconf import DictConfig
 
 from sparsevis.config import check_finite, check_keys, compose, to_container
+from sparsevis.envs.rewards import OPT_IN_REWARD_DEFAULTS
 from sparsevis.envs.runaway import DEFAULT_RUNAWAY, validate_runaway
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, validate_terrain_config
@@ -40,7 +41,8 @@ def default_env_config() -> dict:
 #: Env keys added after policies and runs were first saved, with the value that reproduces
 #: how those configs behaved; ``upgrade_env_config`` fills them into an older config.
 ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}, "terrain_levels": None,
-                                  "reward.c_collision": 0.0, "reward.collision_bodies": [],
+                                  **{f"reward.{k}": v for k, v in OPT_IN_REWARD_DEFAULTS.items()},
+                                  "reward.collision_bodies": [],
                                   "runaway": dict(DEFAULT_RUNAWAY)}
 
 
@@ -146,6 +148,13 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
     if c_collision != 0 and not collision_bodies:
         raise ValueError(f"env.reward.c_collision={c_collision!r} with no env.reward.collision_bodies "
                          "counts nothing; list the bodies (e.g. +contacts=legged_gym)")
+    if cfg["reward"]["c_feet_air_time"] < 0:
+        raise ValueError(f"env.reward.c_feet_air_time={cfg['reward']['c_feet_air_time']!r} must be >= 0 "
+                         "(a reward for swings longer than feet_air_time_threshold)")
+    _positive("reward.feet_air_time_threshold", cfg["reward"]["feet_air_time_threshold"])
+    if cfg["reward"]["feet_air_time_min_command"] < 0:
+        raise ValueError(f"env.reward.feet_air_time_min_command={cfg['reward']['feet_air_time_min_command']!r} "
+                         "must be >= 0 (m/s)")
     t = cfg["termination"]
     _positive("termination.min_base_height", t["min_base_height"])
     if not (_is_number(t["max_tilt"]) and 0 < t["max_tilt"] <= math.pi):

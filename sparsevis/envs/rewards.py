@@ -1,9 +1,10 @@
 """Reward terms of the paper (Eq. 2-6, Table I) as pure functions.
 
 Each term takes plain arrays (SI units: N m, rad/s, rad, m/s) and its coefficient, so it can
-be tested without a simulator.  ``collision`` is not the paper's (its coefficient is 0 by
-default): legged_gym's penalty on terrain contacts of the legs. ``REWARD_TERMS`` is the table the Task sums; the
-coefficients come from ``conf/env/*.yaml`` (``env.reward``).
+be tested without a simulator.  ``collision`` and ``feet_air_time`` are not the paper's (their
+coefficients are 0 by default): legged_gym's penalty on terrain contacts of the legs and its
+reward for long swings. ``REWARD_TERMS`` is the table the Task sums; the coefficients come
+from ``conf/env/*.yaml`` (``env.reward``).
 """
 
 from __future__ import annotations
@@ -85,6 +86,45 @@ def collision_reward(count, c_collision: float):
     return c_collision * np.asarray(count, dtype=np.float64)
 
 
+def feet_air_time_step(air_time, last_contact, contact, dt: float):
+    """One control step of legged_gym's swing clock (``_reward_feet_air_time``), per foot.
+
+    ``air_time`` (s) and ``last_contact`` are the clock before the step, ``contact`` whether
+    each foot touches the terrain after it, ``dt`` the control step (s).  A foot touches down
+    (``first_contact``) when it was in the air and touches now or touched a step ago (legged_gym
+    filters contacts over two steps, as a foot can bounce).  Returns ``(first_contact,
+    swing, air_time_next)``: ``swing`` is the air time including this step, the quantity a
+    touchdown is rewarded for, and the clock restarts at 0 on every (filtered) contact.
+    """
+    air_time, contact = np.asarray(air_time, dtype=np.float64), np.asarray(contact, dtype=bool)
+    filtered = contact | np.asarray(last_contact, dtype=bool)
+    first_contact = (air_time > 0.0) & filtered
+    swing = air_time + dt
+    return first_contact, swing, np.where(filtered, 0.0, swing)
+
+
+def feet_air_time_reward(swing, first_contact, v_ref, c_air: float, threshold: float,
+                         min_command: float):
+    """Not in the paper: legged_gym's ``feet_air_time`` term, ``c_air sum_f (t_air,f -
+    threshold)`` over the feet touching down this step, 0 for commands slower than
+    ``min_command`` (m/s): a swing longer than ``threshold`` (s) earns, a shorter one costs.
+
+    legged_gym's scale is 1 per second of extra swing at 50 Hz control, against a tracking
+    term of at most 1 per step, both times its dt (0.02 s). This is an event term, not a
+    per-step one: at our 100 Hz control the velocity term (Eq. 5) pays twice as many steps per
+    second, so ``c_air = 2`` keeps legged_gym's ratio of the two per second of walking."""
+    swing, first_contact = np.asarray(swing, dtype=np.float64), np.asarray(first_contact, dtype=bool)
+    moving = np.linalg.norm(np.asarray(v_ref, dtype=np.float64), axis=-1) > min_command
+    return c_air * np.where(first_contact, swing - threshold, 0.0).sum(axis=-1) * moving
+
+
+#: The coefficients of the terms that are not the paper's, at values that switch them off
+#: (``feet_air_time``'s threshold and command floor are legged_gym's); a config saved before a
+#: term existed gets these.
+OPT_IN_REWARD_DEFAULTS = {"c_collision": 0.0, "c_feet_air_time": 0.0, "feet_air_time_threshold": 0.5,
+                          "feet_air_time_min_command": 0.1}
+
+
 # name -> term(step quantities, reward coefficients); the Task sums them all.
 REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, float]], np.ndarray]] = {
     "torque": lambda s, c: torque_reward(s["torque"], c["c_tau"]),
@@ -93,4 +133,7 @@ REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, floa
     "velocity": lambda s, c: velocity_reward(s["v_ref"], s["v_heading"], c["c_v"], c["v_ref_min"]),
     "heading": lambda s, c: heading_reward(s["yaw_error"], c["c_psi"], c["psi_clip"]),
     "collision": lambda s, c: collision_reward(s["collision_count"], c["c_collision"]),
+    "feet_air_time": lambda s, c: feet_air_time_reward(s["swing"], s["first_contact"], s["v_ref"],
+                                                       c["c_feet_air_time"], c["feet_air_time_threshold"],
+                                                       c["feet_air_time_min_command"]),
 }

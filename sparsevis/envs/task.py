@@ -24,7 +24,10 @@ Reward: the sum of the terms of ``rewards.REWARD_TERMS`` with the coefficients o
 ``env.reward``, plus ``fall_penalty`` on the step that ends in a fall.  The ``collision``
 term (not in the paper; 0 unless ``c_collision`` is set) counts the bodies of
 ``reward.collision_bodies`` touching the terrain, their foot spheres excluded (legged_gym's
-``penalize_contacts_on``).
+``penalize_contacts_on``).  The ``feet_air_time`` term (not in the paper; 0 unless
+``c_feet_air_time`` is set) pays each foot's swing time at touchdown against a threshold
+(legged_gym's); its per-foot clock is the one piece of reward state a Task carries between
+steps, advanced by ``record_step`` (``measure_tasks`` only reads it).
 
 Termination (a fall, discount 0 so that returns do not bootstrap through it): a contact
 between the terrain and any robot body listed in ``termination.contact_bodies`` (base, hips,
@@ -141,6 +144,12 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> tuple[dict, np.ndarray]:
         "w_body": w_body, "q": qpos[:, t0._joint_qpos], "qvel": qvel[:, t0._joint_qvel], "torque": torque,
         "collision_count": np.array([t._penalised_contact_count() for t in tasks], dtype=np.float64),
     }
+    # The swing clock as it would be after this step; record_step keeps it (measuring twice is free).
+    contact = np.stack([t._foot_contacts() for t in tasks])
+    batch["foot_contact"] = contact
+    batch["first_contact"], batch["swing"], batch["air_time_next"] = rewards.feet_air_time_step(
+        np.stack([t._air_time for t in tasks]), np.stack([t._last_foot_contact for t in tasks]),
+        contact, t0._control_dt)
     coeffs = t0._reward_cfg
     terms = np.stack([fn(batch, coeffs) for fn in rewards.REWARD_TERMS.values()], axis=-1)
     proprio = np.concatenate([
@@ -204,7 +213,8 @@ class LocomotionTask(composer.Task):
         self._terrain_cfg = terrain_cfg
         self._reward_cfg = dict(reward_cfg)
         self._fall_penalty = float(self._reward_cfg.pop("fall_penalty", 0.0))
-        self._reward_cfg.setdefault("c_collision", 0.0)
+        for key, value in rewards.OPT_IN_REWARD_DEFAULTS.items():  # configs saved before these terms
+            self._reward_cfg.setdefault(key, value)
         collision_names = list(self._reward_cfg.pop("collision_bodies", ()))
         self._termination = dict(termination_cfg)
         self._sampler = task_sampler
@@ -237,6 +247,11 @@ class LocomotionTask(composer.Task):
         # The foot spheres hang off the shanks: their contacts are steps, not collisions.
         self._foot_geoms = [g for g in robot.mjcf_model.find_all("geom")
                             if g.dclass is not None and g.dclass.dclass == "foot"]
+        self._control_dt = float(control_dt)
+        # Feet are only looked at when the swing term counts (the paper's reward never does).
+        self._track_feet = self._reward_cfg.get("c_feet_air_time", 0.0) != 0.0
+        self._air_time = np.zeros(len(self._foot_geoms))
+        self._last_foot_contact = np.zeros(len(self._foot_geoms), dtype=bool)
         n_sub = int(round(control_dt / physics_dt))
         self._task_observables = {
             "proprio": observable.Generic(self._proprio, update_interval=n_sub),
@@ -293,8 +308,12 @@ class LocomotionTask(composer.Task):
         if self._penalised_bodies:
             penalised_body[physics.bind(self._penalised_bodies).element_id] = True
         self._is_penalised = penalised_body[model.geom_bodyid]
+        # geom -> its foot's slot in the swing clock (-1: not a foot)
+        self._foot_slot = np.full(model.ngeom, -1)
         if self._foot_geoms:
-            self._is_penalised[physics.bind(self._foot_geoms).element_id] = False
+            foot_ids = physics.bind(self._foot_geoms).element_id
+            self._is_penalised[foot_ids] = False
+            self._foot_slot[foot_ids] = np.arange(len(foot_ids))
         self._geom_body = np.asarray(model.geom_bodyid)
         self._any_penalised = bool(self._is_penalised.any())
         fj = physics.bind(self._freejoint)
@@ -353,6 +372,8 @@ class LocomotionTask(composer.Task):
         self._reached_goal = False
         self._last_x = 0.0
         self._last_y = 0.0
+        self._air_time[:] = 0.0
+        self._last_foot_contact[:] = False
         self._cache_key = None
         self._episode += 1
         self.last_reward_terms = np.zeros(len(REWARD_TERM_NAMES))
@@ -377,7 +398,10 @@ class LocomotionTask(composer.Task):
 
     def record_step(self, fallen: bool, x: float, y: float) -> None:
         """What ``after_step`` keeps of a measured step (a fall, the base's x and y, the goal
-        line), for a caller that measured many tasks at once with ``measure_tasks``."""
+        line, the feet's swing clock), for a caller that measured many tasks at once with
+        ``measure_tasks``."""
+        self._air_time = np.array(self._state["air_time_next"])
+        self._last_foot_contact = np.array(self._state["foot_contact"])
         self._fallen = fallen
         self._last_x = x
         self._last_y = y
@@ -513,6 +537,20 @@ class LocomotionTask(composer.Task):
             return 0
         return rewards.penalised_contact_count(d.contact.geom[: d.ncon], self._is_terrain,
                                                self._is_penalised, self._geom_body)
+
+    def _foot_contacts(self) -> np.ndarray:
+        """Which feet (slots of ``_foot_slot``) touch the terrain now; all False when the swing
+        term is off."""
+        touching = np.zeros(len(self._foot_geoms), dtype=bool)
+        d = self._d
+        if not (self._track_feet and d.ncon):
+            return touching
+        geom = d.contact.geom[: d.ncon]
+        g0, g1 = geom[:, 0], geom[:, 1]
+        feet = np.concatenate([g1[self._is_terrain[g0]], g0[self._is_terrain[g1]]])
+        slots = self._foot_slot[feet]
+        touching[slots[slots >= 0]] = True
+        return touching
 
     def _is_below_min_height(self, pos) -> bool:
         min_height = self._termination["min_base_height"]

@@ -121,12 +121,21 @@ def test_a_new_terrain_per_episode_never_recompiles_the_model():
 # ------------------------------------------------------------------------ fast path
 
 
-def test_fast_path_equals_composer_environment_step(env_cfg):
+# legged_gym's opt-in terms, so the comparison covers the per-foot swing clock the Task carries
+OPT_IN_TERMS = {"c_collision": -1.0, "collision_bodies": ["LF_SHANK", "RF_SHANK", "LH_SHANK", "RH_SHANK"],
+                "c_feet_air_time": 2.0}
+
+
+@pytest.mark.parametrize("opt_in", [False, True], ids=["paper_reward", "opt_in_terms"])
+def test_fast_path_equals_composer_environment_step(env_cfg, opt_in):
     """Two identically seeded envs: one stepped by LocomotionEnv._step, the other's composer
     environment by composer.Environment.step (reset by composer's own reset too)."""
     cfg = _step_cfg(env_cfg)
-    fast = make_env(cfg, num_envs=1, seed=3, terrain="step")
-    ref = make_env(cfg, num_envs=1, seed=3, terrain="step")
+    if opt_in:
+        cfg["reward"] = {**cfg["reward"], **OPT_IN_TERMS}
+    fast = make_env(cfg, num_envs=1, seed=3, terrain="step", vx=0.5)
+    ref = make_env(cfg, num_envs=1, seed=3, terrain="step", vx=0.5)
+    seen = {name: False for name in REWARD_TERM_NAMES}
     try:
         td = fast.reset()
         cenv = ref.composer_envs[0]
@@ -147,6 +156,7 @@ def test_fast_path_equals_composer_environment_step(env_cfg):
             assert out["reward"].item() == pytest.approx(ts.reward, abs=1e-6, rel=1e-6), where
             terms = np.array([out["reward_terms", n].item() for n in REWARD_TERM_NAMES])
             assert terms == pytest.approx(cenv.task.last_reward_terms, abs=1e-6, rel=1e-6), where
+            seen.update({n: seen[n] or t != 0.0 for n, t in zip(REWARD_TERM_NAMES, terms)})
             pf, pr = fast.composer_envs[0].physics.data, cenv.physics.data
             assert np.asarray(pf.qpos) == pytest.approx(np.asarray(pr.qpos), abs=1e-9), where
             assert np.asarray(pf.qvel) == pytest.approx(np.asarray(pr.qvel), abs=1e-9), where
@@ -158,6 +168,7 @@ def test_fast_path_equals_composer_environment_step(env_cfg):
                 fell = ts.discount == 0.0
                 break
         assert fell and k > 40, "the sequence should end in a fall after the random phase"
+        assert all(seen.values()) == opt_in, seen  # with the opt-in terms, every term was exercised
     finally:
         fast.close(), ref.close()
 

@@ -49,10 +49,11 @@ def test_heading_term_clips_at_psi_clip():
     assert rewards.heading_reward(1.9 * math.pi, -5.0, 0.3) == pytest.approx(-0.5)
 
 
-def test_reward_table_names_the_five_terms_of_the_paper_and_the_opt_in_collision_term():
+def test_reward_table_names_the_five_terms_of_the_paper_and_the_opt_in_terms():
     state = dict(torque=np.full(12, 10.0), qvel=np.zeros(12), roll=0.0, pitch=0.0,
                  v_ref=np.array([0.5, 0.0]), v_heading=np.array([0.5, 0.0]), yaw_error=0.0,
-                 collision_count=2.0)
-    values = {k: f(state, {**PAPER, "c_collision": 0.0}) for k, f in rewards.REWARD_TERMS.items()}
-    assert set(values) == {"torque", "joint_velocity", "orientation", "velocity", "heading", "collision"}
-    assert sum(values.values()) == pytest.approx(1.0 - 0.12)  # collision off: the paper's sum
+                 collision_count=2.0, swing=np.full(4, 0.2), first_contact=np.ones(4, bool))
+    values = {k: f(state, {**PAPER, **rewards.OPT_IN_REWARD_DEFAULTS}) for k, f in rewards.REWARD_TERMS.items()}
+    assert set(values) == {"torque", "joint_velocity", "orientation", "velocity", "heading", "collision",
+                           "feet_air_time"}
+    assert sum(values.values()) == pytest.approx(1.0 - 0.12)  # the opt-in terms off: the paper's sum

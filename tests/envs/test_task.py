@@ -188,6 +188,7 @@ def test_reward_coefficients_are_table_i(env_cfg):
         assert env_cfg["reward"][key] == value
     assert env_cfg["reward"]["fall_penalty"] == 0.0  # the paper has none
     assert env_cfg["reward"]["c_collision"] == 0.0  # nor a contact cost (legged_gym's, opt-in)
+    assert env_cfg["reward"]["c_feet_air_time"] == 0.0  # nor a swing reward (legged_gym's, opt-in)
 
 
 @pytest.fixture(scope="module")
@@ -218,6 +219,7 @@ def _expected_terms(physics, draw, c) -> dict[str, float]:
         "velocity": 1 - c["c_v"] * float(np.sum(((v_ref - np.array(v_heading)) / scale) ** 2)),
         "heading": c["c_psi"] * min(abs(yaw_err / math.pi), c["psi_clip"]),
         "collision": 0.0,  # the paper's config penalises no contact (c_collision 0, no bodies)
+        "feet_air_time": 0.0,  # nor rewards a swing (c_feet_air_time 0)
     }
 
 
@@ -226,7 +228,8 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
     env2.reset()
     rng = np.random.default_rng(0)
     names = set(REWARD_TERM_NAMES)
-    assert names == {"torque", "joint_velocity", "orientation", "velocity", "heading", "collision"}
+    assert names == {"torque", "joint_velocity", "orientation", "velocity", "heading", "collision",
+                     "feet_air_time"}
     nonzero = {n: False for n in names}
     for _ in range(40):
         out = env2.step(actions(2, rng.uniform(-0.4, 0.4, (2, 12))))["next"]
@@ -244,6 +247,9 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                 "velocity": rewards.velocity_reward(s["v_ref"], s["v_heading"], c["c_v"], c["v_ref_min"]),
                 "heading": rewards.heading_reward(s["yaw_error"], c["c_psi"], c["psi_clip"]),
                 "collision": rewards.collision_reward(s["collision_count"], c["c_collision"]),
+                "feet_air_time": rewards.feet_air_time_reward(
+                    s["swing"], s["first_contact"], s["v_ref"], c["c_feet_air_time"],
+                    c["feet_air_time_threshold"], c["feet_air_time_min_command"]),
             }
             physical = _expected_terms(cenv.physics, cenv.task.draw, c)
             for n in names:
@@ -252,8 +258,9 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                 assert pure[n] == direct[n], n
                 assert pure[n] == pytest.approx(physical[n], rel=1e-9, abs=1e-12), n
                 nonzero[n] |= abs(got) > 1e-9
-    # every term of the paper was exercised (collision is off in its config: test_contacts.py)
-    assert all(v for n, v in nonzero.items() if n != "collision"), nonzero
+    # every term of the paper was exercised (the opt-in terms are off in its config:
+    # test_contacts.py, test_feet_air_time.py)
+    assert all(v for n, v in nonzero.items() if n not in ("collision", "feet_air_time")), nonzero
 
 
 def test_fall_penalty_is_added_on_the_falling_step_only(env_cfg):
