@@ -16,6 +16,7 @@ from torchrl.envs.utils import check_env_specs
 from envs_sim_helpers import actions
 from sparsevis.envs.factory import make_env
 from sparsevis.envs.task import REWARD_TERM_NAMES
+from sparsevis.envs.terrain import TERRAIN_KINDS
 from sparsevis.transforms import sensor_pipeline
 
 
@@ -169,6 +170,68 @@ def test_fast_path_equals_composer_environment_step(env_cfg, opt_in):
                 break
         assert fell and k > 40, "the sequence should end in a fall after the random phase"
         assert all(seen.values()) == opt_in, seen  # with the opt-in terms, every term was exercised
+    finally:
+        fast.close(), ref.close()
+
+
+LEVELS = {"rule": "legged_gym", "n_levels": 10, "max_init_level": 5,
+          "params": {"stairs": {"riser": [0.02, 0.20]}, "step": {"height": [0.02, 0.20]}}}
+CASES = [(kind, n, None) for kind in TERRAIN_KINDS for n in (1, 3)]
+CASES += [(kind, n, LEVELS) for kind in ("step", "stairs") for n in (1, 3)]
+
+
+@pytest.mark.parametrize("terrain, n, levels", CASES,
+                         ids=[f"{k}-{n}robots-{'levels' if lv else 'nolevels'}" for k, n, lv in CASES])
+def test_batched_env_equals_composer_over_episodes_robots_and_terrains(env_cfg, terrain, n, levels):
+    """``n`` robots of one batched env (auto-reset by ``step_and_maybe_reset``) against ``n``
+    composer environments of an identically seeded twin, each stepped by
+    ``composer.Environment.step`` (which resets itself after a last step): the same terrains,
+    state, observations, reward terms, success and done flags over at least two episodes per
+    robot (0.25 s time limits and random actions that fell some robots earlier)."""
+    cfg = _step_cfg(env_cfg)
+    cfg["reward"] = {**cfg["reward"], **OPT_IN_TERMS}
+    cfg["terrain_levels"] = copy.deepcopy(levels)
+    kw = dict(num_envs=n, seed=5, terrain=terrain, vx=0.5, episode_length_s=0.25)
+    fast, ref = make_env(cfg, **kw), make_env(cfg, **kw)
+    try:
+        td = fast.reset()
+        cenvs = ref.composer_envs
+        timesteps = [c.reset() for c in cenvs]
+        episodes = np.ones(n, dtype=int)
+        rng = np.random.default_rng(2)
+        for k in range(60):
+            for i, c in enumerate(cenvs):
+                where = f"step {k}, robot {i}"
+                assert fast.tasks[i].terrain == c.task.terrain and fast.tasks[i].draw == c.task.draw, where
+                assert fast.tasks[i].terrain_level == c.task.terrain_level, where
+                assert td["proprio"][i].numpy() == pytest.approx(timesteps[i].observation["proprio"], abs=1e-6), where
+                assert td["rays"][i].numpy() == pytest.approx(timesteps[i].observation["rays"], abs=1e-6), where
+            a = rng.uniform(-1.5, 1.5, (n, 12)).astype(np.float32)
+            td["action"] = torch.as_tensor(a)
+            out, td = fast.step_and_maybe_reset(td)
+            nxt = out["next"]
+            for i, c in enumerate(cenvs):
+                ts = c.step(a[i].astype(np.float64))
+                where = f"step {k}, robot {i}"
+                pf, pr = fast.composer_envs[i].physics.data, c.physics.data
+                if not ts.last():  # after a last step the fast env has already reset robot i
+                    assert np.asarray(pf.qpos) == pytest.approx(np.asarray(pr.qpos), abs=1e-9), where
+                    assert np.asarray(pf.qvel) == pytest.approx(np.asarray(pr.qvel), abs=1e-9), where
+                assert nxt["proprio"][i].numpy() == pytest.approx(ts.observation["proprio"], abs=1e-6), where
+                assert nxt["rays"][i].numpy() == pytest.approx(ts.observation["rays"], abs=1e-6), where
+                assert nxt["reward"][i].item() == pytest.approx(ts.reward, abs=1e-6, rel=1e-6), where
+                terms = np.array([nxt["reward_terms", name][i].item() for name in REWARD_TERM_NAMES])
+                assert terms == pytest.approx(c.task.last_reward_terms, abs=1e-6, rel=1e-6), where
+                assert nxt["success"][i].item() == c.task.success, where
+                assert nxt["done"][i].item() == ts.last(), where
+                assert nxt["terminated"][i].item() == (ts.last() and ts.discount == 0.0), where
+                if ts.last():
+                    episodes[i] += 1
+                    timesteps[i] = c.step(np.zeros(12))  # composer's own reset (the step after a last)
+                    assert timesteps[i].first(), where
+                else:
+                    timesteps[i] = ts
+        assert (episodes >= 3).all(), episodes  # every robot started at least two more episodes
     finally:
         fast.close(), ref.close()
 
