@@ -6,6 +6,9 @@ policy noise), Gaussian actions. Inputs are the concatenation of ``obs_keys`` --
 perceptual policy reads ``("proprio", "rays")``, the blind baseline ``("proprio",)`` -- after
 a running mean/std normaliser that lives inside the networks, so one set of statistics is
 shared by every collector worker (it travels with the weights) and is saved with them.
+``critic_obs_keys`` (not the paper's; default: ``obs_keys``) gives the value function inputs
+the policy does not read, e.g. the env's ``privileged`` terrain features (an asymmetric
+critic): they follow ``obs_keys`` and have a normaliser of their own.
 
 A *policy file* is what ``save_checked(policy_payload(...))`` writes and ``load_policy`` reads: the network
 weights (normaliser included), the policy config, the env and sensor-pipeline configs it
@@ -74,35 +77,60 @@ def mlp(in_dim: int, hidden: Sequence[int], out_dim: int, out_gain: float) -> nn
 
 
 class NormalisedMLP(nn.Module):
-    """Concatenate inputs -> shared normaliser -> MLP."""
+    """Concatenate inputs -> shared normaliser -> MLP.
+
+    With ``extra_norm``, the inputs after the first ``n_shared`` are the critic's own (inputs
+    the policy does not read) and are normalised by ``extra_norm`` instead."""
 
     def __init__(self, norm: RunningObsNorm, in_dim: int, hidden: Sequence[int], out_dim: int,
-                 out_gain: float):
+                 out_gain: float, extra_norm: RunningObsNorm | None = None, n_shared: int = 0):
         super().__init__()
         self.norm = norm
+        if extra_norm is not None:  # registered only when used: the paper's state dicts stay as they were
+            self.extra_norm = extra_norm
+        self.n_shared = n_shared
         self.net = mlp(in_dim, hidden, out_dim, out_gain)
 
     def forward(self, *obs: torch.Tensor) -> torch.Tensor:
-        return self.net(self.norm(torch.cat(obs, dim=-1)))
+        if not hasattr(self, "extra_norm"):
+            return self.net(self.norm(torch.cat(obs, dim=-1)))
+        shared, extra = obs[: self.n_shared], obs[self.n_shared:]
+        return self.net(torch.cat([self.norm(torch.cat(shared, dim=-1)),
+                                   self.extra_norm(torch.cat(extra, dim=-1))], dim=-1))
 
 
 def env_observation_dims(env_cfg: Mapping) -> dict[str, int]:
     """Width of each observation the env emits (``proprio``, ``rays``) for an env config."""
+    from sparsevis.envs.privileged import PRIVILEGED_DIM
     from sparsevis.envs.task import PROPRIO_DIM
 
-    return {"proprio": PROPRIO_DIM, "rays": int(env_cfg["sensor"]["n_rays"])}
+    dims = {"proprio": PROPRIO_DIM, "rays": int(env_cfg["sensor"]["n_rays"])}
+    if env_cfg.get("privileged_obs", False):
+        dims["privileged"] = PRIVILEGED_DIM
+    return dims
+
+
+def critic_obs_keys(policy_cfg: Mapping) -> list[str]:
+    """The value function's inputs: ``policy.critic_obs_keys``, or the policy's ``obs_keys``."""
+    return list(policy_cfg.get("critic_obs_keys") or policy_cfg["obs_keys"])
 
 
 def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actions: int):
     """(actor, critic, normaliser) from ``conf/policy``.
 
-    ``policy_cfg`` keys: ``obs_keys``, ``hidden``, ``init_std``, ``min_std``.
+    ``policy_cfg`` keys: ``obs_keys``, ``hidden``, ``init_std``, ``min_std``, and optionally
+    ``critic_obs_keys``.
     """
-    keys = list(policy_cfg["obs_keys"])
-    missing = [k for k in keys if k not in obs_dims]
-    if missing:
-        raise ValueError(f"policy.obs_keys={keys} names {missing}, not among the env's "
-                         f"observations {sorted(obs_dims)}")
+    keys, value_keys = list(policy_cfg["obs_keys"]), critic_obs_keys(policy_cfg)
+    for name, names in (("obs_keys", keys), ("critic_obs_keys", value_keys)):
+        missing = [k for k in names if k not in obs_dims]
+        if missing:
+            hint = " (privileged needs env.privileged_obs=true: +critic=privileged)" if "privileged" in missing else ""
+            raise ValueError(f"policy.{name}={names} names {missing}, not among the env's "
+                             f"observations {sorted(obs_dims)}{hint}")
+    if value_keys[: len(keys)] != keys or len(set(value_keys)) != len(value_keys):
+        raise ValueError(f"policy.critic_obs_keys={value_keys} must start with policy.obs_keys={keys} "
+                         "(the inputs the two networks share) and name each key once")
     in_dim = sum(obs_dims[k] for k in keys)
     hidden = list(policy_cfg["hidden"])
     min_std, init_std = float(policy_cfg["min_std"]), float(policy_cfg["init_std"])
@@ -121,8 +149,37 @@ def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actio
         TensorDictSequential(loc_net, scale), in_keys=["loc", "scale"],
         distribution_class=IndependentNormal, return_log_prob=True,
     )
-    critic = ValueOperator(NormalisedMLP(norm, in_dim, hidden, 1, 1.0), in_keys=keys)
+    extra = value_keys[len(keys):]
+    extra_dim = sum(obs_dims[k] for k in extra)
+    critic = ValueOperator(NormalisedMLP(norm, in_dim + extra_dim, hidden, 1, 1.0,
+                                         RunningObsNorm(extra_dim) if extra else None, len(keys)),
+                           in_keys=value_keys)
     return actor, critic, norm
+
+
+def critic_extra_norm(critic: nn.Module) -> RunningObsNorm | None:
+    """The normaliser of the critic's own inputs (``critic_obs_keys`` beyond ``obs_keys``)."""
+    for module in critic.modules():
+        if isinstance(module, NormalisedMLP):
+            return getattr(module, "extra_norm", None)
+    return None
+
+
+def widened_critic_state(source: Mapping[str, torch.Tensor], critic: nn.Module) -> dict:
+    """``critic``'s state dict built from a ``source`` critic that read only the shared inputs
+    (``init_from`` a policy trained without ``critic_obs_keys``): the source's weights, with
+    zero weights on the new inputs, so the value function starts exactly where the source's
+    was; the new inputs' normaliser starts fresh."""
+    state = critic.state_dict()
+    first = next(k for k in state if k.endswith("net.0.weight"))
+    for key, value in source.items():
+        if key == first:
+            widened = torch.zeros_like(state[key])
+            widened[:, : value.shape[1]] = value
+            state[key] = widened
+        elif key in state:
+            state[key] = value.clone()
+    return state
 
 
 def action_std_parameter(actor: nn.Module) -> nn.Parameter:

@@ -66,7 +66,8 @@ from sparsevis.envs.terrain import TERRAIN_KINDS, TRAINING_TERRAINS
 from sparsevis.envs.terrain_levels import levels_checkpoint, levels_from_checkpoint, levels_slice
 from sparsevis.checkpoint import load_checked, remove_stale_temporaries, save_checked, with_checksum
 from sparsevis.interrupt import StopRequest, ignore_interrupts
-from sparsevis.policy import (action_std_parameter, build_actor_critic, env_observation_dims,
+from sparsevis.policy import (action_std_parameter, build_actor_critic, critic_extra_norm, critic_obs_keys,
+                              env_observation_dims, widened_critic_state,
                               load_policy, policy_noise, policy_payload)
 from sparsevis.provenance import git_commit
 from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, ignored_in_training, resume_conflicts
@@ -243,7 +244,13 @@ def make_learner(cfg: Mapping, init_from: str | None):
             raise ValueError(f"init_from={init_from!r} reads {src.policy_cfg['obs_keys']}, this "
                              f"run's policy reads {cfg['policy']['obs_keys']}")
         actor.load_state_dict(src.actor.state_dict())
-        critic.load_state_dict(src.critic.state_dict())
+        if critic_obs_keys(src.policy_cfg) == critic_obs_keys(cfg["policy"]):
+            critic.load_state_dict(src.critic.state_dict())
+        elif critic_obs_keys(src.policy_cfg) == list(src.policy_cfg["obs_keys"]):  # an asymmetric critic from a plain one
+            critic.load_state_dict(widened_critic_state(src.critic.state_dict(), critic))
+        else:
+            raise ValueError(f"init_from={init_from!r}'s critic reads {critic_obs_keys(src.policy_cfg)}, this "
+                             f"run's reads {critic_obs_keys(cfg['policy'])}")
     algo = cfg["algo"]
     loss = ClipPPOLoss(actor, critic, clip_epsilon=algo["clip_epsilon"],
                        entropy_coeff=algo["entropy_coeff"], critic_coeff=algo["critic_coeff"],
@@ -481,6 +488,7 @@ def train(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] | N
 def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest) -> dict:
     seed_everything(cfg["seed"])
     actor, critic, norm, loss, gae, optim = make_learner(cfg, cfg.get("init_from"))
+    extra_norm, extra_keys = critic_extra_norm(critic), critic_obs_keys(cfg["policy"])[len(cfg["policy"]["obs_keys"]):]
     counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
     # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
     # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
@@ -554,6 +562,8 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
                         levels = batch.get(("next", "task", "levels"))[:, -1].numpy().copy()
                     # Statistics after the update: the batch's log-probs were taken under the old ones.
                     norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
+                    if extra_norm is not None:  # the asymmetric critic's own inputs
+                        extra_norm.update(torch.cat([batch.get(k) for k in extra_keys], dim=-1))
                     update_s = time.perf_counter() - t_update
                     frames = batch.numel()
                     counters["iteration"] += 1

@@ -17,6 +17,10 @@ init_noise:
   joint_pos: 0.0         # rad, added to each joint of the nominal pose
   base_yaw: 0.0          # rad, initial heading (the heading reference follows it; a course stays along +x)
 goal: end                # key of TerrainSpec.goals that success is measured against
+# Not in the paper: also observe `privileged`, the terrain around the robot (heights along its
+# heading, foot clearances, the obstacle height; sparsevis/envs/privileged.py), for an
+# asymmetric critic. The policy never reads it. conf/critic/privileged.yaml turns it on.
+privileged_obs: false
 # Terrain levels (not in the paper; legged_gym's terrain curriculum): obstacle sizes that
 # follow each robot's own successes, e.g. risers from 2 cm up. null: the terrain config alone.
 # See sparsevis/envs/terrain_levels.py; conf/curriculum/ has no say in it (an env concern).

@@ -4,3 +4,4 @@ obs_keys: [proprio]
 hidden: [128, 256, 128]
 init_std: 1.0
 min_std: 0.2
+critic_obs_keys: null    # the value function's inputs; null: obs_keys (+critic=privileged: an asymmetric critic)

@@ -55,7 +55,9 @@ from torchrl.envs import EnvBase
 from sparsevis.envs.robot import AnymalB
 from sparsevis.envs.runaway import is_runaway, runaway_limits
 from sparsevis.envs.sensors import RayFan
-from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask, cast_rays, measure_tasks, step_reward
+from sparsevis.envs.privileged import PRIVILEGED_DIM
+from sparsevis.envs.task import (PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask, cast_rays, measure_tasks,
+                                 privileged_observation, step_reward)
 from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainArena
 from sparsevis.envs.terrain_levels import TerrainLevels
@@ -84,6 +86,7 @@ def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None
         spawn_height=cfg["spawn_height"], goal=cfg["goal"], init_noise=cfg["init_noise"],
         terrain_levels=None if cfg.get("terrain_levels") is None else TerrainLevels(
             cfg["terrain_levels"], episode_length_s=cfg["episode_length_s"], initial=initial_levels, seed=seed),
+        privileged_obs=bool(cfg.get("privileged_obs", False)),
     )
     return composer.Environment(
         # composer compares float physics time: half a step of slack ends a 1.0 s episode after
@@ -141,6 +144,7 @@ class LocomotionEnv(EnvBase):
         self._warnings = np.zeros(n, dtype=np.int64)  # MuJoCo's instability warnings so far
         self._runaway = runaway_limits(cfg)
         self.n_rays = int(cfg["sensor"]["n_rays"])
+        self.privileged = bool(cfg.get("privileged_obs", False))
         self._make_specs(n)
         self._buffers = {
             "proprio": np.zeros((n, PROPRIO_DIM), np.float32),
@@ -156,6 +160,8 @@ class LocomotionEnv(EnvBase):
             "diverged": np.zeros((n, 1), bool),
             "terms": np.zeros((n, len(REWARD_TERM_NAMES)), np.float32),
         }
+        if self.privileged:
+            self._buffers["privileged"] = np.zeros((n, PRIVILEGED_DIM), np.float32)
 
     # -- public helpers -------------------------------------------------------------------
     @property
@@ -195,6 +201,8 @@ class LocomotionEnv(EnvBase):
             reward_terms=terms,
             shape=b,
         )
+        if self.privileged:  # the asymmetric critic's terrain features (envs/privileged.py)
+            self.observation_spec["privileged"] = Unbounded((*b, PRIVILEGED_DIM))
         self.action_spec = Unbounded((*b, N_ACTIONS))
         self.reward_spec = Unbounded((*b, 1))
         self.done_spec = Composite(
@@ -213,12 +221,9 @@ class LocomotionEnv(EnvBase):
 
     def _write(self, i: int, env: composer.Environment, obs, diverged: bool = False) -> None:
         buf, task = self._buffers, env.task
-        if diverged:
-            buf["proprio"][i] = 0.0
-            buf["rays"][i] = 0.0
-        else:
-            buf["proprio"][i] = obs["proprio"]
-            buf["rays"][i] = obs["rays"]
+        keys = ("proprio", "rays", "privileged") if self.privileged else ("proprio", "rays")
+        for key in keys:
+            buf[key][i] = 0.0 if diverged else obs[key]
         state = task.state or None
         if state is not None and not diverged:
             buf["base_pos"][i] = state["base_pos"]
@@ -263,6 +268,8 @@ class LocomotionEnv(EnvBase):
             batch_size=n,
             device=self.device,
         )
+        if self.privileged:
+            td.set("privileged", torch.from_numpy(buf["privileged"].copy()))
         return td
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
@@ -278,10 +285,13 @@ class LocomotionEnv(EnvBase):
                 task.initialize_episode(physics, env.random_state)
                 physics.after_reset()
                 proprio, rays = task.observe(physics)
+                obs = {"proprio": proprio, "rays": rays}
+                if self.privileged:
+                    obs["privileged"] = privileged_observation([task])[0]
                 self._steps[i] = 0
                 self._warnings[i] = self._instability_warnings(physics.data.ptr)
                 self._buffers["terms"][i] = 0.0
-                self._write(i, env, {"proprio": proprio, "rays": rays})
+                self._write(i, env, obs)
         td = self._output()
         n = self.batch_size
         for key in ("done", "terminated", "truncated"):
@@ -336,6 +346,8 @@ class LocomotionEnv(EnvBase):
             t_rays = clock() - t_rays
             buf["proprio"][stepped] = proprio
             buf["rays"][stepped] = rays
+            if self.privileged:
+                buf["privileged"][stepped] = privileged_observation(live)
             buf["base_pos"][stepped] = batch["base_pos"]
             buf["command"][stepped, 2] = batch["yaw"] + batch["yaw_error"]  # psi_ref moves with yaw_lead
             buf["terms"][stepped] = batch["terms"]

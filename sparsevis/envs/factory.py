@@ -42,7 +42,7 @@ def default_env_config() -> dict:
 #: how those configs behaved; ``upgrade_env_config`` fills them into an older config.
 ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}, "terrain_levels": None,
                                   **{f"reward.{k}": v for k, v in OPT_IN_REWARD_DEFAULTS.items()},
-                                  "reward.collision_bodies": [],
+                                  "reward.collision_bodies": [], "privileged_obs": False,
                                   "runaway": dict(DEFAULT_RUNAWAY)}
 
 
@@ -134,6 +134,8 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
     validate_terrain_config(cfg["terrain"])
     validate_terrain_levels(cfg["terrain_levels"], cfg["terrain"])
     validate_runaway(cfg["runaway"])
+    if not isinstance(cfg["privileged_obs"], bool):
+        raise ValueError(f"env.privileged_obs={cfg['privileged_obs']!r} must be true or false")
     if cfg["goal"] not in ("end", "first_block"):
         raise ValueError(f"env.goal={cfg['goal']!r}; allowed: ['end', 'first_block']")
     for key, value in cfg["reward"].items():

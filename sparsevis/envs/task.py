@@ -54,6 +54,7 @@ from dm_control import composer
 from dm_control.composer.observation import observable
 
 from sparsevis.envs import rewards
+from sparsevis.envs.privileged import PRIVILEGED_DIM, privileged_features
 from sparsevis.envs.robot import AnymalB
 from sparsevis.envs.sensors import RayFan
 from sparsevis.envs.task_spec import TaskDraw, TaskSampler
@@ -179,6 +180,17 @@ def cast_rays(tasks: Sequence["LocomotionTask"]) -> np.ndarray:
                              rotations).astype(np.float32)
 
 
+def privileged_observation(tasks: Sequence["LocomotionTask"]) -> np.ndarray:
+    """Every task's privileged terrain features (``envs/privileged.py``) on its last measured
+    state, ``(n, PRIVILEGED_DIM)`` float32: the asymmetric critic's extra input."""
+    out = np.empty((len(tasks), PRIVILEGED_DIM), np.float32)
+    for i, t in enumerate(tasks):
+        s = t._state
+        out[i] = privileged_features(t._terrain, s["base_pos"], float(s["yaw"]), t._d.geom_xpos[t._foot_ids],
+                                     t._foot_radius, t.obstacle_height)
+    return out
+
+
 class LocomotionTask(composer.Task):
     """ANYmal B walking on a generated terrain, perceiving it through a ray fan.
 
@@ -199,6 +211,8 @@ class LocomotionTask(composer.Task):
         terrain_levels: ``env.terrain_levels`` (``sparsevis.envs.terrain_levels``), or its
             ``TerrainLevels`` state: obstacle sizes that follow this robot's own successes;
             ``None`` (the paper) draws them from ``terrain_cfg`` alone.
+        privileged_obs: also observe ``privileged`` (``envs/privileged.py``), the terrain
+            around the robot, for an asymmetric critic (not the paper's).
     """
 
     def __init__(self, robot: AnymalB, arena: TerrainArena, fan: RayFan, sensor_pos,
@@ -206,7 +220,7 @@ class LocomotionTask(composer.Task):
                  task_sampler: TaskSampler, physics_dt: float = 0.0025,
                  control_dt: float = 0.01, spawn_height: float = 0.5, goal: str = "end",
                  init_noise: Mapping | None = None,
-                 terrain_levels: Mapping | TerrainLevels | None = None):
+                 terrain_levels: Mapping | TerrainLevels | None = None, privileged_obs: bool = False):
         self._robot = robot
         self._arena = arena
         self._fan = fan
@@ -257,6 +271,8 @@ class LocomotionTask(composer.Task):
             "proprio": observable.Generic(self._proprio, update_interval=n_sub),
             "rays": observable.Generic(self._rays, update_interval=n_sub),
         }
+        if privileged_obs:
+            self._task_observables["privileged"] = observable.Generic(self._privileged, update_interval=n_sub)
         for obs in self._task_observables.values():
             obs.enabled = True
         # Placeholders until the first episode: composer evaluates observables at build time.
@@ -314,6 +330,8 @@ class LocomotionTask(composer.Task):
             foot_ids = physics.bind(self._foot_geoms).element_id
             self._is_penalised[foot_ids] = False
             self._foot_slot[foot_ids] = np.arange(len(foot_ids))
+        self._foot_ids = np.flatnonzero(self._foot_slot >= 0)[np.argsort(self._foot_slot[self._foot_slot >= 0])]
+        self._foot_radius = float(model.geom_size[self._foot_ids[0], 0]) if len(self._foot_ids) else 0.0
         self._geom_body = np.asarray(model.geom_bodyid)
         self._any_penalised = bool(self._is_penalised.any())
         fj = physics.bind(self._freejoint)
@@ -570,3 +588,7 @@ class LocomotionTask(composer.Task):
 
     def _rays(self, physics) -> np.ndarray:
         return cast_rays([self])[0]
+
+    def _privileged(self, physics) -> np.ndarray:
+        self._measure(physics)
+        return privileged_observation([self])[0]

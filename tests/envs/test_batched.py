@@ -187,9 +187,11 @@ def test_batched_env_equals_composer_over_episodes_robots_and_terrains(env_cfg, 
     composer environments of an identically seeded twin, each stepped by
     ``composer.Environment.step`` (which resets itself after a last step): the same terrains,
     state, observations, reward terms, success and done flags over at least two episodes per
-    robot (0.25 s time limits and random actions that fell some robots earlier)."""
+    robot (0.25 s time limits and random actions that fell some robots earlier). The opt-in
+    reward terms and the privileged observation are on, so they are compared too."""
     cfg = _step_cfg(env_cfg)
     cfg["reward"] = {**cfg["reward"], **OPT_IN_TERMS}
+    cfg["privileged_obs"] = True
     cfg["terrain_levels"] = copy.deepcopy(levels)
     kw = dict(num_envs=n, seed=5, terrain=terrain, vx=0.5, episode_length_s=0.25)
     fast, ref = make_env(cfg, **kw), make_env(cfg, **kw)
@@ -206,6 +208,8 @@ def test_batched_env_equals_composer_over_episodes_robots_and_terrains(env_cfg, 
                 assert fast.tasks[i].terrain_level == c.task.terrain_level, where
                 assert td["proprio"][i].numpy() == pytest.approx(timesteps[i].observation["proprio"], abs=1e-6), where
                 assert td["rays"][i].numpy() == pytest.approx(timesteps[i].observation["rays"], abs=1e-6), where
+                assert td["privileged"][i].numpy() == pytest.approx(timesteps[i].observation["privileged"],
+                                                                     abs=1e-6), where
             a = rng.uniform(-1.5, 1.5, (n, 12)).astype(np.float32)
             td["action"] = torch.as_tensor(a)
             out, td = fast.step_and_maybe_reset(td)
@@ -219,6 +223,7 @@ def test_batched_env_equals_composer_over_episodes_robots_and_terrains(env_cfg, 
                     assert np.asarray(pf.qvel) == pytest.approx(np.asarray(pr.qvel), abs=1e-9), where
                 assert nxt["proprio"][i].numpy() == pytest.approx(ts.observation["proprio"], abs=1e-6), where
                 assert nxt["rays"][i].numpy() == pytest.approx(ts.observation["rays"], abs=1e-6), where
+                assert nxt["privileged"][i].numpy() == pytest.approx(ts.observation["privileged"], abs=1e-6), where
                 assert nxt["reward"][i].item() == pytest.approx(ts.reward, abs=1e-6, rel=1e-6), where
                 terms = np.array([nxt["reward_terms", name][i].item() for name in REWARD_TERM_NAMES])
                 assert terms == pytest.approx(c.task.last_reward_terms, abs=1e-6, rel=1e-6), where
