@@ -38,7 +38,8 @@ def _timed(obj, name: str, sink: dict, key: str) -> None:
 
 def worker_collector(cfg: Mapping, actor, sampler, seed: int = 0):
     """An in-process torchrl ``Collector`` over one worker's share of ``env.num_envs``."""
-    from sparsevis.train import make_collector, resolve_workers
+    from sparsevis.training.checks import resolve_workers
+    from sparsevis.training.factories import make_collector
 
     workers = resolve_workers(cfg)
     share = {**cfg, "env": {**cfg["env"], "num_envs": cfg["env"]["num_envs"] // workers},

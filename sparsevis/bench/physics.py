@@ -35,7 +35,7 @@ VARIANTS: Mapping[str, Mapping[str, float]] = {
 def bench_physics(iterations: int = 1, repeats: int = 3, overrides: Sequence[str] = ()) -> Table:
     from sparsevis.config import compose, to_container
     from sparsevis.envs.task_spec import FixedTerrainSampler
-    from sparsevis.train import make_learner
+    from sparsevis.training.factories import make_learner
 
     cfg = to_container(compose("train", ["run_dir=/tmp/sparsevis-bench", *overrides]))
     control_dt, physics_dt = cfg["env"]["control_dt"], cfg["env"]["physics_dt"]

@@ -2,7 +2,7 @@
 
 Three measurements in one run, each reported per 10,000 frames (100 s simulated):
 
-1. the real loop: ``sparsevis.train``'s collector (every worker) and PPO update;
+1. the real loop: ``sparsevis.training``'s collector (every worker) and PPO update;
 2. one worker's share of the robots collected in-process with a stopwatch on each part
    (``collection.PARTS``), scaled to the loop's workers (each worker has its own core);
 3. physics on the visited states: the states a second in-process collection stepped
@@ -30,7 +30,9 @@ UPDATE_PARTS = ("gae", "loss_forward", "backward", "optimizer")
 def bench_train(iterations: int = 3, overrides: Sequence[str] = ()) -> Table:
     from sparsevis.config import compose, to_container
     from sparsevis.envs.task_spec import FixedTerrainSampler
-    from sparsevis.train import make_collector, make_learner, ppo_update, resolve_workers, usable_cores
+    from sparsevis.training.checks import resolve_workers, usable_cores
+    from sparsevis.training.factories import make_collector, make_learner
+    from sparsevis.training.update import ppo_update
 
     cfg = to_container(compose("train", ["run_dir=/tmp/sparsevis-bench", *overrides]))
     workers = resolve_workers(cfg)

@@ -23,7 +23,7 @@ import torch
 from _train_util import FRAMES_PER_ITER, TINY, load_ckpt, read_log, tiny_cfg
 from sparsevis.checkpoint import IntegrityError, atomic_save, load_checked
 from sparsevis.policy import load_policy
-from sparsevis.train import LOG_COLUMNS, train
+from sparsevis.training.loop import train
 
 REPO = Path(__file__).resolve().parents[2]
 TIMING = ("fps", "real_time_factor", "collect_s", "update_s", "wall_time_s")
@@ -43,7 +43,7 @@ def _signal_self(sig):
 
 
 def _at_setup(mp, sig):
-    import sparsevis.train as t
+    import sparsevis.training.loop as t
 
     real = t.make_learner
     mp.setattr(t, "make_learner", lambda *a, **k: (_signal_self(sig), real(*a, **k))[1])
@@ -51,7 +51,7 @@ def _at_setup(mp, sig):
 
 def _at_collection(mp, sig):
     """The signal arrives while the collector is gathering the second batch."""
-    import sparsevis.train as t
+    import sparsevis.training.loop as t
 
     real = t.make_collector
 
@@ -74,7 +74,7 @@ def _at_collection(mp, sig):
 
 
 def _at_update(mp, sig):
-    import sparsevis.train as t
+    import sparsevis.training.loop as t
 
     real, calls = t.ppo_update, []
 
@@ -88,7 +88,7 @@ def _at_update(mp, sig):
 
 
 def _at_checkpoint(mp, sig):
-    import sparsevis.train as t
+    import sparsevis.training.loop as t
 
     real, calls = t.save_checked, []
 
@@ -102,7 +102,7 @@ def _at_checkpoint(mp, sig):
 
 
 def _at_log(mp, sig):
-    import sparsevis.train as t
+    import sparsevis.training.train_log as t
 
     real = t.CSVLog.write
 
@@ -263,7 +263,7 @@ def test_resume_restores_every_generator(tmp_path, copy_run, monkeypatch):
     """last.pt holds the learner's torch / numpy / python states (tensors and plain values,
     weights-only loadable) and resume restores them; the workers' generators are seeded from
     seed and the iteration, so resuming one checkpoint twice gives the same run."""
-    import sparsevis.train as t
+    import sparsevis.training.loop as t
     from sparsevis.seeding import rng_state
 
     run_dir = tmp_path / "run"
@@ -314,7 +314,7 @@ def test_resume_compares_only_the_keys_the_command_line_names(tmp_path):
 
 def test_a_resume_takes_the_checkpointing_it_is_given(tmp_path, monkeypatch):
     """checkpoint_every given on a resume is the one the resumed run checkpoints with."""
-    import sparsevis.train as t
+    import sparsevis.training.loop as t
 
     run_dir = tmp_path / "run"
     train(tiny_cfg(f"total_frames={FRAMES_PER_ITER}"), run_dir)

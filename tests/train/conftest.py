@@ -15,10 +15,10 @@ from _train_util import FRAMES_PER_ITER, STAGE_SWITCH, load_ckpt, obs_keys, tiny
 
 
 def install_capture(monkeypatch) -> list[dict]:
-    """Wrap ``sparsevis.train.ppo_update``. Each call appends a record: before the update,
+    """Wrap ``sparsevis.training.loop.ppo_update``. Each call appends a record: before the update,
     the actor's and the optimiser's state, the batch, torch's thread count, and the ``loc`` the current actor gives
     on the batch's observations; after it, the actor's log-std parameter and the losses."""
-    import sparsevis.train as train_mod
+    import sparsevis.training.loop as train_mod
     from sparsevis.policy import action_std_parameter
 
     records: list[dict] = []
@@ -47,14 +47,15 @@ def capture_updates(monkeypatch):
 @pytest.fixture
 def no_env(monkeypatch):
     """Make building any training env or collector fail loudly (for checks that must come first)."""
-    import sparsevis.train as train_mod
+    import sparsevis.training.factories as factories
+    import sparsevis.training.loop as loop
 
     def boom(*args, **kwargs):
         raise AssertionError("an env/collector was built before the config was rejected")
 
-    monkeypatch.setattr(train_mod, "make_collector", boom)
-    monkeypatch.setattr(train_mod, "make_train_env", boom)
-    monkeypatch.setattr(train_mod, "make_env", boom)
+    monkeypatch.setattr(loop, "make_collector", boom)
+    monkeypatch.setattr(factories, "make_train_env", boom)
+    monkeypatch.setattr(factories, "make_env", boom)
 
 
 @pytest.fixture
@@ -73,7 +74,7 @@ def copy_run(tmp_path):
 @pytest.fixture(scope="session")
 def smoke_run(tmp_path_factory):
     """A finished 2-iteration perceptual run: (run_dir, counters, update records)."""
-    from sparsevis.train import train
+    from sparsevis.training.loop import train
 
     run_dir = tmp_path_factory.mktemp("smoke") / "run"
     with pytest.MonkeyPatch.context() as mp:
@@ -86,7 +87,7 @@ def smoke_run(tmp_path_factory):
 def resumed_run(tmp_path_factory):
     """2 iterations, then resumed to 4: (run_dir, saved last.pt before resuming, log lines
     before resuming, counters returned by the resumed train(), records of the resumed run)."""
-    from sparsevis.train import train
+    from sparsevis.training.loop import train
 
     run_dir = tmp_path_factory.mktemp("resume") / "run"
     train(tiny_cfg(f"total_frames={2 * FRAMES_PER_ITER}"), run_dir)
@@ -102,7 +103,7 @@ def resumed_run(tmp_path_factory):
 def stage_run(tmp_path_factory):
     """min_policy_noise above init_std: warmup and alpha each end after one update.
     (run_dir, counters, records)."""
-    from sparsevis.train import train
+    from sparsevis.training.loop import train
 
     run_dir = tmp_path_factory.mktemp("stages") / "run"
     with pytest.MonkeyPatch.context() as mp:
@@ -114,7 +115,7 @@ def stage_run(tmp_path_factory):
 @pytest.fixture(scope="session")
 def blind_run(tmp_path_factory):
     """A finished 1-iteration blind run (read-only)."""
-    from sparsevis.train import train
+    from sparsevis.training.loop import train
 
     run_dir = tmp_path_factory.mktemp("blind") / "run"
     train(tiny_cfg("policy=blind", f"total_frames={FRAMES_PER_ITER}"), run_dir)

@@ -28,7 +28,7 @@ def test_tensorboard_event_files_hold_the_scalars_of_the_csv(tmp_path):
     need("tensorboard")
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    from sparsevis.train import train
+    from sparsevis.training.loop import train
 
     run_dir = tmp_path / "run"
     train(tiny_cfg("logger.backend=tensorboard", f"total_frames={2 * FRAMES_PER_ITER}"), run_dir)
@@ -46,7 +46,7 @@ def test_tensorboard_event_files_hold_the_scalars_of_the_csv(tmp_path):
 
 def test_wandb_offline_writes_the_run_into_the_run_directory(tmp_path, monkeypatch):
     need("wandb")
-    from sparsevis.train import train
+    from sparsevis.training.loop import train
 
     monkeypatch.setenv("WANDB_SILENT", "true")
     monkeypatch.delenv("WANDB_MODE", raising=False)

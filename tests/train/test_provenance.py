@@ -7,7 +7,7 @@ import re
 import subprocess
 
 import sparsevis.evaluation.runner as runner
-import sparsevis.train as train
+import sparsevis.training.loop as train
 from sparsevis import provenance
 from sparsevis.provenance import git_commit
 

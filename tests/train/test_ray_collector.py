@@ -21,7 +21,7 @@ def first_batch(collector):
 def test_ray_batches_match_the_local_collector_and_follow_the_weights():
     need("ray")
     from sparsevis.curriculum import curriculum_from_config
-    from sparsevis.train import make_collector, make_learner
+    from sparsevis.training.factories import make_collector, make_learner
 
     cfg_ray, cfg_local = tiny_cfg(*RAY), tiny_cfg("collector.workers=2")
     actor = make_learner(cfg_ray, None)[0]
@@ -52,7 +52,7 @@ def test_ray_batches_match_the_local_collector_and_follow_the_weights():
 
 def test_training_runs_on_ray_workers(tmp_path):
     need("ray")
-    from sparsevis.train import train
+    from sparsevis.training.loop import train
 
     counters = train(tiny_cfg(*RAY, f"total_frames={2 * FRAMES_PER_ITER}"), tmp_path / "run")
     assert counters["frames"] == 2 * FRAMES_PER_ITER
@@ -63,7 +63,7 @@ def test_training_runs_on_ray_workers(tmp_path):
 def test_an_unknown_backend_is_refused_before_anything_runs():
     import pytest
 
-    from sparsevis.train import check_config
+    from sparsevis.training.checks import check_config
 
     with pytest.raises(ValueError, match="collector.backend='spark'; allowed: local, ray"):
         check_config(tiny_cfg("collector.backend=spark"))

@@ -20,7 +20,9 @@ from omegaconf import OmegaConf
 from _config_leaves import FINITE, number_leaves, with_leaf
 from _train_util import FRAMES_PER_ITER, read_log, tiny_cfg
 from sparsevis.config import compose, to_container
-from sparsevis.train import LOG_COLUMNS, check_config, train
+from sparsevis.training.checks import check_config
+from sparsevis.training.loop import train
+from sparsevis.training.train_log import LOG_COLUMNS
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -8,7 +8,8 @@ import torch
 
 from _train_util import FRAMES_PER_ITER, STAGE_SWITCH, finite, load_ckpt, read_log, tiny_cfg
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.train import make_collector, make_learner, train
+from sparsevis.training.factories import make_collector, make_learner
+from sparsevis.training.loop import train
 
 # legged_gym's rules on stairs and steps, start levels anywhere in 0..9: the robots differ.
 LEVELS = ("+terrain_levels=legged_gym", "env.terrain_levels.max_init_level=9")

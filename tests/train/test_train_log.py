@@ -9,7 +9,8 @@ from tensordict import TensorDict
 from sparsevis.band_log import BAND_COLUMNS
 from sparsevis.envs.task import REWARD_TERM_NAMES
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.train import LOG_COLUMNS, CSVLog, batch_statistics, truncate_log
+from sparsevis.training.statistics import batch_statistics
+from sparsevis.training.train_log import LOG_COLUMNS, CSVLog, truncate_log
 
 
 def _batch(terrain: list[int], terminated: list[bool], *, done=None, success=None, height=None) -> TensorDict:

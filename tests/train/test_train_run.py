@@ -1,4 +1,4 @@
-"""sparsevis.train.train: a run, its directory, resume, refusal, stage switching, the std floor.
+"""sparsevis.training.loop.train: a run, its directory, resume, refusal, stage switching, the std floor.
 
 Runs are tiny (``_train_util.TINY``): 2 robots, 8 steps per iteration, 5-step episodes.
 The shared runs (``smoke_run``, ``resumed_run``, ``stage_run``) live in conftest.py.
@@ -16,7 +16,11 @@ from omegaconf import OmegaConf
 from _train_util import (EPISODE_STEPS, FRAMES_PER_ITER, STAGE_SWITCH, env_for, finite, load_ckpt,
                          log_lines, read_log, state_equal, tiny_cfg)
 from sparsevis.policy import POLICY_FORMAT, action_std_parameter, load_policy, policy_noise
-from sparsevis.train import LOG_COLUMNS, make_learner, ppo_update, train, usable_cores
+from sparsevis.training.checks import usable_cores
+from sparsevis.training.factories import make_learner
+from sparsevis.training.loop import train
+from sparsevis.training.train_log import LOG_COLUMNS
+from sparsevis.training.update import ppo_update
 
 TIMING = ("fps", "real_time_factor", "collect_s", "update_s", "wall_time_s")
 NORM_COUNT = "module.0.module.0.module.norm.count"  # the actor's observation normaliser
@@ -375,7 +379,7 @@ def test_max_hours_stops_and_checkpoints(tmp_path):
 
 
 def test_periodic_checkpoints(tmp_path, monkeypatch):
-    import sparsevis.train as train_mod
+    import sparsevis.training.loop as train_mod
 
     saved = []
     real = train_mod.save_checked

@@ -1,0 +1,106 @@
+"""Config checks of a training run: everything that can be wrong with a config fails here,
+before any simulation (``check_config``); the collector's worker count (``resolve_workers``)."""
+
+from __future__ import annotations
+
+import os
+from typing import Mapping
+
+import torch  # noqa: F401  - before dm_control (see the notes on an EGL import-order crash)
+
+from sparsevis.config import check_finite
+from sparsevis.curriculum import Curriculum, curriculum_from_config
+from sparsevis.envs.factory import default_env_config, validate_env_config
+from sparsevis.policy import build_actor_critic, env_observation_dims, load_policy
+from sparsevis.run_config import ignored_in_training
+from sparsevis.transforms import sensor_pipeline
+
+
+def check_config(cfg: Mapping) -> Curriculum:
+    """Validate every group; return the curriculum positioned at its first stage."""
+    check_finite(cfg)  # inf/nan anywhere (algo.lr=inf, max_hours=nan, ...), before any other rule
+    validate_env_config(cfg["env"], default_env_config())
+    ignored = ignored_in_training(cfg, default_env_config())
+    if ignored:
+        raise ValueError(f"{', '.join(ignored)} set, but training never reads env.task: the curriculum draws "
+                         "every episode's terrain and command (curriculum.stages.<stage>.terrain_probs and "
+                         "its command ranges); drop the override or set the curriculum's")
+    seed = cfg.get("seed")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
+        raise ValueError(f"seed={seed!r} must be an integer in [0, 2^31)")
+    if "obs_keys" not in cfg["policy"]:
+        raise ValueError(f"policy={cfg['policy'].get('kind', cfg['policy'])!r} is an evaluation "
+                         "policy; train one of conf/policy's networks: perceptual, blind")
+    sensor_pipeline(cfg["transforms"])  # raises on bad clip/noise/ablation values
+    algo = cfg["algo"]
+    for key in ("gamma", "lmbda"):
+        if not 0 < algo[key] <= 1:
+            raise ValueError(f"algo.{key}={algo[key]} must lie in (0, 1]")
+    for key in ("clip_epsilon", "lr", "max_grad_norm"):
+        if not algo[key] > 0:
+            raise ValueError(f"algo.{key}={algo[key]} must be > 0")
+    for key in ("critic_coeff", "entropy_coeff"):
+        if algo[key] < 0:
+            raise ValueError(f"algo.{key}={algo[key]} must be >= 0")
+    for key in ("normalize_advantage", "advantage_every_epoch"):
+        if not isinstance(algo[key], bool):
+            raise ValueError(f"algo.{key}={algo[key]!r} must be true or false")
+    for key in ("epochs", "minibatches", "rollout_steps"):
+        if not (isinstance(algo[key], int) and algo[key] >= 1):
+            raise ValueError(f"algo.{key}={algo[key]!r} must be an integer >= 1")
+    batch = cfg["env"]["num_envs"] * algo["rollout_steps"]
+    if batch % algo["minibatches"]:
+        raise ValueError(f"env.num_envs * algo.rollout_steps = {batch} is not divisible by "
+                         f"algo.minibatches={algo['minibatches']}")
+    workers = resolve_workers(cfg)
+    if cfg["env"]["num_envs"] % workers:
+        raise ValueError(f"env.num_envs={cfg['env']['num_envs']} must be divisible by "
+                         f"collector.workers={workers}")
+    if cfg["logger"]["backend"] not in ("csv", "tensorboard", "wandb"):
+        raise ValueError(f"logger.backend={cfg['logger']['backend']!r}; allowed: csv, tensorboard, wandb")
+    for key, low in (("checkpoint_every", 1), ("total_frames", 0), ("max_hours", 0)):
+        value = cfg.get(key)
+        if value is None and key != "checkpoint_every":
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value < low \
+                or (key != "max_hours" and not isinstance(value, int)):
+            raise ValueError(f"{key}={value!r} must be {'an integer' if key != 'max_hours' else 'a number'} >= {low}")
+    threads = cfg["collector"]["threads_per_worker"]
+    if not (isinstance(threads, int) and threads >= 1):
+        raise ValueError(f"collector.threads_per_worker={threads!r} must be an integer >= 1")
+    from sparsevis.distributed import validate_collector_backend
+
+    validate_collector_backend(cfg["collector"])
+    from sparsevis.envs.batched import N_ACTIONS
+
+    build_actor_critic(cfg["policy"], env_observation_dims(cfg["env"]), N_ACTIONS)
+    curriculum = curriculum_from_config(cfg["curriculum"])
+    if cfg.get("stage") is not None:
+        curriculum.start_at(cfg["stage"], alone=True)
+    if cfg.get("init_from") is not None:
+        try:  # a path or a shipped policy's name, resolved as make_learner will load it
+            load_policy(cfg["init_from"])
+        except FileNotFoundError as err:
+            raise FileNotFoundError(f"init_from={cfg['init_from']!r}: {err}") from err
+    if cfg.get("resume") is not None and not os.path.exists(cfg["resume"]):
+        raise FileNotFoundError(f"resume={cfg['resume']!r} does not exist")
+    return curriculum
+
+
+def resolve_workers(cfg: Mapping) -> int:
+    workers = cfg["collector"]["workers"]
+    if workers == "auto":
+        workers = max(1, min(usable_cores(), cfg["env"]["num_envs"]))
+        while cfg["env"]["num_envs"] % workers:
+            workers -= 1
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"collector.workers={workers!r} must be 'auto' or an integer >= 1")
+    return workers
+
+
+def usable_cores() -> int:
+    """CPU cores this process may run on (the affinity mask where the OS has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)

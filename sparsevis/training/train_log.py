@@ -1,0 +1,84 @@
+"""``train_log.csv``: one row per iteration, kept across resumes (a log written before a
+column was added is rewritten under today's header; rows after the checkpoint a run resumes
+from are dropped)."""
+
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+from typing import Mapping
+
+from sparsevis.band_log import BAND_COLUMNS
+from sparsevis.envs.terrain import TRAINING_TERRAINS
+
+# The log splits falls by the training terrains (an obstacle's falls are otherwise lost in
+# the flat-ground majority).
+LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return", "episode_length",
+               "falls_per_1k_steps", "success_rate", "policy_loss", "value_loss", "entropy_loss",
+               "policy_noise", "fps", "real_time_factor", "collect_s", "update_s", "wall_time_s",
+               *(f"reward_{k}" for k in ("torque", "joint_velocity", "orientation", "velocity", "heading")),
+               *(f"falls_per_1k_steps_{k}" for k in TRAINING_TERRAINS),
+               *(f"terrain_level_{k}" for k in TRAINING_TERRAINS if k != "flat"),
+               # added later (appended: older logs are rewritten under this header on resume)
+               "reward_collision", *BAND_COLUMNS, "reward_feet_air_time")
+
+
+class CSVLog:
+    """Appends one row per iteration to ``train_log.csv`` (kept across resumes)."""
+
+    def __init__(self, path: Path, extra=None):
+        self.path, self.extra = path, extra
+        new = not path.exists()
+        if not new:
+            _upgrade_log_header(path)
+        self._file = open(path, "a", newline="")
+        self._writer = csv.DictWriter(self._file, fieldnames=LOG_COLUMNS)
+        if new:
+            self._writer.writeheader()
+
+    def write(self, row: Mapping) -> None:
+        self._writer.writerow({k: row.get(k, "") for k in LOG_COLUMNS})
+        self._file.flush()
+        if self.extra is not None:
+            for key, value in row.items():
+                if isinstance(value, (int, float)) and key != "iteration":
+                    self.extra.log_scalar(key, value, step=int(row["frames"]))
+
+    def close(self) -> None:
+        self._file.close()
+        if self.extra is not None:  # flush and close the event file / finish the W&B run
+            self.extra.close()
+
+
+
+def _rewrite_log(path: Path, rows) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=LOG_COLUMNS)
+        writer.writeheader()
+        writer.writerows({k: r.get(k, "") for k in LOG_COLUMNS} for r in rows)
+    os.replace(tmp, path)
+
+
+def _upgrade_log_header(path: Path) -> None:
+    """Rewrite a log written before a column was added under today's header (its rows keep
+    their values; the new columns stay empty), so that resumed rows line up with the header."""
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        if tuple(reader.fieldnames or ()) == LOG_COLUMNS:
+            return
+        rows = list(reader)
+    _rewrite_log(path, rows)
+
+
+def truncate_log(path: Path, last_iteration: int) -> None:
+    """Drop the rows logged after the checkpoint a run resumes from (atomically)."""
+    if not path.exists():
+        return
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    keep = [r for r in rows if int(r["iteration"]) <= last_iteration]
+    if len(keep) == len(rows):
+        return
+    _rewrite_log(path, keep)
