@@ -9,7 +9,7 @@ from typing import Any
 
 import torch
 from tensordict.utils import NestedKey
-from torchrl.data.tensor_specs import TensorSpec
+from torchrl.data import TensorSpec
 
 #: The sensor range of the paper (Sec. II-B): 0.1 m to 8 m, as for an Intel RealSense D435.
 DEFAULT_LOW = 0.1

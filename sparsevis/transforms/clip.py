@@ -6,10 +6,10 @@ from collections.abc import Sequence
 
 import torch
 from tensordict.utils import NestedKey
-from torchrl.data.tensor_specs import Bounded, TensorSpec
+from torchrl.data import Bounded, TensorSpec
 from torchrl.envs.transforms import ClipTransform
-from torchrl.envs.transforms._base import _apply_to_composite
 
+from sparsevis.torchrl_compat import _apply_to_composite
 from sparsevis.transforms._utils import (
     DEFAULT_HIGH,
     DEFAULT_LOW,

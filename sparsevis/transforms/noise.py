@@ -9,11 +9,10 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.utils import NestedKey
 from torch import nn
-from torchrl.data.tensor_specs import Bounded, TensorSpec, Unbounded
+from torchrl.data import Bounded, TensorSpec, Unbounded
 from torchrl.envs.transforms import Transform
-from torchrl.envs.transforms._base import _apply_to_composite
-from torchrl.envs.transforms.utils import _set_missing_tolerance
 
+from sparsevis.torchrl_compat import _apply_to_composite, _set_missing_tolerance
 from sparsevis.transforms._utils import (
     _check_float_spec,
     _check_generator,
