@@ -48,7 +48,8 @@ def main(argv: list[str] | None = None) -> dict:
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    from sparsevis.evaluation.runner import compose_evaluate, evaluate
+    from sparsevis.evaluation.plan import compose_evaluate
+    from sparsevis.evaluation.runner import evaluate
     from sparsevis.evaluation.scenarios import EvaluationError
 
     overrides = demo_overrides(list(sys.argv[1:] if argv is None else argv))

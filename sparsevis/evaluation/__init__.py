@@ -12,7 +12,10 @@ Modules (imported on demand; this package imports nothing heavy):
 * ``plots`` -- Fig. 5, 7, 8-style PNGs and success-rate bars; ``python -m sparsevis.evaluation.plots``.
 * ``video`` -- MP4 from a camera following the robot.
 * ``scripted`` -- non-learned controllers (``policy=scripted``).
-* ``runner`` -- one evaluation run (checks first, then simulation, then files).
+* ``plan`` -- every decision and check of a run, before any simulation.
+* ``run`` -- the rollouts of one scenario of the plan.
+* ``write`` -- a run's files: records, CSV / JSON, trajectories, plots, table, manifest.
+* ``runner`` -- ``evaluate``: one evaluation run (plan, then per scenario run and write).
 * ``gather`` -- ``python -m sparsevis.evaluation.gather <multirun dir>``.
 
 The command line is ``python -m sparsevis.evaluate`` (``conf/evaluate.yaml``).

@@ -1,4 +1,8 @@
-"""The evaluation run: checks, simulation, files. ``sparsevis.evaluate`` is its Hydra front.
+"""The evaluation run: plan, simulation, files. ``sparsevis.evaluate`` is its Hydra front.
+
+``evaluate`` puts three modules together: ``plan`` (every decision and check, before any
+simulation), ``run`` (the rollouts of one scenario) and ``write`` (records, CSV / JSON,
+trajectories, plots, the table and the manifest).
 
 Order of work (everything that can fail on user input fails before any simulation):
 
@@ -31,256 +35,21 @@ Output layout (``out``)::
 
 from __future__ import annotations
 
-import os
 import time
-from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
-import numpy as np
-from omegaconf import OmegaConf
-
-from sparsevis.config import check_finite, to_container
-from sparsevis.envs.factory import upgrade_env_config
-from sparsevis.evaluation import records as rec_mod
-from sparsevis.evaluation.scenarios import (
-    SCENARIO_KEYS,
-    EvaluationError,
-    Study,
-    env_config,
-    single_study,
-    transforms_config,
+from sparsevis.evaluation.plan import plan_evaluation
+from sparsevis.evaluation.run import run_row
+from sparsevis.evaluation.write import (
+    OutputFiles,
+    write_config,
+    write_manifest,
+    write_scenario,
+    write_scenario_configs,
+    write_study,
 )
-from sparsevis.provenance import git_commit
 
-__all__ = ["compose_evaluate", "resolve_study", "resolve_policy", "default_out", "check_out", "evaluate",
-           "policy_name_of", "MANIFEST"]
-
-MANIFEST = "evaluation.json"
-POLICY_MODES = ("checkpoint", "scripted")
-
-
-def _plain(cfg: Any) -> Any:
-    """Plain python containers from an OmegaConf node (DictConfig or ListConfig) or as is."""
-    from omegaconf import Container
-
-    return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, Container) else cfg
-
-
-def compose_evaluate(overrides: Sequence[str] = ()):
-    """``(cfg, choices)``: ``conf/evaluate.yaml`` composed with command-line style overrides,
-    and Hydra's group choices (``choices["scenario"]``, ``choices["study"]``)."""
-    from hydra import compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
-
-    from sparsevis.config import config_dir
-
-    def _compose():
-        cfg = compose(config_name="evaluate", overrides=list(overrides), return_hydra_config=True)
-        choices = dict(cfg.hydra.runtime.choices)
-        with open_dict(cfg):
-            del cfg["hydra"]
-        return cfg, choices
-
-    from omegaconf import open_dict
-
-    if GlobalHydra.instance().is_initialized():
-        return _compose()
-    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
-        return _compose()
-
-
-def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
-    """The study to run: the ``study`` or ``scenario`` group chosen (names in ``choices``),
-    with the top-level scenario overrides (``repetitions=``, ``noise_std=`` ...) applied and
-    ``only=`` filtered."""
-    from dataclasses import replace
-
-    from sparsevis.evaluation.scenarios import (
-        available_scenarios,
-        available_studies,
-        scenario_from_mapping,
-        study_from_mapping,
-    )
-
-    cfg = _plain(cfg)
-    study_cfg, scenario_cfg = cfg.get("study"), cfg.get("scenario")
-    if (study_cfg is None) == (scenario_cfg is None):
-        raise EvaluationError(
-            "give exactly one of study=NAME or scenario=NAME; studies: "
-            f"{', '.join(available_studies())}; scenarios: {', '.join(available_scenarios())}")
-    if study_cfg is not None:
-        study = study_from_mapping(str(choices.get("study") or "study"), study_cfg)
-    else:
-        study = single_study(scenario_from_mapping(str(choices.get("scenario") or "scenario"),
-                                                   scenario_cfg))
-    overrides = {k: to_container(cfg.get(k)) for k in SCENARIO_KEYS if k != "label" and cfg.get(k) is not None}
-    if overrides:
-        study = replace(study, scenarios=tuple(s.with_overrides(**overrides) for s in study.scenarios))
-    only = to_container(cfg.get("only"))
-    if only:
-        only = [only] if isinstance(only, str) else list(only)
-        names = [s.name for s in study.scenarios]
-        unknown = [n for n in only if n not in names]
-        if unknown:
-            raise EvaluationError(f"only={unknown} names no scenario of study {study.name!r}; "
-                                  f"its scenarios: {', '.join(names)}")
-        keep = set(only) | ({study.reference} if study.reference else set())
-        study = replace(study, scenarios=tuple(s for s in study.scenarios if s.name in keep),
-                        rows=tuple(r for r in study.rows if r in keep),
-                        figures=tuple(f for f in study.figures if set(f["scenarios"]) <= keep))
-    return study
-
-
-def policy_name_of(checkpoint: str) -> str:
-    """``runs/r1/checkpoints/last.pt`` -> ``r1-last``; ``runs/r1`` -> ``r1``."""
-    p = Path(checkpoint)
-    if p.is_dir() or not p.suffix:
-        return p.resolve().name if p.exists() else p.name
-    parent = p.parent.name
-    if parent == "checkpoints":
-        parent = p.parent.parent.name
-    return f"{parent}-{p.stem}" if parent else p.stem
-
-
-def _override_keys(overrides: Sequence[str], prefix: str) -> list[str]:
-    """Dotted keys below ``prefix.`` that the command-line ``overrides`` set."""
-    keys = []
-    for o in overrides:
-        key = o.split("=", 1)[0].lstrip("+~")
-        if key.startswith(prefix + "."):
-            keys.append(key[len(prefix) + 1:])
-    return keys
-
-
-def command_line_values(cfg: Mapping, overrides: Sequence[str], prefix: str) -> dict:
-    """The values (as composed in ``cfg``) of the ``prefix.*`` keys the overrides set, nested."""
-    root = OmegaConf.create(to_container(cfg))
-    out = OmegaConf.create({})
-    for key in _override_keys(overrides, prefix):
-        value = OmegaConf.select(root, f"{prefix}.{key}", throw_on_missing=False)
-        OmegaConf.update(out, key, value, force_add=True)
-    return to_container(out)
-
-
-def _merge_values(base: Mapping, update: Mapping) -> dict:
-    merged = OmegaConf.merge(OmegaConf.create(to_container(base)), OmegaConf.create(update))
-    return OmegaConf.to_container(merged, resolve=True)
-
-
-def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
-    """(policy, base env config, base transforms config, policy name, info dict).
-
-    ``policy=scripted``: the config's ``env`` and ``transforms``. ``policy=checkpoint``: the
-    checkpoint's, with the command line's ``env.*`` overrides applied.
-    """
-    cfg = _plain(cfg)
-    pcfg = cfg.get("policy") or {}
-    mode = pcfg.get("kind") if isinstance(pcfg, Mapping) else None
-    if mode not in POLICY_MODES:
-        raise EvaluationError(f"policy={pcfg.get('name', pcfg) if isinstance(pcfg, Mapping) else pcfg!r} "
-                              f"is not an evaluation policy; allowed: policy=checkpoint (with "
-                              f"checkpoint=PATH) or policy=scripted")
-    if mode == "scripted":
-        from sparsevis.evaluation.scripted import ScriptedPolicy
-
-        env_cfg = to_container(cfg["env"])
-        try:
-            policy = ScriptedPolicy.from_config(pcfg, env_cfg)
-        except (ValueError, KeyError) as err:
-            raise EvaluationError(f"policy=scripted: {err}") from err
-        return (policy, env_cfg, to_container(cfg.get("transforms")), policy.name,
-                {"policy": policy.name, "checkpoint": None})
-    ckpt = cfg.get("checkpoint")
-    if not ckpt:
-        raise EvaluationError("policy=checkpoint needs checkpoint=PATH (a policy file or run "
-                              "directory); or run policy=scripted")
-    from sparsevis.policy import load_policy
-
-    try:
-        policy = load_policy(ckpt)
-    except FileNotFoundError as err:
-        raise EvaluationError(f"checkpoint not found: {err}") from err
-    except (ValueError, KeyError, TypeError, RuntimeError) as err:
-        raise EvaluationError(f"incompatible checkpoint {ckpt!r}: {err}") from err
-    env_cfg = upgrade_env_config(policy.env_cfg)  # a policy saved before a key was added
-    env_update = command_line_values(cfg, overrides, "env")
-    if env_update:
-        env_cfg = _merge_values(env_cfg, env_update)
-    info = {"policy": "checkpoint", "checkpoint": os.path.abspath(policy.path),
-            "meta": to_container(policy.meta)}
-    return policy, env_cfg, to_container(policy.transforms_cfg), policy_name_of(ckpt), info
-
-
-def with_init_noise(env_base: Mapping, init_noise: Mapping | None, overrides: Sequence[str]) -> dict:
-    """The base env config with the evaluation's initial-state noise (``init_noise`` of
-    conf/evaluate.yaml), unless it is null or the command line set ``env.init_noise``."""
-    if init_noise is None or any(k.split(".")[0] == "init_noise" for k in _override_keys(overrides, "env")):
-        return dict(env_base)
-    return {**env_base, "init_noise": dict(to_container(init_noise))}
-
-
-def default_out(policy_name: str, study: Study, root: str = "runs/eval") -> str:
-    return os.path.join(root, policy_name, study.name)
-
-
-def check_out(out: str, overwrite: bool) -> None:
-    """Refuse an existing, non-empty ``out`` unless ``overwrite``; clear our earlier files."""
-    if not os.path.exists(out):
-        return
-    if not os.path.isdir(out):
-        raise EvaluationError(f"out={out!r} exists and is not a directory")
-    if not os.listdir(out):
-        return
-    if not overwrite:
-        raise EvaluationError(f"out={out!r} already holds a result; pass overwrite=true to replace "
-                              "it or choose another out=")
-    manifest = os.path.join(out, MANIFEST)
-    if os.path.exists(manifest):
-        old = rec_mod.read_json(manifest)
-        for rel in old.get("files", []):
-            path = os.path.join(out, rel)
-            if os.path.isfile(path):
-                os.remove(path)
-        scen = os.path.join(out, "scenarios")
-        if os.path.isdir(scen):
-            for d in os.listdir(scen):
-                full = os.path.join(scen, d)
-                if os.path.isdir(full) and not os.listdir(full):
-                    os.rmdir(full)
-
-
-def _validate_configs(study: Study, env_base: Mapping, transforms_base, transforms_overrides,
-                      batch_envs: int) -> dict[str, tuple[dict, dict]]:
-    from sparsevis.envs import validate_env_config
-    from sparsevis.transforms import sensor_pipeline
-
-    out = {}
-    for s in study.scenarios:
-        ecfg = env_config(s, env_base, min(batch_envs, s.repetitions))
-        tcfg = transforms_config(s, transforms_base, transforms_overrides)
-        try:
-            validate_env_config(ecfg)
-        except ValueError as err:
-            raise EvaluationError(f"scenario {s.name!r}: bad env config: {err}") from err
-        n_rays = int(ecfg["sensor"]["n_rays"])
-        bad = [r for r in s.ablate if r > n_rays]
-        if bad:
-            raise EvaluationError(f"scenario {s.name!r}: ablate={list(s.ablate)} names rays {bad} "
-                                  f"beyond the sensor's {n_rays}")
-        try:
-            sensor_pipeline(tcfg)
-        except (ValueError, TypeError) as err:
-            raise EvaluationError(f"scenario {s.name!r}: bad sensor pipeline: {err}") from err
-        out[s.name] = (ecfg, tcfg)
-    return out
-
-
-def _save_trajectories(path: str, eps) -> None:
-    np.savez_compressed(
-        path, control_dt=eps.control_dt, lengths=eps.lengths, seeds=eps.seeds,
-        success=eps.success, fell=eps.fell, diverged=eps.diverged,
-        proprio=eps.proprio, base_pos=eps.base_pos, fore_foot_x=eps.fore_foot_x,
-        start_pos=eps.start_pos, command=eps.command, goal_x=eps.goal_x, start_x=eps.start_x)
+__all__ = ["evaluate"]
 
 
 def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[str] = (),
@@ -293,161 +62,33 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
     Sensor config of a scenario: the base (checkpoint's, or ``cfg.transforms`` for
     ``policy=scripted``), then the scenario's noise and ablation, then the command line's
     ``transforms.*`` values (so ``transforms.noise.std=0.03`` wins over the scenario)."""
-    from sparsevis.evaluation import plots, tables
-    from sparsevis.evaluation.rollout import run_scenario
-    from sparsevis.evaluation.video import write_mp4
+    # Imported up front, as before the split: a missing plotting or video dependency still
+    # fails before any work, and the modules load in the order they always did.
+    from sparsevis.evaluation import plots, rollout, tables, video  # noqa: F401
 
-    cfg_plain = _plain(cfg)
-    try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...
-        check_finite(cfg_plain)
-    except ValueError as err:
-        raise EvaluationError(str(err)) from None
-    seed = cfg_plain.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
-        raise EvaluationError(f"seed={seed!r} must be an integer in [0, 2^31) (episode j is seeded seed + j)")
-    study = resolve_study(cfg_plain, choices)
-    policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
-    env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
-    out = out or cfg_plain.get("out") or default_out(policy_name, study)
-    check_out(out, bool(cfg_plain.get("overwrite", False)))
-    batch_envs = int(cfg_plain.get("batch_envs", 60))
-    if batch_envs < 1:
-        raise EvaluationError(f"batch_envs={batch_envs} must be >= 1")
-    configs = _validate_configs(study, env_base, transforms_base,
-                                command_line_values(cfg_plain, overrides, "transforms"), batch_envs)
-    video_on = bool(cfg_plain.get("video", False))
-    vopts = dict(cfg_plain.get("video_opts") or {})
-    video_names = vopts.pop("scenarios", None) or [study.scenarios[0].name]
-    unknown = [n for n in video_names if n not in configs]
-    if video_on and unknown:
-        raise EvaluationError(f"video_opts.scenarios={unknown} are not scenarios of this run")
-    fps_override = vopts.pop("fps", None)
-    plots_on = bool(cfg_plain.get("plots", True))
-    popts = dict(cfg_plain.get("plot_opts") or {})
-    seed = int(cfg_plain.get("seed", 0))
-    skip_s = float(cfg_plain.get("skip_s", 1.0))
-
-    os.makedirs(out, exist_ok=True)
-    files: list[str] = []
-
-    def rel(path: str) -> str:
-        r = os.path.relpath(path, out)
-        files.append(r)
-        return r
-
-    with open(os.path.join(out, "config.yaml"), "w") as f:
-        f.write(OmegaConf.to_yaml(OmegaConf.create(cfg_plain)))
-    rel(os.path.join(out, "config.yaml"))
+    plan = plan_evaluation(cfg, choices, overrides, out)
+    study = plan.study
+    files = OutputFiles(plan.out)
+    write_config(files, plan.cfg)
 
     summaries: dict[str, dict] = {}
     episodes_of: dict[str, Any] = {}  # kept only for the study's figures (memory)
-    figure_names = {n for fig in study.figures for n in fig["scenarios"]} if plots_on else set()
+    figure_names = {n for fig in study.figures for n in fig["scenarios"]} if plan.plots_on else set()
     t_start = time.time()
     for s in study.scenarios:
-        ecfg, tcfg = configs[s.name]
-        sdir = os.path.join(out, "scenarios", s.name)
-        os.makedirs(sdir, exist_ok=True)
-        for name, data in (("env.yaml", ecfg), ("transforms.yaml", tcfg)):
-            with open(os.path.join(sdir, name), "w") as f:
-                f.write(OmegaConf.to_yaml(OmegaConf.create(data)))
-            rel(os.path.join(sdir, name))
-        video = None
-        if video_on and s.name in video_names:
-            video = {k: v for k, v in vopts.items()}
+        ecfg, tcfg = plan.configs[s.name]
+        write_scenario_configs(files, s, ecfg, tcfg)
         t0 = time.time()
-        eps, recorder = run_scenario(ecfg, tcfg, policy, repetitions=s.repetitions, seed=seed,
-                                     batch_envs=batch_envs,
-                                     stop_at_goal=bool(cfg_plain.get("stop_at_goal", True)),
-                                     video=video)
+        eps, recorder = run_row(plan, s)
         if s.name in figure_names:
             episodes_of[s.name] = eps
-        recs, per_term, yaw_rate = rec_mod.episode_records(s, eps, skip_s=skip_s)
-        summaries[s.name] = rec_mod.scenario_summary(s, recs, per_term, yaw_rate)
-        rec_mod.write_csv(os.path.join(sdir, "episodes.csv"), recs)
-        rec_mod.write_json(os.path.join(sdir, "episodes.json"), recs)
-        rel(os.path.join(sdir, "episodes.csv"))
-        rel(os.path.join(sdir, "episodes.json"))
-        if cfg_plain.get("save_trajectories", True):
-            _save_trajectories(os.path.join(sdir, "trajectories.npz"), eps)
-            rel(os.path.join(sdir, "trajectories.npz"))
-        if recorder is not None and recorder.frames:
-            fps = fps_override or 1.0 / (recorder.frame_every * eps.control_dt)
-            write_mp4(os.path.join(sdir, "video.mp4"), recorder.frames, fps)
-            rel(os.path.join(sdir, "video.mp4"))
-        if plots_on:
-            t_reach = summaries[s.name]["t_reach_mean_s"]
-            plots.plot_velocities([plots.velocity_series(s.label, eps, t_reach)],
-                                  os.path.join(sdir, "velocities.png"), title=s.label, **popts)
-            rel(os.path.join(sdir, "velocities.png"))
-            if eps.n_episodes and eps.lengths[0] > 0:
-                tr0 = rec_mod.reach_time(eps.fore_foot_x[0], eps.start_x[0], eps.control_dt,
-                                         int(eps.lengths[0])) if s.terrain != "flat" else None
-                plots.plot_joints(eps, 0, os.path.join(sdir, "joints.png"), t_reach=tr0,
-                                  label=s.label, **popts)
-                rel(os.path.join(sdir, "joints.png"))
+        summaries[s.name] = write_scenario(files, plan, s, eps, recorder)
         r = summaries[s.name]
         log(f"[{s.name}] {r['episodes']} episodes, success {tables.format_rate(r['success_rate'])}, "
             f"falls {tables.format_rate(r['fall_rate'])}"
             f"{' (' + r['fall_causes'] + ')' if r['fall_causes'] else ''} ({time.time() - t0:.1f} s)")
 
-    if study.reference is not None:
-        ref = summaries[study.reference]
-        for name, row in summaries.items():
-            rec_mod.add_ratios(row, ref)
-
-    rows = list(summaries.values())
-    rec_mod.write_csv(os.path.join(out, "summary.csv"), rows)
-    rel(os.path.join(out, "summary.csv"))
-    counts = sorted({s.repetitions for s in study.scenarios})
-    reps = str(counts[0]) if len(counts) == 1 else f"{counts[0]}-{counts[-1]}"
-    notes = [
-        f"Policy: {policy_name}; {reps} episodes per task, seed {seed}, deterministic actions "
-        "(the distribution's mean).",
-        f"Error statistics pooled over every control step after the first {skip_s:g} s of every "
-        "episode until it ended (fall, time limit or goal reached); MSE, mean ± std (ddof 0). "
-        "See sparsevis/evaluation/metrics.py.",
-    ]
-    if study.reference is not None:
-        notes.append(f"Ratios to the noiseless reference row {study.reference!r}.")
-    table = tables.study_table(study, summaries, notes=notes)
-    with open(os.path.join(out, "table.md"), "w") as f:
-        f.write(table)
-    rel(os.path.join(out, "table.md"))
-    if plots_on:
-        shown = [summaries[n] for n in (s.name for s in study.scenarios)]
-        plots.plot_success_bars([r["label"] if not r.get("base") else f"{r['label']} [{r['ablate']}]"
-                                 for r in shown], [r["success_rate"] for r in shown],
-                                os.path.join(out, "success.png"), title=study.title, **popts)
-        rel(os.path.join(out, "success.png"))
-        for fig in study.figures:
-            path = os.path.join(out, f"{fig['name']}.png")
-            if fig["kind"] == "velocities":
-                series = [plots.velocity_series(study.scenario(n).label, episodes_of[n],
-                                                summaries[n]["t_reach_mean_s"]) for n in fig["scenarios"]]
-                plots.plot_velocities(series, path, **popts)
-            else:
-                n = fig["scenarios"][0]
-                eps = episodes_of[n]
-                tr = rec_mod.reach_time(eps.fore_foot_x[0], eps.start_x[0], eps.control_dt,
-                                        int(eps.lengths[0]))
-                plots.plot_joints(eps, 0, path, t_reach=tr, label=study.scenario(n).label, **popts)
-            rel(path)
-    manifest = {
-        **info,
-        "policy_name": policy_name,
-        "study": study.name,
-        "layout": study.layout,
-        "title": study.title,
-        "scenarios": [s.as_dict() for s in study.scenarios],
-        "seed": seed,
-        "overrides": list(overrides),
-        "commit": git_commit(),
-        "wall_time_s": time.time() - t_start,
-        "files": files + ["summary.json", MANIFEST],
-    }
-    rec_mod.write_json(os.path.join(out, "summary.json"),
-                       {"study": study.name, "layout": study.layout, "policy": policy_name,
-                        "overrides": list(overrides), "rows": rows})
-    rec_mod.write_json(os.path.join(out, MANIFEST), manifest)
-    log(f"wrote {out}/table.md")
-    return {"out": out, "summaries": summaries, "files": manifest["files"], "table": table}
+    rows, table = write_study(files, plan, summaries, episodes_of)
+    manifest = write_manifest(files, plan, rows, t_start)
+    log(f"wrote {plan.out}/table.md")
+    return {"out": plan.out, "summaries": summaries, "files": manifest["files"], "table": table}

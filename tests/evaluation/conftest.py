@@ -10,7 +10,7 @@ import torch  # noqa: E402,F401  - torch/torchrl before dm_control (known import
 import torchrl  # noqa: E402,F401
 import pytest  # noqa: E402
 
-from sparsevis.evaluation.runner import compose_evaluate  # noqa: E402
+from sparsevis.evaluation.plan import compose_evaluate  # noqa: E402
 
 from evaluation_helpers import SMALL  # noqa: E402,F401
 

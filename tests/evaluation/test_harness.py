@@ -162,7 +162,7 @@ def test_a_policy_file_is_evaluated_deterministically(evaluate_with, tmp_path):
     from sparsevis.config import to_container
     from sparsevis.envs.batched import N_ACTIONS
     from sparsevis.envs.task import PROPRIO_DIM
-    from sparsevis.evaluation.runner import compose_evaluate
+    from sparsevis.evaluation.plan import compose_evaluate
     from sparsevis.policy import build_actor_critic, policy_payload
 
     cfg, _ = compose_evaluate(["policy=scripted"])
@@ -185,7 +185,7 @@ def test_a_policy_file_is_evaluated_deterministically(evaluate_with, tmp_path):
 
 
 def test_default_output_dir_is_named_after_checkpoint_and_study():
-    from sparsevis.evaluation.runner import default_out, policy_name_of
+    from sparsevis.evaluation.plan import default_out, policy_name_of
     from sparsevis.evaluation.scenarios import load_study
 
     assert policy_name_of("runs/r1/checkpoints/last.pt") == "r1-last"

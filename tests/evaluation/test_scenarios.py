@@ -10,7 +10,7 @@ from torchrl.envs import TransformedEnv
 from sparsevis.config import to_container
 from sparsevis.envs import make_env
 from sparsevis.envs.terrain import generate_terrain_from_config
-from sparsevis.evaluation.runner import compose_evaluate, resolve_study
+from sparsevis.evaluation.plan import compose_evaluate, resolve_study
 from sparsevis.evaluation.scenarios import (
     EvaluationError,
     available_scenarios,
@@ -145,7 +145,7 @@ def test_scenario_overrides_apply_to_every_scenario_of_a_study():
 
 
 def test_command_line_sensor_overrides_win_over_the_scenario():
-    from sparsevis.evaluation.runner import command_line_values
+    from sparsevis.evaluation.plan import command_line_values
 
     overrides = ["scenario=stairs_v06_noise003", "transforms.noise.std=0.07"]
     cfg, _ = compose_evaluate(overrides)

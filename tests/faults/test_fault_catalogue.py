@@ -410,7 +410,8 @@ def test_runaway_physics_ends_the_episode_as_diverged(what, value):
 
 # --------------------------------------------------------------------------- evaluation
 def _evaluate(out, *overrides):
-    from sparsevis.evaluation.runner import compose_evaluate, evaluate
+    from sparsevis.evaluation.plan import compose_evaluate
+    from sparsevis.evaluation.runner import evaluate
 
     overrides = [*overrides, "plots=false", "save_trajectories=false", f"out={out}"]
     cfg, choices = compose_evaluate(overrides)
@@ -442,7 +443,7 @@ def test_a_negative_seed_is_refused_before_anything_is_written(tmp_path):
 
 def test_evaluation_writes_by_default_where_git_does_not_look():
     """Before: results/eval/ inside the repository, which git status then showed."""
-    from sparsevis.evaluation.runner import default_out
+    from sparsevis.evaluation.plan import default_out
     from sparsevis.evaluation.scenarios import load_study
 
     out = default_out("anymal_b_delta", load_study("table3"))

@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 import subprocess
 
-import sparsevis.evaluation.runner as runner
+import sparsevis.evaluation.write as write
 import sparsevis.training.loop as train
 from sparsevis import provenance
 from sparsevis.provenance import git_commit
@@ -14,7 +14,7 @@ from sparsevis.provenance import git_commit
 
 def test_training_and_evaluation_share_one_helper():
     assert train.git_commit is git_commit
-    assert runner.git_commit is git_commit
+    assert write.git_commit is git_commit
 
 
 def test_it_gives_the_full_hash_of_the_checkout():

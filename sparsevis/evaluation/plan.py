@@ -1,0 +1,314 @@
+"""The plan of an evaluation: everything decided before any rollout, every check of user
+input included (an ``EvaluationError`` here leaves nothing written and nothing simulated).
+
+``plan_evaluation`` resolves, in this order: the study (``study=`` or ``scenario=``, scenario
+overrides, ``only=``), the policy and its base env / sensor configs, the output directory
+(refused if it holds a result, unless ``overwrite=true``), every scenario's env config and
+sensor pipeline, and the run options (batch size, video, plots, seed).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from omegaconf import OmegaConf
+
+from sparsevis.config import check_finite, to_container
+from sparsevis.envs.factory import upgrade_env_config
+from sparsevis.evaluation import records as rec_mod
+from sparsevis.evaluation.scenarios import (
+    SCENARIO_KEYS,
+    EvaluationError,
+    Study,
+    env_config,
+    single_study,
+    transforms_config,
+)
+
+__all__ = ["compose_evaluate", "resolve_study", "resolve_policy", "default_out", "check_out",
+           "policy_name_of", "command_line_values", "Plan", "plan_evaluation", "MANIFEST"]
+
+MANIFEST = "evaluation.json"
+POLICY_MODES = ("checkpoint", "scripted")
+
+
+def _plain(cfg: Any) -> Any:
+    """Plain python containers from an OmegaConf node (DictConfig or ListConfig) or as is."""
+    from omegaconf import Container
+
+    return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, Container) else cfg
+
+
+def compose_evaluate(overrides: Sequence[str] = ()):
+    """``(cfg, choices)``: ``conf/evaluate.yaml`` composed with command-line style overrides,
+    and Hydra's group choices (``choices["scenario"]``, ``choices["study"]``)."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from sparsevis.config import config_dir
+
+    def _compose():
+        cfg = compose(config_name="evaluate", overrides=list(overrides), return_hydra_config=True)
+        choices = dict(cfg.hydra.runtime.choices)
+        with open_dict(cfg):
+            del cfg["hydra"]
+        return cfg, choices
+
+    from omegaconf import open_dict
+
+    if GlobalHydra.instance().is_initialized():
+        return _compose()
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        return _compose()
+
+
+def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
+    """The study to run: the ``study`` or ``scenario`` group chosen (names in ``choices``),
+    with the top-level scenario overrides (``repetitions=``, ``noise_std=`` ...) applied and
+    ``only=`` filtered."""
+    from dataclasses import replace
+
+    from sparsevis.evaluation.scenarios import (
+        available_scenarios,
+        available_studies,
+        scenario_from_mapping,
+        study_from_mapping,
+    )
+
+    cfg = _plain(cfg)
+    study_cfg, scenario_cfg = cfg.get("study"), cfg.get("scenario")
+    if (study_cfg is None) == (scenario_cfg is None):
+        raise EvaluationError(
+            "give exactly one of study=NAME or scenario=NAME; studies: "
+            f"{', '.join(available_studies())}; scenarios: {', '.join(available_scenarios())}")
+    if study_cfg is not None:
+        study = study_from_mapping(str(choices.get("study") or "study"), study_cfg)
+    else:
+        study = single_study(scenario_from_mapping(str(choices.get("scenario") or "scenario"),
+                                                   scenario_cfg))
+    overrides = {k: to_container(cfg.get(k)) for k in SCENARIO_KEYS if k != "label" and cfg.get(k) is not None}
+    if overrides:
+        study = replace(study, scenarios=tuple(s.with_overrides(**overrides) for s in study.scenarios))
+    only = to_container(cfg.get("only"))
+    if only:
+        only = [only] if isinstance(only, str) else list(only)
+        names = [s.name for s in study.scenarios]
+        unknown = [n for n in only if n not in names]
+        if unknown:
+            raise EvaluationError(f"only={unknown} names no scenario of study {study.name!r}; "
+                                  f"its scenarios: {', '.join(names)}")
+        keep = set(only) | ({study.reference} if study.reference else set())
+        study = replace(study, scenarios=tuple(s for s in study.scenarios if s.name in keep),
+                        rows=tuple(r for r in study.rows if r in keep),
+                        figures=tuple(f for f in study.figures if set(f["scenarios"]) <= keep))
+    return study
+
+
+def policy_name_of(checkpoint: str) -> str:
+    """``runs/r1/checkpoints/last.pt`` -> ``r1-last``; ``runs/r1`` -> ``r1``."""
+    p = Path(checkpoint)
+    if p.is_dir() or not p.suffix:
+        return p.resolve().name if p.exists() else p.name
+    parent = p.parent.name
+    if parent == "checkpoints":
+        parent = p.parent.parent.name
+    return f"{parent}-{p.stem}" if parent else p.stem
+
+
+def _override_keys(overrides: Sequence[str], prefix: str) -> list[str]:
+    """Dotted keys below ``prefix.`` that the command-line ``overrides`` set."""
+    keys = []
+    for o in overrides:
+        key = o.split("=", 1)[0].lstrip("+~")
+        if key.startswith(prefix + "."):
+            keys.append(key[len(prefix) + 1:])
+    return keys
+
+
+def command_line_values(cfg: Mapping, overrides: Sequence[str], prefix: str) -> dict:
+    """The values (as composed in ``cfg``) of the ``prefix.*`` keys the overrides set, nested."""
+    root = OmegaConf.create(to_container(cfg))
+    out = OmegaConf.create({})
+    for key in _override_keys(overrides, prefix):
+        value = OmegaConf.select(root, f"{prefix}.{key}", throw_on_missing=False)
+        OmegaConf.update(out, key, value, force_add=True)
+    return to_container(out)
+
+
+def _merge_values(base: Mapping, update: Mapping) -> dict:
+    merged = OmegaConf.merge(OmegaConf.create(to_container(base)), OmegaConf.create(update))
+    return OmegaConf.to_container(merged, resolve=True)
+
+
+def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
+    """(policy, base env config, base transforms config, policy name, info dict).
+
+    ``policy=scripted``: the config's ``env`` and ``transforms``. ``policy=checkpoint``: the
+    checkpoint's, with the command line's ``env.*`` overrides applied.
+    """
+    cfg = _plain(cfg)
+    pcfg = cfg.get("policy") or {}
+    mode = pcfg.get("kind") if isinstance(pcfg, Mapping) else None
+    if mode not in POLICY_MODES:
+        raise EvaluationError(f"policy={pcfg.get('name', pcfg) if isinstance(pcfg, Mapping) else pcfg!r} "
+                              f"is not an evaluation policy; allowed: policy=checkpoint (with "
+                              f"checkpoint=PATH) or policy=scripted")
+    if mode == "scripted":
+        from sparsevis.evaluation.scripted import ScriptedPolicy
+
+        env_cfg = to_container(cfg["env"])
+        try:
+            policy = ScriptedPolicy.from_config(pcfg, env_cfg)
+        except (ValueError, KeyError) as err:
+            raise EvaluationError(f"policy=scripted: {err}") from err
+        return (policy, env_cfg, to_container(cfg.get("transforms")), policy.name,
+                {"policy": policy.name, "checkpoint": None})
+    ckpt = cfg.get("checkpoint")
+    if not ckpt:
+        raise EvaluationError("policy=checkpoint needs checkpoint=PATH (a policy file or run "
+                              "directory); or run policy=scripted")
+    from sparsevis.policy import load_policy
+
+    try:
+        policy = load_policy(ckpt)
+    except FileNotFoundError as err:
+        raise EvaluationError(f"checkpoint not found: {err}") from err
+    except (ValueError, KeyError, TypeError, RuntimeError) as err:
+        raise EvaluationError(f"incompatible checkpoint {ckpt!r}: {err}") from err
+    env_cfg = upgrade_env_config(policy.env_cfg)  # a policy saved before a key was added
+    env_update = command_line_values(cfg, overrides, "env")
+    if env_update:
+        env_cfg = _merge_values(env_cfg, env_update)
+    info = {"policy": "checkpoint", "checkpoint": os.path.abspath(policy.path),
+            "meta": to_container(policy.meta)}
+    return policy, env_cfg, to_container(policy.transforms_cfg), policy_name_of(ckpt), info
+
+
+def with_init_noise(env_base: Mapping, init_noise: Mapping | None, overrides: Sequence[str]) -> dict:
+    """The base env config with the evaluation's initial-state noise (``init_noise`` of
+    conf/evaluate.yaml), unless it is null or the command line set ``env.init_noise``."""
+    if init_noise is None or any(k.split(".")[0] == "init_noise" for k in _override_keys(overrides, "env")):
+        return dict(env_base)
+    return {**env_base, "init_noise": dict(to_container(init_noise))}
+
+
+def default_out(policy_name: str, study: Study, root: str = "runs/eval") -> str:
+    return os.path.join(root, policy_name, study.name)
+
+
+def check_out(out: str, overwrite: bool) -> None:
+    """Refuse an existing, non-empty ``out`` unless ``overwrite``; clear our earlier files."""
+    if not os.path.exists(out):
+        return
+    if not os.path.isdir(out):
+        raise EvaluationError(f"out={out!r} exists and is not a directory")
+    if not os.listdir(out):
+        return
+    if not overwrite:
+        raise EvaluationError(f"out={out!r} already holds a result; pass overwrite=true to replace "
+                              "it or choose another out=")
+    manifest = os.path.join(out, MANIFEST)
+    if os.path.exists(manifest):
+        old = rec_mod.read_json(manifest)
+        for rel in old.get("files", []):
+            path = os.path.join(out, rel)
+            if os.path.isfile(path):
+                os.remove(path)
+        scen = os.path.join(out, "scenarios")
+        if os.path.isdir(scen):
+            for d in os.listdir(scen):
+                full = os.path.join(scen, d)
+                if os.path.isdir(full) and not os.listdir(full):
+                    os.rmdir(full)
+
+
+def _validate_configs(study: Study, env_base: Mapping, transforms_base, transforms_overrides,
+                      batch_envs: int) -> dict[str, tuple[dict, dict]]:
+    from sparsevis.envs import validate_env_config
+    from sparsevis.transforms import sensor_pipeline
+
+    out = {}
+    for s in study.scenarios:
+        ecfg = env_config(s, env_base, min(batch_envs, s.repetitions))
+        tcfg = transforms_config(s, transforms_base, transforms_overrides)
+        try:
+            validate_env_config(ecfg)
+        except ValueError as err:
+            raise EvaluationError(f"scenario {s.name!r}: bad env config: {err}") from err
+        n_rays = int(ecfg["sensor"]["n_rays"])
+        bad = [r for r in s.ablate if r > n_rays]
+        if bad:
+            raise EvaluationError(f"scenario {s.name!r}: ablate={list(s.ablate)} names rays {bad} "
+                                  f"beyond the sensor's {n_rays}")
+        try:
+            sensor_pipeline(tcfg)
+        except (ValueError, TypeError) as err:
+            raise EvaluationError(f"scenario {s.name!r}: bad sensor pipeline: {err}") from err
+        out[s.name] = (ecfg, tcfg)
+    return out
+
+
+
+@dataclass(frozen=True)
+class Plan:
+    """One evaluation, decided: what ``evaluate`` simulates and writes."""
+
+    cfg: dict                       # the composed config as plain containers
+    overrides: tuple                # the command line it was composed with
+    study: Study
+    policy: Any
+    policy_name: str
+    info: dict                      # the manifest's policy entries (policy, checkpoint, meta)
+    out: str
+    batch_envs: int
+    configs: dict                   # scenario name -> (env config, transforms config)
+    video_on: bool
+    vopts: dict                     # video options less scenarios and fps
+    video_names: list
+    fps_override: Any
+    plots_on: bool
+    popts: dict
+    seed: int
+    skip_s: float
+
+
+def plan_evaluation(cfg: Mapping, choices: Mapping[str, Any], overrides: Sequence[str] = (),
+                    out: str | None = None) -> Plan:
+    """Every decision and check of ``evaluate`` (see the module docstring); raises
+    ``EvaluationError`` for bad input. Writes nothing, simulates nothing."""
+    cfg_plain = _plain(cfg)
+    try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...
+        check_finite(cfg_plain)
+    except ValueError as err:
+        raise EvaluationError(str(err)) from None
+    seed = cfg_plain.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
+        raise EvaluationError(f"seed={seed!r} must be an integer in [0, 2^31) (episode j is seeded seed + j)")
+    study = resolve_study(cfg_plain, choices)
+    policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
+    env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
+    out = out or cfg_plain.get("out") or default_out(policy_name, study)
+    check_out(out, bool(cfg_plain.get("overwrite", False)))
+    batch_envs = int(cfg_plain.get("batch_envs", 60))
+    if batch_envs < 1:
+        raise EvaluationError(f"batch_envs={batch_envs} must be >= 1")
+    configs = _validate_configs(study, env_base, transforms_base,
+                                command_line_values(cfg_plain, overrides, "transforms"), batch_envs)
+    video_on = bool(cfg_plain.get("video", False))
+    vopts = dict(cfg_plain.get("video_opts") or {})
+    video_names = vopts.pop("scenarios", None) or [study.scenarios[0].name]
+    unknown = [n for n in video_names if n not in configs]
+    if video_on and unknown:
+        raise EvaluationError(f"video_opts.scenarios={unknown} are not scenarios of this run")
+    fps_override = vopts.pop("fps", None)
+    plots_on = bool(cfg_plain.get("plots", True))
+    popts = dict(cfg_plain.get("plot_opts") or {})
+    seed = int(cfg_plain.get("seed", 0))
+    skip_s = float(cfg_plain.get("skip_s", 1.0))
+    return Plan(cfg=cfg_plain, overrides=tuple(overrides), study=study, policy=policy,
+                policy_name=policy_name, info=info, out=out, batch_envs=batch_envs, configs=configs,
+                video_on=video_on, vopts=vopts, video_names=video_names, fps_override=fps_override,
+                plots_on=plots_on, popts=popts, seed=seed, skip_s=skip_s)
