@@ -12,7 +12,7 @@ from _train_util import load_ckpt, read_log, tiny_cfg
 from sparsevis.envs.privileged import PRIVILEGED_DIM
 from sparsevis.policy import (build_actor_critic, critic_extra_norm, env_observation_dims, load_policy,
                               widened_critic_state)
-from sparsevis.train import train
+from sparsevis.training.loop import train
 
 PLAIN = {"obs_keys": ["proprio", "rays"], "hidden": [128, 256, 128], "init_std": 1.0, "min_std": 0.2}
 ASYMMETRIC = {**PLAIN, "critic_obs_keys": ["proprio", "rays", "privileged"]}
