@@ -13,34 +13,42 @@ import math
 from typing import Callable, Mapping
 
 import numpy as np
+import torch
 
 
 def wrap_angle(angle):
     """Wrap an angle (rad) to [-pi, pi); floats stay floats, arrays are wrapped elementwise."""
-    if isinstance(angle, float):
+    if isinstance(angle, (float, torch.Tensor)):  # torch's % is a floor modulo, as Python's
         return (angle + math.pi) % (2 * math.pi) - math.pi
     return (np.asarray(angle) + math.pi) % (2 * math.pi) - math.pi
 
 
 # Every term broadcasts over leading batch dimensions: the batched env evaluates them for all
-# its robots at once, a single Task for one; the last axis holds vector components.
+# its robots at once, a single Task for one; the last axis holds vector components. Torch
+# tensors (the Warp backend's, on its device) stay tensors; numpy results are unchanged.
+
+
+def _sq_norm(x):
+    """||x||^2 over the last axis."""
+    if isinstance(x, torch.Tensor):
+        return (x * x).sum(dim=-1)
+    x = np.asarray(x)
+    return np.einsum("...i,...i->...", x, x)
 
 
 def torque_reward(torque, c_tau: float):
     """Eq. 2: ``r_tau = c_tau ||tau||^2`` with ``c_tau < 0``; torques in N m."""
-    torque = np.asarray(torque)
-    return c_tau * np.einsum("...i,...i->...", torque, torque)
+    return c_tau * _sq_norm(torque)
 
 
 def joint_velocity_reward(qvel, c_qdot: float):
     """Eq. 3: ``r_qdot = c_qdot ||qdot||^2`` with ``c_qdot < 0``; joint velocities in rad/s."""
-    qvel = np.asarray(qvel)
-    return c_qdot * np.einsum("...i,...i->...", qvel, qvel)
+    return c_qdot * _sq_norm(qvel)
 
 
 def orientation_reward(roll, pitch, c_orient: float):
     """Eq. 4: ``r_phi_theta = c (|phi| + |theta|) / pi`` with ``c < 0``; angles in rad."""
-    return c_orient * (np.abs(roll) + np.abs(pitch)) / math.pi
+    return c_orient * (abs(roll) + abs(pitch)) / math.pi
 
 
 def velocity_reward(v_ref, v, c_v: float, v_ref_min: float):
@@ -53,6 +61,9 @@ def velocity_reward(v_ref, v, c_v: float, v_ref_min: float):
     command and standing still is rewarded 1 at zero velocity, with a velocity error scaled
     as if the command were 0.15 m/s.
     """
+    if isinstance(v_ref, torch.Tensor):
+        scale = torch.clamp(torch.linalg.vector_norm(v_ref, dim=-1), min=v_ref_min)
+        return 1.0 - c_v * _sq_norm(v_ref - v) / scale**2
     v_ref, v = np.asarray(v_ref, dtype=np.float64), np.asarray(v, dtype=np.float64)
     scale = np.maximum(np.linalg.norm(v_ref, axis=-1), v_ref_min)
     err = v_ref - v
@@ -61,6 +72,8 @@ def velocity_reward(v_ref, v, c_v: float, v_ref_min: float):
 
 def heading_reward(yaw_error, c_psi: float, psi_clip: float):
     """Eq. 6: ``r_psi = c_psi min(|(psi_ref - psi) / pi|, psi_clip)`` with ``c_psi < 0``."""
+    if isinstance(yaw_error, torch.Tensor):
+        return c_psi * torch.clamp(wrap_angle(yaw_error).abs() / math.pi, max=psi_clip)
     return c_psi * np.minimum(np.abs(wrap_angle(np.asarray(yaw_error, dtype=np.float64))) / math.pi, psi_clip)
 
 
@@ -83,6 +96,8 @@ def collision_reward(count, c_collision: float):
     legged_gym (``_reward_collision``, scale -1) multiplies every scale by its control dt, as
     it does its velocity-tracking term (scale 1); our Eq. 5 term is 1 per control step at
     perfect tracking, so -1 per body and step keeps legged_gym's ratio of the two."""
+    if isinstance(count, torch.Tensor):
+        return c_collision * count
     return c_collision * np.asarray(count, dtype=np.float64)
 
 
@@ -96,6 +111,10 @@ def feet_air_time_step(air_time, last_contact, contact, dt: float):
     swing, air_time_next)``: ``swing`` is the air time including this step, the quantity a
     touchdown is rewarded for, and the clock restarts at 0 on every (filtered) contact.
     """
+    if isinstance(air_time, torch.Tensor):
+        filtered = contact | last_contact
+        swing = air_time + dt
+        return (air_time > 0.0) & filtered, swing, torch.where(filtered, torch.zeros_like(swing), swing)
     air_time, contact = np.asarray(air_time, dtype=np.float64), np.asarray(contact, dtype=bool)
     filtered = contact | np.asarray(last_contact, dtype=bool)
     first_contact = (air_time > 0.0) & filtered
@@ -113,6 +132,9 @@ def feet_air_time_reward(swing, first_contact, v_ref, c_air: float, threshold: f
     term of at most 1 per step, both times its dt (0.02 s). This is an event term, not a
     per-step one: at our 100 Hz control the velocity term (Eq. 5) pays twice as many steps per
     second, so ``c_air = 2`` keeps legged_gym's ratio of the two per second of walking."""
+    if isinstance(swing, torch.Tensor):
+        moving = torch.linalg.vector_norm(v_ref, dim=-1) > min_command
+        return c_air * torch.where(first_contact, swing - threshold, torch.zeros_like(swing)).sum(dim=-1) * moving
     swing, first_contact = np.asarray(swing, dtype=np.float64), np.asarray(first_contact, dtype=bool)
     moving = np.linalg.norm(np.asarray(v_ref, dtype=np.float64), axis=-1) > min_command
     return c_air * np.where(first_contact, swing - threshold, 0.0).sum(axis=-1) * moving

@@ -1,0 +1,491 @@
+"""``WarpLocomotionEnv``: the locomotion task for ``num_envs`` worlds of one MuJoCo Warp model.
+
+The composer Task still defines the task: one ``composer.Environment`` is built with the CPU
+factory code (``build_composer_env``), and its compiled model (robot, terrain geom pool, ray
+origin site) and its Task's index arrays and settings are what this env steps, with
+``mujoco_warp`` on one device (``"cpu"`` for tests, ``"cuda:0"``):
+
+- terrain: every world has its own rows of the pool's geom fields (``terrain.py``); a reset
+  draws a new terrain for its worlds on the host (``episodes.py``, the Task's draws) and writes
+  it into those rows, never recompiling;
+- physics: the targets of ``AnymalB.joint_targets`` into ``ctrl``, then dm_control's order
+  of sub-steps (``step2``, ``step`` x (n_sub - 1), ``step1``) so that the derived quantities
+  (kinematics, contacts) belong to the new state, as in the CPU env; on CUDA the sub-steps are
+  one captured CUDA graph;
+- measurement, reward, falls, success (``measure.py``), rays (``mujoco_warp.rays`` on the
+  terrain group), time limit: tensors on the device, read zero-copy (``wp.to_torch``).
+
+Keys and specs are ``LocomotionEnv``'s (``batched.py``). Divergence: a non-finite state or a
+runaway base (``runaway.py``) ends the episode as ``diverged`` (terminated, reward 0,
+observation zeroed); MJWarp raises no MuJoCo warnings, so non-finite values stand for them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+from typing import Mapping
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.envs import EnvBase
+
+from sparsevis.envs.terrain import TERRAIN_KINDS
+from sparsevis.envs.warp import measure as M
+from sparsevis.envs.warp.episodes import WorldEpisodes
+from sparsevis.envs.warp.terrain import max_top, pool_fields, surface_sections, surface_height
+
+_TERRAIN_INDEX = {kind: k for k, kind in enumerate(TERRAIN_KINDS)}
+#: Model fields with a leading world dimension here: the terrain pool's geometry.
+BATCHED_GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_aabb", "geom_rbound")
+
+
+def _import_warp():
+    try:
+        import mujoco_warp as mjw
+        import warp as wp
+    except ImportError as err:  # pragma: no cover - optional dependency
+        raise ImportError("the Warp backend needs the optional extra: pip install -e '.[warp]' "
+                          "(mujoco-warp 4.0.x and warp-lang)") from err
+    return wp, mjw
+
+
+class WarpLocomotionEnv(EnvBase):
+    """Batched TorchRL env of the sparse-ray task on MuJoCo Warp (batch ``[num_envs]``).
+
+    Args:
+        env_cfg: the env config (``default_env_config()``'s layout; validated here).
+        num_envs: worlds; default ``env_cfg["num_envs"]``.
+        seed: world i draws its episodes from ``RandomState(seed + i)``, as sub-env i of the
+            CPU env does, so both start every episode alike.
+        device: ``"cpu"`` (Warp's CPU device, for tests) or a CUDA device; the tensors of the
+            TensorDicts live there.
+        task_sampler: draws each episode's terrain and command; by default ``env.task``.
+        initial_levels: ``[num_envs, len(TERRAIN_KINDS)]`` start levels (with terrain levels).
+        nconmax, njmax: MJWarp's contact and constraint capacity per world (defaults sized
+            for a fallen robot on stairs).
+        cuda_graph: capture the physics sub-steps in a CUDA graph (CUDA only; default on).
+    """
+
+    def __init__(self, env_cfg: Mapping, num_envs: int | None = None, seed: int = 0, device="cpu",
+                 task_sampler=None, initial_levels=None, nconmax: int = 48, njmax: int = 192,
+                 cuda_graph: bool = True):
+        from sparsevis.envs.batched import LocomotionEnv, build_composer_env
+        from sparsevis.envs.factory import sampler_from_config, upgrade_env_config, validate_env_config
+
+        wp, mjw = _import_warp()
+        self._wp, self._mjw = wp, mjw
+        cfg = upgrade_env_config(env_cfg)
+        if num_envs is not None:
+            cfg["num_envs"] = int(num_envs)
+        validate_env_config(cfg)
+        n = int(cfg["num_envs"])
+        device = torch.device(device)
+        super().__init__(device=device, batch_size=torch.Size([n]))
+        self._cfg = cfg
+        sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
+        if initial_levels is not None and np.shape(initial_levels) != (n, len(TERRAIN_KINDS)):
+            raise ValueError(f"initial_levels of shape {list(np.shape(initial_levels))} must be "
+                             f"[num_envs={n}, {len(TERRAIN_KINDS)} terrain kinds]")
+        # The task's definition: one composer env (its model, its Task's layout and settings).
+        self._composer = build_composer_env(cfg, sampler, seed)
+        task = self._composer.task
+        physics = self._composer.physics
+        self.mj_model = physics.model.ptr
+        self._task = task
+        robot = task.robot
+        self._worlds = [WorldEpisodes(cfg, sampler, seed + i, robot.nominal_pose,
+                                      None if initial_levels is None else initial_levels[i]) for i in range(n)]
+        self._n_sub = int(round(cfg["control_dt"] / cfg["physics_dt"]))
+        self._max_steps = int(round(cfg["episode_length_s"] / cfg["control_dt"]))
+        self.n_rays = int(cfg["sensor"]["n_rays"])
+        self._pool_ids = np.asarray(physics.bind(task._arena.box_geoms).element_id)
+        self._max_boxes = len(self._pool_ids)
+
+        # -- the model on the device --------------------------------------------------------
+        self._wdev = "cpu" if device.type == "cpu" else f"cuda:{device.index or 0}"
+        with wp.ScopedDevice(self._wdev):
+            self.wp_model = mjw.put_model(self.mj_model, batch_sizes={k: n for k in BATCHED_GEOM_FIELDS})
+            self.wp_data = mjw.make_data(self.mj_model, nworld=n, nconmax=nconmax, njmax=njmax)
+            self._reset_mask = wp.zeros(n, dtype=bool)
+            self._ray_pnt = wp.zeros((n, self.n_rays), dtype=wp.vec3)
+            self._ray_vec = wp.zeros((n, self.n_rays), dtype=wp.vec3)
+            self._ray_dist = wp.zeros((n, self.n_rays), dtype=float)
+            self._ray_geomid = wp.zeros((n, self.n_rays), dtype=int)
+            self._ray_normal = wp.zeros((n, self.n_rays), dtype=wp.vec3)
+            self._ray_exclude = wp.full(self.n_rays, -1, dtype=int)
+        self._geomgroup = mjw._src.types.vec6(*(int(g) for g in task._fan._geomgroup))
+        t = wp.to_torch
+        m, d = self.wp_model, self.wp_data
+        self._v = {
+            "qpos": t(d.qpos), "qvel": t(d.qvel), "ctrl": t(d.ctrl), "xpos": t(d.xpos), "xmat": t(d.xmat),
+            "site_xpos": t(d.site_xpos), "actuator_force": t(d.actuator_force),
+            "geom_xpos": t(d.geom_xpos), "geom_xmat": t(d.geom_xmat),
+            "con_geom": t(d.contact.geom), "con_worldid": t(d.contact.worldid), "con_type": t(d.contact.type),
+            "nacon": t(d.nacon), "reset_mask": t(self._reset_mask),
+            "ray_pnt": t(self._ray_pnt), "ray_vec": t(self._ray_vec), "ray_dist": t(self._ray_dist),
+            "ray_geomid": t(self._ray_geomid),
+            **{k: t(getattr(m, k)) for k in BATCHED_GEOM_FIELDS},
+        }
+        self._con_index = torch.arange(self._v["con_geom"].shape[0], device=device)
+
+        # -- the Task's layout and settings as tensors ----------------------------------------
+        dev = device
+        self._q0, self._v0 = task._qpos_adr, task._qvel_adr
+        long = lambda a: torch.as_tensor(np.asarray(a), dtype=torch.long, device=dev)  # noqa: E731
+        self._joint_qpos, self._joint_qvel = long(task._joint_qpos), long(task._joint_qvel)
+        self._act_ids = long(task._act_ids)
+        self._base_id, self._site_id = task._base_id, task._site_id
+        self._height_bodies = long(task._height_bodies)
+        self._pool_t = long(self._pool_ids)
+        self._is_terrain = torch.as_tensor(task._is_terrain, device=dev)
+        self._fatal_pair = torch.as_tensor(task._fatal_pair, device=dev)
+        # geom -> body slot for the collision count (penalised geoms only), geom -> foot slot
+        nbody = self.mj_model.nbody
+        body_slot = np.where(task._is_penalised, task._geom_body, -1)
+        self._n_bodies = nbody
+        self._body_slot = long(body_slot)
+        self._any_penalised = task._any_penalised
+        self._n_feet = len(task._foot_geoms)
+        self._foot_slot = long(task._foot_slot)
+        self._track_feet = task._track_feet
+        self._coeffs = dict(task._reward_cfg)
+        self._fall_penalty = task.fall_penalty
+        self._control_dt = task._control_dt
+        self._cos_max_tilt = task._cos_max_tilt
+        self._min_base_height = float(task._termination["min_base_height"])
+        fan = task._fan
+        self._dirs_body = torch.as_tensor(fan.directions_body, dtype=torch.float32, device=dev)
+        self._max_distance = fan.max_distance
+        self._nominal = torch.as_tensor(robot.nominal_pose, dtype=torch.float32, device=dev)
+        self._action_scale, self._action_clip = robot._action_scale, robot._action_clip
+        self._spawn_height = float(cfg["spawn_height"])
+        from sparsevis.envs.runaway import runaway_limits
+        self._runaway = runaway_limits(cfg)
+
+        # -- per-world episode state ---------------------------------------------------------
+        f32 = dict(dtype=torch.float32, device=dev)
+        B = self._max_boxes
+        self._st = {
+            "v_ref": torch.zeros(n, 2, **f32), "yaw_ref": torch.zeros(n, **f32), "yaw_lead": torch.zeros(n, **f32),
+            "goal_x": torch.zeros(n, **f32), "max_top": torch.zeros(n, **f32),
+            "corners": torch.zeros(n, B, 4, 2, **f32), "yc": torch.zeros(n, B, **f32), "hy": torch.zeros(n, B, **f32),
+            "valid": torch.zeros(n, B, dtype=torch.bool, device=dev),
+            "air_time": torch.zeros(n, self._n_feet, **f32),
+            "last_foot_contact": torch.zeros(n, self._n_feet, dtype=torch.bool, device=dev),
+            "reached": torch.zeros(n, dtype=torch.bool, device=dev),
+            "fallen": torch.zeros(n, dtype=torch.bool, device=dev),
+            "steps": torch.zeros(n, dtype=torch.long, device=dev),
+        }
+        self._out = {
+            "proprio": torch.zeros(n, len_proprio(), **f32), "rays": torch.zeros(n, self.n_rays, **f32),
+            "base_pos": torch.zeros(n, 3, **f32), "terrain": torch.zeros(n, 1, dtype=torch.long, device=dev),
+            "command": torch.zeros(n, 3, **f32), "goal_x": torch.zeros(n, 1, **f32),
+            "level": torch.full((n, 1), -1, dtype=torch.long, device=dev),
+            "levels": torch.full((n, len(TERRAIN_KINDS)), -1, dtype=torch.long, device=dev),
+            "obstacle_height": torch.full((n, 1), math.nan, **f32),
+            "success": torch.zeros(n, 1, dtype=torch.bool, device=dev),
+            "diverged": torch.zeros(n, 1, dtype=torch.bool, device=dev),
+            "terms": torch.zeros(n, len(self.reward_term_names), **f32),
+        }
+        # The specs are LocomotionEnv's, built by its own code.
+        LocomotionEnv._make_specs(self, n)
+        self._graph = None
+        self._use_graph = bool(cuda_graph) and device.type == "cuda"
+        #: ``{}`` to accumulate seconds per part of ``_step`` (bench); None records nothing.
+        self.step_times: dict[str, float] | None = None
+
+    reward_term_names = property(lambda self: _reward_term_names())
+
+    # -- public helpers -------------------------------------------------------------------
+    @property
+    def worlds(self):
+        """Each world's host side (``WorldEpisodes``: random state, levels, episode)."""
+        return self._worlds
+
+    @property
+    def composer_env(self):
+        """The composer env whose model and Task this env steps (not stepped itself)."""
+        return self._composer
+
+    def set_task_sampler(self, sampler) -> None:
+        for w in self._worlds:
+            w.sampler = sampler
+
+    # -- device plumbing -------------------------------------------------------------------
+    def _stream(self):
+        """Warp's launches and this env's torch ops on one stream (CUDA), so that no launch
+        reads a tensor before torch has written it."""
+        if self.device.type != "cuda":
+            return contextlib.nullcontext()
+        return torch.cuda.stream(self._wp.stream_to_torch(self._wp.get_stream(self._wdev)))
+
+    def _sync_out(self) -> None:
+        if self.device.type == "cuda":
+            torch.cuda.current_stream(self.device).wait_stream(
+                self._wp.stream_to_torch(self._wp.get_stream(self._wdev)))
+
+    def _substeps(self) -> None:
+        mjw, m, d = self._mjw, self.wp_model, self.wp_data
+        mjw.step2(m, d)
+        for _ in range(self._n_sub - 1):
+            mjw.step(m, d)
+        mjw.step1(m, d)
+
+    def _physics(self) -> None:
+        wp = self._wp
+        with wp.ScopedDevice(self._wdev):
+            if not self._use_graph:
+                self._substeps()
+                return
+            if self._graph is None:
+                with wp.ScopedCapture() as capture:
+                    self._substeps()
+                self._graph = capture.graph
+            wp.capture_launch(self._graph)
+
+    # -- terrain and episodes -----------------------------------------------------------------
+    def _write_episodes(self, idx: np.ndarray) -> None:
+        """New episodes for worlds ``idx``: draws on the host, then one copy per field."""
+        v, st, out = self._v, self._st, self._out
+        k = len(idx)
+        B = self._max_boxes
+        pos, quat, size = np.empty((k, B, 3)), np.empty((k, B, 4)), np.empty((k, B, 3))
+        rbound, aabb, xmat = np.empty((k, B)), np.empty((k, B, 2, 3)), np.empty((k, B, 3, 3))
+        corners, yc, hy, valid = np.empty((k, B, 4, 2)), np.empty((k, B)), np.empty((k, B)), np.empty((k, B), bool)
+        qpos = np.empty((k, 7 + len(self._joint_qpos)))
+        v_ref, yaw_ref, yaw_lead, goal_x, top = (np.empty((k, 2)), np.empty(k), np.empty(k), np.empty(k),
+                                                 np.empty(k))
+        terrain, level, levels, obstacle = (np.empty(k, np.int64), np.empty(k, np.int64),
+                                            np.empty((k, len(TERRAIN_KINDS)), np.int64), np.empty(k))
+        from sparsevis.envs.task import OBSTACLE_HEIGHT_PARAM
+        for j, i in enumerate(idx):
+            ep = self._worlds[i].new_episode()
+            f = pool_fields(ep.terrain, B)
+            pos[j], quat[j], size[j], rbound[j], aabb[j], xmat[j] = (f["pos"], f["quat"], f["size"], f["rbound"],
+                                                                     f["aabb"], f["xmat"])
+            sec = surface_sections(ep.terrain, B)
+            corners[j], yc[j], hy[j], valid[j] = sec["corners"], sec["yc"], sec["hy"], sec["valid"]
+            yaw = ep.yaw
+            qpos[j, :7] = (0.0, 0.0, self._spawn_height, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+            qpos[j, 7:] = ep.joints
+            d = ep.draw
+            v_ref[j] = (d.vx, d.vy)
+            yaw_lead[j] = d.yaw_lead or 0.0
+            yaw_ref[j] = yaw + d.yaw_ref if d.yaw_lead is None else math.nan
+            goal_x[j], top[j] = ep.goal_x, max_top(ep.terrain)
+            terrain[j], level[j] = _TERRAIN_INDEX[d.terrain], ep.level
+            levels[j] = self._worlds[i].levels_vector(len(TERRAIN_KINDS))
+            name = OBSTACLE_HEIGHT_PARAM.get(ep.terrain.kind)
+            obstacle[j] = float(ep.terrain.params.get(name, math.nan)) if name else math.nan
+        dev = self.device
+        it = torch.as_tensor(idx, dtype=torch.long, device=dev)
+        f32 = lambda a: torch.as_tensor(a, dtype=torch.float32, device=dev)  # noqa: E731
+        pool = self._pool_t
+        # model rows (world, pool geom): MJWarp's batched geom fields
+        for name, value in (("geom_pos", pos), ("geom_quat", quat), ("geom_size", size),
+                            ("geom_rbound", rbound), ("geom_aabb", aabb)):
+            v[name][it[:, None], pool[None, :]] = f32(value)
+        # static geoms' poses are MJWarp's make_data-time values: written here
+        v["geom_xpos"][it[:, None], pool[None, :]] = f32(pos)
+        v["geom_xmat"][it[:, None], pool[None, :]] = f32(xmat)
+        q_free = torch.arange(self._q0, self._q0 + 7, device=dev)
+        v["qpos"][it[:, None], q_free[None]] = f32(qpos[:, :7])
+        v["qpos"][it[:, None], self._joint_qpos[None]] = f32(qpos[:, 7:])
+        v["ctrl"][it[:, None], self._act_ids[None]] = self._nominal
+        for key, value in (("v_ref", v_ref), ("yaw_ref", yaw_ref), ("yaw_lead", yaw_lead), ("goal_x", goal_x),
+                           ("max_top", top), ("corners", corners), ("yc", yc), ("hy", hy)):
+            st[key][it] = f32(value)
+        st["valid"][it] = torch.as_tensor(valid, device=dev)
+        for key in ("air_time", "last_foot_contact", "reached", "fallen", "steps"):
+            st[key][it] = 0
+        out["terrain"][it, 0] = torch.as_tensor(terrain, device=dev)
+        out["level"][it, 0] = torch.as_tensor(level, device=dev)
+        out["levels"][it] = torch.as_tensor(levels, device=dev)
+        out["obstacle_height"][it, 0] = f32(obstacle)
+        out["goal_x"][it, 0] = st["goal_x"][it]
+        out["command"][it, :2] = st["v_ref"][it]
+        out["terms"][it] = 0.0
+        out["success"][it] = False
+        out["diverged"][it] = False
+
+    # -- measurement ---------------------------------------------------------------------------
+    def _raw_state(self) -> dict:
+        v, st = self._v, self._st
+        n = self.batch_size[0]
+        qpos, qvel = v["qpos"], v["qvel"]
+        q0, v0 = self._q0, self._v0
+        nacon = v["nacon"][0]
+        active = (self._con_index < nacon) & (v["con_type"] == 1)  # ContactType.CONSTRAINT
+        geom, wid = v["con_geom"], v["con_worldid"]
+        s = {
+            "pos": qpos[:, q0:q0 + 3], "rot": v["xmat"][:, self._base_id],
+            "v_world": qvel[:, v0:v0 + 3], "w_body": qvel[:, v0 + 3:v0 + 6],
+            "q": qpos[:, self._joint_qpos], "qvel": qvel[:, self._joint_qvel],
+            "torque": v["actuator_force"][:, self._act_ids],
+            "v_ref": st["v_ref"], "yaw_ref": st["yaw_ref"], "yaw_lead": st["yaw_lead"],
+            "air_time": st["air_time"], "last_foot_contact": st["last_foot_contact"],
+        }
+        if self._any_penalised:
+            s["collision_count"] = M.contact_counts(geom, wid, active, self._body_slot, self._is_terrain, n,
+                                                    self._n_bodies).sum(dim=1).to(torch.float32)
+        else:
+            s["collision_count"] = torch.zeros(n, dtype=torch.float32, device=self.device)
+        if self._track_feet:
+            s["foot_contact"] = M.contact_counts(geom, wid, active, self._foot_slot, self._is_terrain, n,
+                                                 self._n_feet)
+        else:
+            s["foot_contact"] = torch.zeros(n, self._n_feet, dtype=torch.bool, device=self.device)
+        s["fatal"] = M.fatal_contacts(geom, wid, active, self._fatal_pair, n)
+        xy = v["xpos"][:, self._height_bodies, :2]
+        s["surface_min"] = surface_height(xy[..., 0], xy[..., 1], st["corners"], st["yc"], st["hy"],
+                                          st["valid"]).amin(dim=1)
+        return s
+
+    def _cast_rays(self, pos_site: torch.Tensor, rot: torch.Tensor) -> torch.Tensor:
+        v = self._v
+        v["ray_pnt"].copy_(pos_site[:, None, :].expand(-1, self.n_rays, -1))
+        v["ray_vec"].copy_(M.ray_directions(self._dirs_body, rot))
+        with self._wp.ScopedDevice(self._wdev):
+            self._mjw.rays(self.wp_model, self.wp_data, self._ray_pnt, self._ray_vec, self._geomgroup, True,
+                           self._ray_exclude, self._ray_dist, self._ray_geomid, self._ray_normal)
+        return M.ray_readings(v["ray_dist"], v["ray_geomid"], self._max_distance)
+
+    # -- TorchRL API ----------------------------------------------------------------------------
+    def _output(self) -> TensorDict:
+        out, n = self._out, self.batch_size
+        return TensorDict({
+            "proprio": out["proprio"].clone(), "rays": out["rays"].clone(), "base_pos": out["base_pos"].clone(),
+            "success": out["success"].clone(), "diverged": out["diverged"].clone(),
+            "task": TensorDict({k: out[k].clone() for k in ("terrain", "command", "goal_x", "level", "levels",
+                                                            "obstacle_height")}, batch_size=n),
+            "reward_terms": TensorDict({k: out["terms"][:, j:j + 1].clone()
+                                        for j, k in enumerate(self.reward_term_names)}, batch_size=n),
+        }, batch_size=n, device=self.device)
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        n = self.batch_size[0]
+        if tensordict is not None and "_reset" in tensordict.keys():
+            mask = tensordict.get("_reset").reshape(-1).to(self.device)
+        else:
+            mask = torch.ones(n, dtype=torch.bool, device=self.device)
+        with self._stream():
+            idx = torch.nonzero(mask).reshape(-1).cpu().numpy()
+            if len(idx):
+                # what the level rules read of each ending episode
+                ended = torch.cat([self._st["fallen"][:, None].float(), self._out["base_pos"][:, :2]], 1)[idx].cpu()
+                for j, i in enumerate(idx):
+                    w = self._worlds[i]
+                    w.fell, w.last_x, w.last_y = bool(ended[j, 0]), float(ended[j, 1]), float(ended[j, 2])
+                self._v["reset_mask"].copy_(mask)
+                with self._wp.ScopedDevice(self._wdev):
+                    self._mjw.reset_data(self.wp_model, self.wp_data, self._reset_mask)
+                self._write_episodes(idx)
+                with self._wp.ScopedDevice(self._wdev):
+                    # kinematics and contacts of the new states (a repeat for the other worlds)
+                    self._mjw.step1(self.wp_model, self.wp_data)
+                self._observe(mask, reset=True)
+            td = self._output()
+            for key in ("done", "terminated", "truncated"):
+                td.set(key, torch.zeros((n, 1), dtype=torch.bool, device=self.device))
+        self._sync_out()
+        return td
+
+    def _observe(self, rows: torch.Tensor, reset: bool = False):
+        """Measure every world; write the observation of worlds ``rows`` (bool mask)."""
+        s = self._raw_state()
+        batch = M.measure(s, self._coeffs, self._control_dt)
+        fallen = M.fall_test(s["pos"], s["rot"], s["fatal"], s["surface_min"], self._cos_max_tilt,
+                             self._min_base_height)
+        rays = self._cast_rays(self._v["site_xpos"][:, self._site_id], s["rot"])
+        out = self._out
+        r = rows[:, None]
+        out["proprio"].copy_(torch.where(r, batch["proprio"], out["proprio"]))
+        out["rays"].copy_(torch.where(r, rays.to(torch.float32), out["rays"]))
+        out["base_pos"].copy_(torch.where(r, s["pos"], out["base_pos"]))
+        yaw_ref = batch["yaw"] + batch["yaw_error"]
+        out["command"][:, 2] = torch.where(rows, yaw_ref, out["command"][:, 2])
+        return s, batch, fallen
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        clock = time.perf_counter
+        t_start = clock()
+        n = self.batch_size[0]
+        st, out = self._st, self._out
+        with self._stream():
+            a = tensordict.get("action").to(self.device, torch.float32)
+            targets = self._nominal + self._action_scale * torch.clamp(a, -self._action_clip, self._action_clip)
+            self._v["ctrl"][:, self._act_ids] = targets
+            t_physics = clock()
+            self._physics()
+            if self.step_times is not None and self.device.type == "cuda":
+                torch.cuda.synchronize(self.device)
+            t_physics = clock() - t_physics
+            qpos, qvel = self._v["qpos"], self._v["qvel"]
+            lim = self._runaway
+            pos, vel = qpos[:, self._q0:self._q0 + 3], qvel[:, self._v0:self._v0 + 3]
+            diverged = ~(torch.isfinite(qpos).all(1) & torch.isfinite(qvel).all(1))
+            diverged |= ((vel * vel).sum(1) > lim.max_speed ** 2) | (pos[:, 0].abs() > lim.half_x) \
+                | (pos[:, 1].abs() > lim.half_y) | (pos[:, 2] < lim.min_height) | (pos[:, 2] > lim.max_height)
+            live = ~diverged
+            s, batch, fallen = self._observe(live)
+            fallen = fallen & live
+            # record_step: the swing clock, the fall, the goal line
+            st["air_time"].copy_(torch.where(live[:, None], batch["air_time_next"].float(), st["air_time"]))
+            st["last_foot_contact"].copy_(torch.where(live[:, None], s["foot_contact"], st["last_foot_contact"]))
+            st["fallen"].copy_(torch.where(live, fallen, st["fallen"]))
+            st["reached"] |= live & (s["pos"][:, 0] >= st["goal_x"])
+            st["steps"] += live.long()
+            terms = torch.where(live[:, None], batch["terms"].float(), torch.zeros_like(out["terms"]))
+            out["terms"].copy_(terms)
+            reward = terms.sum(dim=-1) + torch.where(fallen, self._fall_penalty, 0.0)
+            zero_obs = diverged[:, None]
+            out["proprio"].masked_fill_(zero_obs, 0.0)
+            out["rays"].masked_fill_(zero_obs, 0.0)
+            out["success"][:, 0] = st["reached"] & ~st["fallen"] & live
+            out["diverged"][:, 0] = diverged
+            terminated = (diverged | fallen)[:, None]
+            truncated = (live & ~fallen & (st["steps"] >= self._max_steps))[:, None]
+            td = self._output()
+            td.set("reward", reward[:, None].to(torch.float32))
+            td.set("terminated", terminated)
+            td.set("truncated", truncated)
+            td.set("done", terminated | truncated)
+        self._sync_out()
+        if self.step_times is not None:
+            times = self.step_times
+            times["physics"] = times.get("physics", 0.0) + t_physics
+            times["env_other"] = times.get("env_other", 0.0) + clock() - t_start - t_physics
+        return td
+
+    def _set_seed(self, seed: int | None) -> None:
+        seed = 0 if seed is None else int(seed)
+        for i, w in enumerate(self._worlds):
+            w.random_state.seed(seed + i)
+
+    def close(self, *, raise_if_closed: bool = True):
+        if self._composer is not None:
+            self._composer.close()
+            self._composer = None
+        super().close(raise_if_closed=raise_if_closed)
+
+
+def len_proprio() -> int:
+    from sparsevis.envs.task import PROPRIO_DIM
+    return PROPRIO_DIM
+
+
+def _reward_term_names():
+    from sparsevis.envs.task import REWARD_TERM_NAMES
+    return REWARD_TERM_NAMES
+
+
+def make_warp_env(env_cfg: Mapping | None = None, *, num_envs: int | None = None, seed: int = 0,
+                  device="cpu", **kwargs) -> WarpLocomotionEnv:
+    """``WarpLocomotionEnv`` from an env config (the paper's defaults when omitted)."""
+    from sparsevis.envs.factory import default_env_config
+
+    return WarpLocomotionEnv(default_env_config() if env_cfg is None else env_cfg, num_envs=num_envs,
+                             seed=seed, device=device, **kwargs)
