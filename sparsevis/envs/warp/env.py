@@ -134,7 +134,7 @@ class WarpLocomotionEnv(EnvBase):
         # -- the Task's layout and settings as tensors ----------------------------------------
         dev = device
         self._q0, self._v0 = task._qpos_adr, task._qvel_adr
-        long = lambda a: torch.as_tensor(np.asarray(a), dtype=torch.long, device=dev)  # noqa: E731
+        long = lambda a: torch.as_tensor(np.array(a), dtype=torch.long, device=dev)  # noqa: E731
         self._joint_qpos, self._joint_qvel = long(task._joint_qpos), long(task._joint_qvel)
         self._act_ids = long(task._act_ids)
         self._base_id, self._site_id = task._base_id, task._site_id
@@ -209,6 +209,21 @@ class WarpLocomotionEnv(EnvBase):
     def composer_env(self):
         """The composer env whose model and Task this env steps (not stepped itself)."""
         return self._composer
+
+    def set_state(self, qpos, qvel, qacc_warmstart=None) -> None:
+        """Write every world's full state (``(W, nq)``, ``(W, nv)``, e.g. a CPU env's ``MjData``)
+        and recompute what depends on it (``step1``: kinematics, contacts), as after a control
+        step; ``qacc_warmstart`` (W, nv) seeds the solver as MuJoCo's own would be."""
+        dev, v = self.device, self._v
+        with self._stream():
+            v["qpos"].copy_(torch.as_tensor(np.asarray(qpos), dtype=torch.float32, device=dev))
+            v["qvel"].copy_(torch.as_tensor(np.asarray(qvel), dtype=torch.float32, device=dev))
+            if qacc_warmstart is not None:
+                self._wp.to_torch(self.wp_data.qacc_warmstart).copy_(
+                    torch.as_tensor(np.asarray(qacc_warmstart), dtype=torch.float32, device=dev))
+            with self._wp.ScopedDevice(self._wdev):
+                self._mjw.step1(self.wp_model, self.wp_data)
+        self._sync_out()
 
     def set_task_sampler(self, sampler) -> None:
         for w in self._worlds:
