@@ -21,7 +21,11 @@ def main(argv=None) -> None:
     train.add_argument("overrides", nargs="*", help="config overrides, e.g. env.physics_dt=0.005")
     env = sub.add_parser("env", help="the env alone against raw physics")
     env.add_argument("--seconds", type=float, default=3.0, help="duration of each measurement")
-    env.add_argument("--num-envs", type=int, nargs="*", default=[1, 16, 64, 100])
+    env.add_argument("--num-envs", type=int, nargs="*", default=None,
+                     help="robot counts (default 1 16 64 100; with --backend warp 1 16 64)")
+    env.add_argument("--backend", choices=("mujoco", "warp"), default="mujoco",
+                     help="warp: the Warp backend beside the CPU one, in the same run")
+    env.add_argument("--device", default="cpu", help="the Warp backend's device (cpu, cuda)")
     physics = sub.add_parser("physics", help="solver and contact options on visited states")
     physics.add_argument("--repeats", type=int, default=3)
     physics.add_argument("overrides", nargs="*", help="config overrides (init_from=NAME: its visited states)")
@@ -39,9 +43,14 @@ def main(argv=None) -> None:
 
         print(bench_train(args.iterations, args.overrides))
     elif args.what == "env":
-        from sparsevis.bench.env import bench_env
+        if args.backend == "warp":
+            from sparsevis.bench.warp_env import bench_env_warp
 
-        print(bench_env(tuple(args.num_envs), args.seconds))
+            print(bench_env_warp(tuple(args.num_envs or (1, 16, 64)), args.seconds, device=args.device))
+        else:
+            from sparsevis.bench.env import bench_env
+
+            print(bench_env(tuple(args.num_envs or (1, 16, 64, 100)), args.seconds))
     elif args.what == "physics":
         from sparsevis.bench.physics import bench_physics
 

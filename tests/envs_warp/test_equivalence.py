@@ -10,14 +10,15 @@ iteration count, MuJoCo in float64; a control step is 4 physics steps of an elli
 contact solve. Largest differences in one control step measured on these seeds (Warp 1.20.1
 CPU, mujoco-warp 4.0.0 against mujoco 4.0.1; ``pytest -s`` prints them):
 
-=================================  ==========  ======================  ==========
-quantity                           flat +-0.5  step, stairs +-0.5      stairs +-3
-=================================  ==========  ======================  ==========
-pose (proprio 0-4, 7-18; m, rad)   3e-7        5e-5                    1.5e-4
-velocities (proprio 5-6, 19-36)    5e-5        4e-3                    1.1e-2
-rays (m)                           3e-7        2e-6                    3.5e-5
-reward                             4e-7        7e-6                    8e-5
-=================================  ==========  ======================  ==========
+===============================  ====  =============  ======  ============  ==========
+quantity                         flat  step +-0.5     stairs  stairs +-1    stairs +-3
+                                 +-.5                 +-0.5   (opt-in)      (falls)
+===============================  ====  =============  ======  ============  ==========
+pose (proprio 0-4, 7-18; m, rad) 3e-7  5e-5           5e-7    1.4e-6        1.5e-4
+velocities (5-6, 19-36)          5e-5  4e-3           7e-5    2.4e-4        1.1e-2
+rays (m)                         3e-7  2e-6           2e-6    3.5e-5        3e-6
+reward                           4e-7  7e-6           1e-6    7e-5          8e-5
+===============================  ====  =============  ======  ============  ==========
 
 The tests allow 3-5x that (the constants below). Falls, successes, truncations, the collision
 count and the swing clock agree exactly. Rare single steps differ more: a robot thrown off the
@@ -178,5 +179,32 @@ def test_specs():
     assert wenv.observation_spec == cpu.observation_spec
     assert wenv.action_spec == cpu.action_spec and wenv.reward_spec == cpu.reward_spec
     assert wenv.full_done_spec == cpu.full_done_spec
+    cpu.close()
+    wenv.close()
+
+
+@pytest.mark.parametrize("rule", ["progress", "legged_gym"])
+def test_terrain_levels_and_resets_equal_cpu(rule):
+    """Short episodes (0.15 s) with terrain levels on steps: every auto-reset draws the same
+    next episode (terrain, command, level, levels, obstacle height) in both backends."""
+    levels = {"rule": rule, "n_levels": 10, "params": {"step": {"height": [0.02, 0.20]}}}
+    levels.update({"max_init_level": 5} if rule == "legged_gym" else {"start_level": 3, "promote_distance": 0.01})
+    WORST.clear()
+    cpu, wenv = pair("step", 3, episode_length_s=0.15, terrain_levels=levels)
+    tc, tw = cpu.reset(), wenv.reset()
+    rng = np.random.default_rng(1)
+    resets = 0
+    for _ in range(50):
+        action = torch.as_tensor(rng.uniform(-0.5, 0.5, (3, 12)), dtype=torch.float32)
+        wenv.set_state(*cpu_state(cpu))
+        tc.set("action", action)
+        tw.set("action", action.clone())
+        oc, tc = cpu.step_and_maybe_reset(tc)
+        ow, tw = wenv.step_and_maybe_reset(tw)
+        _compare(oc["next"], ow["next"])
+        resets += int(oc["next", "done"].sum())
+        for key in ("terrain", "command", "goal_x", "level", "levels", "obstacle_height"):
+            torch.testing.assert_close(tw["task", key], tc["task", key], equal_nan=True, msg=key)
+    assert resets >= 9
     cpu.close()
     wenv.close()

@@ -70,7 +70,7 @@ class WarpLocomotionEnv(EnvBase):
     """
 
     def __init__(self, env_cfg: Mapping, num_envs: int | None = None, seed: int = 0, device="cpu",
-                 task_sampler=None, initial_levels=None, nconmax: int = 48, njmax: int = 192,
+                 task_sampler=None, initial_levels=None, nconmax: int = 48, njmax: int = 128,
                  cuda_graph: bool = True):
         from sparsevis.envs.batched import LocomotionEnv, build_composer_env
         from sparsevis.envs.factory import sampler_from_config, upgrade_env_config, validate_env_config
@@ -192,7 +192,7 @@ class WarpLocomotionEnv(EnvBase):
         }
         # The specs are LocomotionEnv's, built by its own code.
         LocomotionEnv._make_specs(self, n)
-        self._graph = None
+        self._graph, self._graph_warm = None, False
         self._use_graph = bool(cuda_graph) and device.type == "cuda"
         #: ``{}`` to accumulate seconds per part of ``_step`` (bench); None records nothing.
         self.step_times: dict[str, float] | None = None
@@ -223,24 +223,25 @@ class WarpLocomotionEnv(EnvBase):
                     torch.as_tensor(np.asarray(qacc_warmstart), dtype=torch.float32, device=dev))
             with self._wp.ScopedDevice(self._wdev):
                 self._mjw.step1(self.wp_model, self.wp_data)
-        self._sync_out()
 
     def set_task_sampler(self, sampler) -> None:
         for w in self._worlds:
             w.sampler = sampler
 
     # -- device plumbing -------------------------------------------------------------------
+    @contextlib.contextmanager
     def _stream(self):
-        """Warp's launches and this env's torch ops on one stream (CUDA), so that no launch
-        reads a tensor before torch has written it."""
+        """Warp's launches and this env's torch ops on Warp's stream (CUDA), ordered after the
+        caller's stream (its actions) and before it again (our outputs)."""
         if self.device.type != "cuda":
-            return contextlib.nullcontext()
-        return torch.cuda.stream(self._wp.stream_to_torch(self._wp.get_stream(self._wdev)))
-
-    def _sync_out(self) -> None:
-        if self.device.type == "cuda":
-            torch.cuda.current_stream(self.device).wait_stream(
-                self._wp.stream_to_torch(self._wp.get_stream(self._wdev)))
+            yield
+            return
+        caller = torch.cuda.current_stream(self.device)
+        ours = self._wp.stream_to_torch(self._wp.get_stream(self._wdev))
+        ours.wait_stream(caller)
+        with torch.cuda.stream(ours):
+            yield
+        caller.wait_stream(ours)
 
     def _substeps(self) -> None:
         mjw, m, d = self._mjw, self.wp_model, self.wp_data
@@ -256,6 +257,10 @@ class WarpLocomotionEnv(EnvBase):
                 self._substeps()
                 return
             if self._graph is None:
+                if not self._graph_warm:  # kernels load (compile) outside a capture
+                    self._graph_warm = True
+                    self._substeps()
+                    return
                 with wp.ScopedCapture() as capture:
                     self._substeps()
                 self._graph = capture.graph
@@ -405,7 +410,6 @@ class WarpLocomotionEnv(EnvBase):
             td = self._output()
             for key in ("done", "terminated", "truncated"):
                 td.set(key, torch.zeros((n, 1), dtype=torch.bool, device=self.device))
-        self._sync_out()
         return td
 
     def _observe(self, rows: torch.Tensor, reset: bool = False):
@@ -468,7 +472,6 @@ class WarpLocomotionEnv(EnvBase):
             td.set("terminated", terminated)
             td.set("truncated", truncated)
             td.set("done", terminated | truncated)
-        self._sync_out()
         if self.step_times is not None:
             times = self.step_times
             times["physics"] = times.get("physics", 0.0) + t_physics

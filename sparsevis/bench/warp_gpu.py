@@ -1,0 +1,128 @@
+"""The Warp backend on a GPU: a short correctness check, then env throughput at many robots.
+
+    python -m sparsevis.bench.warp_gpu --out runs/warp_gpu        # scripts/warp_gpu_bench.sh runs it
+
+1. check: 2 worlds on ``cuda`` against the CPU env on stairs, step by step from the CPU env's
+   state (the equivalence test's procedure, tests/envs_warp), and ``check_env_specs``;
+2. throughput: control steps/s of ``WarpLocomotionEnv`` at each robot count (1,024 / 4,096 /
+   8,192 by default) with the physics sub-steps captured in a CUDA graph, the largest count
+   again without the graph, and the CPU backend (one core) for scale;
+3. writes ``figures.json`` and ``figures.md`` into ``--out`` (and prints the table).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+
+def check_on_device(device: str, steps: int = 20) -> dict:
+    """Largest differences between the Warp env on ``device`` and the CPU env, per quantity,
+    over ``steps`` control steps from the same states (stairs, 2 robots, one dropped onto the
+    course)."""
+    import mujoco
+    from torchrl.envs.utils import check_env_specs
+
+    from sparsevis.envs import make_env
+    from sparsevis.envs.factory import default_env_config
+    from sparsevis.envs.warp import WarpLocomotionEnv
+
+    cfg = default_env_config()
+    cfg["num_envs"] = 2
+    cfg["task"] = {**cfg["task"], "terrain": "stairs", "vx": [0.3, 0.7]}
+    cpu, wenv = make_env(cfg, seed=3), WarpLocomotionEnv(cfg, seed=3, device=device)
+    tc, tw = cpu.reset(), wenv.reset()
+    env0 = cpu.composer_envs[1]
+    x = env0.task.terrain.start_x + 0.6
+    d = env0.physics.data.ptr
+    d.qpos[0], d.qpos[2] = x, float(env0.task.terrain.height_at(np.linspace(x - 0.6, x + 0.6, 49)).max()) + 0.5
+    mujoco.mj_forward(env0.physics.model.ptr, d)
+    worst: dict[str, float] = {}
+    flags_equal = True
+    rng = np.random.default_rng(0)
+    for _ in range(steps):
+        datas = [e.physics.data.ptr for e in cpu.composer_envs]
+        wenv.set_state(*(np.stack([getattr(dd, k) for dd in datas]) for k in ("qpos", "qvel", "qacc_warmstart")))
+        a = torch.as_tensor(rng.uniform(-0.5, 0.5, (2, 12)), dtype=torch.float32)
+        tc.set("action", a)
+        tw.set("action", a.to(device))
+        oc, tc = cpu.step_and_maybe_reset(tc)
+        ow, tw = wenv.step_and_maybe_reset(tw)
+        for key in ("proprio", "rays", "reward", "base_pos"):
+            diff = (oc["next", key].double() - ow["next", key].cpu().double()).abs()
+            worst[key] = max(worst.get(key, 0.0), float(diff[torch.isfinite(diff)].max()))
+        flags_equal &= all(torch.equal(oc["next", k], ow["next", k].cpu()) for k in ("terminated", "truncated",
+                                                                                    "success"))
+    check_env_specs(wenv)
+    cpu.close()
+    wenv.close()
+    return {"max_abs_diff": worst, "flags_equal": bool(flags_equal), "check_env_specs": True}
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m sparsevis.bench.warp_gpu", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--device", default="cuda:0")
+    parser.add_argument("--num-envs", type=int, nargs="+", default=[1024, 4096, 8192])
+    parser.add_argument("--seconds", type=float, default=10.0)
+    parser.add_argument("--terrain", default="flat")
+    parser.add_argument("--out", type=Path, default=Path("runs/warp_gpu"))
+    args = parser.parse_args(argv)
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from sparsevis.bench.warp_env import _rate
+    from sparsevis.envs import make_env
+    from sparsevis.envs.factory import default_env_config
+    from sparsevis.envs.warp import WarpLocomotionEnv
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    import mujoco_warp
+    import warp as wp
+
+    figures = {"device": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else args.device,
+               "versions": {"torch": torch.__version__, "warp": wp.__version__, "mujoco_warp": mujoco_warp.__version__,
+                            "python": platform.python_version()},
+               "terrain": args.terrain, "seconds": args.seconds, "rows": []}
+    t0 = time.perf_counter()
+    figures["check"] = check_on_device(args.device)
+    figures["check"]["seconds"] = time.perf_counter() - t0
+    print("check:", json.dumps(figures["check"]), flush=True)
+    cfg = default_env_config()
+    cfg["task"] = {**cfg["task"], "terrain": args.terrain, "vx": 0.5}
+    runs = [(n, True) for n in args.num_envs] + [(max(args.num_envs), False)]
+    for n, graph in runs:
+        t0 = time.perf_counter()
+        env = WarpLocomotionEnv(cfg, num_envs=n, seed=0, device=args.device, cuda_graph=graph)
+        build = time.perf_counter() - t0
+        rate, parts = _rate(env, n, args.seconds, args.device)
+        row = {"backend": "warp", "device": args.device, "num_envs": n, "cuda_graph": graph,
+               "control_steps_per_s": rate, "physics_steps_per_s": rate * env._n_sub,
+               "physics_share": parts.get("physics"), "build_s": build,
+               "gpu_mem_gb": torch.cuda.max_memory_allocated(args.device) / 1e9 if args.device.startswith("cuda") else None}
+        figures["rows"].append(row)
+        print(json.dumps(row), flush=True)
+        env.close()
+    env = make_env(num_envs=64, terrain=args.terrain, vx=0.5)
+    rate, _ = _rate(env, 64, min(args.seconds, 5.0), "cpu")
+    figures["rows"].append({"backend": "mujoco (CPU, one core)", "num_envs": 64, "control_steps_per_s": rate})
+    env.close()
+    (args.out / "figures.json").write_text(json.dumps(figures, indent=2))
+    lines = [f"Warp backend on {figures['device']} ({args.terrain}, random actions, auto-reset; "
+             f"torch {torch.__version__}, warp {wp.__version__}, mujoco_warp {mujoco_warp.__version__})", "",
+             "| backend | robots | CUDA graph | control steps/s | physics steps/s |", "|---|---:|---|---:|---:|"]
+    for r in figures["rows"]:
+        lines.append(f"| {r['backend']} | {r['num_envs']:,} | {r.get('cuda_graph', '')} | "
+                     f"{r['control_steps_per_s']:,.0f} | {r.get('physics_steps_per_s', 0) or 0:,.0f} |")
+    lines += ["", f"check against the CPU env on {args.device}: {json.dumps(figures['check'])}"]
+    (args.out / "figures.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
