@@ -104,7 +104,8 @@ def main(argv=None) -> None:
         row = {"backend": "warp", "device": args.device, "num_envs": n, "cuda_graph": graph,
                "control_steps_per_s": rate, "physics_steps_per_s": rate * env._n_sub,
                "physics_share": parts.get("physics"), "build_s": build,
-               "gpu_mem_gb": torch.cuda.max_memory_allocated(args.device) / 1e9 if args.device.startswith("cuda") else None}
+               "torch_max_mem_gb": (torch.cuda.max_memory_allocated(args.device) / 1e9
+                                     if args.device.startswith("cuda") else None)}  # Warp's own pool not included
         figures["rows"].append(row)
         print(json.dumps(row), flush=True)
         env.close()

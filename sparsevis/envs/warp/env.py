@@ -338,7 +338,8 @@ class WarpLocomotionEnv(EnvBase):
         qpos, qvel = v["qpos"], v["qvel"]
         q0, v0 = self._q0, self._v0
         nacon = v["nacon"][0]
-        active = (self._con_index < nacon) & (v["con_type"] == 1)  # ContactType.CONSTRAINT
+        # live entries of the flat list that the solver sees (ContactType.CONSTRAINT, a bit flag)
+        active = (self._con_index < nacon) & ((v["con_type"] & 1) != 0)
         geom, wid = v["con_geom"], v["con_worldid"]
         s = {
             "pos": qpos[:, q0:q0 + 3], "rot": v["xmat"][:, self._base_id],
