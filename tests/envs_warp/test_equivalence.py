@@ -208,3 +208,39 @@ def test_terrain_levels_and_resets_equal_cpu(rule):
     assert resets >= 9
     cpu.close()
     wenv.close()
+
+
+def test_partial_reset_leaves_other_worlds_alone():
+    """A reset of world 0 alone starts its next episode as the CPU env's, and world 1 keeps
+    its state and observation bit for bit (the repeated kinematics pass is idempotent)."""
+    from tensordict import TensorDict
+
+    cpu, wenv = pair("step", 2)
+    tc, tw = cpu.reset(), wenv.reset()
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        action = torch.as_tensor(rng.uniform(-0.5, 0.5, (2, 12)), dtype=torch.float32)
+        wenv.set_state(*cpu_state(cpu))
+        tc.set("action", action)
+        tw.set("action", action.clone())
+        oc, tc = cpu.step_and_maybe_reset(tc)
+        ow, tw = wenv.step_and_maybe_reset(tw)
+    qpos, qvel = wenv._v["qpos"].clone(), wenv._v["qvel"].clone()
+    before = ow["next"].clone()
+    mask = TensorDict({"_reset": torch.tensor([[True], [False]])}, batch_size=[2])
+    rc, rw = cpu.reset(mask.clone()), wenv.reset(mask.clone())
+    assert torch.equal(wenv._v["qpos"][1], qpos[1]) and torch.equal(wenv._v["qvel"][1], qvel[1])
+    # (TorchRL's reset returns zeros in the rows it did not reset: look at the env's buffers)
+    for key in ("proprio", "rays", "base_pos"):
+        assert torch.equal(wenv._out[key][1], before[key][1]), key
+    np.testing.assert_allclose(rw["proprio"][0].numpy(), rc["proprio"][0].numpy(), atol=POSE_ATOL)
+    np.testing.assert_allclose(rw["rays"][0].numpy(), rc["rays"][0].numpy(), atol=RAY_ATOL)
+    for key in ("terrain", "command", "goal_x", "obstacle_height"):
+        torch.testing.assert_close(rw["task", key][0], rc["task", key][0], equal_nan=True, msg=key)
+    assert not torch.equal(rw["task", "obstacle_height"][0], before["task", "obstacle_height"][0])
+    # and the next step of both worlds, from the same states, is the CPU env's
+    action = torch.as_tensor(rng.uniform(-0.5, 0.5, (2, 12)), dtype=torch.float32)
+    wenv.set_state(*cpu_state(cpu))
+    _compare(cpu.step(tc.set("action", action))["next"], wenv.step(tw.set("action", action.clone()))["next"])
+    cpu.close()
+    wenv.close()
