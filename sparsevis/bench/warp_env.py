@@ -64,6 +64,19 @@ def bench_env_warp(num_envs_list: Sequence[int] = (1, 16, 64), seconds: float = 
                   rate=f"{rate:,.0f} control steps/s ({rate * env._n_sub:,.0f} physics steps/s); physics "
                        f"{parts.get('physics', 0):.0%}; built in {build:.1f} s")
         env.close()
+    n_reset = max(num_envs_list)
+    cfg["task"] = {**cfg["task"], "terrain": "stairs"}
+    env = WarpLocomotionEnv(cfg, num_envs=n_reset, seed=0, device=device)
+    env.reset()
+    model, k, t0 = env.wp_model, 5, time.perf_counter()
+    for _ in range(k):
+        env.reset()  # every world: new terrain rows, robot placed, kinematics, first observation
+    if torch.device(device).type == "cuda":
+        torch.cuda.synchronize(device)
+    reset_ms = (time.perf_counter() - t0) / (k * n_reset) * 1e3
+    table.note(f"Warp reset with a new stairs terrain: {reset_ms:.2f} ms per world (batch of {n_reset}); "
+               f"the model was rebuilt: {env.wp_model is not model}")
+    env.close()
     table.note("The CPU backend steps its robots one after another on one core; the Warp backend all "
-               "worlds at once on its device (on Warp's CPU device the kernels run on the host threads).")
+               "worlds at once on its device (on Warp's CPU device the kernels run on the host, one launch after another).")
     return table
