@@ -190,6 +190,10 @@ class WarpLocomotionEnv(EnvBase):
             "diverged": torch.zeros(n, 1, dtype=torch.bool, device=dev),
             "terms": torch.zeros(n, len(self.reward_term_names), **f32),
         }
+        if cfg.get("privileged_obs"):
+            raise NotImplementedError("env.privileged_obs (the asymmetric critic's observation) is not "
+                                      "implemented on the Warp backend yet")
+        self.privileged = False  # what LocomotionEnv._make_specs reads of it
         # The specs are LocomotionEnv's, built by its own code.
         LocomotionEnv._make_specs(self, n)
         self._graph, self._graph_warm = None, False
