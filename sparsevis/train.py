@@ -49,6 +49,14 @@ if __name__ == "__main__":  # training renders nothing: no GL backend, no GLFW w
 import torch  # noqa: E402,F401  - before dm_control (see the notes on an EGL import-order crash)
 from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
+# torchrl loads before any sparsevis module, as it did before the split: a dependency of
+# sparsevis.curriculum turns DeprecationWarnings on ("always"), and torchrl.collectors'
+# import-time deprecation warnings would then print on every run (and before a refusal).
+import tensordict  # noqa: E402,F401
+import torchrl.collectors  # noqa: E402,F401
+import torchrl.envs  # noqa: E402,F401
+import torchrl.objectives.value  # noqa: E402,F401
+
 from sparsevis.config import to_container  # noqa: E402
 from sparsevis.interrupt import StopRequest  # noqa: E402
 from sparsevis.training.loop import _train  # noqa: E402
