@@ -59,7 +59,7 @@ import torchrl.objectives.value  # noqa: E402,F401
 
 from sparsevis.config import to_container  # noqa: E402
 from sparsevis.interrupt import StopRequest  # noqa: E402
-from sparsevis.training.loop import _train  # noqa: E402
+from sparsevis.training.loop import _train, train  # noqa: E402,F401  - train: the Python entry point, as before the split
 from sparsevis.training.run_dir import prepare  # noqa: E402
 
 if not OmegaConf.has_resolver("sv_run_dir"):
