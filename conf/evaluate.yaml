@@ -1,6 +1,7 @@
 # python -m sparsevis.evaluate checkpoint=PATH (scenario=NAME | study=NAME) [key=value ...]
 # See sparsevis/evaluate.py and sparsevis/evaluation/runner.py.
 defaults:
+  - evaluate_schema
   - env: paper           # the env for policy=scripted; a checkpoint brings its own env config
   - transforms: paper    # the sensor pipeline for policy=scripted; a checkpoint brings its own
   - policy: checkpoint   # checkpoint | scripted (conf/policy/; perceptual and blind are training's)

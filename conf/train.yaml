@@ -2,6 +2,7 @@
 # Every value can be overridden on the command line, e.g.
 #   python -m sparsevis.train env.num_envs=32 algo.lr=1e-4 curriculum=uniform seed=3
 defaults:
+  - train_schema
   - env: paper
   - transforms: paper
   - algo: ppo

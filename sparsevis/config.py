@@ -3,8 +3,10 @@
 The configs are the top-level ``conf/`` folder of the repository, installed as the package
 ``sparsevis.conf`` (see pyproject.toml), so ``pkg://sparsevis.conf`` and ``config_dir()``
 resolve from editable and regular installs alike. The YAML files are the single source of
-truth for every default; ``check_keys`` uses them as the schema that catches typos, and
-``check_finite`` refuses an inf or nan anywhere in a config.
+truth for every default; each names its typed schema (``sparsevis/schema/``) in its defaults
+list, so unknown keys, missing values and wrong types fail at composition, and
+``check_finite`` refuses an inf or nan anywhere in a config. Importing this module registers
+the schemas with Hydra's ConfigStore (every composition, ``@hydra.main`` included, comes after).
 """
 
 from __future__ import annotations
@@ -16,7 +18,11 @@ from typing import Any, Iterable, Mapping
 
 from omegaconf import DictConfig, OmegaConf
 
+from sparsevis.schema import ConfigError, register_configs
+
 CONFIG_PACKAGE = "sparsevis.conf"
+
+register_configs()  # before any composition: train, evaluate and demo import this module first
 
 
 def config_dir() -> str:
@@ -25,14 +31,42 @@ def config_dir() -> str:
 
 
 def compose(config_name: str, overrides: Iterable[str] = ()) -> DictConfig:
-    """Compose a primary config of ``conf/`` with Hydra command-line style overrides."""
+    """Compose a primary config of ``conf/`` with Hydra command-line style overrides.
+
+    Hydra refuses unknown keys and wrong types (``ConfigCompositionException``); a value the
+    composition leaves missing (``???``) raises ``ConfigError`` here.
+    """
     from hydra import compose as hydra_compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
+    register_configs()
     if GlobalHydra.instance().is_initialized():  # inside a @hydra.main app
-        return hydra_compose(config_name=config_name, overrides=list(overrides))
-    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
-        return hydra_compose(config_name=config_name, overrides=list(overrides))
+        cfg = hydra_compose(config_name=config_name, overrides=list(overrides))
+    else:
+        with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+            cfg = hydra_compose(config_name=config_name, overrides=list(overrides))
+    check_config_schema(config_name, cfg)
+    return cfg
+
+
+def check_config_schema(config_name: str, cfg: Any) -> None:
+    """Raise ``ConfigError`` (a ``ValueError``) naming the first key of a composed primary
+    config that its schema refuses, and ``ValueError`` for an inf or nan (``check_finite``).
+
+    Composition already refuses unknown keys and wrong types of the YAML files and of plain
+    overrides; this catches what it lets through: a ``+key=value`` override of a key the schema
+    does not have (Hydra adds it), a value left missing (``???``) and non-finite numbers.
+    """
+    from sparsevis.schema import PRIMARY_SCHEMAS, check_policy, checked
+
+    plain = to_container(cfg) if isinstance(cfg, DictConfig) else cfg
+    plain = {k: v for k, v in plain.items() if k != "hydra"}
+    schema = PRIMARY_SCHEMAS.get(config_name)
+    if schema is not None:
+        checked(schema, plain)
+        if "policy" in plain:
+            check_policy(plain["policy"])
+    check_finite(plain)
 
 
 def to_container(cfg: Any) -> Any:

@@ -1,4 +1,5 @@
 # PPO (Table II). Names follow torchrl's ClipPPOLoss / GAE arguments.
+defaults: [ppo_schema, _self_]   # the schema: sparsevis/schema/
 gamma: 0.996
 lmbda: 0.95
 clip_epsilon: 0.2

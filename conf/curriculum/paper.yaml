@@ -8,6 +8,7 @@
 # Train part of it: curriculum.start=alpha (then beta..delta), or one stage alone:
 #   curriculum.start=alpha curriculum.stop_after=alpha
 defaults:
+  - curriculum_schema
   - /curriculum/stage@stages.warmup: warmup
   - /curriculum/stage@stages.alpha: alpha
   - /curriculum/stage@stages.beta: beta

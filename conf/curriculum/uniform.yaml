@@ -3,6 +3,7 @@
 # policy noise).  Set the budget to the curriculum's total frames:
 #   curriculum=uniform curriculum.stages.uniform.max_frames=<frames>
 defaults:
+  - curriculum_schema
   - /curriculum/stage@stages.uniform: uniform
   - _self_
 

@@ -1,6 +1,7 @@
 # The paper's environment (Sec. II). Mounted at `env` of every primary config.
 defaults:
-  - /robot@robot: anymal_b
+  - env_schema
+  - /robot@robot: anymal_b     # typed by env_schema (EnvConfig.robot), as are sensor and terrain
   - /sensor@sensor: fan11
   - /terrain@terrain: paper
   - _self_

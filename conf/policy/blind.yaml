@@ -1,4 +1,5 @@
 # The proprioceptive-only baseline (Sec. III-A): the same policy without the rays.
+defaults: [network_schema, _self_]   # the schema: sparsevis/schema/
 name: blind
 obs_keys: [proprio]
 hidden: [128, 256, 128]

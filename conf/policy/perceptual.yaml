@@ -1,4 +1,5 @@
 # The paper's policy: s = [s_p, s_e] -> MLP [128, 256, 128] -> desired joint offsets.
+defaults: [network_schema, _self_]   # the schema: sparsevis/schema/
 name: perceptual
 obs_keys: [proprio, rays]
 hidden: [128, 256, 128]

@@ -1,4 +1,5 @@
 # Table V (tab:success_unseen): alternating stairs, first block only (goal first_block), vx = 0.6, sigma_n = 0.03 m. First block <= 6.08 m: 1.25 x 6.08 / 0.6 + 2 s.
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Alternating stairs (first block)"
 terrain: alternating_stairs
 vx: 0.6                 # m/s, fixed forward command (heading frame)

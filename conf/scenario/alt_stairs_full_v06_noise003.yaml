@@ -1,4 +1,5 @@
 # Table V (tab:success_unseen): alternating stairs (two blocks, treads 20-55 cm), full course, vx = 0.6, sigma_n = 0.03 m. Course <= 10.63 m: 1.25 x 10.63 / 0.6 + 2 s.
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Alternating stairs (full)"
 terrain: alternating_stairs
 vx: 0.6                 # m/s, fixed forward command (heading frame)

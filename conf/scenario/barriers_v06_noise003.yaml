@@ -1,4 +1,5 @@
 # Table V (tab:success_unseen): barriers of square section 10, 15, 20 cm, vx = 0.6, sigma_n = 0.03 m. Course <= 5.95 m: 1.25 x 5.95 / 0.6 + 2 s.
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Barriers"
 terrain: barriers
 vx: 0.6                 # m/s, fixed forward command (heading frame)

@@ -1,4 +1,5 @@
 # Table V (tab:success_unseen): ditches between 15 cm platforms, gaps 5-40 cm, vx = 0.6, sigma_n = 0.03 m. Course <= 9.3 m: 1.25 x 9.3 / 0.6 + 2 s.
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Ditches"
 terrain: ditches
 vx: 0.6                 # m/s, fixed forward command (heading frame)

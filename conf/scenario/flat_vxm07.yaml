@@ -1,4 +1,5 @@
 # Table III (tab:success_rates): flat ground, vx = -0.7, vy = 0. No course: success = not falling in 10 s.
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Flat ground, vx = -0.7, vy = 0"
 terrain: flat
 vx: -0.7                 # m/s, fixed forward command (heading frame)

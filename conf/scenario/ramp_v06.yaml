@@ -1,4 +1,5 @@
 # Table III (tab:success_rates): ramp, vx = 0.6, vy = 0. Length: course <= 6.5 m (goal line), 1.25 x 6.5 m / 0.6 m/s + 2 s, rounded up.
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Ramp, vx = 0.6, vy = 0"
 terrain: ramp
 vx: 0.6                 # m/s, fixed forward command (heading frame)

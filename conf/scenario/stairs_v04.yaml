@@ -1,4 +1,5 @@
 # Table III (tab:success_rates): stairs, vx = 0.4, vy = 0. Length: course <= 5.3 m (goal line), 1.25 x 5.3 m / 0.4 m/s + 2 s, rounded up.
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Stairs, vx = 0.4, vy = 0"
 terrain: stairs
 vx: 0.4                 # m/s, fixed forward command (heading frame)

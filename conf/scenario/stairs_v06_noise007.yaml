@@ -1,4 +1,5 @@
 # Table IV (tab:success_rates_noise): stairs, vx = 0.6, vy = 0, Gaussian ray noise sigma_n = 0.07 m. Length as stairs_v06.
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Stairs, vx = 0.6, vy = 0, sigma_n = 0.07 m"
 terrain: stairs
 vx: 0.6                 # m/s, fixed forward command (heading frame)

@@ -1,4 +1,5 @@
 # Table III (tab:success_rates): step, vx = 0.4, vy = 0. Length: course <= 4.5 m (goal line), 1.25 x 4.5 m / 0.4 m/s + 2 s, rounded up.
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Step, vx = 0.4, vy = 0"
 terrain: step
 vx: 0.4                 # m/s, fixed forward command (heading frame)

@@ -1,4 +1,5 @@
 # Fig. 6(d) turning test: flat ground, vx = 0.5, psi_ref kept 0.3 rad ahead of psi (|psi_ref - psi| = 0.3, Sec. III).
+defaults: [scenario_schema, _self_]   # the schema: sparsevis/schema/
 label: "Turning, vx = 0.5, psi_ref = psi + 0.3"
 terrain: flat
 vx: 0.5                 # m/s, fixed forward command (heading frame)

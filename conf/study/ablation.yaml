@@ -3,6 +3,7 @@
 # at every Table III forward command, plus the unablated rows for comparison.
 # 10 bases x 13 ray sets x 60 repetitions: a long run; restrict it with e.g.
 #   python -m sparsevis.evaluate study=ablation checkpoint=PATH 'only=[stairs_v06,stairs_v06_ablate8-11]'
+defaults: [study_schema, _self_]   # the schema: sparsevis/schema/
 title: "Ablation of the exteroceptive rays: success rate per ablated ray set and task"
 layout: ablation
 scenarios:

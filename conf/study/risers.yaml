@@ -2,6 +2,7 @@
 # vx = 0.6 m/s with the riser drawn in 3 cm bands from 2 to 20 cm (tread 30 cm), to see how
 # high a policy climbs.  60 repetitions per band; a quick look:
 #   python -m sparsevis.evaluate study=risers checkpoint=PATH repetitions=20
+defaults: [study_schema, _self_]   # the schema: sparsevis/schema/
 title: "Stairs, vx = 0.6, vy = 0: success per riser height band [m]"
 layout: table3
 scenarios:

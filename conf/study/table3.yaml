@@ -1,5 +1,6 @@
 # Table III (tab:success_rates): seen terrains, 60 repetitions per task, noiseless sensor.
 # python -m sparsevis.evaluate study=table3 checkpoint=PATH
+defaults: [study_schema, _self_]   # the schema: sparsevis/schema/
 title: "Table III. Performance over seen terrains (success rate; MSE, mean ± std of the error terms)"
 layout: table3
 scenarios:

@@ -1,6 +1,7 @@
 # Table IV (tab:success_rates_noise): stairs at vx = 0.6 with Gaussian ray noise; error
 # statistics as ratios to the noiseless stairs_v06 row (run again here, same seeds).
 # python -m sparsevis.evaluate study=table4 checkpoint=PATH
+defaults: [study_schema, _self_]   # the schema: sparsevis/schema/
 title: "Table IV. Stairs, vx = 0.6, vy = 0, with exteroceptive noise (ratios to the noiseless row)"
 layout: table4
 scenarios:

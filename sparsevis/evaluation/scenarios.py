@@ -170,6 +170,7 @@ def _load_yaml(group: str, name: str) -> dict:
     data = to_container(OmegaConf.load(os.path.join(_group_dir(group), f"{name}.yaml")))
     if not isinstance(data, dict):
         raise EvaluationError(f"conf/{group}/{name}.yaml must hold a mapping")
+    data.pop("defaults", None)  # names the file's schema (sparsevis/schema/scenario.py), for Hydra
     return data
 
 

@@ -1,0 +1,37 @@
+"""Schemas of the ``curriculum`` group and its ``curriculum/stage`` options."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional
+
+from omegaconf import MISSING
+
+
+@dataclass
+class CommandConfig:
+    vx: Any = MISSING            # m/s, [low, high] or one number
+    vy: Any = MISSING
+    zero_below: float = 0.0
+
+
+@dataclass
+class StageConfig:
+    name: Optional[str] = MISSING
+    end_on_noise: bool = True
+    max_frames: Optional[int] = None
+    terrain_probs: Dict[str, float] = MISSING
+    # terrain -> CommandConfig, checked by curriculum/config.py: typed Dict[str, CommandConfig],
+    # OmegaConf 2.3 refuses to add a key to it from a mapping ("Invalid type assigned: dict is
+    # not a subclass of CommandConfig"), i.e. +curriculum.stages.delta.commands.barriers={...}
+    commands: Dict[str, Any] = MISSING
+
+
+@dataclass
+class CurriculumConfig:
+    stages: Dict[str, StageConfig] = MISSING
+    order: List[str] = MISSING
+    min_policy_noise: float = MISSING
+    noise_tol: float = 1.0e-5
+    start: Optional[str] = None
+    stop_after: Optional[str] = None

@@ -1,0 +1,89 @@
+"""Schema of the ``env`` group (``conf/env/paper.yaml`` and what it mounts).
+
+Field order follows the composed YAML (robot, sensor and terrain come from the defaults list
+first), so a composed or upgraded config keeps its key order. Fields without a default are
+``MISSING``: the YAML files hold every default. The keys added after policies and runs were
+first saved (``init_noise``, ``terrain_levels``, ``runaway``, the opt-in reward terms) have
+defaults here, identical to the YAML (a test pins them equal): merging an old saved config
+over this schema fills them with the values that reproduce how it behaved
+(:func:`sparsevis.schema.upgrade_env_config`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional
+
+from omegaconf import MISSING
+
+from .robot import RobotConfig
+from .sensor import SensorConfig
+from .terrain import TerrainConfig
+
+
+@dataclass
+class InitNoiseConfig:
+    joint_pos: float = 0.0   # rad
+    base_yaw: float = 0.0    # rad
+
+
+@dataclass
+class RunawayConfig:
+    max_speed: float = 50.0  # m/s
+    min_height: float = -1.0  # m
+    max_height: float = 20.0  # m
+
+
+@dataclass
+class TaskConfig:
+    terrain: str = MISSING
+    vx: Any = MISSING        # a number or a [low, high] pair (OmegaConf 2.3 has no Union of the two)
+    vy: Any = MISSING
+    zero_below: float = MISSING
+    yaw_ref: float = MISSING
+    yaw_lead: Optional[float] = MISSING
+
+
+@dataclass
+class RewardConfig:
+    c_tau: float = MISSING
+    c_qdot: float = MISSING
+    c_orient: float = MISSING
+    c_v: float = MISSING
+    c_psi: float = MISSING
+    psi_clip: float = MISSING
+    v_ref_min: float = MISSING
+    fall_penalty: float = MISSING
+    c_collision: float = 0.0
+    collision_bodies: List[str] = field(default_factory=list)
+    c_feet_air_time: float = 0.0
+    feet_air_time_threshold: float = 0.5
+    feet_air_time_min_command: float = 0.1
+
+
+@dataclass
+class TerminationConfig:
+    min_base_height: float = MISSING
+    max_tilt: float = MISSING
+    contact_bodies: List[str] = MISSING
+
+
+@dataclass
+class EnvConfig:
+    robot: RobotConfig = MISSING
+    sensor: SensorConfig = MISSING
+    terrain: TerrainConfig = MISSING
+    num_envs: int = MISSING
+    physics_dt: float = MISSING
+    control_dt: float = MISSING
+    episode_length_s: float = MISSING
+    spawn_height: float = MISSING
+    init_noise: InitNoiseConfig = field(default_factory=InitNoiseConfig)
+    goal: str = MISSING
+    # null or a mapping whose keys depend on its rule (progress | legged_gym): OmegaConf 2.3
+    # has no tagged unions, so the keys are checked by envs/terrain_levels.py.
+    terrain_levels: Optional[Dict[str, Any]] = None
+    runaway: RunawayConfig = field(default_factory=RunawayConfig)
+    task: TaskConfig = MISSING
+    reward: RewardConfig = MISSING
+    termination: TerminationConfig = MISSING

@@ -1,0 +1,69 @@
+"""Schema of the ``evaluate`` primary config (``conf/evaluate.yaml``) and of ``make_env``'s."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional
+
+from omegaconf import MISSING
+
+from .env import EnvConfig, InitNoiseConfig
+from .scenario import ScenarioConfig, StudyConfig
+from .transforms import TransformsConfig
+
+
+@dataclass
+class PlotOptions:
+    width: int = MISSING
+    height: int = MISSING
+    dpi: int = MISSING
+
+
+@dataclass
+class VideoOptions:
+    scenarios: Optional[List[str]] = MISSING
+    env_index: int = MISSING
+    frame_every: int = MISSING
+    fps: Optional[float] = MISSING
+    width: int = MISSING
+    height: int = MISSING
+    distance: float = MISSING
+    azimuth: float = MISSING
+    elevation: float = MISSING
+
+
+@dataclass
+class EvaluateConfig:
+    env: EnvConfig = MISSING
+    transforms: TransformsConfig = MISSING
+    policy: Any = MISSING
+    scenario: Optional[ScenarioConfig] = None
+    study: Optional[StudyConfig] = None
+    checkpoint: Optional[str] = MISSING
+    only: Any = MISSING                       # null, a scenario name or a list of them
+    seed: int = MISSING
+    batch_envs: int = MISSING
+    stop_at_goal: bool = MISSING
+    init_noise: Optional[InitNoiseConfig] = MISSING
+    skip_s: float = MISSING
+    out: Optional[str] = MISSING
+    overwrite: bool = MISSING
+    repetitions: Optional[int] = MISSING
+    episode_length_s: Optional[float] = MISSING
+    noise_std: Optional[float] = MISSING
+    ablate: Optional[List[int]] = MISSING
+    vx: Optional[float] = MISSING
+    vy: Optional[float] = MISSING
+    yaw_lead: Optional[float] = MISSING
+    goal: Optional[str] = MISSING
+    terrain_params: Optional[Dict[str, Any]] = MISSING
+    plots: bool = MISSING
+    plot_opts: PlotOptions = MISSING
+    save_trajectories: bool = MISSING
+    video: bool = MISSING
+    video_opts: VideoOptions = MISSING
+
+
+@dataclass
+class MakeEnvConfig:
+    env: EnvConfig = MISSING

@@ -1,0 +1,34 @@
+"""Schemas of the ``policy`` group: training's networks (``perceptual``, ``blind``) and
+evaluation's policy sources (``checkpoint``, ``scripted``). One schema per option: the options
+have different keys, so a primary config types ``policy`` as ``Any`` and each YAML names its own
+schema."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List
+
+from omegaconf import MISSING
+
+
+@dataclass
+class NetworkPolicyConfig:
+    name: str = MISSING
+    obs_keys: List[str] = MISSING
+    hidden: List[int] = MISSING
+    init_std: float = MISSING
+    min_std: float = MISSING
+
+
+@dataclass
+class CheckpointPolicyConfig:
+    kind: str = MISSING
+
+
+@dataclass
+class ScriptedPolicyConfig:
+    kind: str = MISSING
+    gait: str = MISSING
+    frequency: float = MISSING
+    hip_amplitude: float = MISSING
+    knee_amplitude: float = MISSING

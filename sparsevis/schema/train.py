@@ -1,0 +1,62 @@
+"""Schema of the ``train`` primary config (``conf/train.yaml``): its groups and top-level keys.
+
+``policy`` is ``Any``: each option of ``conf/policy/`` names its own schema (training's
+networks and evaluation's sources have different keys; ``check_config`` refuses the latter
+by name). ``collector.workers`` is ``auto`` or an integer: no Union of str and int in
+OmegaConf 2.3, so it is ``Any`` and ``train.resolve_workers`` checks it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from omegaconf import MISSING
+
+from .algo import PPOConfig
+from .curriculum import CurriculumConfig
+from .env import EnvConfig
+from .transforms import TransformsConfig
+
+
+@dataclass
+class RayCollectorConfig:
+    address: Optional[str] = MISSING
+    num_cpus_per_worker: float = MISSING
+    object_store_memory_mb: Optional[int] = MISSING
+
+
+@dataclass
+class CollectorConfig:
+    workers: Any = MISSING
+    threads_per_worker: int = MISSING
+    backend: str = MISSING
+    ray: RayCollectorConfig = MISSING
+
+
+@dataclass
+class LoggerConfig:
+    backend: str = MISSING
+    project: str = MISSING
+    offline: bool = MISSING
+
+
+@dataclass
+class TrainConfig:
+    env: EnvConfig = MISSING
+    transforms: TransformsConfig = MISSING
+    algo: PPOConfig = MISSING
+    policy: Any = MISSING
+    curriculum: CurriculumConfig = MISSING
+    seed: int = MISSING
+    run_dir: str = MISSING
+    resume: Optional[str] = MISSING
+    overwrite: bool = MISSING
+    init_from: Optional[str] = MISSING
+    stage: Optional[str] = MISSING
+    total_frames: Optional[int] = MISSING
+    max_hours: Optional[float] = MISSING
+    checkpoint_every: int = MISSING
+    progress: bool = MISSING
+    collector: CollectorConfig = MISSING
+    logger: LoggerConfig = MISSING

@@ -1,0 +1,44 @@
+"""Schema of the ``transforms`` group (``conf/transforms/paper.yaml``): the sensor pipeline.
+
+``sensor_pipeline`` also takes partial mappings (``{"noise": {"std": 0.03}}``) merged over the
+paper's sensor, so these fields carry defaults, identical to ``conf/transforms/paper.yaml``
+(a test pins them equal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, List, Optional
+
+DEFAULT_LOW = 0.1
+DEFAULT_HIGH = 8.0
+
+
+@dataclass
+class ClipConfig:
+    low: float = DEFAULT_LOW
+    high: float = DEFAULT_HIGH
+
+
+@dataclass
+class NoiseConfig:
+    std: Any = 0.0               # m: one number or one per ray (a float or a list: no Union in OmegaConf 2.3)
+    reclip: bool = True
+    enabled: bool = True
+
+
+@dataclass
+class AblationConfig:
+    rays: List[int] = field(default_factory=list)
+    mask: Optional[List[bool]] = None
+    fill: Optional[float] = None
+    p: float = 0.0
+    resample: str = "episode"
+
+
+@dataclass
+class TransformsConfig:
+    ray_key: Any = "rays"        # a key or a nested key written as a list
+    clip: ClipConfig = field(default_factory=ClipConfig)
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    ablation: AblationConfig = field(default_factory=AblationConfig)
