@@ -61,12 +61,12 @@ def check_config_schema(config_name: str, cfg: Any) -> None:
 
     plain = to_container(cfg) if isinstance(cfg, DictConfig) else cfg
     plain = {k: v for k, v in plain.items() if k != "hydra"}
+    check_finite(plain)  # first: an inf in an integer key is named as such
     schema = PRIMARY_SCHEMAS.get(config_name)
     if schema is not None:
         checked(schema, plain)
         if "policy" in plain:
             check_policy(plain["policy"])
-    check_finite(plain)
 
 
 def to_container(cfg: Any) -> Any:

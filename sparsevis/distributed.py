@@ -24,17 +24,14 @@ BACKENDS = ("local", "ray")
 
 
 def validate_collector_backend(collector_cfg: Mapping) -> None:
-    """Raise ``ValueError`` naming a bad ``collector.backend`` / ``collector.ray`` value."""
+    """Raise ``ValueError`` naming a bad ``collector.backend`` / ``collector.ray`` value (types:
+    the schema, ``sparsevis.schema.CollectorConfig``)."""
     backend = collector_cfg.get("backend", "local")
     if backend not in BACKENDS:
         raise ValueError(f"collector.backend={backend!r}; allowed: {', '.join(BACKENDS)}")
-    ray_cfg = collector_cfg.get("ray") or {}
-    cpus = ray_cfg.get("num_cpus_per_worker", 1)
-    if isinstance(cpus, bool) or not isinstance(cpus, (int, float)) or cpus <= 0:
+    cpus = (collector_cfg.get("ray") or {}).get("num_cpus_per_worker", 1)
+    if cpus <= 0:
         raise ValueError(f"collector.ray.num_cpus_per_worker={cpus!r} must be a number > 0")
-    address = ray_cfg.get("address")
-    if address is not None and not isinstance(address, str):
-        raise ValueError(f"collector.ray.address={address!r} must be null (a local instance) or a string")
 
 
 def ray_init_config(ray_cfg: Mapping, workers: int) -> dict:

@@ -96,15 +96,19 @@ if not OmegaConf.has_resolver("sv_run_dir"):
 # --------------------------------------------------------------------------------------
 def check_config(cfg: Mapping) -> Curriculum:
     """Validate every group; return the curriculum positioned at its first stage."""
-    check_finite(cfg)  # inf/nan anywhere (algo.lr=inf, max_hours=nan, ...), before any other rule
-    validate_env_config(cfg["env"], default_env_config())
+    # inf/nan anywhere (algo.lr=inf, max_hours=nan, ...) first, then the schema (sparsevis/schema/
+    # train.py: unknown, missing, mistyped keys); what follows are the domain rules.
+    from sparsevis.config import check_config_schema
+
+    check_config_schema("train", cfg)
+    validate_env_config(cfg["env"])
     ignored = ignored_in_training(cfg, default_env_config())
     if ignored:
         raise ValueError(f"{', '.join(ignored)} set, but training never reads env.task: the curriculum draws "
                          "every episode's terrain and command (curriculum.stages.<stage>.terrain_probs and "
                          "its command ranges); drop the override or set the curriculum's")
-    seed = cfg.get("seed")
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
+    seed = cfg["seed"]
+    if not 0 <= seed < 2**31:
         raise ValueError(f"seed={seed!r} must be an integer in [0, 2^31)")
     if "obs_keys" not in cfg["policy"]:
         raise ValueError(f"policy={cfg['policy'].get('kind', cfg['policy'])!r} is an evaluation "
@@ -120,11 +124,8 @@ def check_config(cfg: Mapping) -> Curriculum:
     for key in ("critic_coeff", "entropy_coeff"):
         if algo[key] < 0:
             raise ValueError(f"algo.{key}={algo[key]} must be >= 0")
-    for key in ("normalize_advantage", "advantage_every_epoch"):
-        if not isinstance(algo[key], bool):
-            raise ValueError(f"algo.{key}={algo[key]!r} must be true or false")
     for key in ("epochs", "minibatches", "rollout_steps"):
-        if not (isinstance(algo[key], int) and algo[key] >= 1):
+        if algo[key] < 1:
             raise ValueError(f"algo.{key}={algo[key]!r} must be an integer >= 1")
     batch = cfg["env"]["num_envs"] * algo["rollout_steps"]
     if batch % algo["minibatches"]:
@@ -137,14 +138,11 @@ def check_config(cfg: Mapping) -> Curriculum:
     if cfg["logger"]["backend"] not in ("csv", "tensorboard", "wandb"):
         raise ValueError(f"logger.backend={cfg['logger']['backend']!r}; allowed: csv, tensorboard, wandb")
     for key, low in (("checkpoint_every", 1), ("total_frames", 0), ("max_hours", 0)):
-        value = cfg.get(key)
-        if value is None and key != "checkpoint_every":
-            continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value < low \
-                or (key != "max_hours" and not isinstance(value, int)):
+        value = cfg[key]
+        if value is not None and value < low:
             raise ValueError(f"{key}={value!r} must be {'an integer' if key != 'max_hours' else 'a number'} >= {low}")
     threads = cfg["collector"]["threads_per_worker"]
-    if not (isinstance(threads, int) and threads >= 1):
+    if threads < 1:
         raise ValueError(f"collector.threads_per_worker={threads!r} must be an integer >= 1")
     from sparsevis.distributed import validate_collector_backend
 

@@ -9,12 +9,12 @@ from typing import Any, Mapping
 
 from omegaconf import DictConfig
 
-from sparsevis.config import check_finite, check_keys, compose, to_container
-from sparsevis.envs.rewards import OPT_IN_REWARD_DEFAULTS
-from sparsevis.envs.runaway import DEFAULT_RUNAWAY, validate_runaway
+from sparsevis.config import check_finite, compose, to_container
+from sparsevis.envs.runaway import validate_runaway
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, validate_terrain_config
 from sparsevis.envs.terrain_levels import validate_terrain_levels
+from sparsevis.schema import EnvConfig, checked
 
 # make_env(**overrides) keywords and where they land in the env config.
 _SHORTCUTS = {
@@ -38,34 +38,28 @@ def default_env_config() -> dict:
     return copy.deepcopy(_composed_default_env_config())
 
 
-#: Env keys added after policies and runs were first saved, with the value that reproduces
-#: how those configs behaved; ``upgrade_env_config`` fills them into an older config.
-ADDED_ENV_KEYS: dict[str, Any] = {"init_noise": {"joint_pos": 0.0, "base_yaw": 0.0}, "terrain_levels": None,
-                                  **{f"reward.{k}": v for k, v in OPT_IN_REWARD_DEFAULTS.items()},
-                                  "reward.collision_bodies": [],
-                                  "runaway": dict(DEFAULT_RUNAWAY)}
-
-
 def upgrade_env_config(cfg: Mapping) -> dict:
-    """A copy of an env config with every key of :data:`ADDED_ENV_KEYS` it lacks filled in
-    (a policy file or run saved before the key existed keeps its behaviour)."""
-    cfg = dict(to_container(cfg))
-    for path, value in ADDED_ENV_KEYS.items():  # "group.key" is a key inside a group
-        *group, key = path.split(".")
-        node = cfg
-        if group:
-            node = cfg[group[0]] = dict(cfg.get(group[0]) or {})
-        if key not in node:
-            node[key] = copy.deepcopy(value)
-    return cfg
+    """An env config merged over its schema (``sparsevis.schema.EnvConfig``), as a plain dict.
+
+    The one place where saved configs are upgraded: a policy file or run saved before a key
+    existed gets the schema's default for it (``init_noise``, ``terrain_levels``, ``runaway``,
+    the opt-in reward terms: the values that reproduce how it behaved, identical to the YAML).
+    An unknown key, a missing one or a wrong type raises ``ConfigError`` (a ``ValueError``)
+    naming the key and the value; an inf or nan anywhere ``check_finite``'s ``ValueError``
+    (first, so that one in an integer key is named as such).
+    """
+    cfg = to_container(cfg)
+    check_finite(cfg, "env")  # every group, terrain and shortcuts (make_env(vx=nan)) included
+    return checked(EnvConfig, cfg, "env")
 
 
 def _range(value, name: str) -> list[float]:
-    if _is_number(value):
-        return [float(value), float(value)]
-    if not (isinstance(value, (list, tuple)) and len(value) == 2 and all(map(_is_number, value))):
+    """``env.task.vx`` / ``vy``: one number or a ``[low, high]`` pair (a type no schema field
+    can hold in OmegaConf 2.3), ``low <= high``."""
+    pair = [value, value] if _is_number(value) else value
+    if not (isinstance(pair, (list, tuple)) and len(pair) == 2 and all(map(_is_number, pair))):
         raise ValueError(f"env.task.{name}={value!r} must be a number or a [low, high] pair")
-    lo, hi = (float(v) for v in value)
+    lo, hi = (float(v) for v in pair)
     if lo > hi:
         raise ValueError(f"env.task.{name}={[lo, hi]}: the lower bound exceeds the upper bound")
     return [lo, hi]
@@ -75,58 +69,53 @@ def _is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def _positive(path: str, value) -> None:
-    if not (_is_number(value) and value > 0):
-        raise ValueError(f"env.{path}={value!r} must be a number > 0")
+def _positive(cfg: Mapping, *paths: str) -> None:
+    for path in paths:
+        node = cfg
+        for part in path.split("."):
+            node = node[part]
+        if not node > 0:
+            raise ValueError(f"env.{path}={node!r} must be a number > 0")
 
 
-def _vector(path: str, value, length: int) -> None:
-    if not (isinstance(value, (list, tuple)) and len(value) == length and all(map(_is_number, value))):
-        raise ValueError(f"env.{path}={value!r} must be a list of {length} numbers")
+def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
+    """Raise ``ValueError`` naming the first bad key or value of an env config; return it
+    checked (merged over the schema, as a plain dict).
 
-
-def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
-    """Raise ``ValueError`` naming the first bad key or value of an env config.
-
-    Keys are checked both ways against ``reference`` (the YAML defaults: a typo and a missing
-    key are both errors); values against what the robot, sensor, terrain and task can build.
+    Keys, types, inf and nan are ``upgrade_env_config``'s (the schema and ``check_finite``); what stays here are the domain rules: ranges, a control
+    step that is a multiple of the physics step, names of bodies and terrains, and what the
+    terrain, its levels and the runaway test can build. ``reference`` is ignored (the schema
+    replaced the YAML defaults as the reference of keys; kept for callers).
     """
     from sparsevis.envs.robot import BODY_NAMES, SOURCES, JOINT_NAMES
 
-    reference = default_env_config() if reference is None else reference
     cfg = upgrade_env_config(cfg)
-    open_keys = ("env.terrain", "env.terrain_levels", "env.runaway")  # checked by their own validators below
-    check_keys(cfg, reference, "env", open_keys=open_keys)
-    check_keys(reference, cfg, "env", open_keys=open_keys, missing=True)
-    check_finite(cfg, "env")  # every group, terrain and shortcuts (make_env(vx=nan)) included
-    n = cfg["num_envs"]
-    if not (isinstance(n, int) and not isinstance(n, bool) and n >= 1):
-        raise ValueError(f"env.num_envs={n!r} must be an integer >= 1")
-    for key in ("physics_dt", "control_dt", "episode_length_s", "spawn_height"):
-        _positive(key, cfg[key])
+    if cfg["num_envs"] < 1:
+        raise ValueError(f"env.num_envs={cfg['num_envs']!r} must be an integer >= 1")
+    _positive(cfg, "physics_dt", "control_dt", "episode_length_s", "spawn_height")
     ratio = cfg["control_dt"] / cfg["physics_dt"]
     if abs(ratio - round(ratio)) > 1e-6:
         raise ValueError(f"env.control_dt={cfg['control_dt']} must be a multiple of "
                          f"env.physics_dt={cfg['physics_dt']}")
     noise = cfg["init_noise"]
     for key, high in (("joint_pos", 0.5), ("base_yaw", math.pi)):
-        if not (_is_number(noise[key]) and 0 <= noise[key] <= high):
+        if not 0 <= noise[key] <= high:
             raise ValueError(f"env.init_noise.{key}={noise[key]!r} must be a number in [0, {high:g}] rad")
-    r = cfg["robot"]
+    r, s, reward, t = cfg["robot"], cfg["sensor"], cfg["reward"], cfg["termination"]
     if r["source"] not in SOURCES:
         raise ValueError(f"env.robot.source={r['source']!r}; allowed: {list(SOURCES)}")
-    for key in ("kp", "kd", "torque_limit", "action_scale", "action_clip"):
-        _positive(f"robot.{key}", r[key])
-    _vector("robot.nominal_pose", r["nominal_pose"], len(JOINT_NAMES))
+    _positive(cfg, *(f"robot.{k}" for k in ("kp", "kd", "torque_limit", "action_scale", "action_clip")))
+    for path, value, length in (("robot.nominal_pose", r["nominal_pose"], len(JOINT_NAMES)),
+                                ("sensor.position", s["position"], 3)):
+        if len(value) != length:
+            raise ValueError(f"env.{path}={value!r} must be a list of {length} numbers")
     if r["foot_condim"] not in (1, 3, 4, 6):
         raise ValueError(f"env.robot.foot_condim={r['foot_condim']!r}; allowed: 1, 3, 4, 6")
-    s = cfg["sensor"]
-    if not (isinstance(s["n_rays"], int) and not isinstance(s["n_rays"], bool) and s["n_rays"] >= 2):
+    if s["n_rays"] < 2:
         raise ValueError(f"env.sensor.n_rays={s['n_rays']!r} must be an integer >= 2")
-    if not (_is_number(s["fov_deg"]) and 0 < s["fov_deg"] < 90):
+    if not 0 < s["fov_deg"] < 90:
         raise ValueError(f"env.sensor.fov_deg={s['fov_deg']!r} must be a number in (0, 90) degrees")
-    _positive("sensor.max_distance", s["max_distance"])
-    _vector("sensor.position", s["position"], 3)
+    _positive(cfg, "sensor.max_distance", "reward.feet_air_time_threshold", "termination.min_base_height")
     terrain = cfg["task"]["terrain"]
     if terrain not in TERRAIN_KINDS:
         raise ValueError(f"env.task.terrain={terrain!r} is not a terrain; allowed: {list(TERRAIN_KINDS)}")
@@ -136,33 +125,24 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> None:
     validate_runaway(cfg["runaway"])
     if cfg["goal"] not in ("end", "first_block"):
         raise ValueError(f"env.goal={cfg['goal']!r}; allowed: ['end', 'first_block']")
-    for key, value in cfg["reward"].items():
-        if key != "collision_bodies" and not _is_number(value):
-            raise ValueError(f"env.reward.{key}={value!r} must be a number")
-    c_collision, collision_bodies = cfg["reward"]["c_collision"], cfg["reward"]["collision_bodies"]
-    if c_collision > 0:
-        raise ValueError(f"env.reward.c_collision={c_collision!r} must be <= 0 (a cost per contact)")
-    if not (isinstance(collision_bodies, (list, tuple)) and all(b in BODY_NAMES for b in collision_bodies)):
-        raise ValueError(f"env.reward.collision_bodies={collision_bodies!r} must list bodies of the robot; "
-                         f"allowed: {list(BODY_NAMES)}")
-    if c_collision != 0 and not collision_bodies:
-        raise ValueError(f"env.reward.c_collision={c_collision!r} with no env.reward.collision_bodies "
+    if reward["c_collision"] > 0:
+        raise ValueError(f"env.reward.c_collision={reward['c_collision']!r} must be <= 0 (a cost per contact)")
+    for path, bodies in (("reward.collision_bodies", reward["collision_bodies"]),
+                         ("termination.contact_bodies", t["contact_bodies"])):
+        unknown = [b for b in bodies if b not in BODY_NAMES]
+        if unknown:
+            raise ValueError(f"env.{path}={bodies!r} names {unknown}, not bodies of the robot; "
+                             f"allowed: {list(BODY_NAMES)}")
+    if reward["c_collision"] != 0 and not reward["collision_bodies"]:
+        raise ValueError(f"env.reward.c_collision={reward['c_collision']!r} with no env.reward.collision_bodies "
                          "counts nothing; list the bodies (e.g. +contacts=legged_gym)")
-    if cfg["reward"]["c_feet_air_time"] < 0:
-        raise ValueError(f"env.reward.c_feet_air_time={cfg['reward']['c_feet_air_time']!r} must be >= 0 "
-                         "(a reward for swings longer than feet_air_time_threshold)")
-    _positive("reward.feet_air_time_threshold", cfg["reward"]["feet_air_time_threshold"])
-    if cfg["reward"]["feet_air_time_min_command"] < 0:
-        raise ValueError(f"env.reward.feet_air_time_min_command={cfg['reward']['feet_air_time_min_command']!r} "
-                         "must be >= 0 (m/s)")
-    t = cfg["termination"]
-    _positive("termination.min_base_height", t["min_base_height"])
-    if not (_is_number(t["max_tilt"]) and 0 < t["max_tilt"] <= math.pi):
+    for key, why in (("c_feet_air_time", "(a reward for swings longer than feet_air_time_threshold)"),
+                     ("feet_air_time_min_command", "(m/s)")):
+        if reward[key] < 0:
+            raise ValueError(f"env.reward.{key}={reward[key]!r} must be >= 0 {why}")
+    if not 0 < t["max_tilt"] <= math.pi:
         raise ValueError(f"env.termination.max_tilt={t['max_tilt']!r} must lie in (0, pi] rad")
-    unknown = [b for b in t["contact_bodies"] if b not in BODY_NAMES]
-    if unknown:
-        raise ValueError(f"env.termination.contact_bodies names {unknown}, not bodies of the robot; "
-                         f"allowed: {list(BODY_NAMES)}")
+    return cfg
 
 
 def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
@@ -210,7 +190,7 @@ def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
             node[p] = dict(node[p])
             node = node[p]
         node[leaf] = value
-    validate_env_config(cfg, reference)
+    cfg = validate_env_config(cfg)
     sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
     if initial_levels is not None and cfg["terrain_levels"] is None:
         raise ValueError("make_env got initial_levels but env.terrain_levels is null")

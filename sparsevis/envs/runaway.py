@@ -10,15 +10,11 @@ MuJoCo's own warnings (``diverged``, ``terminated``, reward 0, observation zeroe
 
 from __future__ import annotations
 
-import math
 from typing import Mapping, NamedTuple
 
 import numpy as np
 
-__all__ = ["DEFAULT_RUNAWAY", "RunawayLimits", "is_runaway", "runaway_limits", "validate_runaway"]
-
-#: ``env.runaway`` of conf/env/paper.yaml (also what configs saved before it existed get).
-DEFAULT_RUNAWAY = {"max_speed": 50.0, "min_height": -1.0, "max_height": 20.0}
+__all__ = ["RunawayLimits", "is_runaway", "runaway_limits", "validate_runaway"]
 
 
 class RunawayLimits(NamedTuple):
@@ -30,7 +26,7 @@ class RunawayLimits(NamedTuple):
 
 
 def runaway_limits(env_cfg: Mapping) -> RunawayLimits:
-    r = env_cfg.get("runaway") or DEFAULT_RUNAWAY
+    r = env_cfg["runaway"]  # configs saved before it existed get the schema's default (upgrade_env_config)
     gx, gy = env_cfg["terrain"]["ground_size"]
     return RunawayLimits(float(r["max_speed"]), float(gx), float(gy), float(r["min_height"]),
                          float(r["max_height"]))
@@ -47,15 +43,8 @@ def is_runaway(qpos: np.ndarray, qvel: np.ndarray, limits: RunawayLimits) -> boo
 
 
 def validate_runaway(r: Mapping) -> None:
-    for key in DEFAULT_RUNAWAY:
-        if key not in r:
-            raise ValueError(f"env.runaway.{key} is missing; keys: {sorted(DEFAULT_RUNAWAY)}")
-    unknown = sorted(set(r) - set(DEFAULT_RUNAWAY))
-    if unknown:
-        raise ValueError(f"unknown config key(s) env.runaway.{unknown}; allowed: {sorted(DEFAULT_RUNAWAY)}")
-    for key, value in r.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ValueError(f"env.runaway.{key}={value!r} must be a finite number")
+    """The domain rules of ``env.runaway`` (keys, types and finiteness: its schema,
+    ``sparsevis.schema.RunawayConfig``, and ``check_finite``)."""
     if not r["max_speed"] > 0:
         raise ValueError(f"env.runaway.max_speed={r['max_speed']!r} must be > 0 (m/s)")
     if not r["min_height"] < r["max_height"]:

@@ -213,8 +213,6 @@ class LocomotionTask(composer.Task):
         self._terrain_cfg = terrain_cfg
         self._reward_cfg = dict(reward_cfg)
         self._fall_penalty = float(self._reward_cfg.pop("fall_penalty", 0.0))
-        for key, value in rewards.OPT_IN_REWARD_DEFAULTS.items():  # configs saved before these terms
-            self._reward_cfg.setdefault(key, value)
         collision_names = list(self._reward_cfg.pop("collision_bodies", ()))
         self._termination = dict(termination_cfg)
         self._sampler = task_sampler

@@ -298,8 +298,10 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
     from sparsevis.evaluation.video import write_mp4
 
     cfg_plain = _plain(cfg)
-    try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...
-        check_finite(cfg_plain)
+    try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...; the schema
+        from sparsevis.config import check_config_schema
+
+        check_config_schema("evaluate", cfg_plain)
     except ValueError as err:
         raise EvaluationError(str(err)) from None
     seed = cfg_plain.get("seed", 0)

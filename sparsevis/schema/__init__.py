@@ -19,10 +19,11 @@ configs ``train`` and ``evaluate`` (and ``make_env``).
 
 from __future__ import annotations
 
+import difflib
 from typing import Any, Mapping
 
 from omegaconf import OmegaConf
-from omegaconf.errors import OmegaConfBaseException
+from omegaconf.errors import ConfigKeyError, OmegaConfBaseException
 
 from .algo import PPOConfig
 from .curriculum import CommandConfig, CurriculumConfig, StageConfig
@@ -90,11 +91,33 @@ class ConfigError(ValueError):
     """A config that does not fit its schema: unknown or missing key, wrong type."""
 
 
-def _describe(err: OmegaConfBaseException, where: str) -> str:
+_NO_VALUE = object()
+
+
+def _value_at(cfg: Any, dotted: str) -> Any:
+    node = cfg
+    for part in str(dotted).split("."):
+        if isinstance(node, Mapping) and part in node:
+            node = node[part]
+        elif isinstance(node, (list, tuple)) and part.strip("[]").isdigit() and int(part.strip("[]")) < len(node):
+            node = node[int(part.strip("[]"))]
+        else:
+            return _NO_VALUE
+    return node
+
+
+def _describe(err: OmegaConfBaseException, cfg: Any, where: str) -> str:
+    """``<where>.<key>=<value>: <OmegaConf's message>`` (its first line)."""
     key = getattr(err, "full_key", None) or getattr(err, "key", None) or ""
     path = f"{where}.{key}" if where and key else (where or str(key))
+    value = _value_at(cfg, key) if key else _NO_VALUE
     first = str(err).splitlines()[0] if str(err) else type(err).__name__
-    return f"{path}: {first}"
+    parent = getattr(err, "parent_node", None)
+    if isinstance(err, ConfigKeyError) and parent is not None:  # an unknown key: what is allowed
+        allowed = sorted(str(k) for k in parent.keys())
+        close = difflib.get_close_matches(str(err.key), allowed, n=1)
+        first += (f" (did you mean {close[0]!r}?)" if close else "") + f"; allowed: {', '.join(allowed)}"
+    return f"{path}: {first}" if value is _NO_VALUE else f"{path}={value!r}: {first}"
 
 
 def structured(schema: type, cfg: Mapping | None, where: str = ""):
@@ -103,7 +126,7 @@ def structured(schema: type, cfg: Mapping | None, where: str = ""):
     try:
         node = OmegaConf.merge(OmegaConf.structured(schema), cfg if cfg is not None else {})
     except OmegaConfBaseException as err:
-        raise ConfigError(_describe(err, where)) from None
+        raise ConfigError(_describe(err, cfg, where)) from None
     missing = sorted(OmegaConf.missing_keys(node))
     if missing:
         prefix = f"{where}." if where else ""

@@ -17,7 +17,7 @@ class CommandConfig:
 
 @dataclass
 class StageConfig:
-    name: Optional[str] = MISSING
+    name: Optional[str] = None   # null: the stage's key under curriculum.stages
     end_on_noise: bool = True
     max_frames: Optional[int] = None
     terrain_probs: Dict[str, float] = MISSING

@@ -445,8 +445,12 @@ def test_advantages_once_per_update_or_every_epoch(tmp_path, capture_updates, ev
 
 
 def test_advantage_every_epoch_must_be_a_bool(tmp_path, no_env):
-    with pytest.raises(ValueError, match=r"algo\.advantage_every_epoch='yes' must be true or false"):
-        train(tiny_cfg("algo.advantage_every_epoch=yes"), tmp_path / "run")
+    # refused at composition by the schema (OmegaConf reads yes/no/on/off as booleans)
+    from hydra.errors import ConfigCompositionException
+
+    with pytest.raises(ConfigCompositionException, match=r"algo\.advantage_every_epoch=maybe") as info:
+        train(tiny_cfg("algo.advantage_every_epoch=maybe"), tmp_path / "run")
+    assert "'maybe' is not a valid bool" in str(info.value.__cause__)
     assert not (tmp_path / "run").exists()
 
 
