@@ -41,14 +41,14 @@ from __future__ import annotations
 
 import copy
 import itertools
-import math
 import os
 from dataclasses import dataclass, field, replace
 from typing import Any, Mapping, Sequence
 
 from omegaconf import OmegaConf
 
-from sparsevis.config import config_dir, to_container
+from sparsevis.config import check_finite, config_dir, to_container
+from sparsevis.schema import ScenarioConfig, StudyConfig, checked
 
 __all__ = [
     "SCENARIO_KEYS",
@@ -70,7 +70,6 @@ __all__ = [
 
 SCENARIO_KEYS = ("label", "terrain", "vx", "vy", "yaw_lead", "goal", "noise_std", "ablate",
                  "repetitions", "episode_length_s", "terrain_params")
-STUDY_KEYS = ("title", "layout", "scenarios", "reference", "grid", "include_base", "figures")
 LAYOUTS = ("table3", "table4", "table5", "ablation", "turning")
 GOALS = ("end", "first_block")
 FIGURE_KINDS = ("velocities", "joints")
@@ -174,63 +173,46 @@ def _load_yaml(group: str, name: str) -> dict:
     return data
 
 
-def _number(value, where: str, *, positive=False, nonneg=False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise EvaluationError(f"{where}={value!r} must be a finite number")
-    if positive and value <= 0:
-        raise EvaluationError(f"{where}={value!r} must be > 0")
-    if nonneg and value < 0:
-        raise EvaluationError(f"{where}={value!r} must be >= 0")
-    return float(value)
+def _checked(schema: type, data: Mapping[str, Any], where: str) -> dict:
+    """``data`` over its schema (``sparsevis.schema.ScenarioConfig`` / ``StudyConfig``: unknown,
+    missing and mistyped keys) with every number finite, or ``EvaluationError`` naming the key."""
+    try:
+        check_finite(data, where)
+        return checked(schema, data, where)
+    except ValueError as err:
+        raise EvaluationError(str(err)) from None
 
 
 def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
-    """Validate a scenario mapping (all of ``SCENARIO_KEYS``, nothing else)."""
+    """Validate a scenario mapping (all of ``SCENARIO_KEYS``, nothing else: the schema)."""
     from sparsevis.envs.terrain import TERRAIN_KINDS
 
     where = f"scenario {name!r}"
-    data = to_container(data)
-    unknown = sorted(set(data) - set(SCENARIO_KEYS))
-    missing = [k for k in SCENARIO_KEYS if k not in data]
-    if unknown:
-        raise EvaluationError(f"{where}: unknown keys {unknown}; allowed: {list(SCENARIO_KEYS)}")
-    if missing:
-        raise EvaluationError(f"{where}: missing keys {missing}")
+    data = dict(to_container(data))
+    if isinstance(data.get("ablate"), int) and not isinstance(data["ablate"], bool):
+        data["ablate"] = [data["ablate"]]  # one ray
+    data = _checked(ScenarioConfig, data, f"scenario.{name}")
     if data["terrain"] not in TERRAIN_KINDS:
         raise EvaluationError(f"{where}: terrain={data['terrain']!r}; allowed: {list(TERRAIN_KINDS)}")
     if data["goal"] not in GOALS:
         raise EvaluationError(f"{where}: goal={data['goal']!r}; allowed: {list(GOALS)}")
     if data["goal"] == "first_block" and data["terrain"] != "alternating_stairs":
         raise EvaluationError(f"{where}: goal 'first_block' exists only on alternating_stairs")
-    reps = data["repetitions"]
-    if isinstance(reps, bool) or not isinstance(reps, int) or reps < 1:
-        raise EvaluationError(f"{where}: repetitions={reps!r} must be an integer >= 1")
+    if data["repetitions"] < 1:
+        raise EvaluationError(f"{where}: repetitions={data['repetitions']!r} must be an integer >= 1")
     ablate = data["ablate"]
-    if isinstance(ablate, int) and not isinstance(ablate, bool):
-        ablate = [ablate]
-    if not isinstance(ablate, (list, tuple)) or not all(
-            isinstance(r, int) and not isinstance(r, bool) and r >= 1 for r in ablate):
+    if not all(r >= 1 for r in ablate):
         raise EvaluationError(f"{where}: ablate={ablate!r} must be a list of 1-based ray numbers")
     if len(set(ablate)) != len(ablate):
         raise EvaluationError(f"{where}: ablate={ablate!r} lists a ray twice")
-    params = data["terrain_params"] or {}
-    if not isinstance(params, Mapping):
-        raise EvaluationError(f"{where}: terrain_params must be a mapping, got {params!r}")
-    yaw_lead = data["yaw_lead"]
-    return Scenario(
-        name=name,
-        label=str(data["label"]),
-        terrain=data["terrain"],
-        vx=_number(data["vx"], f"{where}: vx"),
-        vy=_number(data["vy"], f"{where}: vy"),
-        yaw_lead=None if yaw_lead is None else _number(yaw_lead, f"{where}: yaw_lead"),
-        goal=data["goal"],
-        noise_std=_number(data["noise_std"], f"{where}: noise_std", nonneg=True),
-        ablate=tuple(sorted(int(r) for r in ablate)),
-        repetitions=int(reps),
-        episode_length_s=_number(data["episode_length_s"], f"{where}: episode_length_s", positive=True),
-        terrain_params=dict(params),
-    )
+    for key, ok, what in (("noise_std", data["noise_std"] >= 0, ">= 0"),
+                          ("episode_length_s", data["episode_length_s"] > 0, "> 0")):
+        if not ok:
+            raise EvaluationError(f"{where}: {key}={data[key]!r} must be {what}")
+    return Scenario(name=name, label=str(data["label"]), terrain=data["terrain"], vx=data["vx"],
+                    vy=data["vy"], yaw_lead=data["yaw_lead"], goal=data["goal"], noise_std=data["noise_std"],
+                    ablate=tuple(sorted(ablate)), repetitions=data["repetitions"],
+                    episode_length_s=data["episode_length_s"], terrain_params=dict(data["terrain_params"]))
 
 
 def load_scenario(name: str) -> Scenario:
@@ -276,11 +258,8 @@ def load_study(name: str) -> Study:
 
 def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
     """Validate a study mapping and expand it (its scenarios are read from ``conf/scenario``)."""
-    data = to_container(data)
     where = f"study {name!r}"
-    unknown = sorted(set(data) - set(STUDY_KEYS))
-    if unknown:
-        raise EvaluationError(f"{where}: unknown keys {unknown}; allowed: {list(STUDY_KEYS)}")
+    data = _checked(StudyConfig, to_container(data), f"study.{name}")
     layout = data.get("layout")
     if layout not in LAYOUTS:
         raise EvaluationError(f"{where}: layout={layout!r}; allowed: {list(LAYOUTS)}")

@@ -120,13 +120,15 @@ def _describe(err: OmegaConfBaseException, cfg: Any, where: str) -> str:
     return f"{path}: {first}" if value is _NO_VALUE else f"{path}={value!r}: {first}"
 
 
-def structured(schema: type, cfg: Mapping | None, where: str = ""):
-    """``cfg`` merged over ``schema`` as an OmegaConf node; ``ConfigError`` naming the key
-    (``where`` + its dotted path), its value and what the schema allows."""
-    try:
-        node = OmegaConf.merge(OmegaConf.structured(schema), cfg if cfg is not None else {})
-    except OmegaConfBaseException as err:
-        raise ConfigError(_describe(err, cfg, where)) from None
+def structured(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping):
+    """``cfg`` (then each of ``more``) merged over ``schema`` as an OmegaConf node; ``ConfigError``
+    naming the key (``where`` + its dotted path), its value and what the schema allows."""
+    node = OmegaConf.structured(schema)
+    for layer in (cfg, *more):
+        try:
+            node = OmegaConf.merge(node, layer if layer is not None else {})
+        except OmegaConfBaseException as err:
+            raise ConfigError(_describe(err, layer, where)) from None
     missing = sorted(OmegaConf.missing_keys(node))
     if missing:
         prefix = f"{where}." if where else ""
@@ -135,9 +137,9 @@ def structured(schema: type, cfg: Mapping | None, where: str = ""):
     return node
 
 
-def checked(schema: type, cfg: Mapping | None, where: str = "") -> Any:
-    """``cfg`` merged over ``schema`` as plain python containers (see :func:`structured`)."""
-    return OmegaConf.to_container(structured(schema, cfg, where), resolve=True)
+def checked(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
+    """``cfg`` (then ``more``) merged over ``schema`` as plain python containers (see :func:`structured`)."""
+    return OmegaConf.to_container(structured(schema, cfg, where, *more), resolve=True)
 
 
 def policy_schema(policy: Mapping) -> type:

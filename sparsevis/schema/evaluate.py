@@ -51,7 +51,7 @@ class EvaluateConfig:
     repetitions: Optional[int] = MISSING
     episode_length_s: Optional[float] = MISSING
     noise_std: Optional[float] = MISSING
-    ablate: Optional[List[int]] = MISSING
+    ablate: Any = MISSING                     # null, a ray number or a list of them
     vx: Optional[float] = MISSING
     vy: Optional[float] = MISSING
     yaw_lead: Optional[float] = MISSING

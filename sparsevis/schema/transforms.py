@@ -30,7 +30,7 @@ class NoiseConfig:
 @dataclass
 class AblationConfig:
     rays: List[int] = field(default_factory=list)
-    mask: Optional[List[bool]] = None
+    mask: Any = None             # null, or one bool per ray (a list or a tensor: Any)
     fill: Optional[float] = None
     p: float = 0.0
     resample: str = "episode"

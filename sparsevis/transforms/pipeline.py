@@ -2,55 +2,21 @@
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Mapping
 from typing import Any
 
 from torchrl.envs.transforms import Compose
 
-from sparsevis.transforms._utils import DEFAULT_HIGH, DEFAULT_LOW, DEFAULT_RAY_KEY
+from sparsevis.schema import TransformsConfig, checked
 from sparsevis.transforms.ablation import RayAblation
 from sparsevis.transforms.clip import RayClip
 from sparsevis.transforms.noise import RayNoise
 
 __all__ = ["DEFAULT_SENSOR_CONFIG", "sensor_pipeline"]
 
-#: The accepted mapping, with its defaults (the paper's noiseless, unablated sensor).
-DEFAULT_SENSOR_CONFIG: dict[str, Any] = {
-    "ray_key": DEFAULT_RAY_KEY,
-    "clip": {"low": DEFAULT_LOW, "high": DEFAULT_HIGH},
-    "noise": {"std": 0.0, "reclip": True, "enabled": True},
-    "ablation": {"rays": [], "mask": None, "fill": None, "p": 0.0, "resample": "episode"},
-}
-
-
-def _to_plain(cfg: Any) -> Any:
-    """Turns an OmegaConf container into plain Python objects; leaves anything else alone."""
-    try:
-        from omegaconf import DictConfig, ListConfig, OmegaConf
-    except ImportError:  # pragma: no cover - hydra-core is a dependency
-        return cfg
-    if isinstance(cfg, (DictConfig, ListConfig)):
-        return OmegaConf.to_container(cfg, resolve=True)
-    return cfg
-
-
-def _merge(base: dict, update: Any, where: str) -> dict:
-    update = _to_plain(update)
-    if update is None:
-        return base
-    if not isinstance(update, Mapping):
-        raise TypeError(f"sensor_pipeline: {where} must be a mapping, got {update!r}.")
-    for key, value in update.items():
-        if key not in base:
-            allowed = ", ".join(sorted(base))
-            path = f"{where}.{key}" if where != "config" else str(key)
-            raise ValueError(f"sensor_pipeline: unknown key {path!r} in the sensor config (allowed in {where}: {allowed}).")
-        if isinstance(base[key], dict):
-            base[key] = _merge(base[key], value, key if where == "config" else f"{where}.{key}")
-        else:
-            base[key] = _to_plain(value)
-    return base
+#: The accepted mapping, with its defaults (the paper's noiseless, unablated sensor): the
+#: schema's (``sparsevis.schema.TransformsConfig``, equal to conf/transforms/paper.yaml).
+DEFAULT_SENSOR_CONFIG: dict[str, Any] = checked(TransformsConfig, {})
 
 
 def _is_zero_std(std: Any) -> bool:
@@ -96,8 +62,9 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
         Compose: ``Compose(RayClip, [RayNoise], [RayAblation])``.
 
     Raises:
-        ValueError: for an unknown key anywhere in the mapping (the message names it),
-            and for every invalid value, as raised by the transforms themselves.
+        ValueError: for an unknown key or a wrong type anywhere in the mapping (the schema's
+            ``ConfigError``, naming the key and the value), and for every invalid value, as
+            raised by the transforms themselves.
 
     Examples:
         >>> import torch
@@ -113,9 +80,7 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
         >>> [type(t).__name__ for t in sensor_pipeline()]
         ['RayClip']
     """
-    conf = copy.deepcopy(DEFAULT_SENSOR_CONFIG)
-    conf = _merge(conf, cfg, "config")
-    conf = _merge(conf, kw, "config")
+    conf = checked(TransformsConfig, cfg, "transforms", kw)  # unknown keys, wrong types: ConfigError
 
     key = conf["ray_key"]
     if isinstance(key, list):
@@ -125,8 +90,6 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
     clip = RayClip(low=clip_cfg["low"], high=clip_cfg["high"], in_keys=[key])
     transforms = [clip]
 
-    if not isinstance(noise_cfg["reclip"], bool):
-        raise TypeError(f"sensor_pipeline: noise.reclip must be a bool, got {noise_cfg['reclip']!r}.")
     if not _is_zero_std(noise_cfg["std"]):
         transforms.append(
             RayNoise(

@@ -107,10 +107,10 @@ def test_custom_and_nested_ray_key():
 @pytest.mark.parametrize(
     "cfg, match",
     [
-        ({"nosie": {"std": 0.1}}, r"unknown key 'nosie'"),
-        ({"noise": {"sigma": 0.1}}, r"unknown key 'noise\.sigma'"),
-        ({"clip": {"low": 0.1, "max": 8.0}}, r"unknown key 'clip\.max'"),
-        ({"ablation": {"ray": [8]}}, r"unknown key 'ablation\.ray'"),
+        ({"nosie": {"std": 0.1}}, r"transforms\.nosie=\{'std': 0\.1\}: Key 'nosie' not in .*did you mean 'noise'"),
+        ({"noise": {"sigma": 0.1}}, r"transforms\.noise\.sigma=0\.1: Key 'sigma' not in .*allowed: enabled, reclip, std"),
+        ({"clip": {"low": 0.1, "max": 8.0}}, r"transforms\.clip\.max=8\.0: Key 'max' not in"),
+        ({"ablation": {"ray": [8]}}, r"transforms\.ablation\.ray=\[8\]: Key 'ray' not in"),
     ],
 )
 def test_unknown_keys(cfg, match):
@@ -121,7 +121,7 @@ def test_unknown_keys(cfg, match):
 
 
 def test_unknown_kwarg():
-    with pytest.raises(ValueError, match=r"unknown key 'std'"):
+    with pytest.raises(ValueError, match=r"transforms\.std=0\.1: Key 'std' not in"):
         sensor_pipeline(std=0.1)
 
 
@@ -134,8 +134,9 @@ def test_unknown_kwarg():
         ({"ablation": {"rays": [0]}}, ValueError, r"1-based .* got 0"),
         ({"ablation": {"rays": [8], "mask": [True] * 11}}, ValueError, r"not both"),
         ({"ablation": {"resample": "never"}}, ValueError, r"resample='never'"),
-        ({"noise": {"std": 0.1, "reclip": "yes"}}, TypeError, r"reclip must be a bool, got 'yes'"),
-        ({"noise": 0.1}, TypeError, r"noise must be a mapping, got 0\.1"),
+        # the schema's (sparsevis/schema/transforms.py) type errors; OmegaConf reads 'yes' as true
+        ({"noise": {"std": 0.1, "reclip": "maybe"}}, ValueError, r"transforms\.noise\.reclip='maybe': .*not a valid bool"),
+        ({"noise": 0.1}, ValueError, r"float is not a subclass of NoiseConfig\. value: 0\.1"),
     ],
 )
 def test_bad_values_raise(cfg, error, match):
