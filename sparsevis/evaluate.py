@@ -26,6 +26,10 @@ import torchrl  # noqa: E402,F401
 import hydra  # noqa: E402
 from omegaconf import DictConfig  # noqa: E402
 
+from sparsevis.schema import register_configs  # noqa: E402
+
+register_configs()  # the schemas conf/evaluate.yaml names, before @hydra.main composes it
+
 
 def _hydra_context() -> tuple[dict, list[str], str | None]:
     """(group choices, command-line task overrides, multirun job output dir or None)."""

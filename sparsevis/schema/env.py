@@ -81,8 +81,10 @@ class EnvConfig:
     init_noise: InitNoiseConfig = field(default_factory=InitNoiseConfig)
     goal: str = MISSING
     # null or a mapping whose keys depend on its rule (progress | legged_gym): OmegaConf 2.3
-    # has no tagged unions, so the keys are checked by envs/terrain_levels.py.
-    terrain_levels: Optional[Dict[str, Any]] = None
+    # has no tagged unions, so the keys are checked by envs/terrain_levels.py. Any, not
+    # Optional[Dict[str, Any]]: OmegaConf 2.3 cannot merge a mapping into a null typed dict
+    # (env.terrain_levels={n_levels: 10, ...} on the command line fails with AttributeError).
+    terrain_levels: Any = None
     runaway: RunawayConfig = field(default_factory=RunawayConfig)
     task: TaskConfig = MISSING
     reward: RewardConfig = MISSING
