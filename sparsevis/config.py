@@ -76,29 +76,6 @@ def to_container(cfg: Any) -> Any:
     return cfg
 
 
-def check_keys(cfg: Mapping, reference: Mapping, where: str, open_keys: Iterable[str] = (),
-               missing: bool = False) -> None:
-    """Raise ``ValueError`` for a key of ``cfg`` absent from ``reference``.
-
-    ``open_keys``: dotted paths below which any key is accepted (validated elsewhere).
-    ``missing=True`` words the error for the swapped call ``check_keys(reference, cfg)``,
-    which finds keys the config lacks.
-    """
-    open_keys = tuple(open_keys)
-    for key, value in cfg.items():
-        path = f"{where}.{key}"
-        if key not in reference:
-            if missing:
-                raise ValueError(f"config key {path!r} is missing (it has no default here)")
-            raise ValueError(
-                f"unknown config key {path!r}; allowed keys under {where!r}: {sorted(reference)}"
-            )
-        if path in open_keys:
-            continue
-        if isinstance(value, Mapping) and isinstance(reference[key], Mapping):
-            check_keys(value, reference[key], path, open_keys, missing)
-
-
 #: Dotted keys that may hold inf or nan. None: every "no limit" of conf/ is null, never inf
 #: (a run with max_hours=inf never stops, a gain of inf diverges). A key added here must say so
 #: in its YAML comment.

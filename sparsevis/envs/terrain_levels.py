@@ -64,7 +64,6 @@ RULE_KEYS = {
     "legged_gym": ("n_levels", "params", "max_init_level"),
 }
 RULES = tuple(RULE_KEYS)
-_OPTIONAL = {"rule", "max_init_level"}
 LEVEL_KEYS = RULE_KEYS["progress"]  # the keys of the default rule (kept for older imports)
 
 
@@ -118,12 +117,11 @@ def initial_level_legged_gym(max_init_level: int, rng: np.random.Generator) -> i
     return int(rng.integers(max_init_level + 1))
 
 
-def _is_int(value) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
-
-
 def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
-    """Raise ``ValueError`` naming the first bad key or value of ``env.terrain_levels``."""
+    """Raise ``ValueError`` naming the first bad key or value of ``env.terrain_levels``: keys
+    and types are its rule's schema's (``sparsevis.schema.TERRAIN_LEVELS_SCHEMAS``)."""
+    from sparsevis.schema import TERRAIN_LEVELS_SCHEMAS, checked
+
     if cfg is None:
         return
     if not isinstance(cfg, Mapping):
@@ -131,25 +129,18 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
     rule = cfg.get("rule", "progress")
     if rule not in RULE_KEYS:
         raise ValueError(f"env.terrain_levels.rule={rule!r}; allowed: {list(RULES)}")
-    allowed = ("rule", *RULE_KEYS[rule])
-    unknown = sorted(set(cfg) - set(allowed))
-    missing = [k for k in RULE_KEYS[rule] if k not in cfg and k not in _OPTIONAL]
-    if unknown or missing:
-        raise ValueError(f"env.terrain_levels (rule {rule}): unknown keys {unknown}, missing keys "
-                         f"{missing}; allowed: {list(allowed)}")
-    n = cfg["n_levels"]
-    if not (_is_int(n) and n >= 1):
+    checked_cfg = checked(TERRAIN_LEVELS_SCHEMAS[rule], cfg, "env.terrain_levels")
+    n = checked_cfg["n_levels"]
+    if n < 1:
         raise ValueError(f"env.terrain_levels.n_levels={n!r} must be an integer >= 1")
     for key in ("start_level", "max_init_level"):
-        s = cfg.get(key, 0)
-        if not (_is_int(s) and 0 <= s < n):
+        s = checked_cfg.get(key)
+        if s is not None and not 0 <= s < n:
             raise ValueError(f"env.terrain_levels.{key}={s!r} must be an integer in [0, {n - 1}]")
-    if rule == "progress":
-        d = cfg["promote_distance"]
-        if not (isinstance(d, (int, float)) and not isinstance(d, bool) and d > 0):
-            raise ValueError(f"env.terrain_levels.promote_distance={d!r} must be a number > 0 (m)")
-    params = cfg["params"]
-    if not isinstance(params, Mapping) or not params:
+    if rule == "progress" and not checked_cfg["promote_distance"] > 0:
+        raise ValueError(f"env.terrain_levels.promote_distance={cfg['promote_distance']!r} must be a number > 0 (m)")
+    params = checked_cfg["params"]
+    if not params:
         raise ValueError(f"env.terrain_levels.params={params!r} must map terrain kinds to "
                          "{parameter: [easiest, hardest]}")
     for kind, ranges in params.items():
@@ -161,9 +152,7 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
             own = dict(terrain_cfg.get(kind) or {})
             if name not in own:
                 raise ValueError(f"{where}: {kind} has no parameter {name!r}; allowed: {sorted(own)}")
-            if not (isinstance(pair, (list, tuple)) and len(pair) == 2
-                    and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in pair)
-                    and 0 <= pair[0] <= pair[1]):
+            if not (len(pair) == 2 and 0 <= pair[0] <= pair[1]):
                 raise ValueError(f"{where}={pair!r} must be an [easiest, hardest] pair with "
                                  "0 <= easiest <= hardest")
     # The easiest and the hardest level must both be terrains the generators can build.

@@ -27,8 +27,8 @@ from omegaconf.errors import ConfigKeyError, OmegaConfBaseException
 
 from .algo import PPOConfig
 from .curriculum import CommandConfig, CurriculumConfig, StageConfig
-from .env import (EnvConfig, InitNoiseConfig, RewardConfig, RunawayConfig, TaskConfig,
-                  TerminationConfig)
+from .env import (TERRAIN_LEVELS_SCHEMAS, EnvConfig, InitNoiseConfig, LeggedGymLevelsConfig,
+                  ProgressLevelsConfig, RewardConfig, RunawayConfig, TaskConfig, TerminationConfig)
 from .evaluate import EvaluateConfig, MakeEnvConfig, PlotOptions, VideoOptions
 from .policy import CheckpointPolicyConfig, NetworkPolicyConfig, ScriptedPolicyConfig
 from .robot import RobotConfig
@@ -41,6 +41,7 @@ from .transforms import AblationConfig, ClipConfig, NoiseConfig, TransformsConfi
 __all__ = [
     "ConfigError", "register_configs", "checked", "structured", "SCHEMAS", "PRIMARY_SCHEMAS",
     "check_policy", "policy_schema",
+    "TERRAIN_LEVELS_SCHEMAS", "LeggedGymLevelsConfig", "ProgressLevelsConfig",
     "PPOConfig", "CommandConfig", "CurriculumConfig", "StageConfig", "EnvConfig", "InitNoiseConfig",
     "RewardConfig", "RunawayConfig", "TaskConfig", "TerminationConfig", "EvaluateConfig",
     "MakeEnvConfig", "PlotOptions", "VideoOptions", "CheckpointPolicyConfig", "NetworkPolicyConfig",

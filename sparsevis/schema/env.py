@@ -35,6 +35,29 @@ class RunawayConfig:
 
 
 @dataclass
+class ProgressLevelsConfig:
+    """``env.terrain_levels`` with rule ``progress`` (the default rule)."""
+    rule: str = "progress"
+    n_levels: int = MISSING
+    start_level: int = MISSING
+    promote_distance: float = MISSING
+    params: Dict[str, Dict[str, List[float]]] = MISSING
+
+
+@dataclass
+class LeggedGymLevelsConfig:
+    """``env.terrain_levels`` with rule ``legged_gym``; no ``max_init_level``: ``n_levels // 2``."""
+    rule: str = "legged_gym"
+    n_levels: int = MISSING
+    max_init_level: Optional[int] = None
+    params: Dict[str, Dict[str, List[float]]] = MISSING
+
+
+#: The schema of each rule of ``env.terrain_levels`` (its keys depend on ``rule``).
+TERRAIN_LEVELS_SCHEMAS = {"progress": ProgressLevelsConfig, "legged_gym": LeggedGymLevelsConfig}
+
+
+@dataclass
 class TaskConfig:
     terrain: str = MISSING
     vx: Any = MISSING        # a number or a [low, high] pair (OmegaConf 2.3 has no Union of the two)
@@ -81,7 +104,8 @@ class EnvConfig:
     init_noise: InitNoiseConfig = field(default_factory=InitNoiseConfig)
     goal: str = MISSING
     # null or a mapping whose keys depend on its rule (progress | legged_gym): OmegaConf 2.3
-    # has no tagged unions, so the keys are checked by envs/terrain_levels.py. Any, not
+    # has no tagged unions, so envs/terrain_levels.py applies the rule's schema of
+    # TERRAIN_LEVELS_SCHEMAS. Any, not
     # Optional[Dict[str, Any]]: OmegaConf 2.3 cannot merge a mapping into a null typed dict
     # (env.terrain_levels={n_levels: 10, ...} on the command line fails with AttributeError).
     terrain_levels: Any = None

@@ -56,9 +56,9 @@ def test_only_the_listed_parameters_of_the_drawn_kind_are_narrowed():
     ({"params": {"stairs": {"riser": [0.0, 0.2]}}}, "level 0 of stairs is not a valid terrain"),
     ({"start_level": 4}, "start_level=4 must be an integer in [0, 3]"),
     ({"promote_distance": -1}, "promote_distance=-1"),
-    ({"n_level": 4}, "unknown keys ['n_level']"),
+    ({"n_level": 4}, "env.terrain_levels.n_level=4: Key 'n_level' not in 'ProgressLevelsConfig'"),
     ({"rule": "games"}, "rule='games'; allowed: ['progress', 'legged_gym']"),
-    ({"rule": "legged_gym"}, "unknown keys ['promote_distance', 'start_level']"),
+    ({"rule": "legged_gym"}, "env.terrain_levels.start_level=3: Key 'start_level' not in 'LeggedGymLevelsConfig'"),
 ])
 def test_a_bad_level_config_is_refused_naming_the_value(change, message):
     base = default_env_config()["terrain"]
