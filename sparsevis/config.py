@@ -18,7 +18,7 @@ from typing import Any, Iterable, Mapping
 
 from omegaconf import DictConfig, OmegaConf
 
-from sparsevis.schema import ConfigError, register_configs
+from sparsevis.schema import register_configs
 
 CONFIG_PACKAGE = "sparsevis.conf"
 
@@ -34,7 +34,7 @@ def compose(config_name: str, overrides: Iterable[str] = ()) -> DictConfig:
     """Compose a primary config of ``conf/`` with Hydra command-line style overrides.
 
     Hydra refuses unknown keys and wrong types (``ConfigCompositionException``); a value the
-    composition leaves missing (``???``) raises ``ConfigError`` here.
+    composition leaves missing (``???``) raises ``sparsevis.schema.ConfigError`` here.
     """
     from hydra import compose as hydra_compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra

@@ -8,7 +8,7 @@ OmegaConf 2.3, so it is ``Any`` and ``train.resolve_workers`` checks it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Optional
 
 from omegaconf import MISSING
