@@ -462,7 +462,7 @@ def test_a_refused_training_config_prints_one_line_and_leaves_no_directory(tmp_p
     run_dir = tmp_path / "run"
     proc = _run_cli("sparsevis.train", "algo.lr=-1", f"run_dir={run_dir}")
     assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines() == ["sparsevis.train: error: algo.lr=-1 must be > 0"]
+    assert proc.stderr.strip().splitlines() == ["sparsevis.train: error: algo.lr=-1.0 must be > 0"]  # a float key (the schema)
     assert not run_dir.exists()
 
 

@@ -67,5 +67,5 @@ def test_an_unknown_backend_is_refused_before_anything_runs():
 
     with pytest.raises(ValueError, match="collector.backend='spark'; allowed: local, ray"):
         check_config(tiny_cfg("collector.backend=spark"))
-    with pytest.raises(ValueError, match="num_cpus_per_worker=0 must be a number > 0"):
+    with pytest.raises(ValueError, match=r"num_cpus_per_worker=0\.0 must be a number > 0"):
         check_config(tiny_cfg(*RAY, "collector.ray.num_cpus_per_worker=0"))

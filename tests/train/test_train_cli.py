@@ -95,7 +95,16 @@ def test_bad_values_are_refused_before_any_env_is_built(override, match, tmp_pat
                                       "env.robot.kp=inf", "max_hours=nan", "env.episode_length_s=inf"])
 def test_a_non_finite_value_is_refused_naming_key_value_and_what_is_allowed(override, tmp_path, no_env):
     message = f"{override} {FINITE}"
-    cfg = tiny_cfg(override)
+    with pytest.raises(ValueError) as err:  # refused at composition (sparsevis.config.compose)
+        tiny_cfg(override)
+    assert str(err.value) == message
+    cfg = tiny_cfg()  # and in a plain config (what @hydra.main hands train)
+    key, value = override.split("=")
+    node = cfg
+    *parents, leaf = key.split(".")
+    for part in parents:
+        node = node[part]
+    node[leaf] = float(value)
     with pytest.raises(ValueError) as err:
         check_config(cfg)
     assert str(err.value) == message
