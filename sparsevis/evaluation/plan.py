@@ -16,7 +16,7 @@ from typing import Any, Mapping, Sequence
 
 from omegaconf import OmegaConf
 
-from sparsevis.config import check_finite, to_container
+from sparsevis.config import to_container
 from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
 from sparsevis.evaluation.scenarios import (
@@ -281,7 +281,9 @@ def plan_evaluation(cfg: Mapping, choices: Mapping[str, Any], overrides: Sequenc
     ``EvaluationError`` for bad input. Writes nothing, simulates nothing."""
     cfg_plain = _plain(cfg)
     try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...
-        check_finite(cfg_plain)
+        from sparsevis.config import check_config_schema
+
+        check_config_schema("evaluate", cfg_plain)
     except ValueError as err:
         raise EvaluationError(str(err)) from None
     seed = cfg_plain.get("seed", 0)
