@@ -22,6 +22,10 @@ goal: end                # key of TerrainSpec.goals that success is measured aga
 # heading, foot clearances, the obstacle height; sparsevis/envs/privileged.py), for an
 # asymmetric critic. The policy never reads it. conf/critic/privileged.yaml turns it on.
 privileged_obs: false
+# Which simulator steps the robots: mujoco (C MuJoCo, one compiled model per robot, the
+# default) or warp (MuJoCo Warp, every robot a world on one device: make_env(..., device=
+# "cuda"); pip install -e ".[warp]"; docs/warp.md). Both are the same composer Task.
+backend: mujoco
 # Terrain levels (not in the paper; legged_gym's terrain curriculum): obstacle sizes that
 # follow each robot's own successes, e.g. risers from 2 cm up. null: the terrain config alone.
 # See sparsevis/envs/terrain_levels.py; conf/curriculum/ has no say in it (an env concern).

@@ -24,6 +24,7 @@ _SHORTCUTS = {
     "vy": ("task", "vy"),
     "episode_length_s": ("episode_length_s",),
     "n_rays": ("sensor", "n_rays"),
+    "backend": ("backend",),
 }
 
 
@@ -123,6 +124,8 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
     validate_terrain_config(cfg["terrain"])
     validate_terrain_levels(cfg["terrain_levels"], cfg["terrain"])
     validate_runaway(cfg["runaway"])
+    if cfg["backend"] not in BACKENDS:
+        raise ValueError(f"env.backend={cfg['backend']!r}; allowed: {list(BACKENDS)}")
     if cfg["goal"] not in ("end", "first_block"):
         raise ValueError(f"env.goal={cfg['goal']!r}; allowed: ['end', 'first_block']")
     if reward["c_collision"] > 0:
@@ -155,6 +158,10 @@ def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
     )
 
 
+#: ``env.backend``: what steps the robots (both are the same composer Task, pinned equal by tests).
+BACKENDS = ("mujoco", "warp")
+
+
 def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
              task_sampler: TaskSampler | None = None, device: str = "cpu", initial_levels=None,
              **overrides: Any):
@@ -167,8 +174,10 @@ def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
         task_sampler: draws each episode's terrain and command; by default ``env.task``.
         initial_levels: ``[num_envs, len(TERRAIN_KINDS)]`` terrain levels to start from (with
             ``env.terrain_levels``; e.g. ``("task", "levels")`` of an earlier env or run).
+        device: where the output tensors live; with ``env.backend=warp`` also where the
+            worlds are stepped (``"cuda"``, or ``"cpu"``: Warp's CPU device, for tests).
         **overrides: shortcuts for common knobs: ``num_envs``, ``terrain``, ``vx``, ``vy``
-            (a number or a [low, high] range), ``episode_length_s``, ``n_rays``.
+            (a number or a [low, high] range), ``episode_length_s``, ``n_rays``, ``backend``.
 
     Example:
         >>> env = make_env(num_envs=4, terrain="stairs", vx=0.6)
@@ -194,4 +203,8 @@ def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
     sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
     if initial_levels is not None and cfg["terrain_levels"] is None:
         raise ValueError("make_env got initial_levels but env.terrain_levels is null")
+    if cfg["backend"] == "warp":
+        from sparsevis.envs.warp import WarpLocomotionEnv
+
+        return WarpLocomotionEnv(cfg, seed=seed, device=device, task_sampler=sampler, initial_levels=initial_levels)
     return LocomotionEnv(cfg, sampler, seed=seed, device=device, initial_levels=initial_levels)

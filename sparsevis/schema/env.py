@@ -105,6 +105,7 @@ class EnvConfig:
     init_noise: InitNoiseConfig = field(default_factory=InitNoiseConfig)
     goal: str = MISSING
     privileged_obs: bool = False  # added after policies were saved: the asymmetric critic's input
+    backend: str = "mujoco"  # added after policies were saved: mujoco | warp
     # null or a mapping whose keys depend on its rule (progress | legged_gym): OmegaConf 2.3
     # has no tagged unions, so envs/terrain_levels.py applies the rule's schema of
     # TERRAIN_LEVELS_SCHEMAS. Any, not

@@ -1,0 +1,35 @@
+"""``env.backend`` picks the simulator behind ``make_env``: the same config and seed give the
+CPU env or the Warp env, with the same specs."""
+
+from __future__ import annotations
+
+import pytest
+
+from _extras import need
+from sparsevis.envs import make_env
+from sparsevis.envs.factory import default_env_config, validate_env_config
+
+
+def test_the_default_backend_is_c_mujoco_and_an_unknown_one_is_refused_naming_it():
+    assert default_env_config()["backend"] == "mujoco"
+    cfg = default_env_config()
+    cfg["backend"] = "physx"
+    with pytest.raises(ValueError, match=r"env.backend='physx'; allowed: \['mujoco', 'warp'\]"):
+        validate_env_config(cfg)
+
+
+@pytest.mark.slow
+def test_make_env_with_the_warp_backend_builds_the_warp_env_with_the_cpu_envs_specs():
+    need("mujoco_warp")
+    from sparsevis.envs.batched import LocomotionEnv
+    from sparsevis.envs.warp import WarpLocomotionEnv
+
+    cpu = make_env(num_envs=2, seed=1, terrain="stairs")
+    warp = make_env(num_envs=2, seed=1, terrain="stairs", backend="warp", device="cpu")
+    try:
+        assert isinstance(cpu, LocomotionEnv) and isinstance(warp, WarpLocomotionEnv)
+        assert warp.observation_spec == cpu.observation_spec
+        # the same seed draws the same first episodes in both (world i is sub-env i)
+        assert warp.reset()["task", "command"].tolist() == cpu.reset()["task", "command"].tolist()
+    finally:
+        cpu.close(), warp.close()
