@@ -49,8 +49,8 @@ def test_the_paper_env_has_no_privileged_observation_and_the_conf_group_turns_it
     assert cfg["policy"]["obs_keys"] == ["proprio", "rays"]  # the policy reads the paper's sensors only
     validate_env_config(cfg["env"])
     bad = default_env_config()
-    bad["privileged_obs"] = "yes"
-    with pytest.raises(ValueError, match="privileged_obs='yes' must be true or false"):
+    bad["privileged_obs"] = "maybe"  # the schema's bool (OmegaConf reads "yes" as true)
+    with pytest.raises(ValueError, match="env.privileged_obs='maybe': Value 'maybe' is not a valid bool"):
         validate_env_config(bad)
 
 
