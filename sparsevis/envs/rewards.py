@@ -140,13 +140,6 @@ def feet_air_time_reward(swing, first_contact, v_ref, c_air: float, threshold: f
     return c_air * np.where(first_contact, swing - threshold, 0.0).sum(axis=-1) * moving
 
 
-#: The coefficients of the terms that are not the paper's, at values that switch them off
-#: (``feet_air_time``'s threshold and command floor are legged_gym's); a config saved before a
-#: term existed gets these.
-OPT_IN_REWARD_DEFAULTS = {"c_collision": 0.0, "c_feet_air_time": 0.0, "feet_air_time_threshold": 0.5,
-                          "feet_air_time_min_command": 0.1}
-
-
 # name -> term(step quantities, reward coefficients); the Task sums them all.
 REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, float]], np.ndarray]] = {
     "torque": lambda s, c: torque_reward(s["torque"], c["c_tau"]),

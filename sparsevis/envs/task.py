@@ -324,11 +324,11 @@ class LocomotionTask(composer.Task):
         self._is_penalised = penalised_body[model.geom_bodyid]
         # geom -> its foot's slot in the swing clock (-1: not a foot)
         self._foot_slot = np.full(model.ngeom, -1)
+        self._foot_ids = np.zeros(0, dtype=int)  # geom ids in slot order
         if self._foot_geoms:
-            foot_ids = physics.bind(self._foot_geoms).element_id
-            self._is_penalised[foot_ids] = False
-            self._foot_slot[foot_ids] = np.arange(len(foot_ids))
-        self._foot_ids = np.flatnonzero(self._foot_slot >= 0)[np.argsort(self._foot_slot[self._foot_slot >= 0])]
+            self._foot_ids = np.asarray(physics.bind(self._foot_geoms).element_id, dtype=int)
+            self._is_penalised[self._foot_ids] = False
+            self._foot_slot[self._foot_ids] = np.arange(len(self._foot_ids))
         self._foot_radius = float(model.geom_size[self._foot_ids[0], 0]) if len(self._foot_ids) else 0.0
         self._geom_body = np.asarray(model.geom_bodyid)
         self._any_penalised = bool(self._is_penalised.any())

@@ -96,6 +96,18 @@ def _compare(nc, nw):
         assert torch.equal(nw[key], nc[key]), key
 
 
+def _step_both(cpu, wenv, tc, tw, action):
+    """One control step of both envs from the CPU env's state with one action; their
+    outputs compared. Returns (CPU output, next CPU input, next Warp input)."""
+    wenv.set_state(*cpu_state(cpu))
+    tc.set("action", action)
+    tw.set("action", action.clone())
+    oc, tc = cpu.step_and_maybe_reset(tc)
+    ow, tw = wenv.step_and_maybe_reset(tw)
+    _compare(oc["next"], ow["next"])
+    return oc, tc, tw
+
+
 def _run(terrain, amplitude, steps, x_offsets=None, seed=3, **env):
     WORST.clear()
     cpu, wenv = pair(terrain, len(x_offsets or (0, 0)), seed=seed, **env)
@@ -110,12 +122,7 @@ def _run(terrain, amplitude, steps, x_offsets=None, seed=3, **env):
     falls, nonzero = 0, set()
     for _ in range(steps):
         action = torch.as_tensor(rng.uniform(-amplitude, amplitude, (len(tc), 12)), dtype=torch.float32)
-        wenv.set_state(*cpu_state(cpu))
-        tc.set("action", action)
-        tw.set("action", action.clone())
-        oc, tc = cpu.step_and_maybe_reset(tc)
-        ow, tw = wenv.step_and_maybe_reset(tw)
-        _compare(oc["next"], ow["next"])
+        oc, tc, tw = _step_both(cpu, wenv, tc, tw, action)
         falls += int(oc["next", "terminated"].sum())
         nonzero |= {t for t in REWARD_TERM_NAMES if oc["next", "reward_terms", t].abs().sum() > 0}
     cpu.close()
@@ -196,12 +203,7 @@ def test_terrain_levels_and_resets_equal_cpu(rule):
     resets = 0
     for _ in range(50):
         action = torch.as_tensor(rng.uniform(-0.5, 0.5, (3, 12)), dtype=torch.float32)
-        wenv.set_state(*cpu_state(cpu))
-        tc.set("action", action)
-        tw.set("action", action.clone())
-        oc, tc = cpu.step_and_maybe_reset(tc)
-        ow, tw = wenv.step_and_maybe_reset(tw)
-        _compare(oc["next"], ow["next"])
+        oc, tc, tw = _step_both(cpu, wenv, tc, tw, action)
         resets += int(oc["next", "done"].sum())
         for key in ("terrain", "command", "goal_x", "level", "levels", "obstacle_height"):
             torch.testing.assert_close(tw["task", key], tc["task", key], equal_nan=True, msg=key)

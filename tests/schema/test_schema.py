@@ -13,13 +13,13 @@ import pytest
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
+from _config_leaves import FINITE, with_leaf
 from sparsevis.config import compose, config_dir, to_container
 from sparsevis.envs import make_env
 from sparsevis.envs.factory import default_env_config, upgrade_env_config, validate_env_config
 from sparsevis.schema import (SCHEMAS, ConfigError, CurriculumConfig, EnvConfig, StageConfig,
                               TransformsConfig, checked)
 
-FINITE = "must be a finite number (no config key takes inf or nan)"
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -48,13 +48,8 @@ def test_a_non_finite_value_is_refused_by_train_before_any_work(tmp_path, overri
     """The same rows given to train() as a plain dict (what @hydra.main hands it)."""
     from sparsevis.train import train
 
-    cfg = to_container(compose("train", ["env.num_envs=2", "collector.workers=1"]))
     key, value = override.split("=")
-    node = cfg
-    *parents, leaf = key.split(".")
-    for p in parents:
-        node = node[p]
-    node[leaf] = float(value)
+    cfg = with_leaf(to_container(compose("train", ["env.num_envs=2", "collector.workers=1"])), key, float(value))
     with pytest.raises(ValueError) as info:
         train(cfg, tmp_path / "run")
     assert str(info.value) == f"{override} {FINITE}"

@@ -100,13 +100,8 @@ def test_a_non_finite_value_is_refused_naming_key_value_and_what_is_allowed(over
     with pytest.raises(ValueError) as err:  # refused at composition (sparsevis.config.compose)
         tiny_cfg(override)
     assert str(err.value) == message
-    cfg = tiny_cfg()  # and in a plain config (what @hydra.main hands train)
     key, value = override.split("=")
-    node = cfg
-    *parents, leaf = key.split(".")
-    for part in parents:
-        node = node[part]
-    node[leaf] = float(value)
+    cfg = with_leaf(tiny_cfg(), key, float(value))  # and in a plain config (what @hydra.main hands train)
     with pytest.raises(ValueError) as err:
         check_config(cfg)
     assert str(err.value) == message
