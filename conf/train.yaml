@@ -26,6 +26,7 @@ stage: null           # shortcut: train this curriculum stage alone (e.g. stage=
 total_frames: null    # stop after this many frames in all (null: when the curriculum finishes)
 max_hours: null       # stop after this wall-clock time (a checkpoint is written first)
 checkpoint_every: 20  # PPO iterations between periodic checkpoints (checkpoints/last.pt)
+snapshot_every: null  # iterations between kept policy snapshots (checkpoints/frames_<N>.pt; null: none)
 progress: true        # tqdm progress bar
 
 collector:

@@ -14,7 +14,7 @@ from typing import Any, Iterable, Mapping, Sequence
 __all__ = ["RESUME_SETTINGS", "ResumeConflict", "describe_conflicts", "ignored_in_training", "override_keys", "resume_conflicts"]
 
 #: What a resumed run takes from the new command line; everything else is the run's own config.
-RESUME_SETTINGS = ("resume", "total_frames", "max_hours", "checkpoint_every", "progress", "collector", "logger")
+RESUME_SETTINGS = ("resume", "total_frames", "max_hours", "checkpoint_every", "snapshot_every", "progress", "collector", "logger")
 #: Keys a resume never compares: where the run lives is its directory; overwrite= is refused with resume=.
 _NOT_COMPARED = ("run_dir", "hydra", "overwrite")
 _MISSING = object()

@@ -116,6 +116,7 @@ usage: python -m sparsevis.train [key=value ...]      (every key of conf/train.y
   total_frames=N      stop after N frames in all (default: when the curriculum finishes)
   max_hours=H         stop after H hours of wall-clock time
   checkpoint_every=K  iterations between periodic checkpoints (checkpoints/last.pt)
+  snapshot_every=K    iterations between kept policy snapshots (checkpoints/frames_<N>.pt)
   seed=S  stage=NAME  init_from=POLICY  policy=blind  env.num_envs=N  collector.workers=N|auto
 
 Ctrl-C / SIGTERM: the current iteration finishes, checkpoints/last.pt is written, exit 130 / 143.

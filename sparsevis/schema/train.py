@@ -57,6 +57,7 @@ class TrainConfig:
     total_frames: Optional[int] = MISSING
     max_hours: Optional[float] = MISSING
     checkpoint_every: int = MISSING
+    snapshot_every: Optional[int] = MISSING
     progress: bool = MISSING
     collector: CollectorConfig = MISSING
     logger: LoggerConfig = MISSING

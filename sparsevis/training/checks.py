@@ -58,7 +58,7 @@ def check_config(cfg: Mapping) -> Curriculum:
                          f"collector.workers={workers}")
     if cfg["logger"]["backend"] not in ("csv", "tensorboard", "wandb"):
         raise ValueError(f"logger.backend={cfg['logger']['backend']!r}; allowed: csv, tensorboard, wandb")
-    for key, low in (("checkpoint_every", 1), ("total_frames", 0), ("max_hours", 0)):
+    for key, low in (("checkpoint_every", 1), ("snapshot_every", 1), ("total_frames", 0), ("max_hours", 0)):
         value = cfg[key]
         if value is not None and value < low:
             raise ValueError(f"{key}={value!r} must be {'an integer' if key != 'max_hours' else 'a number'} >= {low}")

@@ -83,7 +83,7 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
                 "wall_time_s": counters["wall_time_s"], "seed": cfg["seed"], "commit": commit,
                 "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in curriculum.history]}
         payload = with_checksum(policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta))
-        if path.name.startswith("stage_"):
+        if not path.name == last.name:  # a stage's end or a snapshot: the policy file alone
             save_checked(payload, path)
             return
         save_checked({"policy": payload, "optimizer": optim.state_dict(), "curriculum": curriculum.state_dict(),
@@ -145,6 +145,11 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
                     interrupted = stop_request.requested is not None
                     if ended or out_of_budget or interrupted or counters["iteration"] % cfg["checkpoint_every"] == 0:
                         save(last, stage)
+                    if cfg.get("snapshot_every") and counters["iteration"] % cfg["snapshot_every"] == 0:
+                        # Kept for evaluating a run along its way: one checkpoint is one noisy
+                        # point of a policy that changes every update.  A resume after a crash
+                        # re-writes the ones past last.pt, as it truncates the log there.
+                        save(run_dir / "checkpoints" / f"frames_{counters['frames']:010d}.pt", stage)
                     if out_of_budget:
                         stop = True
                     if ended or stop or stop_request.requested is not None:  # (a signal during the save too)

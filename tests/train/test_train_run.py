@@ -394,6 +394,19 @@ def test_periodic_checkpoints(tmp_path, monkeypatch):
     assert saved[-1] == ("last.pt", 3)
 
 
+def test_snapshots_are_kept_policies_named_by_frames(tmp_path):
+    """snapshot_every=2 keeps the policy of iterations 2 and 4 beside last.pt; each loads as a
+    policy (what evaluate's checkpoint= reads) holding that iteration's frames."""
+    from sparsevis.checkpoint import load_checked
+
+    run_dir = tmp_path / "run"
+    train(tiny_cfg("snapshot_every=2", f"total_frames={5 * FRAMES_PER_ITER}"), run_dir)
+    names = sorted(p.name for p in (run_dir / "checkpoints").iterdir())
+    assert names == [f"frames_{2 * FRAMES_PER_ITER:010d}.pt", f"frames_{4 * FRAMES_PER_ITER:010d}.pt", "last.pt"]
+    snap = load_checked(run_dir / "checkpoints" / names[1])
+    assert snap["meta"]["frames"] == 4 * FRAMES_PER_ITER and "optimizer" not in snap
+
+
 def test_checkpoint_every_zero_is_rejected_before_training(tmp_path, no_env):
     with pytest.raises(ValueError, match="checkpoint_every"):
         train(tiny_cfg("checkpoint_every=0", f"total_frames={FRAMES_PER_ITER}"), tmp_path / "run")
