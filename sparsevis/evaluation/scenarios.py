@@ -34,7 +34,7 @@ A *study* (``conf/study/<name>.yaml``) is a list of scenarios and the table they
 
 A grid expands combinatorially (the ablation study: every seen-terrain scenario x every
 ablated ray set); expanded scenarios are named ``<base>_<key><value>``, e.g.
-``stairs_v06_ablate8-11``.
+``stairs_v06_ablate8-11`` or, for ``noise_std``, ``stairs_v06_noise003`` (Table IV).
 """
 
 from __future__ import annotations
@@ -246,8 +246,8 @@ def _value_tag(key: str, value: Any) -> str:
     if key == "terrain_params":  # {"riser": [0.02, 0.05]} -> "riser0p02-0p05"
         return "_".join(f"{k}{'-'.join(map(_number_tag, v)) if isinstance(v, (list, tuple)) else _number_tag(v)}"
                         for k, v in to_container(value).items())
-    if isinstance(value, float):
-        return f"{key}{value:g}".replace(".", "").replace("-", "m")
+    if isinstance(value, float):  # noise_std 0.03 -> "noise003" (Table IV's row names)
+        return f"{'noise' if key == 'noise_std' else key}{value:g}".replace(".", "").replace("-", "m")
     return f"{key}{value}"
 
 
@@ -282,6 +282,8 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
                 s = base.with_overrides(**variant)
                 if "terrain_params" in variant:  # rows must say which terrain they ran on
                     s = replace(s, label=f"{base.label}, {_params_text(to_container(variant['terrain_params']))}")
+                if "noise_std" in variant:  # ... and with which noise
+                    s = replace(s, label=f"{s.label}, sigma_n = {variant['noise_std']:g} m")
                 scenarios.append(replace(s, name=f"{base.name}_{tag}", base=base.name,
                                          variant=variant))
     else:

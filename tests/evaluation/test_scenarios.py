@@ -35,7 +35,8 @@ SCENARIOS = available_scenarios()
 
 
 def test_there_are_scenarios_and_the_five_studies():
-    assert len(SCENARIOS) >= 17 + 5 + 4 + 1
+    # Table III's 17 rows, Table V's 4, stairs_low_v06; Table IV is a noise grid over stairs_v06
+    assert len(SCENARIOS) >= 17 + 4 + 1
     assert set(available_studies()) >= {"table3", "table4", "table5", "ablation", "turning"}
 
 
@@ -147,9 +148,9 @@ def test_scenario_overrides_apply_to_every_scenario_of_a_study():
 def test_command_line_sensor_overrides_win_over_the_scenario():
     from sparsevis.evaluation.plan import command_line_values
 
-    overrides = ["scenario=stairs_v06_noise003", "transforms.noise.std=0.07"]
+    overrides = ["scenario=stairs_v06", "scenario.noise_std=0.03", "transforms.noise.std=0.07"]
     cfg, _ = compose_evaluate(overrides)
-    s = load_scenario("stairs_v06_noise003")
+    s = load_scenario("stairs_v06").with_overrides(noise_std=0.03)
     t = transforms_config(s, {"noise": {"std": 0.0}}, command_line_values(cfg, overrides, "transforms"))
     assert t["noise"]["std"] == 0.07
     assert transforms_config(s, {"noise": {"std": 0.0}})["noise"]["std"] == 0.03

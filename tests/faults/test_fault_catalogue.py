@@ -421,12 +421,12 @@ def _evaluate(out, *overrides):
 def test_evaluation_does_not_depend_on_its_batching(tmp_path):
     """Before: with sensor noise, 4 of 4 falls with the default batch_envs, 2 of 4 time-outs with
     batch_envs=2: the noise was drawn for the whole batch from one stream."""
-    base = ("checkpoint=anymal_b_delta", "scenario=stairs_v06_noise003", "repetitions=3",
+    base = ("checkpoint=anymal_b_delta", "scenario=stairs_v06", "noise_std=0.03", "repetitions=3",
             "episode_length_s=1.0")
     files = []
     for batch in (3, 2, 1):
         _evaluate(tmp_path / f"b{batch}", *base, f"batch_envs={batch}")
-        files.append((tmp_path / f"b{batch}" / "scenarios" / "stairs_v06_noise003" / "episodes.csv").read_bytes())
+        files.append((tmp_path / f"b{batch}" / "scenarios" / "stairs_v06" / "episodes.csv").read_bytes())
     assert files[0] == files[1] == files[2]
 
 
