@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import copy
 import functools
-import math
 from typing import Any, Mapping
 
 from omegaconf import DictConfig
@@ -54,82 +53,33 @@ def upgrade_env_config(cfg: Mapping) -> dict:
     return checked(EnvConfig, cfg, "env")
 
 
-def _range(value, name: str) -> list[float]:
-    """``env.task.vx`` / ``vy``: one number or a ``[low, high]`` pair (a type no schema field
-    can hold in OmegaConf 2.3), ``low <= high``."""
-    pair = [value, value] if _is_number(value) else value
-    if not (isinstance(pair, (list, tuple)) and len(pair) == 2 and all(map(_is_number, pair))):
-        raise ValueError(f"env.task.{name}={value!r} must be a number or a [low, high] pair")
-    lo, hi = (float(v) for v in pair)
-    if lo > hi:
-        raise ValueError(f"env.task.{name}={[lo, hi]}: the lower bound exceeds the upper bound")
-    return [lo, hi]
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-def _positive(cfg: Mapping, *paths: str) -> None:
-    for path in paths:
-        node = cfg
-        for part in path.split("."):
-            node = node[part]
-        if not node > 0:
-            raise ValueError(f"env.{path}={node!r} must be a number > 0")
-
-
 def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
     """Raise ``ValueError`` naming the first bad key or value of an env config; return it
     checked (merged over the schema, as a plain dict).
 
-    Keys, types, inf and nan are ``upgrade_env_config``'s (the schema and ``check_finite``); what stays here are the domain rules: ranges, a control
-    step that is a multiple of the physics step, names of bodies and terrains, and what the
-    terrain, its levels and the runaway test can build. ``reference`` is ignored (the schema
-    replaced the YAML defaults as the reference of keys; kept for callers).
+    Keys, types, inf and nan, and each field's range or choices are ``upgrade_env_config``'s
+    (the schema with its field rules, ``sparsevis/schema/``, and ``check_finite``); what stays
+    here are the rules between values or against the model: a control step that is a multiple
+    of the physics step, names of bodies and terrains, and what the terrain, its levels and the
+    runaway test can build. ``reference`` is ignored (the schema replaced the YAML defaults as
+    the reference of keys; kept for callers).
     """
-    from sparsevis.envs.robot import BODY_NAMES, SOURCES, JOINT_NAMES
+    from sparsevis.envs.robot import BODY_NAMES, SOURCES
 
     cfg = upgrade_env_config(cfg)
-    if cfg["num_envs"] < 1:
-        raise ValueError(f"env.num_envs={cfg['num_envs']!r} must be an integer >= 1")
-    _positive(cfg, "physics_dt", "control_dt", "episode_length_s", "spawn_height")
     ratio = cfg["control_dt"] / cfg["physics_dt"]
     if abs(ratio - round(ratio)) > 1e-6:
         raise ValueError(f"env.control_dt={cfg['control_dt']} must be a multiple of "
                          f"env.physics_dt={cfg['physics_dt']}")
-    noise = cfg["init_noise"]
-    for key, high in (("joint_pos", 0.5), ("base_yaw", math.pi)):
-        if not 0 <= noise[key] <= high:
-            raise ValueError(f"env.init_noise.{key}={noise[key]!r} must be a number in [0, {high:g}] rad")
-    r, s, reward, t = cfg["robot"], cfg["sensor"], cfg["reward"], cfg["termination"]
-    if r["source"] not in SOURCES:
-        raise ValueError(f"env.robot.source={r['source']!r}; allowed: {list(SOURCES)}")
-    _positive(cfg, *(f"robot.{k}" for k in ("kp", "kd", "torque_limit", "action_scale", "action_clip")))
-    for path, value, length in (("robot.nominal_pose", r["nominal_pose"], len(JOINT_NAMES)),
-                                ("sensor.position", s["position"], 3)):
-        if len(value) != length:
-            raise ValueError(f"env.{path}={value!r} must be a list of {length} numbers")
-    if r["foot_condim"] not in (1, 3, 4, 6):
-        raise ValueError(f"env.robot.foot_condim={r['foot_condim']!r}; allowed: 1, 3, 4, 6")
-    if s["n_rays"] < 2:
-        raise ValueError(f"env.sensor.n_rays={s['n_rays']!r} must be an integer >= 2")
-    if not 0 < s["fov_deg"] < 90:
-        raise ValueError(f"env.sensor.fov_deg={s['fov_deg']!r} must be a number in (0, 90) degrees")
-    _positive(cfg, "sensor.max_distance", "reward.feet_air_time_threshold", "termination.min_base_height")
+    reward, t = cfg["reward"], cfg["termination"]
+    if cfg["robot"]["source"] not in SOURCES:
+        raise ValueError(f"env.robot.source={cfg['robot']['source']!r}; allowed: {list(SOURCES)}")
     terrain = cfg["task"]["terrain"]
     if terrain not in TERRAIN_KINDS:
         raise ValueError(f"env.task.terrain={terrain!r} is not a terrain; allowed: {list(TERRAIN_KINDS)}")
-    sampler_from_config(cfg["task"])  # command ranges
     validate_terrain_config(cfg["terrain"])
     validate_terrain_levels(cfg["terrain_levels"], cfg["terrain"])
     validate_runaway(cfg["runaway"])
-    if cfg["backend"] not in BACKENDS:
-        raise ValueError(f"env.backend={cfg['backend']!r}; allowed: {list(BACKENDS)}")
-    if cfg["goal"] not in ("end", "first_block"):
-        raise ValueError(f"env.goal={cfg['goal']!r}; allowed: ['end', 'first_block']")
-    if reward["c_collision"] > 0:
-        raise ValueError(f"env.reward.c_collision={reward['c_collision']!r} must be <= 0 (a cost per contact)")
     for path, bodies in (("reward.collision_bodies", reward["collision_bodies"]),
                          ("termination.contact_bodies", t["contact_bodies"])):
         unknown = [b for b in bodies if b not in BODY_NAMES]
@@ -139,20 +89,19 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
     if reward["c_collision"] != 0 and not reward["collision_bodies"]:
         raise ValueError(f"env.reward.c_collision={reward['c_collision']!r} with no env.reward.collision_bodies "
                          "counts nothing; list the bodies (e.g. +contacts=legged_gym)")
-    for key, why in (("c_feet_air_time", "(a reward for swings longer than feet_air_time_threshold)"),
-                     ("feet_air_time_min_command", "(m/s)")):
-        if reward[key] < 0:
-            raise ValueError(f"env.reward.{key}={reward[key]!r} must be >= 0 {why}")
-    if not 0 < t["max_tilt"] <= math.pi:
-        raise ValueError(f"env.termination.max_tilt={t['max_tilt']!r} must lie in (0, pi] rad")
     return cfg
+
+
+def _range(value) -> list[float]:
+    """``env.task.vx`` / ``vy`` (a number or a ``[low, high]`` pair: the schema's span rule) as a pair."""
+    return [float(value), float(value)] if isinstance(value, (int, float)) else [float(v) for v in value]
 
 
 def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
     """The env's default task sampler from ``env.task``."""
     return FixedTerrainSampler(
-        terrain=task_cfg["terrain"], vx=tuple(_range(task_cfg["vx"], "vx")),
-        vy=tuple(_range(task_cfg["vy"], "vy")), zero_below=float(task_cfg["zero_below"]),
+        terrain=task_cfg["terrain"], vx=tuple(_range(task_cfg["vx"])),
+        vy=tuple(_range(task_cfg["vy"])), zero_below=float(task_cfg["zero_below"]),
         yaw_ref=float(task_cfg["yaw_ref"]),
         yaw_lead=None if task_cfg["yaw_lead"] is None else float(task_cfg["yaw_lead"]),
     )

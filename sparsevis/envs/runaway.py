@@ -44,9 +44,7 @@ def is_runaway(qpos: np.ndarray, qvel: np.ndarray, limits: RunawayLimits) -> boo
 
 def validate_runaway(r: Mapping) -> None:
     """The domain rules of ``env.runaway`` (keys, types and finiteness: its schema,
-    ``sparsevis.schema.RunawayConfig``, and ``check_finite``)."""
-    if not r["max_speed"] > 0:
-        raise ValueError(f"env.runaway.max_speed={r['max_speed']!r} must be > 0 (m/s)")
+    ``sparsevis.schema.RunawayConfig``, with max_speed > 0, and ``check_finite``)."""
     if not r["min_height"] < r["max_height"]:
         raise ValueError(f"env.runaway.min_height={r['min_height']!r} must be below "
                          f"env.runaway.max_height={r['max_height']!r}")

@@ -71,7 +71,6 @@ __all__ = [
 SCENARIO_KEYS = ("label", "terrain", "vx", "vy", "yaw_lead", "goal", "noise_std", "ablate",
                  "repetitions", "episode_length_s", "terrain_params")
 LAYOUTS = ("table3", "table4", "table5", "ablation", "turning")
-GOALS = ("end", "first_block")
 FIGURE_KINDS = ("velocities", "joints")
 
 
@@ -194,21 +193,11 @@ def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
     data = _checked(ScenarioConfig, data, f"scenario.{name}")
     if data["terrain"] not in TERRAIN_KINDS:
         raise EvaluationError(f"{where}: terrain={data['terrain']!r}; allowed: {list(TERRAIN_KINDS)}")
-    if data["goal"] not in GOALS:
-        raise EvaluationError(f"{where}: goal={data['goal']!r}; allowed: {list(GOALS)}")
     if data["goal"] == "first_block" and data["terrain"] != "alternating_stairs":
         raise EvaluationError(f"{where}: goal 'first_block' exists only on alternating_stairs")
-    if data["repetitions"] < 1:
-        raise EvaluationError(f"{where}: repetitions={data['repetitions']!r} must be an integer >= 1")
-    ablate = data["ablate"]
-    if not all(r >= 1 for r in ablate):
-        raise EvaluationError(f"{where}: ablate={ablate!r} must be a list of 1-based ray numbers")
+    ablate = data["ablate"]  # each >= 1, repetitions >= 1, noise_std >= 0 ...: the schema's rules
     if len(set(ablate)) != len(ablate):
         raise EvaluationError(f"{where}: ablate={ablate!r} lists a ray twice")
-    for key, ok, what in (("noise_std", data["noise_std"] >= 0, ">= 0"),
-                          ("episode_length_s", data["episode_length_s"] > 0, "> 0")):
-        if not ok:
-            raise EvaluationError(f"{where}: {key}={data[key]!r} must be {what}")
     return Scenario(name=name, label=str(data["label"]), terrain=data["terrain"], vx=data["vx"],
                     vy=data["vy"], yaw_lead=data["yaw_lead"], goal=data["goal"], noise_std=data["noise_std"],
                     ablate=tuple(sorted(ablate)), repetitions=data["repetitions"],

@@ -10,7 +10,8 @@ saved before a key existed must get (identical to the YAML; tests pin them equal
 is imported (``compose()``, ``train``, ``evaluate`` and ``demo`` import it first).
 ``checked(schema, cfg, where)`` applies a schema to a plain mapping (a saved config, a
 ``make_env`` dict): merged over the schema, a plain dict comes back, or a ``ConfigError``
-naming the key, the value and what the schema allows.
+naming the key, the value and what the schema allows. A field's range or choices are declared
+beside it (``ruled(gt=0)``, ``rules.py``) and checked there too.
 
 One file per group: ``env`` (with ``robot``, ``sensor``, ``terrain``), ``algo``, ``policy``,
 ``transforms``, ``curriculum`` (with its stages), ``scenario`` (and studies), and the primary
@@ -32,6 +33,7 @@ from .env import (TERRAIN_LEVELS_SCHEMAS, EnvConfig, InitNoiseConfig, LeggedGymL
 from .evaluate import EvaluateConfig, MakeEnvConfig, PlotOptions, VideoOptions
 from .policy import CheckpointPolicyConfig, NetworkPolicyConfig, ScriptedPolicyConfig
 from .robot import RobotConfig
+from .rules import Rule, check_rules, rule_of, ruled
 from .scenario import FigureConfig, ScenarioConfig, StudyConfig
 from .sensor import SensorConfig
 from .terrain import TerrainConfig
@@ -40,6 +42,7 @@ from .transforms import AblationConfig, ClipConfig, NoiseConfig, TransformsConfi
 
 __all__ = [
     "ConfigError", "register_configs", "checked", "structured", "SCHEMAS", "PRIMARY_SCHEMAS",
+    "Rule", "ruled", "rule_of", "check_rules",
     "check_policy", "policy_schema",
     "TERRAIN_LEVELS_SCHEMAS", "LeggedGymLevelsConfig", "ProgressLevelsConfig",
     "PPOConfig", "CommandConfig", "CurriculumConfig", "StageConfig", "EnvConfig", "InitNoiseConfig",
@@ -139,8 +142,11 @@ def structured(schema: type, cfg: Mapping | None, where: str = "", *more: Mappin
 
 
 def checked(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
-    """``cfg`` (then ``more``) merged over ``schema`` as plain python containers (see :func:`structured`)."""
-    return OmegaConf.to_container(structured(schema, cfg, where, *more), resolve=True)
+    """``cfg`` (then ``more``) merged over ``schema`` as plain python containers (see
+    :func:`structured`), every value within its field's rule (``rules.py``)."""
+    plain = OmegaConf.to_container(structured(schema, cfg, where, *more), resolve=True)
+    check_rules(schema, plain, where)
+    return plain
 
 
 def policy_schema(policy: Mapping) -> type:

@@ -6,18 +6,20 @@ from dataclasses import dataclass
 
 from omegaconf import MISSING
 
+from .rules import ruled
+
 
 @dataclass
 class PPOConfig:
-    gamma: float = MISSING
-    lmbda: float = MISSING
-    clip_epsilon: float = MISSING
-    critic_coeff: float = MISSING
-    entropy_coeff: float = MISSING
-    lr: float = MISSING
-    epochs: int = MISSING
-    minibatches: int = MISSING
-    max_grad_norm: float = MISSING
-    rollout_steps: int = MISSING
+    gamma: float = ruled(gt=0, le=1)
+    lmbda: float = ruled(gt=0, le=1)
+    clip_epsilon: float = ruled(gt=0)
+    critic_coeff: float = ruled(ge=0)
+    entropy_coeff: float = ruled(ge=0)
+    lr: float = ruled(gt=0)
+    epochs: int = ruled(ge=1, integer=True)
+    minibatches: int = ruled(ge=1, integer=True)
+    max_grad_norm: float = ruled(gt=0)
+    rollout_steps: int = ruled(ge=1, integer=True)
     normalize_advantage: bool = MISSING
     advantage_every_epoch: bool = MISSING

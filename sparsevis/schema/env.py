@@ -12,10 +12,13 @@ over this schema fills them with the values that reproduce how it behaved
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional
 
 from omegaconf import MISSING
+
+from .rules import ruled
 
 from .robot import RobotConfig
 from .sensor import SensorConfig
@@ -24,13 +27,13 @@ from .terrain import TerrainConfig
 
 @dataclass
 class InitNoiseConfig:
-    joint_pos: float = 0.0   # rad
-    base_yaw: float = 0.0    # rad
+    joint_pos: float = ruled(0.0, ge=0, le=0.5, unit="rad")
+    base_yaw: float = ruled(0.0, ge=0, le=math.pi, unit="rad")
 
 
 @dataclass
 class RunawayConfig:
-    max_speed: float = 50.0  # m/s
+    max_speed: float = ruled(50.0, gt=0, unit="m/s")
     min_height: float = -1.0  # m
     max_height: float = 20.0  # m
 
@@ -61,8 +64,8 @@ TERRAIN_LEVELS_SCHEMAS = {"progress": ProgressLevelsConfig, "legged_gym": Legged
 @dataclass
 class TaskConfig:
     terrain: str = MISSING
-    vx: Any = MISSING        # a number or a [low, high] pair (OmegaConf 2.3 has no Union of the two)
-    vy: Any = MISSING
+    vx: Any = ruled(span=True)  # m/s; a number or a [low, high] pair (OmegaConf 2.3 has no Union of the two)
+    vy: Any = ruled(span=True)
     zero_below: float = MISSING
     yaw_ref: float = MISSING
     yaw_lead: Optional[float] = MISSING
@@ -78,17 +81,17 @@ class RewardConfig:
     psi_clip: float = MISSING
     v_ref_min: float = MISSING
     fall_penalty: float = MISSING
-    c_collision: float = 0.0
+    c_collision: float = ruled(0.0, le=0)            # a cost per contact
     collision_bodies: List[str] = field(default_factory=list)
-    c_feet_air_time: float = 0.0
-    feet_air_time_threshold: float = 0.5
-    feet_air_time_min_command: float = 0.1
+    c_feet_air_time: float = ruled(0.0, ge=0)        # a reward for swings longer than the threshold
+    feet_air_time_threshold: float = ruled(0.5, gt=0, unit="s")
+    feet_air_time_min_command: float = ruled(0.1, ge=0, unit="m/s")
 
 
 @dataclass
 class TerminationConfig:
-    min_base_height: float = MISSING
-    max_tilt: float = MISSING
+    min_base_height: float = ruled(gt=0, unit="m")
+    max_tilt: float = ruled(gt=0, le=math.pi, unit="rad")
     contact_bodies: List[str] = MISSING
 
 
@@ -97,15 +100,15 @@ class EnvConfig:
     robot: RobotConfig = MISSING
     sensor: SensorConfig = MISSING
     terrain: TerrainConfig = MISSING
-    num_envs: int = MISSING
-    physics_dt: float = MISSING
-    control_dt: float = MISSING
-    episode_length_s: float = MISSING
-    spawn_height: float = MISSING
+    num_envs: int = ruled(ge=1, integer=True)
+    physics_dt: float = ruled(gt=0, unit="s")
+    control_dt: float = ruled(gt=0, unit="s")
+    episode_length_s: float = ruled(gt=0, unit="s")
+    spawn_height: float = ruled(gt=0, unit="m")
     init_noise: InitNoiseConfig = field(default_factory=InitNoiseConfig)
-    goal: str = MISSING
+    goal: str = ruled(choices=("end", "first_block"))
     privileged_obs: bool = False  # added after policies were saved: the asymmetric critic's input
-    backend: str = "mujoco"  # added after policies were saved: mujoco | warp
+    backend: str = ruled("mujoco", choices=("mujoco", "warp"))  # added after policies were saved
     # null or a mapping whose keys depend on its rule (progress | legged_gym): OmegaConf 2.3
     # has no tagged unions, so envs/terrain_levels.py applies the rule's schema of
     # TERRAIN_LEVELS_SCHEMAS. Any, not

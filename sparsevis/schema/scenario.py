@@ -7,6 +7,8 @@ from typing import Any, Dict, List, Optional
 
 from omegaconf import MISSING
 
+from .rules import ruled
+
 
 @dataclass
 class ScenarioConfig:
@@ -15,11 +17,11 @@ class ScenarioConfig:
     vx: float = MISSING
     vy: float = MISSING
     yaw_lead: Optional[float] = MISSING
-    goal: str = MISSING
-    noise_std: float = MISSING
-    ablate: List[int] = MISSING
-    repetitions: int = MISSING
-    episode_length_s: float = MISSING
+    goal: str = ruled(choices=("end", "first_block"))
+    noise_std: float = ruled(ge=0, unit="m")
+    ablate: List[int] = ruled(each=True, ge=1)   # 1-based ray numbers
+    repetitions: int = ruled(ge=1, integer=True)
+    episode_length_s: float = ruled(gt=0, unit="s")
     terrain_params: Dict[str, Any] = MISSING
 
 

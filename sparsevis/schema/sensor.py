@@ -5,12 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import List
 
-from omegaconf import MISSING
+
+from .rules import ruled
 
 
 @dataclass
 class SensorConfig:
-    n_rays: int = MISSING
-    fov_deg: float = MISSING
-    position: List[float] = MISSING
-    max_distance: float = MISSING
+    n_rays: int = ruled(ge=2, integer=True)
+    fov_deg: float = ruled(gt=0, lt=90, unit="degrees")
+    position: List[float] = ruled(length=3)   # m, in the base frame
+    max_distance: float = ruled(gt=0)          # m

@@ -13,6 +13,8 @@ from typing import Any, Optional
 
 from omegaconf import MISSING
 
+from .rules import ruled
+
 from .algo import PPOConfig
 from .curriculum import CurriculumConfig
 from .env import EnvConfig
@@ -29,14 +31,14 @@ class RayCollectorConfig:
 @dataclass
 class CollectorConfig:
     workers: Any = MISSING
-    threads_per_worker: int = MISSING
+    threads_per_worker: int = ruled(ge=1, integer=True)
     backend: str = MISSING
     ray: RayCollectorConfig = MISSING
 
 
 @dataclass
 class LoggerConfig:
-    backend: str = MISSING
+    backend: str = ruled(choices=("csv", "tensorboard", "wandb"))
     project: str = MISSING
     offline: bool = MISSING
 
@@ -48,16 +50,16 @@ class TrainConfig:
     algo: PPOConfig = MISSING
     policy: Any = MISSING
     curriculum: CurriculumConfig = MISSING
-    seed: int = MISSING
+    seed: int = ruled(ge=0, lt=2**31, integer=True)
     run_dir: str = MISSING
     resume: Optional[str] = MISSING
     overwrite: bool = MISSING
     init_from: Optional[str] = MISSING
     stage: Optional[str] = MISSING
-    total_frames: Optional[int] = MISSING
-    max_hours: Optional[float] = MISSING
-    checkpoint_every: int = MISSING
-    snapshot_every: Optional[int] = MISSING
+    total_frames: Optional[int] = ruled(ge=0, integer=True)
+    max_hours: Optional[float] = ruled(ge=0)
+    checkpoint_every: int = ruled(ge=1, integer=True)
+    snapshot_every: Optional[int] = ruled(ge=1, integer=True)
     progress: bool = MISSING
     collector: CollectorConfig = MISSING
     logger: LoggerConfig = MISSING

@@ -28,26 +28,11 @@ def check_config(cfg: Mapping) -> Curriculum:
         raise ValueError(f"{', '.join(ignored)} set, but training never reads env.task: the curriculum draws "
                          "every episode's terrain and command (curriculum.stages.<stage>.terrain_probs and "
                          "its command ranges); drop the override or set the curriculum's")
-    seed = cfg["seed"]
-    if not 0 <= seed < 2**31:
-        raise ValueError(f"seed={seed!r} must be an integer in [0, 2^31)")
     if "obs_keys" not in cfg["policy"]:
         raise ValueError(f"policy={cfg['policy'].get('kind', cfg['policy'])!r} is an evaluation "
                          "policy; train one of conf/policy's networks: perceptual, blind")
     sensor_pipeline(cfg["transforms"])  # raises on bad clip/noise/ablation values
-    algo = cfg["algo"]
-    for key in ("gamma", "lmbda"):
-        if not 0 < algo[key] <= 1:
-            raise ValueError(f"algo.{key}={algo[key]} must lie in (0, 1]")
-    for key in ("clip_epsilon", "lr", "max_grad_norm"):
-        if not algo[key] > 0:
-            raise ValueError(f"algo.{key}={algo[key]} must be > 0")
-    for key in ("critic_coeff", "entropy_coeff"):
-        if algo[key] < 0:
-            raise ValueError(f"algo.{key}={algo[key]} must be >= 0")
-    for key in ("epochs", "minibatches", "rollout_steps"):
-        if algo[key] < 1:
-            raise ValueError(f"algo.{key}={algo[key]!r} must be an integer >= 1")
+    algo = cfg["algo"]  # each value's range: the schema's field rules (sparsevis/schema/algo.py)
     batch = cfg["env"]["num_envs"] * algo["rollout_steps"]
     if batch % algo["minibatches"]:
         raise ValueError(f"env.num_envs * algo.rollout_steps = {batch} is not divisible by "
@@ -56,15 +41,6 @@ def check_config(cfg: Mapping) -> Curriculum:
     if cfg["env"]["num_envs"] % workers:
         raise ValueError(f"env.num_envs={cfg['env']['num_envs']} must be divisible by "
                          f"collector.workers={workers}")
-    if cfg["logger"]["backend"] not in ("csv", "tensorboard", "wandb"):
-        raise ValueError(f"logger.backend={cfg['logger']['backend']!r}; allowed: csv, tensorboard, wandb")
-    for key, low in (("checkpoint_every", 1), ("snapshot_every", 1), ("total_frames", 0), ("max_hours", 0)):
-        value = cfg[key]
-        if value is not None and value < low:
-            raise ValueError(f"{key}={value!r} must be {'an integer' if key != 'max_hours' else 'a number'} >= {low}")
-    threads = cfg["collector"]["threads_per_worker"]
-    if threads < 1:
-        raise ValueError(f"collector.threads_per_worker={threads!r} must be an integer >= 1")
     from sparsevis.distributed import validate_collector_backend
 
     validate_collector_backend(cfg["collector"])

@@ -150,7 +150,7 @@ def test_other_bad_values(no_build, env_cfg, path, value, parts):
 
 @pytest.mark.parametrize("vx", [[0.7, 0.0]])
 def test_inverted_command_range(no_build, vx):
-    fails(["vx", "[0.7, 0.0]", "lower bound"], vx=vx)
+    fails(["env.task.vx=[0.7, 0.0]", "low <= high"], vx=vx)
 
 
 def test_make_env_leaves_the_callers_config_alone(no_build, env_cfg):

@@ -69,15 +69,25 @@ def test_a_typo_key_is_refused_by_hydra_naming_it():
         compose("train", ["algo.lrr=1"])
 
 
+@pytest.mark.parametrize("override,message", [
+    ("algo.lr=-1", "algo.lr=-1.0 must be > 0"),
+    ("algo.gamma=1.5", "algo.gamma=1.5 must be in (0, 1]"),
+    ("algo.epochs=0", "algo.epochs=0 must be an integer >= 1"),
+    ("env.num_envs=0", "env.num_envs=0 must be an integer >= 1"),
+    ("logger.backend=mlflow", "logger.backend='mlflow' must be one of ['csv', 'tensorboard', 'wandb']"),
+])
+def test_a_value_outside_its_fields_range_is_refused_at_composition(override, message):
+    """A field's own range is its schema's rule (sparsevis/schema/rules.py): refused when the
+    command line is composed, before train() is even called."""
+    with pytest.raises(ValueError) as err:
+        tiny_cfg(override)
+    assert str(err.value) == message
+
+
 @pytest.mark.parametrize("override,match", [
-    ("algo.lr=-1", r"algo\.lr=-1"),
-    ("algo.gamma=1.5", r"algo\.gamma=1\.5"),
-    ("algo.epochs=0", r"algo\.epochs=0"),
     ("algo.minibatches=3", r"minibatches=3"),  # 2 x 8 = 16 frames do not split in 3
     ("env.task.terrain=lava", "lava"),
-    ("env.num_envs=0", r"env\.num_envs=0"),
     ("collector.workers=3", r"collector\.workers=3"),  # 2 envs do not split in 3
-    ("logger.backend=mlflow", "mlflow"),
     ("curriculum.start=omega", "omega"),
     ("transforms.clip.low=9", "low=9"),  # above high = 8 m
     ("policy=checkpoint", "evaluation policy"),
