@@ -10,7 +10,8 @@ saved before a key existed must get (identical to the YAML; tests pin them equal
 is imported (``compose()``, ``train``, ``evaluate`` and ``demo`` import it first).
 ``checked(schema, cfg, where)`` applies a schema to a plain mapping (a saved config, a
 ``make_env`` dict): merged over the schema, a plain dict comes back, or a ``ConfigError``
-naming the key, the value and what the schema allows.
+naming the key, the value and what the schema allows; ``typed`` gives the schema's
+dataclasses instead, for the components that take their typed config (``LocomotionTask``).
 
 One file per group: ``env`` (with ``robot``, ``sensor``, ``terrain``), ``algo``, ``policy``,
 ``transforms``, ``curriculum`` (with its stages), ``scenario`` (and studies), and the primary
@@ -39,7 +40,7 @@ from .train import CollectorConfig, LoggerConfig, RayCollectorConfig, TrainConfi
 from .transforms import AblationConfig, ClipConfig, NoiseConfig, TransformsConfig
 
 __all__ = [
-    "ConfigError", "register_configs", "checked", "structured", "SCHEMAS", "PRIMARY_SCHEMAS",
+    "ConfigError", "register_configs", "checked", "structured", "typed", "SCHEMAS", "PRIMARY_SCHEMAS",
     "check_policy", "policy_schema",
     "TERRAIN_LEVELS_SCHEMAS", "LeggedGymLevelsConfig", "ProgressLevelsConfig",
     "PPOConfig", "CommandConfig", "CurriculumConfig", "StageConfig", "EnvConfig", "InitNoiseConfig",
@@ -141,6 +142,13 @@ def structured(schema: type, cfg: Mapping | None, where: str = "", *more: Mappin
 def checked(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
     """``cfg`` (then ``more``) merged over ``schema`` as plain python containers (see :func:`structured`)."""
     return OmegaConf.to_container(structured(schema, cfg, where, *more), resolve=True)
+
+
+def typed(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
+    """``cfg`` (then ``more``) merged over ``schema`` as the schema's dataclasses
+    (``OmegaConf.to_object``; see :func:`structured`): what a component that takes its typed
+    config is given."""
+    return OmegaConf.to_object(structured(schema, cfg, where, *more))
 
 
 def policy_schema(policy: Mapping) -> type:
