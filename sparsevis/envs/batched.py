@@ -17,10 +17,11 @@ Fast path: ``_step`` replays ``composer.Environment.step`` for this task -- the 
 ``before_step``, the physics sub-steps in dm_control's order (``mj_step2``, ``mj_step``,
 ``mj_step1``, so derived quantities match the new state), the same warning check as
 ``Physics.check_invalid_state``, ``after_step``, reward, discount, termination and time
-limit -- for all robots at once: the Task's quantities in one ``task.measure_tasks`` call
-(the code a single Task runs on a list of one), ``after_step``'s bookkeeping through
-``Task.record_step``, the reward through ``task.step_reward`` and the fans through
-``task.cast_rays``, the functions the Task's own hooks call. It skips composer's observation
+limit -- for all robots at once: the Task's quantities in one ``measurement.measure_tasks``
+call (the code a single Task runs on a list of one), each Task handed its row of it through
+``Task.record_step`` (``after_step``'s bookkeeping), the reward through
+``rewards.step_reward`` and the fans through ``observations.cast_rays``, the functions the
+Task's own hooks call. It skips composer's observation
 buffers and per-sub-step hook dispatch, which cost more than the physics here. It is exact because the Task and the robot define no sub-step
 hooks (checked at construction) and the observables are read once per control step;
 ``tests/envs/test_batched.py`` pins it equal to ``composer.Environment.step``. Resets run
@@ -40,6 +41,7 @@ terrains) and ``("reward_terms", name)`` for every term of ``rewards.REWARD_TERM
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Mapping, Sequence
@@ -52,15 +54,18 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
+from sparsevis.envs.measurement import measure_tasks
+from sparsevis.envs.observations import cast_rays, privileged_observation
+from sparsevis.envs.privileged import PRIVILEGED_DIM
+from sparsevis.envs.rewards import step_reward
 from sparsevis.envs.robot import AnymalB
 from sparsevis.envs.runaway import is_runaway, runaway_limits
 from sparsevis.envs.sensors import RayFan
-from sparsevis.envs.privileged import PRIVILEGED_DIM
-from sparsevis.envs.task import (PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask, cast_rays, measure_tasks,
-                                 privileged_observation, step_reward)
+from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask
 from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainArena
 from sparsevis.envs.terrain_levels import TerrainLevels
+from sparsevis.schema import EnvConfig, typed
 
 N_ACTIONS = 12
 _TERRAIN_INDEX = {kind: k for k, kind in enumerate(TERRAIN_KINDS)}
@@ -68,30 +73,28 @@ _QPOS, _QVEL, _QACC, _CTRL = (int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS,
                                                   mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL))
 
 
-def build_composer_env(cfg: Mapping, task_sampler: TaskSampler, seed: int | None,
+def build_composer_env(cfg: EnvConfig | Mapping, task_sampler: TaskSampler, seed: int | None,
                        initial_levels: Sequence[int] | None = None) -> composer.Environment:
-    """One composer environment of the locomotion task from the env config (plain dict);
-    ``initial_levels``: its terrain levels to start from (``TerrainLevels``' ``initial``)."""
-    r, s = cfg["robot"], cfg["sensor"]
+    """One composer environment of the locomotion task from the env config: an ``EnvConfig``,
+    or a validated mapping (typed here; ``LocomotionEnv`` types it once for all its
+    sub-environments, as a merge over the schema takes tenths of a second); ``initial_levels``: its
+    terrain levels to start from (``TerrainLevels``' ``initial``)."""
+    if not isinstance(cfg, EnvConfig):
+        cfg = typed(EnvConfig, cfg, "env")
+    r, s = cfg.robot, cfg.sensor
     robot = AnymalB(
-        nominal_pose=r["nominal_pose"], kp=r["kp"], kd=r["kd"], torque_limit=r["torque_limit"],
-        action_scale=r["action_scale"], action_clip=r["action_clip"], source=r["source"],
-        foot_condim=r["foot_condim"],
+        nominal_pose=r.nominal_pose, kp=r.kp, kd=r.kd, torque_limit=r.torque_limit,
+        action_scale=r.action_scale, action_clip=r.action_clip, source=r.source, foot_condim=r.foot_condim,
     )
-    arena = TerrainArena.from_config(cfg["terrain"])
-    fan = RayFan(s["n_rays"], math.radians(s["fov_deg"]), s["max_distance"])
-    task = LocomotionTask(
-        robot, arena, fan, s["position"], cfg["terrain"], cfg["reward"], cfg["termination"],
-        task_sampler, physics_dt=cfg["physics_dt"], control_dt=cfg["control_dt"],
-        spawn_height=cfg["spawn_height"], goal=cfg["goal"], init_noise=cfg["init_noise"],
-        terrain_levels=None if cfg.get("terrain_levels") is None else TerrainLevels(
-            cfg["terrain_levels"], episode_length_s=cfg["episode_length_s"], initial=initial_levels, seed=seed),
-        privileged_obs=bool(cfg.get("privileged_obs", False)),
-    )
+    arena = TerrainArena.from_config(dataclasses.asdict(cfg.terrain))
+    fan = RayFan(s.n_rays, math.radians(s.fov_deg), s.max_distance)
+    levels = None if cfg.terrain_levels is None else TerrainLevels(
+        cfg.terrain_levels, episode_length_s=cfg.episode_length_s, initial=initial_levels, seed=seed)
+    task = LocomotionTask(cfg, robot, arena, fan, task_sampler, terrain_levels=levels)
     return composer.Environment(
         # composer compares float physics time: half a step of slack ends a 1.0 s episode after
         # exactly 100 control steps (400 x 0.0025 s sums to 0.99999999999999), as the batched env does.
-        task, time_limit=cfg["episode_length_s"] - 0.5 * cfg["physics_dt"],
+        task, time_limit=cfg.episode_length_s - 0.5 * cfg.physics_dt,
         random_state=np.random.RandomState(seed),
         recompile_mjcf_every_episode=False,  # the terrain pool is moved, never recompiled
         strip_singleton_obs_buffer_dim=True,
@@ -119,7 +122,8 @@ class LocomotionEnv(EnvBase):
         if initial_levels is not None and np.shape(initial_levels) != (n, len(TERRAIN_KINDS)):
             raise ValueError(f"initial_levels of shape {list(np.shape(initial_levels))} must be "
                              f"[num_envs={n}, {len(TERRAIN_KINDS)} terrain kinds]")
-        self._envs = [build_composer_env(cfg, task_sampler, seed + i,
+        typed_cfg = typed(EnvConfig, cfg, "env")
+        self._envs = [build_composer_env(typed_cfg, task_sampler, seed + i,
                                          None if initial_levels is None else initial_levels[i])
                       for i in range(n)]
         self._tasks = [e.task for e in self._envs]
@@ -220,7 +224,7 @@ class LocomotionEnv(EnvBase):
         return int(w[_QPOS] + w[_QVEL] + w[_QACC] + w[_CTRL])
 
     def _write(self, i: int, env: composer.Environment, obs, diverged: bool = False) -> None:
-        buf, task = self._buffers, env.task
+        buf, task = self._buffers, env.task  # task.state: the step's or the reset's measurement
         keys = ("proprio", "rays", "privileged") if self.privileged else ("proprio", "rays")
         for key in keys:
             buf[key][i] = 0.0 if diverged else obs[key]
@@ -284,10 +288,10 @@ class LocomotionEnv(EnvBase):
                 mujoco.mj_resetData(physics.model.ptr, physics.data.ptr)
                 task.initialize_episode(physics, env.random_state)
                 physics.after_reset()
-                proprio, rays = task.observe(physics)
+                proprio, rays = task.observe(physics)  # also the task's state: the reset's measurement
                 obs = {"proprio": proprio, "rays": rays}
                 if self.privileged:
-                    obs["privileged"] = privileged_observation([task])[0]
+                    obs["privileged"] = privileged_observation([task], [task.state])[0]
                 self._steps[i] = 0
                 self._warnings[i] = self._instability_warnings(physics.data.ptr)
                 self._buffers["terms"][i] = 0.0
@@ -307,17 +311,17 @@ class LocomotionEnv(EnvBase):
         targets = tasks[0].robot.joint_targets(actions)
         t_physics = clock()
         for i, task in enumerate(tasks):
-            m, d = task._m, task._d
+            m, d = task.mj_model, task.mj_data
             task.set_joint_targets(targets[i])
             mujoco.mj_step2(m, d)
             if n_sub > 1:
                 mujoco.mj_step(m, d, n_sub - 1)
             mujoco.mj_step1(m, d)
         t_physics = clock() - t_physics
-        warnings = np.array([self._instability_warnings(t._d) for t in tasks])
+        warnings = np.array([self._instability_warnings(t.mj_data) for t in tasks])
         # MuJoCo's own warnings, or a finite state beyond physical bounds (envs/runaway.py).
         diverged = (warnings > self._warnings) | np.array(
-            [is_runaway(t._qpos_v, t._qvel_v, self._runaway) for t in tasks])
+            [is_runaway(t.mj_data.qpos, t.mj_data.qvel, self._runaway) for t in tasks])
         self._warnings = warnings
         buf = self._buffers
         n = len(tasks)
@@ -330,13 +334,14 @@ class LocomotionEnv(EnvBase):
         stepped = np.flatnonzero(~diverged)
         t_rays = 0.0
         if len(stepped):
-            # The Task's quantities, after_step, reward and termination for all robots at once.
+            # The Task's quantities, after_step, reward and termination for all robots at once:
+            # measured once, each task handed its row.
             live = [tasks[i] for i in stepped]
-            batch, proprio = measure_tasks(live)
-            fallen, xy = batch["fallen"], batch["base_pos"][:, :2]
-            for j, task in enumerate(live):
-                task.record_step(bool(fallen[j]), float(xy[j, 0]), float(xy[j, 1]))
-                task.last_reward_terms = batch["terms"][j]
+            measured = measure_tasks(live)
+            batch, states = measured.quantities, measured.rows()
+            fallen = batch["fallen"]
+            for task, state in zip(live, states):
+                task.record_step(state)
             self._steps[stepped] += 1
             reward[stepped, 0] = step_reward(batch["terms"], fallen, live[0].fall_penalty)
             terminated[stepped, 0] = fallen  # a fall ends with discount 0 (Task.get_discount)
@@ -344,10 +349,10 @@ class LocomotionEnv(EnvBase):
             t_rays = clock()
             rays = cast_rays(live)
             t_rays = clock() - t_rays
-            buf["proprio"][stepped] = proprio
+            buf["proprio"][stepped] = measured.proprio
             buf["rays"][stepped] = rays
             if self.privileged:
-                buf["privileged"][stepped] = privileged_observation(live)
+                buf["privileged"][stepped] = privileged_observation(live, states)
             buf["base_pos"][stepped] = batch["base_pos"]
             buf["command"][stepped, 2] = batch["yaw"] + batch["yaw_error"]  # psi_ref moves with yaw_lead
             buf["terms"][stepped] = batch["terms"]

@@ -152,3 +152,9 @@ REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, floa
                                                        c["c_feet_air_time"], c["feet_air_time_threshold"],
                                                        c["feet_air_time_min_command"]),
 }
+
+
+def step_reward(terms: np.ndarray, fallen, fall_penalty: float):
+    """The reward of a control step: the sum of the Table I terms (last axis) plus
+    ``fall_penalty`` on the step that ends in a fall; broadcasts over robots."""
+    return terms.sum(axis=-1) + np.where(fallen, fall_penalty, 0.0)

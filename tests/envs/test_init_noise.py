@@ -65,8 +65,8 @@ def test_noise_is_drawn_after_the_task_so_courses_stay_those_of_the_seed(env_cfg
     noisy = make_env(_cfg(env_cfg, 0.1, 0.2, terrain="stairs", num_envs=3), seed=11)
     plain.reset(), noisy.reset()
     for a, b in zip(plain.composer_envs, noisy.composer_envs):
-        assert a.task._terrain == b.task._terrain
-        assert a.task._draw == b.task._draw
+        assert a.task.terrain == b.task.terrain
+        assert a.task.draw == b.task.draw
 
 
 def test_a_config_saved_before_init_noise_existed_builds_as_without_noise(env_cfg):

@@ -17,6 +17,7 @@ import pytest
 from envs_sim_helpers import actions, free_joint, joint_addresses, quat_about, quat_mul, set_state
 from sparsevis.envs import rewards
 from sparsevis.envs.factory import make_env
+from sparsevis.envs.measurement import measure_tasks
 from sparsevis.envs.robot import JOINT_NAMES
 from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES
 
@@ -329,9 +330,9 @@ def test_height_test_looks_at_the_lowest_terrain_under_the_body(step_env, base_x
     """The base's height is measured above the lowest terrain under the base and its hips
     (x +- 0.277 m): passing over a 20 cm step edge is not a fall, sinking onto it is."""
     task, physics = step_env.composer_envs[0].task, step_env.composer_envs[0].physics
-    assert task._terrain.height_at(1.55, 0.0) == pytest.approx(0.2)  # the course is what we think
+    assert task.terrain.height_at(1.55, 0.0) == pytest.approx(0.2)  # the course is what we think
     set_state(physics, (base_x, 0.0, base_z))
-    assert task._is_below_min_height(np.array([base_x, 0.0, base_z])) is fallen
+    assert task.is_below_min_height(np.array([base_x, 0.0, base_z])) is fallen
 
 
 @pytest.mark.parametrize("pos, quat, expected", [
@@ -349,4 +350,4 @@ def test_fall_causes_name_the_tests_a_state_fails(step_env, pos, quat, expected)
         c for c in expected if not c.startswith("contact:"))
     assert all(c in causes for c in expected)  # the base on the floor (hips, thighs may touch too)
     # The diagnosis agrees with the fall flag the env ends episodes on.
-    assert bool(causes) == task._measure(physics)["fallen"]
+    assert bool(causes) == measure_tasks([task]).quantities["fallen"][0]

@@ -10,7 +10,7 @@ import torch
 from dm_control import mjcf
 
 from sparsevis.envs import rewards
-from sparsevis.envs.task import euler_from_matrix, heading_frame
+from sparsevis.envs.measurement import euler_from_matrix, heading_frame
 from sparsevis.envs.terrain import DEFAULT_CONFIG, TERRAIN_KINDS, TerrainArena, generate_terrain_from_config
 from sparsevis.envs.warp import measure as M
 from sparsevis.envs.warp.terrain import max_top, pool_fields, surface_height, surface_sections
