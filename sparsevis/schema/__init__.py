@@ -11,7 +11,8 @@ is imported (``compose()``, ``train``, ``evaluate`` and ``demo`` import it first
 ``checked(schema, cfg, where)`` applies a schema to a plain mapping (a saved config, a
 ``make_env`` dict): merged over the schema, a plain dict comes back, or a ``ConfigError``
 naming the key, the value and what the schema allows. A field's range or choices are declared
-beside it (``ruled(gt=0)``, ``rules.py``) and checked there too.
+beside it (``ruled(gt=0)``, ``rules.py``) and checked there too. ``typed`` gives the schema's
+dataclasses instead, for the components that take their typed config (``LocomotionTask``).
 
 One file per group: ``env`` (with ``robot``, ``sensor``, ``terrain``), ``algo``, ``policy``,
 ``transforms``, ``curriculum`` (with its stages), ``scenario`` (and studies), and the primary
@@ -41,7 +42,7 @@ from .train import CollectorConfig, LoggerConfig, RayCollectorConfig, TrainConfi
 from .transforms import AblationConfig, ClipConfig, NoiseConfig, TransformsConfig
 
 __all__ = [
-    "ConfigError", "register_configs", "checked", "structured", "SCHEMAS", "PRIMARY_SCHEMAS",
+    "ConfigError", "register_configs", "checked", "structured", "typed", "SCHEMAS", "PRIMARY_SCHEMAS",
     "Rule", "ruled", "rule_of", "check_rules",
     "check_policy", "policy_schema",
     "TERRAIN_LEVELS_SCHEMAS", "LeggedGymLevelsConfig", "ProgressLevelsConfig",
@@ -147,6 +148,15 @@ def checked(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) 
     plain = OmegaConf.to_container(structured(schema, cfg, where, *more), resolve=True)
     check_rules(schema, plain, where)
     return plain
+
+
+def typed(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
+    """``cfg`` (then ``more``) merged over ``schema`` as the schema's dataclasses
+    (``OmegaConf.to_object``; see :func:`structured`): what a component that takes its typed
+    config is given), every value within its field's rule."""
+    node = structured(schema, cfg, where, *more)
+    check_rules(schema, OmegaConf.to_container(node, resolve=True), where)
+    return OmegaConf.to_object(node)
 
 
 def policy_schema(policy: Mapping) -> type:
