@@ -28,6 +28,9 @@ max_hours: null       # stop after this wall-clock time (a checkpoint is written
 checkpoint_every: 20  # PPO iterations between periodic checkpoints (checkpoints/last.pt)
 snapshot_every: null  # iterations between kept policy snapshots (checkpoints/frames_<N>.pt; null: none)
 progress: true        # tqdm progress bar
+# Where the learner (policy, GAE, PPO loss) runs: cpu | cuda | cuda:N. cuda needs a CUDA build
+# of torch and env.backend=warp, whose worlds then step on the same GPU (docs/warp.md).
+device: cpu
 
 collector:
   workers: auto       # processes stepping environments (auto: one per CPU core); 1 = in-process

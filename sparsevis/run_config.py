@@ -1,7 +1,7 @@
 """What a training command line may say: resume rules and settings training never reads.
 
 A resumed run continues with its own ``config.yaml``; the command line may change only
-:data:`RESUME_SETTINGS` (budget, checkpointing, progress, collector, logger). Any other key
+:data:`RESUME_SETTINGS` (budget, checkpointing, progress, device, collector, logger). Any other key
 whose value differs from the saved one is refused by name (:func:`resume_conflicts`) rather
 than silently ignored. ``env.task`` is refused in training at all (:func:`ignored_in_training`):
 the curriculum draws every episode's terrain and command.
@@ -14,7 +14,7 @@ from typing import Any, Iterable, Mapping, Sequence
 __all__ = ["RESUME_SETTINGS", "ResumeConflict", "describe_conflicts", "ignored_in_training", "override_keys", "resume_conflicts"]
 
 #: What a resumed run takes from the new command line; everything else is the run's own config.
-RESUME_SETTINGS = ("resume", "total_frames", "max_hours", "checkpoint_every", "snapshot_every", "progress", "collector", "logger")
+RESUME_SETTINGS = ("resume", "total_frames", "max_hours", "checkpoint_every", "snapshot_every", "progress", "device", "collector", "logger")
 #: Keys a resume never compares: where the run lives is its directory; overwrite= is refused with resume=.
 _NOT_COMPARED = ("run_dir", "hydra", "overwrite")
 _MISSING = object()

@@ -59,5 +59,6 @@ class TrainConfig:
     checkpoint_every: int = MISSING
     snapshot_every: Optional[int] = MISSING
     progress: bool = MISSING
+    device: str = "cpu"  # added after runs were saved: cpu | cuda | cuda:N (training.checks.resolve_device)
     collector: CollectorConfig = MISSING
     logger: LoggerConfig = MISSING

@@ -1,9 +1,12 @@
 """Config checks of a training run: everything that can be wrong with a config fails here,
-before any simulation (``check_config``); the collector's worker count (``resolve_workers``)."""
+before any simulation (``check_config``); the collector's worker count (``resolve_workers``)
+and the learner's device (``resolve_device``)."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import re
 from typing import Mapping
 
 import torch  # noqa: F401  - before dm_control (see the notes on an EGL import-order crash)
@@ -52,6 +55,8 @@ def check_config(cfg: Mapping) -> Curriculum:
     if batch % algo["minibatches"]:
         raise ValueError(f"env.num_envs * algo.rollout_steps = {batch} is not divisible by "
                          f"algo.minibatches={algo['minibatches']}")
+    check_backend(cfg)
+    resolve_device(cfg)
     workers = resolve_workers(cfg)
     if cfg["env"]["num_envs"] % workers:
         raise ValueError(f"env.num_envs={cfg['env']['num_envs']} must be divisible by "
@@ -84,8 +89,62 @@ def check_config(cfg: Mapping) -> Curriculum:
     return curriculum
 
 
+def check_backend(cfg: Mapping) -> None:
+    """``env.backend=warp``: what the Warp env cannot do yet is refused here, not at its build
+    (which comes after the run directory is written)."""
+    env = cfg["env"]
+    if env["backend"] != "warp":
+        return
+    if importlib.util.find_spec("mujoco_warp") is None or importlib.util.find_spec("warp") is None:
+        raise ValueError("env.backend=warp needs the optional extra: pip install -e '.[warp]' "
+                         "(mujoco-warp 4.0.x and warp-lang)")
+    if env.get("privileged_obs"):
+        raise ValueError("env.privileged_obs=true (the asymmetric critic, +critic=privileged) is not "
+                         "implemented on env.backend=warp; allowed there: false")
+    backend = cfg["collector"].get("backend", "local")
+    if backend != "local":
+        raise ValueError(f"collector.backend={backend!r} with env.backend=warp: the Warp env steps every "
+                         "world in this process on its device; allowed: local")
+
+
+#: ``device``: the learner's (policy, GAE, loss) and, with ``env.backend=warp``, the worlds'.
+_DEVICE = re.compile(r"cpu|cuda(:\d+)?")
+
+
+def resolve_device(cfg: Mapping) -> torch.device:
+    """``device`` as a torch device; raises before any work where this machine or the env
+    backend cannot run it (``cuda`` on a CPU build of torch, ``cuda`` with the C MuJoCo env)."""
+    value = cfg.get("device", "cpu")
+    if not (isinstance(value, str) and _DEVICE.fullmatch(value)):
+        raise ValueError(f"device={value!r}; allowed: cpu, cuda, cuda:N")
+    device = torch.device(value)
+    if device.type == "cpu":
+        return device
+    if not torch.cuda.is_available():
+        why = ("a CPU build" if torch.version.cuda is None else f"built for CUDA {torch.version.cuda}, "
+               "but no GPU is visible")
+        raise ValueError(f"device={value!r}, but this torch {torch.__version__} is {why}; "
+                         "use device=cpu or a CUDA build of torch on a GPU machine")
+    if device.index is not None and device.index >= torch.cuda.device_count():
+        raise ValueError(f"device={value!r}: this machine has {torch.cuda.device_count()} CUDA device(s); "
+                         f"allowed: cuda:0 .. cuda:{torch.cuda.device_count() - 1}")
+    if cfg["env"]["backend"] != "warp":
+        # The C MuJoCo env steps on the CPU cores (one process per worker); its batches would
+        # cross to the GPU every step for an MLP that is small at 100 robots.
+        raise ValueError(f"device={value!r} with env.backend={cfg['env']['backend']!r}: the CPU env "
+                         "trains on the CPU; device=cuda needs env.backend=warp")
+    return device
+
+
 def resolve_workers(cfg: Mapping) -> int:
     workers = cfg["collector"]["workers"]
+    if cfg["env"]["backend"] == "warp":
+        # One process steps every world on the device: more workers would split the batch
+        # that the device is there to step at once.
+        if workers not in ("auto", 1):
+            raise ValueError(f"collector.workers={workers!r} with env.backend=warp: the Warp env steps "
+                             "all env.num_envs worlds in one process; allowed: 1 or auto (= 1)")
+        return 1
     if workers == "auto":
         workers = max(1, min(usable_cores(), cfg["env"]["num_envs"]))
         while cfg["env"]["num_envs"] % workers:

@@ -1,5 +1,6 @@
 """The pieces a run is built from: one collector worker's env, the collector over the
-workers, the learner (actor-critic, ``ClipPPOLoss``, GAE, optimiser)."""
+workers, the learner (actor-critic, ``ClipPPOLoss``, GAE, optimiser), on the run's ``device``
+(``checks.resolve_device``; with ``env.backend=warp`` the env's worlds live there too)."""
 
 from __future__ import annotations
 
@@ -17,18 +18,19 @@ from sparsevis.envs.terrain_levels import levels_slice
 from sparsevis.interrupt import ignore_interrupts
 from sparsevis.policy import build_actor_critic, critic_obs_keys, env_observation_dims, load_policy, widened_critic_state
 from sparsevis.seeding import seeded_call, worker_seed
-from sparsevis.training.checks import resolve_workers, usable_cores
+from sparsevis.training.checks import resolve_device, resolve_workers, usable_cores
 from sparsevis.transforms import sensor_pipeline
 
 
 def make_train_env(env_cfg: Mapping, transforms_cfg: Mapping, num_envs: int, seed: int,
-                   sampler, threads: int = 1, initial_levels=None):
+                   sampler, threads: int = 1, initial_levels=None, device="cpu"):
     """One collector worker's env: batched locomotion env -> sensor pipeline -> episode return
     and length (``episode_return``, ``step_count``); ``initial_levels``: its robots' terrain
-    levels to start from (``[num_envs, len(TERRAIN_KINDS)]``)."""
+    levels to start from (``[num_envs, len(TERRAIN_KINDS)]``); ``device``: where its tensors
+    live (and, with ``env.backend=warp``, where its worlds are stepped)."""
     torch.set_num_threads(threads)
     env = make_env({**env_cfg, "num_envs": num_envs}, seed=seed, task_sampler=sampler,
-                   initial_levels=initial_levels)
+                   initial_levels=initial_levels, device=device)
     episode_stats = Compose(RewardSum(in_keys=["reward"], out_keys=["episode_return"]), StepCounter())
     return TransformedEnv(env, sensor_pipeline(transforms_cfg)).append_transform(episode_stats)
 
@@ -41,9 +43,10 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int, initial_levels=None)
     per_worker = cfg["env"]["num_envs"] // workers
     frames = cfg["env"]["num_envs"] * cfg["algo"]["rollout_steps"]
     threads = cfg["collector"]["threads_per_worker"]
+    device = resolve_device(cfg)  # cpu unless env.backend=warp (checks.resolve_device)
     env_fns = [functools.partial(make_train_env, cfg["env"], cfg["transforms"], per_worker,
                                  worker_seed(seed, w), sampler, threads,
-                                 levels_slice(initial_levels, w * per_worker, per_worker))
+                                 levels_slice(initial_levels, w * per_worker, per_worker), device)
                for w in range(workers)]
     # Collection and the PPO update take turns (the workers wait while the learner updates),
     # so the update may use every core.  Left alone, MultiSyncCollector would give this
@@ -54,9 +57,11 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int, initial_levels=None)
 
         return ray_collector(cfg["collector"], env_fns, actor, frames)
     if workers == 1:
+        # The Warp env, the policy and the batch share the run's device: nothing crosses it.
+        placement = {"device": device} if cfg["env"]["backend"] == "warp" else {}
         # The MLP policy needs no extra env transforms (no recurrent state to track).
         collector = Collector(env_fns[0](), actor, frames_per_batch=frames, total_frames=-1,
-                              auto_register_policy_transforms=False)
+                              auto_register_policy_transforms=False, **placement)
         torch.set_num_threads(learner_threads)  # make_train_env set the worker's count here
         return collector
     # Each worker process seeds its own torch/numpy/python RNGs (action sampling, noise) too.
@@ -71,6 +76,9 @@ def make_learner(cfg: Mapping, init_from: str | None):
     from sparsevis.envs.batched import N_ACTIONS
 
     actor, critic, norm = build_actor_critic(cfg["policy"], env_observation_dims(cfg["env"]), N_ACTIONS)
+    device = resolve_device(cfg)
+    # Before the loss is built: ClipPPOLoss keeps its own references to the parameters.
+    actor.to(device), critic.to(device)  # (norm is a module of both)
     if init_from is not None:
         src = load_policy(init_from)
         if src.policy_cfg["obs_keys"] != cfg["policy"]["obs_keys"]:

@@ -39,6 +39,18 @@ def train(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] | N
     return counters
 
 
+def on_cpu(obj):
+    """``obj`` (nested dicts, lists, tensors) with every tensor on the CPU (the same tensor
+    where it already is)."""
+    if isinstance(obj, torch.Tensor):
+        return obj.cpu()
+    if isinstance(obj, dict):
+        return {k: on_cpu(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return type(obj)(on_cpu(v) for v in obj)
+    return obj
+
+
 def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest) -> dict:
     seed_everything(cfg["seed"])
     actor, critic, norm, loss, gae, optim = make_learner(cfg, cfg.get("init_from"))
@@ -82,11 +94,12 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
         meta = {"stage": stage, "frames": counters["frames"], "iteration": counters["iteration"],
                 "wall_time_s": counters["wall_time_s"], "seed": cfg["seed"], "commit": commit,
                 "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in curriculum.history]}
-        payload = with_checksum(policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta))
+        # Files hold CPU tensors whatever the run's device (a GPU run's policy loads anywhere).
+        payload = with_checksum(on_cpu(policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta)))
         if not path.name == last.name:  # a stage's end or a snapshot: the policy file alone
             save_checked(payload, path)
             return
-        save_checked({"policy": payload, "optimizer": optim.state_dict(), "curriculum": curriculum.state_dict(),
+        save_checked({"policy": payload, "optimizer": on_cpu(optim.state_dict()), "curriculum": curriculum.state_dict(),
                       "counters": dict(counters), "rng": rng_state(), "config": dict(cfg),
                       "terrain_levels": levels_checkpoint(levels)}, path)
 
@@ -113,7 +126,7 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
                     t_update = time.perf_counter()
                     losses = ppo_update(batch, loss, gae, optim, algo, min_std, actor)
                     if env_cfg.get("terrain_levels") is not None:  # row i is robot i (make_collector)
-                        levels = batch.get(("next", "task", "levels"))[:, -1].numpy().copy()
+                        levels = batch.get(("next", "task", "levels"))[:, -1].cpu().numpy().copy()
                     # Statistics after the update: the batch's log-probs were taken under the old ones.
                     norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
                     if extra_norm is not None:  # the asymmetric critic's own inputs
@@ -169,3 +182,15 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
             progress.close()
     save(last, curriculum.current_stage.name if not curriculum.finished else "done")
     return counters
+
+
+def on_cpu(obj):
+    """``obj`` (nested dicts, lists, tensors) with every tensor on the CPU (the same tensor
+    where it already is)."""
+    if isinstance(obj, torch.Tensor):
+        return obj.cpu()
+    if isinstance(obj, dict):
+        return {k: on_cpu(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return type(obj)(on_cpu(v) for v in obj)
+    return obj

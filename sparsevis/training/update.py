@@ -34,7 +34,7 @@ def ppo_update(batch: TensorDict, loss, gae, optim, algo: Mapping, min_std: floa
                 gae(batch)
             spent["gae"] += clock() - t
         flat = batch.reshape(-1)
-        perm = torch.randperm(flat_size)
+        perm = torch.randperm(flat_size, device=batch.device)  # the CPU generator on the CPU, as before
         for k in range(algo["minibatches"]):
             t0 = clock()
             mb = flat[perm[k * mb_size:(k + 1) * mb_size]]
