@@ -183,3 +183,17 @@ def test_device_cuda_needs_the_warp_backend_and_an_existing_gpu(monkeypatch):
         resolve_device(tiny_cfg("device=cuda:1"))
     with pytest.raises(ValueError, match=r"device='cuda' with env.backend='mujoco': .*needs env.backend=warp"):
         resolve_device(tiny_cfg("device=cuda", "env.backend=mujoco"))
+
+
+def test_plus_gpu_warp_composes_legged_gyms_large_batch_ppo_and_passes_every_check():
+    need("mujoco_warp")
+    from sparsevis.training.checks import check_config, resolve_workers
+
+    cfg = to_container(compose("train", ["+gpu=warp", "device=cpu"]))  # (cuda is refused on a CPU torch)
+    algo = cfg["algo"]
+    assert (cfg["env"]["backend"], cfg["env"]["num_envs"], algo["rollout_steps"]) == ("warp", 4096, 24)
+    assert (algo["epochs"], algo["minibatches"], algo["critic_coeff"], algo["max_grad_norm"]) == (5, 4, 1.0, 1.0)
+    assert cfg["env"]["num_envs"] * algo["rollout_steps"] // algo["minibatches"] == 24_576  # frames per minibatch
+    check_config(cfg)
+    assert resolve_workers(cfg) == 1
+    assert to_container(compose("train", ["+gpu=warp"]))["device"] == "cuda"
