@@ -5,9 +5,11 @@ factory code (``build_composer_env``), and its compiled model (robot, terrain ge
 origin site) and its Task's index arrays and settings are what this env steps, with
 ``mujoco_warp`` on one device (``"cpu"`` for tests, ``"cuda:0"``):
 
+- the model and data on the device, their torch views, the sub-steps and the ray casts:
+  ``device.py`` (``DeviceWorlds``);
 - terrain: every world has its own rows of the pool's geom fields (``terrain.py``); a reset
   draws a new terrain for its worlds on the host (``episodes.py``, the Task's draws) and writes
-  it into those rows, never recompiling;
+  it into those rows (``episode_rows.py``), never recompiling;
 - physics: the targets of ``AnymalB.joint_targets`` into ``ctrl``, then dm_control's order
   of sub-steps (``step2``, ``step`` x (n_sub - 1), ``step1``) so that the derived quantities
   (kinematics, contacts) belong to the new state, as in the CPU env; on CUDA the sub-steps are
@@ -22,7 +24,6 @@ observation zeroed); MJWarp raises no MuJoCo warnings, so non-finite values stan
 
 from __future__ import annotations
 
-import contextlib
 import math
 import time
 from typing import Mapping
@@ -34,22 +35,12 @@ from torchrl.envs import EnvBase
 
 from sparsevis.envs.terrain import TERRAIN_KINDS
 from sparsevis.envs.warp import measure as M
+from sparsevis.envs.warp.device import BATCHED_GEOM_FIELDS, DeviceWorlds, import_warp
+from sparsevis.envs.warp.episode_rows import write_episodes
 from sparsevis.envs.warp.episodes import WorldEpisodes
-from sparsevis.envs.warp.terrain import max_top, pool_fields, surface_sections, surface_height
+from sparsevis.envs.warp.terrain import surface_height
 
-_TERRAIN_INDEX = {kind: k for k, kind in enumerate(TERRAIN_KINDS)}
-#: Model fields with a leading world dimension here: the terrain pool's geometry.
-BATCHED_GEOM_FIELDS = ("geom_pos", "geom_quat", "geom_size", "geom_aabb", "geom_rbound")
-
-
-def _import_warp():
-    try:
-        import mujoco_warp as mjw
-        import warp as wp
-    except ImportError as err:  # pragma: no cover - optional dependency
-        raise ImportError("the Warp backend needs the optional extra: pip install -e '.[warp]' "
-                          "(mujoco-warp 4.0.x and warp-lang)") from err
-    return wp, mjw
+__all__ = ["BATCHED_GEOM_FIELDS", "WarpLocomotionEnv", "make_warp_env"]
 
 
 class WarpLocomotionEnv(EnvBase):
@@ -75,8 +66,7 @@ class WarpLocomotionEnv(EnvBase):
         from sparsevis.envs.batched import LocomotionEnv, build_composer_env
         from sparsevis.envs.factory import sampler_from_config, upgrade_env_config, validate_env_config
 
-        wp, mjw = _import_warp()
-        self._wp, self._mjw = wp, mjw
+        import_warp()  # the optional extra's message before any work
         cfg = upgrade_env_config(env_cfg)
         if num_envs is not None:
             cfg["num_envs"] = int(num_envs)
@@ -104,31 +94,10 @@ class WarpLocomotionEnv(EnvBase):
         self._pool_ids = np.asarray(physics.bind(task._arena.box_geoms).element_id)
         self._max_boxes = len(self._pool_ids)
 
-        # -- the model on the device --------------------------------------------------------
-        self._wdev = "cpu" if device.type == "cpu" else f"cuda:{device.index or 0}"
-        with wp.ScopedDevice(self._wdev):
-            self.wp_model = mjw.put_model(self.mj_model, batch_sizes={k: n for k in BATCHED_GEOM_FIELDS})
-            self.wp_data = mjw.make_data(self.mj_model, nworld=n, nconmax=nconmax, njmax=njmax)
-            self._reset_mask = wp.zeros(n, dtype=bool)
-            self._ray_pnt = wp.zeros((n, self.n_rays), dtype=wp.vec3)
-            self._ray_vec = wp.zeros((n, self.n_rays), dtype=wp.vec3)
-            self._ray_dist = wp.zeros((n, self.n_rays), dtype=float)
-            self._ray_geomid = wp.zeros((n, self.n_rays), dtype=int)
-            self._ray_normal = wp.zeros((n, self.n_rays), dtype=wp.vec3)
-            self._ray_exclude = wp.full(self.n_rays, -1, dtype=int)
-        self._geomgroup = mjw._src.types.vec6(*(int(g) for g in task._fan._geomgroup))
-        t = wp.to_torch
-        m, d = self.wp_model, self.wp_data
-        self._v = {
-            "qpos": t(d.qpos), "qvel": t(d.qvel), "ctrl": t(d.ctrl), "xpos": t(d.xpos), "xmat": t(d.xmat),
-            "site_xpos": t(d.site_xpos), "actuator_force": t(d.actuator_force),
-            "geom_xpos": t(d.geom_xpos), "geom_xmat": t(d.geom_xmat),
-            "con_geom": t(d.contact.geom), "con_worldid": t(d.contact.worldid), "con_type": t(d.contact.type),
-            "nacon": t(d.nacon), "reset_mask": t(self._reset_mask),
-            "ray_pnt": t(self._ray_pnt), "ray_vec": t(self._ray_vec), "ray_dist": t(self._ray_dist),
-            "ray_geomid": t(self._ray_geomid),
-            **{k: t(getattr(m, k)) for k in BATCHED_GEOM_FIELDS},
-        }
+        # -- the model on the device (device.py) ----------------------------------------------
+        self._dev = DeviceWorlds(self.mj_model, n, device, self.n_rays, task._fan._geomgroup, self._n_sub,
+                                 nconmax, njmax, cuda_graph)
+        self.wp_model, self.wp_data, self._v = self._dev.model, self._dev.data, self._dev.views
         self._con_index = torch.arange(self._v["con_geom"].shape[0], device=device)
 
         # -- the Task's layout and settings as tensors ----------------------------------------
@@ -196,8 +165,6 @@ class WarpLocomotionEnv(EnvBase):
         self.privileged = False  # what LocomotionEnv._make_specs reads of it
         # The specs are LocomotionEnv's, built by its own code.
         LocomotionEnv._make_specs(self, n)
-        self._graph, self._graph_warm = None, False
-        self._use_graph = bool(cuda_graph) and device.type == "cuda"
         #: ``{}`` to accumulate seconds per part of ``_step`` (bench); None records nothing.
         self.step_times: dict[str, float] | None = None
 
@@ -218,122 +185,22 @@ class WarpLocomotionEnv(EnvBase):
         """Write every world's full state (``(W, nq)``, ``(W, nv)``, e.g. a CPU env's ``MjData``)
         and recompute what depends on it (``step1``: kinematics, contacts), as after a control
         step; ``qacc_warmstart`` (W, nv) seeds the solver as MuJoCo's own would be."""
-        dev, v = self.device, self._v
-        with self._stream():
-            v["qpos"].copy_(torch.as_tensor(np.asarray(qpos), dtype=torch.float32, device=dev))
-            v["qvel"].copy_(torch.as_tensor(np.asarray(qvel), dtype=torch.float32, device=dev))
-            if qacc_warmstart is not None:
-                self._wp.to_torch(self.wp_data.qacc_warmstart).copy_(
-                    torch.as_tensor(np.asarray(qacc_warmstart), dtype=torch.float32, device=dev))
-            with self._wp.ScopedDevice(self._wdev):
-                self._mjw.step1(self.wp_model, self.wp_data)
+        self._dev.set_state(qpos, qvel, qacc_warmstart)
 
     def set_task_sampler(self, sampler) -> None:
         for w in self._worlds:
             w.sampler = sampler
 
-    # -- device plumbing -------------------------------------------------------------------
-    @contextlib.contextmanager
+    # -- device plumbing (device.py) ----------------------------------------------------------
     def _stream(self):
-        """Warp's launches and this env's torch ops on Warp's stream (CUDA), ordered after the
-        caller's stream (its actions) and before it again (our outputs)."""
-        if self.device.type != "cuda":
-            yield
-            return
-        caller = torch.cuda.current_stream(self.device)
-        ours = self._wp.stream_to_torch(self._wp.get_stream(self._wdev))
-        ours.wait_stream(caller)
-        with torch.cuda.stream(ours):
-            yield
-        caller.wait_stream(ours)
-
-    def _substeps(self) -> None:
-        mjw, m, d = self._mjw, self.wp_model, self.wp_data
-        mjw.step2(m, d)
-        for _ in range(self._n_sub - 1):
-            mjw.step(m, d)
-        mjw.step1(m, d)
+        return self._dev.stream()
 
     def _physics(self) -> None:
-        wp = self._wp
-        with wp.ScopedDevice(self._wdev):
-            if not self._use_graph:
-                self._substeps()
-                return
-            if self._graph is None:
-                if not self._graph_warm:  # kernels load (compile) outside a capture
-                    self._graph_warm = True
-                    self._substeps()
-                    return
-                with wp.ScopedCapture() as capture:
-                    self._substeps()
-                self._graph = capture.graph
-            wp.capture_launch(self._graph)
+        self._dev.physics()
 
     # -- terrain and episodes -----------------------------------------------------------------
     def _write_episodes(self, idx: np.ndarray) -> None:
-        """New episodes for worlds ``idx``: draws on the host, then one copy per field."""
-        v, st, out = self._v, self._st, self._out
-        k = len(idx)
-        B = self._max_boxes
-        pos, quat, size = np.empty((k, B, 3)), np.empty((k, B, 4)), np.empty((k, B, 3))
-        rbound, aabb, xmat = np.empty((k, B)), np.empty((k, B, 2, 3)), np.empty((k, B, 3, 3))
-        corners, yc, hy, valid = np.empty((k, B, 4, 2)), np.empty((k, B)), np.empty((k, B)), np.empty((k, B), bool)
-        qpos = np.empty((k, 7 + len(self._joint_qpos)))
-        v_ref, yaw_ref, yaw_lead, goal_x, top = (np.empty((k, 2)), np.empty(k), np.empty(k), np.empty(k),
-                                                 np.empty(k))
-        terrain, level, levels, obstacle = (np.empty(k, np.int64), np.empty(k, np.int64),
-                                            np.empty((k, len(TERRAIN_KINDS)), np.int64), np.empty(k))
-        from sparsevis.envs.task import OBSTACLE_HEIGHT_PARAM
-        for j, i in enumerate(idx):
-            ep = self._worlds[i].new_episode()
-            f = pool_fields(ep.terrain, B)
-            pos[j], quat[j], size[j], rbound[j], aabb[j], xmat[j] = (f["pos"], f["quat"], f["size"], f["rbound"],
-                                                                     f["aabb"], f["xmat"])
-            sec = surface_sections(ep.terrain, B)
-            corners[j], yc[j], hy[j], valid[j] = sec["corners"], sec["yc"], sec["hy"], sec["valid"]
-            yaw = ep.yaw
-            qpos[j, :7] = (0.0, 0.0, self._spawn_height, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
-            qpos[j, 7:] = ep.joints
-            d = ep.draw
-            v_ref[j] = (d.vx, d.vy)
-            yaw_lead[j] = d.yaw_lead or 0.0
-            yaw_ref[j] = yaw + d.yaw_ref if d.yaw_lead is None else math.nan
-            goal_x[j], top[j] = ep.goal_x, max_top(ep.terrain)
-            terrain[j], level[j] = _TERRAIN_INDEX[d.terrain], ep.level
-            levels[j] = self._worlds[i].levels_vector(len(TERRAIN_KINDS))
-            name = OBSTACLE_HEIGHT_PARAM.get(ep.terrain.kind)
-            obstacle[j] = float(ep.terrain.params.get(name, math.nan)) if name else math.nan
-        dev = self.device
-        it = torch.as_tensor(idx, dtype=torch.long, device=dev)
-        f32 = lambda a: torch.as_tensor(a, dtype=torch.float32, device=dev)  # noqa: E731
-        pool = self._pool_t
-        # model rows (world, pool geom): MJWarp's batched geom fields
-        for name, value in (("geom_pos", pos), ("geom_quat", quat), ("geom_size", size),
-                            ("geom_rbound", rbound), ("geom_aabb", aabb)):
-            v[name][it[:, None], pool[None, :]] = f32(value)
-        # static geoms' poses are MJWarp's make_data-time values: written here
-        v["geom_xpos"][it[:, None], pool[None, :]] = f32(pos)
-        v["geom_xmat"][it[:, None], pool[None, :]] = f32(xmat)
-        q_free = torch.arange(self._q0, self._q0 + 7, device=dev)
-        v["qpos"][it[:, None], q_free[None]] = f32(qpos[:, :7])
-        v["qpos"][it[:, None], self._joint_qpos[None]] = f32(qpos[:, 7:])
-        v["ctrl"][it[:, None], self._act_ids[None]] = self._nominal
-        for key, value in (("v_ref", v_ref), ("yaw_ref", yaw_ref), ("yaw_lead", yaw_lead), ("goal_x", goal_x),
-                           ("max_top", top), ("corners", corners), ("yc", yc), ("hy", hy)):
-            st[key][it] = f32(value)
-        st["valid"][it] = torch.as_tensor(valid, device=dev)
-        for key in ("air_time", "last_foot_contact", "reached", "fallen", "steps"):
-            st[key][it] = 0
-        out["terrain"][it, 0] = torch.as_tensor(terrain, device=dev)
-        out["level"][it, 0] = torch.as_tensor(level, device=dev)
-        out["levels"][it] = torch.as_tensor(levels, device=dev)
-        out["obstacle_height"][it, 0] = f32(obstacle)
-        out["goal_x"][it, 0] = st["goal_x"][it]
-        out["command"][it, :2] = st["v_ref"][it]
-        out["terms"][it] = 0.0
-        out["success"][it] = False
-        out["diverged"][it] = False
+        write_episodes(self, idx)
 
     # -- measurement ---------------------------------------------------------------------------
     def _raw_state(self) -> dict:
@@ -370,13 +237,8 @@ class WarpLocomotionEnv(EnvBase):
         return s
 
     def _cast_rays(self, pos_site: torch.Tensor, rot: torch.Tensor) -> torch.Tensor:
-        v = self._v
-        v["ray_pnt"].copy_(pos_site[:, None, :].expand(-1, self.n_rays, -1))
-        v["ray_vec"].copy_(M.ray_directions(self._dirs_body, rot))
-        with self._wp.ScopedDevice(self._wdev):
-            self._mjw.rays(self.wp_model, self.wp_data, self._ray_pnt, self._ray_vec, self._geomgroup, True,
-                           self._ray_exclude, self._ray_dist, self._ray_geomid, self._ray_normal)
-        return M.ray_readings(v["ray_dist"], v["ray_geomid"], self._max_distance)
+        dist, geomid = self._dev.cast_rays(pos_site, M.ray_directions(self._dirs_body, rot))
+        return M.ray_readings(dist, geomid, self._max_distance)
 
     # -- TorchRL API ----------------------------------------------------------------------------
     def _output(self) -> TensorDict:
@@ -404,13 +266,9 @@ class WarpLocomotionEnv(EnvBase):
                 for j, i in enumerate(idx):
                     w = self._worlds[i]
                     w.fell, w.last_x, w.last_y = bool(ended[j, 0]), float(ended[j, 1]), float(ended[j, 2])
-                self._v["reset_mask"].copy_(mask)
-                with self._wp.ScopedDevice(self._wdev):
-                    self._mjw.reset_data(self.wp_model, self.wp_data, self._reset_mask)
+                self._dev.reset_data(mask)
                 self._write_episodes(idx)
-                with self._wp.ScopedDevice(self._wdev):
-                    # kinematics and contacts of the new states (a repeat for the other worlds)
-                    self._mjw.step1(self.wp_model, self.wp_data)
+                self._dev.step1()  # kinematics and contacts of the new states (a repeat for the other worlds)
                 self._observe(mask, reset=True)
             td = self._output()
             for key in ("done", "terminated", "truncated"):
