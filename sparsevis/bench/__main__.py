@@ -18,6 +18,9 @@ def main(argv=None) -> None:
     sub = parser.add_subparsers(dest="what", required=True)
     train = sub.add_parser("train", help="the training loop at the defaults, part by part")
     train.add_argument("--iterations", type=int, default=3, help="PPO iterations timed")
+    train.add_argument("--backend", choices=("mujoco", "warp"), default="mujoco",
+                       help="warp: a short training on the Warp backend beside the CPU one, in the same run")
+    train.add_argument("--device", default="cpu", help="with --backend warp: the Warp env's and learner's device")
     train.add_argument("overrides", nargs="*", help="config overrides, e.g. env.physics_dt=0.005")
     env = sub.add_parser("env", help="the env alone against raw physics")
     env.add_argument("--seconds", type=float, default=3.0, help="duration of each measurement")
@@ -38,7 +41,14 @@ def main(argv=None) -> None:
     cmp.add_argument("--common", default="", help="overrides for every run, e.g. 'env.num_envs=50'")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    if args.what == "train":
+    if args.what == "train" and args.backend == "warp":
+        from sparsevis.bench.warp_train import bench_train_warp
+
+        print(bench_train_warp(args.iterations, args.overrides, device=args.device))
+    elif args.what == "train":
+        if args.device != "cpu":
+            parser.error(f"--device {args.device}: the CPU backend's bench trains on the CPU; "
+                         "use --backend warp for another device")
         from sparsevis.bench.train import bench_train
 
         print(bench_train(args.iterations, args.overrides))

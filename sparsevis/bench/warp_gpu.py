@@ -7,7 +7,11 @@
 2. throughput: control steps/s of ``WarpLocomotionEnv`` at each robot count (1,024 / 4,096 /
    8,192 by default) with the physics sub-steps captured in a CUDA graph, the largest count
    again without the graph, and the CPU backend (one core) for scale;
-3. writes ``figures.json`` and ``figures.md`` into ``--out`` (and prints the table).
+3. a short training (``bench.warp_train.timed_training``): ``+gpu=warp`` (4,096 robots x 24
+   steps, ``algo=ppo_gpu``, the learner on the same GPU), its frames/s over ``--train-iterations``
+   iterations after an untimed first one, and the CPU backend's on every core at 64 robots for
+   scale (a failure here is recorded, the env figures are kept);
+4. writes ``figures.json`` and ``figures.md`` into ``--out`` (and prints the table).
 """
 
 from __future__ import annotations
@@ -74,6 +78,8 @@ def main(argv=None) -> None:
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--terrain", default="flat")
     parser.add_argument("--out", type=Path, default=Path("runs/warp_gpu"))
+    parser.add_argument("--train-iterations", type=int, default=3, help="timed PPO iterations (0: no training)")
+    parser.add_argument("--train-num-envs", type=int, default=4096)
     args = parser.parse_args(argv)
     os.environ.setdefault("MUJOCO_GL", "egl")
     from sparsevis.bench.warp_env import _rate
@@ -113,6 +119,9 @@ def main(argv=None) -> None:
     rate, _ = _rate(env, 64, min(args.seconds, 5.0), "cpu")
     figures["rows"].append({"backend": "mujoco (CPU, one core)", "num_envs": 64, "control_steps_per_s": rate})
     env.close()
+    figures["training"] = []
+    if args.train_iterations > 0:
+        figures["training"] = short_trainings(args.device, args.train_num_envs, args.train_iterations)
     (args.out / "figures.json").write_text(json.dumps(figures, indent=2))
     lines = [f"Warp backend on {figures['device']} ({args.terrain}, random actions, auto-reset; "
              f"torch {torch.__version__}, warp {wp.__version__}, mujoco_warp {mujoco_warp.__version__})", "",
@@ -120,9 +129,44 @@ def main(argv=None) -> None:
     for r in figures["rows"]:
         lines.append(f"| {r['backend']} | {r['num_envs']:,} | {r.get('cuda_graph', '')} | "
                      f"{r['control_steps_per_s']:,.0f} | {r.get('physics_steps_per_s', 0) or 0:,.0f} |")
+    if figures["training"]:
+        lines += ["", "| short training | robots x steps | frames/s | collection s | update s |", "|---|---:|---:|---:|---:|"]
+        for r in figures["training"]:
+            if "error" in r:
+                lines.append(f"| {r['backend']} | {r['num_envs']:,} x {r['rollout_steps']} | failed: {r['error']} | | |")
+            else:
+                lines.append(f"| {r['backend']} | {r['num_envs']:,} x {r['rollout_steps']} | {r['frames_per_s']:,.0f} | "
+                             f"{r['collect_s']:.2f} | {r['update_s']:.2f} |")
     lines += ["", f"check against the CPU env on {args.device}: {json.dumps(figures['check'])}"]
     (args.out / "figures.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+
+
+def short_trainings(device: str, num_envs: int, iterations: int) -> list[dict]:
+    """Frames/s of ``iterations`` PPO iterations of ``+gpu=warp`` on ``device`` (``num_envs``
+    robots), then of the CPU backend (every core, 64 robots, the same PPO) for scale."""
+    from sparsevis.bench.warp_train import timed_training
+    from sparsevis.config import compose, to_container
+    from sparsevis.training.checks import check_config
+
+    runs = [(f"warp ({device}, learner there too)",
+             ["+gpu=warp", f"device={device}", f"env.num_envs={num_envs}"]),
+            ("mujoco (CPU, every core)", ["algo=ppo_gpu", "env.num_envs=64", "collector.workers=auto"])]
+    rows = []
+    for label, overrides in runs:
+        cfg = to_container(compose("train", ["run_dir=/tmp/sparsevis-bench", "progress=false", *overrides]))
+        row = {"backend": label, "num_envs": cfg["env"]["num_envs"], "rollout_steps": cfg["algo"]["rollout_steps"],
+               "overrides": overrides}
+        try:
+            check_config(cfg)
+            row.update(timed_training(cfg, iterations))
+            if torch.device(device).type == "cuda" and label.startswith("warp"):
+                row["torch_max_mem_gb"] = torch.cuda.max_memory_allocated(device) / 1e9
+        except Exception as err:  # noqa: BLE001 - recorded: the env figures above are kept
+            row["error"] = f"{type(err).__name__}: {err}"
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    return rows
 
 
 if __name__ == "__main__":
