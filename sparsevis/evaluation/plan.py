@@ -179,6 +179,9 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
     except (ValueError, KeyError, TypeError, RuntimeError) as err:
         raise EvaluationError(f"incompatible checkpoint {ckpt!r}: {err}") from err
     env_cfg = upgrade_env_config(policy.env_cfg)  # a policy saved before a key was added
+    # Evaluated on the CPU env whatever backend it trained on (the same Task): the records read
+    # each robot's MuJoCo state (plan_evaluation refuses env.backend=warp).
+    env_cfg["backend"] = "mujoco"
     env_update = command_line_values(cfg, overrides, "env")
     if env_update:
         env_cfg = _merge_values(env_cfg, env_update)
@@ -292,6 +295,11 @@ def plan_evaluation(cfg: Mapping, choices: Mapping[str, Any], overrides: Sequenc
     study = resolve_study(cfg_plain, choices)
     policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
     env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
+    if env_base.get("backend", "mujoco") != "mujoco":
+        raise EvaluationError(f"env.backend={env_base['backend']!r}: evaluation runs on the CPU env only (its "
+                              "records read each robot's MuJoCo state: fall causes, fore-foot positions, "
+                              "video); allowed: mujoco. A policy trained with env.backend=warp is evaluated "
+                              "there by default (the same task)")
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
     check_out(out, bool(cfg_plain.get("overwrite", False)))
     batch_envs = int(cfg_plain.get("batch_envs", 60))

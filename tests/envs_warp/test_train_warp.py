@@ -197,3 +197,33 @@ def test_plus_gpu_warp_composes_legged_gyms_large_batch_ppo_and_passes_every_che
     check_config(cfg)
     assert resolve_workers(cfg) == 1
     assert to_container(compose("train", ["+gpu=warp"]))["device"] == "cuda"
+
+
+@pytest.mark.slow
+def test_a_policy_trained_on_warp_is_evaluated_on_the_cpu_env_and_env_backend_warp_is_refused(warp_run, tmp_path):
+    from sparsevis.evaluation.plan import compose_evaluate
+    from sparsevis.evaluation.runner import evaluate
+    from sparsevis.evaluation.scenarios import EvaluationError
+
+    run_dir = warp_run[0]
+    args = [f"checkpoint={run_dir}", "scenario=flat_vx05", "repetitions=2", "episode_length_s=0.2",
+            "plots=false", "save_trajectories=false"]
+    overrides = [*args, "env.backend=warp"]
+    cfg, choices = compose_evaluate(overrides)
+    with pytest.raises(EvaluationError, match=r"env.backend='warp': evaluation runs on the CPU env only.*allowed: mujoco"):
+        evaluate(cfg, choices, overrides=overrides, out=str(tmp_path / "refused"), log=lambda _: None)
+    assert not (tmp_path / "refused").exists()
+    import sparsevis.envs
+
+    built, real = [], sparsevis.envs.make_env
+
+    def recording(cfg, **kwargs):
+        built.append(type(env := real(cfg, **kwargs)).__name__)
+        return env
+
+    cfg, choices = compose_evaluate(args)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(sparsevis.envs, "make_env", recording)
+        result = evaluate(cfg, choices, overrides=args, out=str(tmp_path / "out"), log=lambda _: None)
+    assert built == ["LocomotionEnv"]  # the run's config says warp; its policy walks on the CPU env
+    assert list(result["summaries"]) == ["flat_vx05"] and result["summaries"]["flat_vx05"]["episodes"] == 2
