@@ -23,7 +23,7 @@ normaliser, optimiser, curriculum, counters, RNG states, every robot's terrain l
 Checkpoints are written atomically and carry a checksum (``sparsevis/checkpoint.py``).
 ``resume=<run_dir>`` continues from ``last.pt`` with the run's own ``config.yaml`` (the
 command line may change only ``RESUME_SETTINGS``: budget, checkpointing, progress,
-collector, logger; any other key it changes is refused by name): the networks, optimiser,
+device, collector, logger; any other key it changes is refused by name): the networks, optimiser,
 curriculum, counters and the learner's RNG states continue exactly; the environments start
 new episodes (their mid-episode state is not saved) at the terrain levels of the last batch
 (robot i at robot i's), their workers seeded from ``seed`` and the iteration
@@ -111,13 +111,14 @@ usage: python -m sparsevis.train [key=value ...]      (every key of conf/train.y
 
   run_dir=DIR         where the run is written (default runs/<date>); refused if it holds a run
   resume=DIR          continue the run in DIR (its own config; may change only the budget,
-                      checkpointing, progress, collector and logger)
+                      checkpointing, progress, device, collector and logger)
   overwrite=true      replace the run in run_dir (its log, checkpoints and configs)
   total_frames=N      stop after N frames in all (default: when the curriculum finishes)
   max_hours=H         stop after H hours of wall-clock time
   checkpoint_every=K  iterations between periodic checkpoints (checkpoints/last.pt)
   snapshot_every=K    iterations between kept policy snapshots (checkpoints/frames_<N>.pt)
   seed=S  stage=NAME  init_from=POLICY  policy=blind  env.num_envs=N  collector.workers=N|auto
+  env.backend=warp  device=cpu|cuda  +gpu=warp   (MuJoCo Warp worlds on one device; docs/warp.md)
 
 Ctrl-C / SIGTERM: the current iteration finishes, checkpoints/last.pt is written, exit 130 / 143.
 The full configuration follows.
