@@ -2,7 +2,8 @@
 
 Modules (this package imports none of them; import the one you need):
 
-* ``checks`` -- ``check_config``, ``resolve_workers``: a bad config fails before any simulation.
+* ``checks`` -- ``check_config``, ``resolve_workers``, ``resolve_device``: a bad config fails
+  before any simulation (``device=cuda`` on a CPU torch, ``collector.workers=2`` on Warp, ...).
 * ``factories`` -- a collector worker's env, the collector, the learner (actor-critic, loss,
   GAE, optimiser).
 * ``update`` -- ``ppo_update``: GAE and the clipped-PPO epochs of one batch.
