@@ -61,5 +61,6 @@ class TrainConfig:
     checkpoint_every: int = ruled(ge=1, integer=True)
     snapshot_every: Optional[int] = ruled(ge=1, integer=True)
     progress: bool = MISSING
+    device: str = "cpu"  # added after runs were saved: cpu | cuda | cuda:N (training.checks.resolve_device)
     collector: CollectorConfig = MISSING
     logger: LoggerConfig = MISSING
