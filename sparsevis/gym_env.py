@@ -41,7 +41,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded
 from torchrl.envs import Transform, TransformedEnv
 
-from sparsevis import GYM_ENV_ID as ENV_ID  # registered by ``import sparsevis``
+from sparsevis import GYM_ENV_ID as ENV_ID  # noqa: F401 - registered by ``import sparsevis``; the public id
 
 OBS_KEYS = ("proprio", "rays")
 INFO_KEYS = ("base_pos", "command", "success")

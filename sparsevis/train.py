@@ -93,7 +93,7 @@ def main() -> None:
                 counters = _train(cfg_r, run_dir, curriculum, resuming, stop_request)
             except KeyboardInterrupt:  # a second signal: the iteration in flight is abandoned
                 kept = run_dir / "checkpoints" / "last.pt"
-                print(f"stopped, the iteration in flight abandoned; "
+                print("stopped, the iteration in flight abandoned; "
                       + (f"continue from the last checkpoint with: python -m sparsevis.train resume={run_dir}"
                          if kept.exists() else f"no checkpoint yet: python -m sparsevis.train resume={run_dir} "
                          "starts the run over"), file=sys.stderr)

@@ -17,7 +17,6 @@ from __future__ import annotations
 import time
 from typing import Sequence
 
-import numpy as np
 import torch
 
 from sparsevis.bench.collection import PARTS, record_visited, time_collection, worker_collector

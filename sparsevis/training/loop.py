@@ -182,15 +182,3 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
             progress.close()
     save(last, curriculum.current_stage.name if not curriculum.finished else "done")
     return counters
-
-
-def on_cpu(obj):
-    """``obj`` (nested dicts, lists, tensors) with every tensor on the CPU (the same tensor
-    where it already is)."""
-    if isinstance(obj, torch.Tensor):
-        return obj.cpu()
-    if isinstance(obj, dict):
-        return {k: on_cpu(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return type(obj)(on_cpu(v) for v in obj)
-    return obj

@@ -14,7 +14,7 @@ def test_the_default_backend_is_c_mujoco_and_an_unknown_one_is_refused_naming_it
     assert default_env_config()["backend"] == "mujoco"
     cfg = default_env_config()
     cfg["backend"] = "physx"
-    with pytest.raises(ValueError, match=r"env.backend='physx'; allowed: \['mujoco', 'warp'\]"):
+    with pytest.raises(ValueError, match=r"env.backend='physx' must be one of \['mujoco', 'warp'\]"):
         validate_env_config(cfg)
 
 

@@ -21,7 +21,7 @@ import pytest
 import torch
 
 from _train_util import FRAMES_PER_ITER, TINY, load_ckpt, read_log, tiny_cfg
-from sparsevis.checkpoint import IntegrityError, atomic_save, load_checked
+from sparsevis.checkpoint import IntegrityError, load_checked
 from sparsevis.policy import load_policy
 from sparsevis.training.loop import train
 

@@ -89,7 +89,7 @@ def test_networks_follow_table2_and_share_one_normaliser():
     actor, critic, norm = build_actor_critic(_policy_cfg("perceptual"), DIMS, 12)
     for net, out in ((actor, 12), (critic, 1)):
         lin = _linears(net)
-        assert [(l.in_features, l.out_features) for l in lin] == [(48, 128), (128, 256), (256, 128), (128, out)]
+        assert [(layer.in_features, layer.out_features) for layer in lin] == [(48, 128), (128, 256), (256, 128), (128, out)]
         assert sum(isinstance(m, nn.LeakyReLU) for m in net.modules()) == 3
         assert [m for m in net.modules() if isinstance(m, RunningObsNorm)] == [norm]
     td = _obs_td(2)

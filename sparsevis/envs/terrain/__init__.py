@@ -26,7 +26,7 @@ span ``y`` in [-half_width, +half_width], wide enough that lateral drift does no
 walk off the side.
 """
 
-from .arena import TerrainArena, _quat_to_mat, _refit_body_bvh
+from .arena import TerrainArena, _quat_to_mat, _refit_body_bvh  # noqa: F401 - the two private ones for tests
 from .generators import (GROUND_CLEARANCE, generate_terrain, generate_terrain_from_config,
                          max_boxes_needed, validate_terrain_config)
 from .schema import DEFAULT_CONFIG

@@ -294,7 +294,6 @@ class WarpLocomotionEnv(EnvBase):
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         clock = time.perf_counter
         t_start = clock()
-        n = self.batch_size[0]
         st, out = self._st, self._out
         with self._stream():
             a = tensordict.get("action").to(self.device, torch.float32)
