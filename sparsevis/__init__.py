@@ -31,8 +31,11 @@ def _register_gymnasium() -> None:
     import gymnasium
 
     if GYM_ENV_ID not in gymnasium.registry:  # string entry points: nothing heavy is imported here
-        gymnasium.register(GYM_ENV_ID, entry_point="sparsevis.gym_env:AnymalBEnv",
-                           vector_entry_point="sparsevis.gym_env:AnymalBVectorEnv")
+        gymnasium.register(
+            GYM_ENV_ID,
+            entry_point="sparsevis.gym_env:AnymalBEnv",
+            vector_entry_point="sparsevis.gym_env:AnymalBVectorEnv",
+        )
 
 
 _register_gymnasium()

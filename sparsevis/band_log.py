@@ -25,12 +25,12 @@ def band_label(low: float, high: float) -> str:
     return f"{round(low * 100)}_{round(high * 100)}cm"
 
 
-BAND_COLUMNS = tuple(f"success_rate_{kind}_{band_label(lo, hi)}"
-                     for kind in BAND_TERRAINS for lo, hi in HEIGHT_BANDS)
+BAND_COLUMNS = tuple(f"success_rate_{kind}_{band_label(lo, hi)}" for kind in BAND_TERRAINS for lo, hi in HEIGHT_BANDS)
 
 
-def success_by_band(terrain: torch.Tensor, height: torch.Tensor, success: torch.Tensor,
-                    done: torch.Tensor) -> dict[str, float]:
+def success_by_band(
+    terrain: torch.Tensor, height: torch.Tensor, success: torch.Tensor, done: torch.Tensor
+) -> dict[str, float]:
     """Success rate of the ended episodes (``done``) per ``BAND_COLUMNS`` column; NaN where
     none ended.  All arguments have one entry per step (same shape): ``terrain`` indices
     into ``TERRAIN_KINDS``, ``height`` (m), ``success`` and ``done`` flags, read on the
@@ -42,6 +42,7 @@ def success_by_band(terrain: torch.Tensor, height: torch.Tensor, success: torch.
         for b, (lo, hi) in enumerate(HEIGHT_BANDS):
             top = height <= hi + 1e-6 if b == last else height < hi
             sel = ended & (height >= lo) & top
-            out[f"success_rate_{kind}_{band_label(lo, hi)}"] = (float(success[sel].float().mean())
-                                                                if sel.any() else math.nan)
+            out[f"success_rate_{kind}_{band_label(lo, hi)}"] = (
+                float(success[sel].float().mean()) if sel.any() else math.nan
+            )
     return out

@@ -31,8 +31,17 @@ try:
 except ImportError:  # numpy < 2
     from numpy.core import multiarray as np_multiarray
 
-__all__ = ["CHECKSUM_KEY", "SAFE_GLOBALS", "IntegrityError", "atomic_save", "load_checked",
-           "payload_checksum", "remove_stale_temporaries", "save_checked", "with_checksum"]
+__all__ = [
+    "CHECKSUM_KEY",
+    "SAFE_GLOBALS",
+    "IntegrityError",
+    "atomic_save",
+    "load_checked",
+    "payload_checksum",
+    "remove_stale_temporaries",
+    "save_checked",
+    "with_checksum",
+]
 
 CHECKSUM_KEY = "checksum"
 #: Types a file may hold beyond tensors and plain containers (torch's weights-only default):
@@ -109,14 +118,18 @@ def _verify(payload: Any, path: str) -> None:
         return
     stored = payload.get(CHECKSUM_KEY)
     if stored is None:
-        warnings.warn(f"{path!r} carries no checksum (written before checksums existed); its contents "
-                      "cannot be verified", stacklevel=3)
+        warnings.warn(
+            f"{path!r} carries no checksum (written before checksums existed); its contents cannot be verified",
+            stacklevel=3,
+        )
     else:
         actual = payload_checksum(payload)
         if not isinstance(stored, Mapping) or stored.get("value") != actual:
-            raise IntegrityError(f"{path!r} is corrupted: its contents do not match the checksum it was "
-                                 f"saved with (stored {stored.get('value') if isinstance(stored, Mapping) else stored!r}, "
-                                 f"computed {actual}); use another copy")
+            raise IntegrityError(
+                f"{path!r} is corrupted: its contents do not match the checksum it was "
+                f"saved with (stored {stored.get('value') if isinstance(stored, Mapping) else stored!r}, "
+                f"computed {actual}); use another copy"
+            )
     for value in payload.values():  # a checkpoint embeds a policy file that carries its own
         if isinstance(value, Mapping) and CHECKSUM_KEY in value:
             _verify(value, path)
@@ -134,8 +147,10 @@ def load_checked(path: str | os.PathLike) -> Any:
         with torch.serialization.safe_globals(SAFE_GLOBALS):
             payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as err:  # noqa: BLE001 - unreadable or unsafe: the same refusal
-        raise IntegrityError(f"{path!r} is not a readable weights-only torch file (refused: loading it "
-                             f"could run code, or it is damaged): {str(err).splitlines()[0][:300]}") from err
+        raise IntegrityError(
+            f"{path!r} is not a readable weights-only torch file (refused: loading it "
+            f"could run code, or it is damaged): {str(err).splitlines()[0][:300]}"
+        ) from err
     _verify(payload, path)
     return payload
 

@@ -100,8 +100,12 @@ def check_finite(cfg: Any, where: str = "", allowed: Iterable[str] = NON_FINITE_
         elif isinstance(node, (list, tuple)):
             for i, v in enumerate(node):
                 walk(v, f"{path}[{i}]", key)
-        elif (isinstance(node, numbers.Real) and not isinstance(node, numbers.Integral)
-              and not math.isfinite(node) and key not in allowed):
+        elif (
+            isinstance(node, numbers.Real)
+            and not isinstance(node, numbers.Integral)
+            and not math.isfinite(node)
+            and key not in allowed
+        ):
             raise ValueError(f"{path}={node!r} must be a finite number (no config key takes inf or nan)")
 
     walk(cfg, where, where)

@@ -36,8 +36,14 @@ def demo_overrides(argv: list[str], now: float | None = None) -> list[str]:
     """The evaluate overrides of a demo run: the demo's defaults, each replaced by an
     ``argv`` override of the same key."""
     stamp = time.strftime("%Y-%m-%d_%H-%M-%S", time.localtime(now))
-    defaults = {"checkpoint": DEMO_POLICY, "study": DEMO_STUDY, "repetitions": str(DEMO_REPETITIONS),
-                "video": "true", "video_opts.scenarios": DEMO_VIDEOS, "out": f"runs/demo/{stamp}"}
+    defaults = {
+        "checkpoint": DEMO_POLICY,
+        "study": DEMO_STUDY,
+        "repetitions": str(DEMO_REPETITIONS),
+        "video": "true",
+        "video_opts.scenarios": DEMO_VIDEOS,
+        "out": f"runs/demo/{stamp}",
+    }
     given = {arg.split("=", 1)[0].lstrip("+~") for arg in argv if "=" in arg}
     if "scenario" in given:  # one scenario instead of the demo's study, filmed
         given |= {"study", "video_opts.scenarios"}

@@ -41,7 +41,7 @@ def ray_init_config(ray_cfg: Mapping, workers: int) -> dict:
         config["num_cpus"] = max(workers * ray_cfg.get("num_cpus_per_worker", 1), 1)
         mb = ray_cfg.get("object_store_memory_mb")
         if mb:
-            config["object_store_memory"] = int(mb) * 1024 ** 2
+            config["object_store_memory"] = int(mb) * 1024**2
     return config
 
 
@@ -69,7 +69,11 @@ def ray_collector(collector_cfg: Mapping, env_fns: Sequence[Callable], policy, f
 
     ray_cfg = dict(collector_cfg.get("ray") or {})
     collector = Collector(
-        list(env_fns), policy, backend="ray", sync=True, frames_per_batch=frames_per_batch,
+        list(env_fns),
+        policy,
+        backend="ray",
+        sync=True,
+        frames_per_batch=frames_per_batch,
         # torchrl 0.14.1's RayCollector yields nothing for total_frames=-1 ("endless" elsewhere)
         total_frames=sys.maxsize,
         backend_options={

@@ -41,9 +41,23 @@ METADATA_KEY = "sparsevis"  # ONNX metadata_props key; TorchScript extra file ME
 def _proprio_fields() -> tuple[str, ...]:
     from sparsevis.envs.robot import JOINT_NAMES
 
-    return ("base_height", "gravity_x", "gravity_y", "gravity_z", "yaw_error", "vel_error_x", "vel_error_y",
-            *(f"q_{j}" for j in JOINT_NAMES), "base_lin_vel_x", "base_lin_vel_y", "base_lin_vel_z",
-            "base_ang_vel_x", "base_ang_vel_y", "base_ang_vel_z", *(f"qdot_{j}" for j in JOINT_NAMES))
+    return (
+        "base_height",
+        "gravity_x",
+        "gravity_y",
+        "gravity_z",
+        "yaw_error",
+        "vel_error_x",
+        "vel_error_y",
+        *(f"q_{j}" for j in JOINT_NAMES),
+        "base_lin_vel_x",
+        "base_lin_vel_y",
+        "base_lin_vel_z",
+        "base_ang_vel_x",
+        "base_ang_vel_y",
+        "base_ang_vel_z",
+        *(f"qdot_{j}" for j in JOINT_NAMES),
+    )
 
 
 #: Names of the 37 proprioceptive inputs, in the env's order (the table of ``envs/task.py``):
@@ -65,8 +79,9 @@ class DeployedPolicy(nn.Module):
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         if self.ray_start is not None:
-            obs = torch.cat([obs[..., :self.ray_start],
-                             obs[..., self.ray_start:].clamp(self.ray_low, self.ray_high)], dim=-1)
+            obs = torch.cat(
+                [obs[..., : self.ray_start], obs[..., self.ray_start :].clamp(self.ray_low, self.ray_high)], dim=-1
+            )
         return self.mean_net(obs)
 
 
@@ -105,23 +120,38 @@ def deployment_metadata(policy: LoadedPolicy, name: str) -> dict:
     layout = [{"key": "proprio", "start": 0, "stop": len(PROPRIO_FIELDS), "fields": list(PROPRIO_FIELDS)}]
     if "rays" in policy.obs_keys:
         n = int(sensor["n_rays"])
-        layout.append({"key": "rays", "start": len(PROPRIO_FIELDS), "stop": len(PROPRIO_FIELDS) + n,
-                       "unit": "m", "clip": [low, high], "n_rays": n, "fov_deg": float(sensor["fov_deg"]),
-                       "origin_in_base_frame_m": list(sensor["position"]),
-                       "note": "distances along the vertical fan in the env's order, clipped to clip "
-                               "(the graph clamps them again: +inf for no hit is accepted)"})
+        layout.append(
+            {
+                "key": "rays",
+                "start": len(PROPRIO_FIELDS),
+                "stop": len(PROPRIO_FIELDS) + n,
+                "unit": "m",
+                "clip": [low, high],
+                "n_rays": n,
+                "fov_deg": float(sensor["fov_deg"]),
+                "origin_in_base_frame_m": list(sensor["position"]),
+                "note": "distances along the vertical fan in the env's order, clipped to clip "
+                "(the graph clamps them again: +inf for no hit is accepted)",
+            }
+        )
     meta = {k: v for k, v in (policy.meta or {}).items() if isinstance(v, (str, int, float, bool)) or v is None}
     return {
         "format": DEPLOYED_FORMAT,
         "policy": name,
         "input": {"name": "obs", "shape": ["batch", input_dim(policy)], "dtype": "float32", "layout": layout},
         "output": {
-            "name": "action", "shape": ["batch", len(JOINT_NAMES)], "dtype": "float32",
+            "name": "action",
+            "shape": ["batch", len(JOINT_NAMES)],
+            "dtype": "float32",
             "meaning": "deterministic action (the policy mean); joint target (rad) = nominal_pose + "
-                       "action_scale * clip(action, -action_clip, action_clip)",
-            "joint_names": list(JOINT_NAMES), "nominal_pose": [float(v) for v in robot["nominal_pose"]],
-            "action_scale": float(robot["action_scale"]), "action_clip": float(robot["action_clip"]),
-            "kp": float(robot["kp"]), "kd": float(robot["kd"]), "torque_limit": float(robot["torque_limit"]),
+            "action_scale * clip(action, -action_clip, action_clip)",
+            "joint_names": list(JOINT_NAMES),
+            "nominal_pose": [float(v) for v in robot["nominal_pose"]],
+            "action_scale": float(robot["action_scale"]),
+            "action_clip": float(robot["action_clip"]),
+            "kp": float(robot["kp"]),
+            "kd": float(robot["kd"]),
+            "torque_limit": float(robot["torque_limit"]),
             "control_dt": float(env["control_dt"]),
         },
         "provenance": meta,
@@ -138,11 +168,20 @@ def export_onnx(module: DeployedPolicy, example: torch.Tensor, metadata: dict, o
     import onnx
 
     batch = torch.export.Dim("batch", min=1)
-    program = torch.onnx.export(module, (example,), input_names=["obs"], output_names=["action"],
-                                dynamo=True, dynamic_shapes=({0: batch},), external_data=False,
-                                verbose=False)
+    program = torch.onnx.export(
+        module,
+        (example,),
+        input_names=["obs"],
+        output_names=["action"],
+        dynamo=True,
+        dynamic_shapes=({0: batch},),
+        external_data=False,
+        verbose=False,
+    )
     model = program.model_proto
-    model.doc_string = f"sparsevis policy {metadata['policy']}: obs -> deterministic action (see metadata '{METADATA_KEY}')"
+    model.doc_string = (
+        f"sparsevis policy {metadata['policy']}: obs -> deterministic action (see metadata '{METADATA_KEY}')"
+    )
     entry = model.metadata_props.add()
     entry.key, entry.value = METADATA_KEY, json.dumps(metadata)
     onnx.checker.check_model(model)
@@ -188,8 +227,10 @@ def read_metadata(path: str | os.PathLike) -> dict:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m sparsevis.export",
-                                     description="Export a policy as one ONNX or TorchScript graph (obs -> action).")
+    parser = argparse.ArgumentParser(
+        prog="python -m sparsevis.export",
+        description="Export a policy as one ONNX or TorchScript graph (obs -> action).",
+    )
     parser.add_argument("policy", help="a shipped policy's name, a policy file, a checkpoint or a run directory")
     parser.add_argument("--format", required=True, choices=FORMATS)
     parser.add_argument("--out", required=True, help="the file to write")
@@ -201,8 +242,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"sparsevis.export: error: {err}", file=sys.stderr)
         return 2
     meta = read_metadata(out)
-    print(f"wrote {out} ({args.format}): {meta['input']['name']} {meta['input']['shape']} -> "
-          f"{meta['output']['name']} {meta['output']['shape']}")
+    print(
+        f"wrote {out} ({args.format}): {meta['input']['name']} {meta['input']['shape']} -> "
+        f"{meta['output']['name']} {meta['output']['shape']}"
+    )
     return 0
 
 

@@ -48,9 +48,17 @@ INFO_KEYS = ("base_pos", "command", "success")
 AUTORESET_MODES = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
 
 
-def make_torchrl_env(num_envs: int, *, env_cfg: Mapping | None = None, terrain: str | None = None,
-                     vx=None, vy=None, episode_length_s: float | None = None,
-                     transforms: Mapping | Transform | None = None, seed: int = 0) -> TransformedEnv:
+def make_torchrl_env(
+    num_envs: int,
+    *,
+    env_cfg: Mapping | None = None,
+    terrain: str | None = None,
+    vx=None,
+    vy=None,
+    episode_length_s: float | None = None,
+    transforms: Mapping | Transform | None = None,
+    seed: int = 0,
+) -> TransformedEnv:
     """The batched env behind its sensor pipeline; ``None`` keeps ``env_cfg``'s value."""
     from sparsevis.envs import make_env
     from sparsevis.transforms import sensor_pipeline
@@ -104,13 +112,19 @@ class _Robots:
 
     @staticmethod
     def info(td: TensorDictBase) -> dict[str, np.ndarray]:
-        return {"base_pos": td.get("base_pos").numpy().copy(), "command": td.get(("task", "command")).numpy().copy(),
-                "success": td.get("success").numpy()[..., 0].copy()}
+        return {
+            "base_pos": td.get("base_pos").numpy().copy(),
+            "command": td.get(("task", "command")).numpy().copy(),
+            "success": td.get("success").numpy()[..., 0].copy(),
+        }
 
     @staticmethod
     def flags(td: TensorDictBase) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return (td.get("reward").numpy()[:, 0].astype(np.float64), td.get("terminated").numpy()[:, 0].copy(),
-                td.get("truncated").numpy()[:, 0].copy())
+        return (
+            td.get("reward").numpy()[:, 0].astype(np.float64),
+            td.get("terminated").numpy()[:, 0].copy(),
+            td.get("truncated").numpy()[:, 0].copy(),
+        )
 
 
 class AnymalBEnv(gymnasium.Env):
@@ -137,8 +151,13 @@ class AnymalBEnv(gymnasium.Env):
             raise RuntimeError("call reset() before step()")
         self._td = self._robots.env.step(self._robots.action_td(self._td, action))["next"]
         reward, terminated, truncated = self._robots.flags(self._td)
-        return (self._one(self._robots.obs(self._td)), float(reward[0]), bool(terminated[0]), bool(truncated[0]),
-                self._one(self._robots.info(self._td)))
+        return (
+            self._one(self._robots.obs(self._td)),
+            float(reward[0]),
+            bool(terminated[0]),
+            bool(truncated[0]),
+            self._one(self._robots.info(self._td)),
+        )
 
     @staticmethod
     def _one(batch: dict) -> dict:
@@ -155,8 +174,15 @@ class AnymalBVectorEnv(VectorEnv):
     vectorization_mode="vector_entry_point", ...)``); keywords as :func:`make_torchrl_env`,
     plus ``autoreset_mode`` (``NEXT_STEP`` or ``SAME_STEP``, an ``AutoresetMode`` or its value)."""
 
-    def __init__(self, num_envs: int = 1, *, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-                 render_mode: str | None = None, seed: int = 0, **kwargs: Any):
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        render_mode: str | None = None,
+        seed: int = 0,
+        **kwargs: Any,
+    ):
         mode = AutoresetMode(autoreset_mode)
         if mode not in AUTORESET_MODES:
             raise ValueError(f"autoreset_mode={mode.value!r}; allowed: {[m.value for m in AUTORESET_MODES]}")
@@ -194,8 +220,14 @@ class AnymalBVectorEnv(VectorEnv):
             infos = self._infos(self._td)
             final_obs, final_info = robots.obs(nxt), robots.info(nxt)
             for i in np.flatnonzero(done):
-                infos = self._add_info(infos, {"final_obs": {k: v[i] for k, v in final_obs.items()},
-                                               "final_info": {k: v[i] for k, v in final_info.items()}}, i)
+                infos = self._add_info(
+                    infos,
+                    {
+                        "final_obs": {k: v[i] for k, v in final_obs.items()},
+                        "final_info": {k: v[i] for k, v in final_info.items()},
+                    },
+                    i,
+                )
             return robots.obs(self._td), reward, terminated, truncated, infos
         nxt = env.step(robots.action_td(self._td, actions))["next"]
         reward, terminated, truncated = robots.flags(nxt)
@@ -221,4 +253,3 @@ class AnymalBVectorEnv(VectorEnv):
     def close_extras(self, **kwargs):
         if not self._robots.env.is_closed:
             self._robots.env.close()
-

@@ -82,8 +82,16 @@ class NormalisedMLP(nn.Module):
     With ``extra_norm``, the inputs after the first ``n_shared`` are the critic's own (inputs
     the policy does not read) and are normalised by ``extra_norm`` instead."""
 
-    def __init__(self, norm: RunningObsNorm, in_dim: int, hidden: Sequence[int], out_dim: int,
-                 out_gain: float, extra_norm: RunningObsNorm | None = None, n_shared: int = 0):
+    def __init__(
+        self,
+        norm: RunningObsNorm,
+        in_dim: int,
+        hidden: Sequence[int],
+        out_dim: int,
+        out_gain: float,
+        extra_norm: RunningObsNorm | None = None,
+        n_shared: int = 0,
+    ):
         super().__init__()
         self.norm = norm
         if extra_norm is not None:  # registered only when used: the paper's state dicts stay as they were
@@ -94,9 +102,10 @@ class NormalisedMLP(nn.Module):
     def forward(self, *obs: torch.Tensor) -> torch.Tensor:
         if not hasattr(self, "extra_norm"):
             return self.net(self.norm(torch.cat(obs, dim=-1)))
-        shared, extra = obs[: self.n_shared], obs[self.n_shared:]
-        return self.net(torch.cat([self.norm(torch.cat(shared, dim=-1)),
-                                   self.extra_norm(torch.cat(extra, dim=-1))], dim=-1))
+        shared, extra = obs[: self.n_shared], obs[self.n_shared :]
+        return self.net(
+            torch.cat([self.norm(torch.cat(shared, dim=-1)), self.extra_norm(torch.cat(extra, dim=-1))], dim=-1)
+        )
 
 
 def env_observation_dims(env_cfg: Mapping) -> dict[str, int]:
@@ -126,34 +135,40 @@ def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actio
         missing = [k for k in names if k not in obs_dims]
         if missing:
             hint = " (privileged needs env.privileged_obs=true: +critic=privileged)" if "privileged" in missing else ""
-            raise ValueError(f"policy.{name}={names} names {missing}, not among the env's "
-                             f"observations {sorted(obs_dims)}{hint}")
+            raise ValueError(
+                f"policy.{name}={names} names {missing}, not among the env's observations {sorted(obs_dims)}{hint}"
+            )
     if value_keys[: len(keys)] != keys or len(set(value_keys)) != len(value_keys):
-        raise ValueError(f"policy.critic_obs_keys={value_keys} must start with policy.obs_keys={keys} "
-                         "(the inputs the two networks share) and name each key once")
+        raise ValueError(
+            f"policy.critic_obs_keys={value_keys} must start with policy.obs_keys={keys} "
+            "(the inputs the two networks share) and name each key once"
+        )
     in_dim = sum(obs_dims[k] for k in keys)
     hidden = list(policy_cfg["hidden"])
     min_std, init_std = float(policy_cfg["min_std"]), float(policy_cfg["init_std"])
     if not 0 < min_std <= init_std:
-        raise ValueError(f"policy.min_std={min_std} and policy.init_std={init_std} need "
-                         "0 < min_std <= init_std")
+        raise ValueError(f"policy.min_std={min_std} and policy.init_std={init_std} need 0 < min_std <= init_std")
     norm = RunningObsNorm(in_dim)
-    loc_net = TensorDictModule(NormalisedMLP(norm, in_dim, hidden, n_actions, 0.01),
-                               in_keys=keys, out_keys=["loc"])
+    loc_net = TensorDictModule(NormalisedMLP(norm, in_dim, hidden, n_actions, 0.01), in_keys=keys, out_keys=["loc"])
     scale = TensorDictModule(
-        AddStateIndependentNormalScale(n_actions, scale_mapping="exp", scale_lb=min_std,
-                                       init_value=math.log(init_std)),
-        in_keys=["loc"], out_keys=["loc", "scale"],
+        AddStateIndependentNormalScale(n_actions, scale_mapping="exp", scale_lb=min_std, init_value=math.log(init_std)),
+        in_keys=["loc"],
+        out_keys=["loc", "scale"],
     )
     actor = ProbabilisticActor(
-        TensorDictSequential(loc_net, scale), in_keys=["loc", "scale"],
-        distribution_class=IndependentNormal, return_log_prob=True,
+        TensorDictSequential(loc_net, scale),
+        in_keys=["loc", "scale"],
+        distribution_class=IndependentNormal,
+        return_log_prob=True,
     )
-    extra = value_keys[len(keys):]
+    extra = value_keys[len(keys) :]
     extra_dim = sum(obs_dims[k] for k in extra)
-    critic = ValueOperator(NormalisedMLP(norm, in_dim + extra_dim, hidden, 1, 1.0,
-                                         RunningObsNorm(extra_dim) if extra else None, len(keys)),
-                           in_keys=value_keys)
+    critic = ValueOperator(
+        NormalisedMLP(
+            norm, in_dim + extra_dim, hidden, 1, 1.0, RunningObsNorm(extra_dim) if extra else None, len(keys)
+        ),
+        in_keys=value_keys,
+    )
     return actor, critic, norm
 
 
@@ -223,13 +238,15 @@ class LoadedPolicy:
         from sparsevis.envs.batched import N_ACTIONS
 
         self.actor, self.critic, self.norm = build_actor_critic(
-            self.policy_cfg, env_observation_dims(self.env_cfg), N_ACTIONS)
+            self.policy_cfg, env_observation_dims(self.env_cfg), N_ACTIONS
+        )
         try:
             self.actor.load_state_dict(payload["actor"])
             self.critic.load_state_dict(payload["critic"])
         except RuntimeError as err:
-            raise ValueError(f"checkpoint {path!r} does not match its own policy config "
-                             f"{self.policy_cfg}: {err}") from err
+            raise ValueError(
+                f"checkpoint {path!r} does not match its own policy config {self.policy_cfg}: {err}"
+            ) from err
         self.actor.eval()
 
     @property
@@ -254,7 +271,7 @@ class LoadedPolicy:
         # The deterministic action is the mean, the loc network's output: rerun it row by row.
         net = next(m for m in self.actor.modules() if isinstance(m, NormalisedMLP))
         obs = [td.get(k) for k in self.obs_keys]
-        loc = torch.cat([net(*(o[i:i + 1] for o in obs)) for i in range(td.batch_size[0])])
+        loc = torch.cat([net(*(o[i : i + 1] for o in obs)) for i in range(td.batch_size[0])])
         td.set("loc", loc)
         td.set("action", loc.clone())
         return td
@@ -275,19 +292,30 @@ def export_policy(src: str | os.PathLike, dest: str | os.PathLike, *, descriptio
     payload = payload.get("policy", payload)
     dest.mkdir(parents=True)
     save_checked(payload, dest / "policy.pt")
-    configs = {"policy": policy.policy_cfg, "env": policy.env_cfg, "transforms": policy.transforms_cfg,
-               "meta": policy.meta}
+    configs = {
+        "policy": policy.policy_cfg,
+        "env": policy.env_cfg,
+        "transforms": policy.transforms_cfg,
+        "meta": policy.meta,
+    }
     (dest / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(configs)))
     meta = policy.meta
     hours = float(meta.get("wall_time_s", float("nan"))) / 3600.0
-    lines = [f"# {dest.name}", "", description.strip(), "",
-             f"- stage: {meta.get('stage')}; frames: {meta.get('frames'):,}; wall-clock: {hours:.2f} h; "
-             f"seed: {meta.get('seed')}; commit: {meta.get('commit')}",
-             f"- observations: {', '.join(policy.obs_keys)}; load: `sparsevis.load_policy({dest.name!r})`; "
-             f"evaluate: `python -m sparsevis.evaluate checkpoint={dest.name} study=table3`"]
+    lines = [
+        f"# {dest.name}",
+        "",
+        description.strip(),
+        "",
+        f"- stage: {meta.get('stage')}; frames: {meta.get('frames'):,}; wall-clock: {hours:.2f} h; "
+        f"seed: {meta.get('seed')}; commit: {meta.get('commit')}",
+        f"- observations: {', '.join(policy.obs_keys)}; load: `sparsevis.load_policy({dest.name!r})`; "
+        f"evaluate: `python -m sparsevis.evaluate checkpoint={dest.name} study=table3`",
+    ]
     for rec in meta.get("stage_history") or []:
-        lines.append(f"- stage {rec.get('stage')}: {rec.get('frames'):,} frames, ended by "
-                     f"{rec.get('reason')} (noise {rec.get('noise')})")
+        lines.append(
+            f"- stage {rec.get('stage')}: {rec.get('frames'):,} frames, ended by "
+            f"{rec.get('reason')} (noise {rec.get('noise')})"
+        )
     (dest / "README.md").write_text("\n".join(line for line in lines) + "\n")
     return dest
 
@@ -304,8 +332,11 @@ def shipped_policies() -> dict[str, Path]:
         root = files("sparsevis.policies")
     except ModuleNotFoundError:
         return {}
-    return {entry.name: Path(str(entry)) for entry in sorted(root.iterdir(), key=lambda e: e.name)
-            if entry.is_dir() and (entry / "policy.pt").is_file()}
+    return {
+        entry.name: Path(str(entry))
+        for entry in sorted(root.iterdir(), key=lambda e: e.name)
+        if entry.is_dir() and (entry / "policy.pt").is_file()
+    }
 
 
 def load_policy(path: str | os.PathLike) -> LoadedPolicy:
@@ -317,16 +348,16 @@ def load_policy(path: str | os.PathLike) -> LoadedPolicy:
         if path in shipped:
             path = str(shipped[path])
         else:
-            raise FileNotFoundError(f"checkpoint {path!r} does not exist; shipped policies: "
-                                    f"{', '.join(shipped) or 'none'}")
+            raise FileNotFoundError(
+                f"checkpoint {path!r} does not exist; shipped policies: {', '.join(shipped) or 'none'}"
+            )
     if os.path.isdir(path):
         for candidate in ("policy.pt", "checkpoints/last.pt"):
             if os.path.exists(os.path.join(path, candidate)):
                 path = os.path.join(path, candidate)
                 break
         else:
-            raise FileNotFoundError(f"checkpoint directory {path!r} holds neither policy.pt "
-                                    "nor checkpoints/last.pt")
+            raise FileNotFoundError(f"checkpoint directory {path!r} holds neither policy.pt nor checkpoints/last.pt")
     if not os.path.exists(path):
         raise FileNotFoundError(f"checkpoint {path!r} does not exist")
     try:
@@ -336,6 +367,5 @@ def load_policy(path: str | os.PathLike) -> LoadedPolicy:
     if isinstance(payload, Mapping) and "policy" in payload:
         payload = payload["policy"]
     if not isinstance(payload, Mapping) or payload.get("format") != POLICY_FORMAT:
-        raise ValueError(f"checkpoint {path!r} is not a sparsevis policy (expected format "
-                         f"{POLICY_FORMAT!r})")
+        raise ValueError(f"checkpoint {path!r} is not a sparsevis policy (expected format {POLICY_FORMAT!r})")
     return LoadedPolicy(payload, path)

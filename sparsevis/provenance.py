@@ -16,8 +16,9 @@ def git_commit() -> str | None:
     placeholder string, so that a reader cannot mistake it for a hash.
     """
     try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                             cwd=Path(__file__).parent, timeout=5)
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent, timeout=5
+        )
     except (OSError, subprocess.SubprocessError):  # no git, or it hangs: provenance only
         return None
     commit = out.stdout.strip()

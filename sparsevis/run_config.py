@@ -11,10 +11,27 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Mapping, Sequence
 
-__all__ = ["RESUME_SETTINGS", "ResumeConflict", "describe_conflicts", "ignored_in_training", "override_keys", "resume_conflicts"]
+__all__ = [
+    "RESUME_SETTINGS",
+    "ResumeConflict",
+    "describe_conflicts",
+    "ignored_in_training",
+    "override_keys",
+    "resume_conflicts",
+]
 
 #: What a resumed run takes from the new command line; everything else is the run's own config.
-RESUME_SETTINGS = ("resume", "total_frames", "max_hours", "checkpoint_every", "snapshot_every", "progress", "device", "collector", "logger")
+RESUME_SETTINGS = (
+    "resume",
+    "total_frames",
+    "max_hours",
+    "checkpoint_every",
+    "snapshot_every",
+    "progress",
+    "device",
+    "collector",
+    "logger",
+)
 #: Keys a resume never compares: where the run lives is its directory; overwrite= is refused with resume=.
 _NOT_COMPARED = ("run_dir", "hydra", "overwrite")
 _MISSING = object()
@@ -84,9 +101,11 @@ def resume_conflicts(saved: Mapping, new: Mapping, overrides: Sequence[str] | No
 
 def describe_conflicts(keys: Sequence[str], saved: Mapping, new: Mapping, run_dir: str) -> str:
     changes = "; ".join(f"{k}: {_show(_select(saved, k))} -> {_show(_select(new, k))}" for k in keys)
-    return (f"resume={run_dir!r} continues the run with its own config.yaml; the command line changes "
-            f"{', '.join(keys)} ({changes}). A resume may change only: {', '.join(RESUME_SETTINGS)}. "
-            "Drop those overrides, or start a new run (run_dir=..., init_from=<this run>) to change them")
+    return (
+        f"resume={run_dir!r} continues the run with its own config.yaml; the command line changes "
+        f"{', '.join(keys)} ({changes}). A resume may change only: {', '.join(RESUME_SETTINGS)}. "
+        "Drop those overrides, or start a new run (run_dir=..., init_from=<this run>) to change them"
+    )
 
 
 def _show(value: Any) -> str:

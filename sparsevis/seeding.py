@@ -46,10 +46,17 @@ def seeded_call(seed: int, fn: Callable, *args, **kwargs):
 def rng_state() -> dict:
     """This process's generator states as tensors and plain containers."""
     kind, keys, pos, has_gauss, gauss = np.random.get_state()
-    state = {"torch": torch.get_rng_state(),
-             "numpy": {"kind": kind, "keys": torch.from_numpy(keys.astype(np.int64)), "pos": int(pos),
-                       "has_gauss": int(has_gauss), "cached_gaussian": float(gauss)},
-             "python": random.getstate()}
+    state = {
+        "torch": torch.get_rng_state(),
+        "numpy": {
+            "kind": kind,
+            "keys": torch.from_numpy(keys.astype(np.int64)),
+            "pos": int(pos),
+            "has_gauss": int(has_gauss),
+            "cached_gaussian": float(gauss),
+        },
+        "python": random.getstate(),
+    }
     if torch.cuda.is_available() and torch.cuda.is_initialized():  # a run on the GPU samples there
         state["torch_cuda"] = torch.cuda.get_rng_state_all()
     return state
@@ -59,12 +66,11 @@ def set_rng_state(state: Mapping) -> None:
     """Restore what :func:`rng_state` returned (also the numpy tuple older checkpoints hold)."""
     torch.set_rng_state(state["torch"])
     if "torch_cuda" in state and torch.cuda.is_available():  # (a run resumed on fewer GPUs: those there are)
-        for index, cuda_state in enumerate(state["torch_cuda"][:torch.cuda.device_count()]):
+        for index, cuda_state in enumerate(state["torch_cuda"][: torch.cuda.device_count()]):
             torch.cuda.set_rng_state(cuda_state, index)
     npy = state["numpy"]
     if isinstance(npy, Mapping):
-        npy = (npy["kind"], npy["keys"].numpy().astype(np.uint32), npy["pos"], npy["has_gauss"],
-               npy["cached_gaussian"])
+        npy = (npy["kind"], npy["keys"].numpy().astype(np.uint32), npy["pos"], npy["has_gauss"], npy["cached_gaussian"])
     np.random.set_state(npy)
     py = state["python"]
     random.setstate((py[0], tuple(py[1]), py[2]))

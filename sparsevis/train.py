@@ -93,14 +93,21 @@ def main() -> None:
                 counters = _train(cfg_r, run_dir, curriculum, resuming, stop_request)
             except KeyboardInterrupt:  # a second signal: the iteration in flight is abandoned
                 kept = run_dir / "checkpoints" / "last.pt"
-                print("stopped, the iteration in flight abandoned; "
-                      + (f"continue from the last checkpoint with: python -m sparsevis.train resume={run_dir}"
-                         if kept.exists() else f"no checkpoint yet: python -m sparsevis.train resume={run_dir} "
-                         "starts the run over"), file=sys.stderr)
+                print(
+                    "stopped, the iteration in flight abandoned; "
+                    + (
+                        f"continue from the last checkpoint with: python -m sparsevis.train resume={run_dir}"
+                        if kept.exists()
+                        else f"no checkpoint yet: python -m sparsevis.train resume={run_dir} starts the run over"
+                    ),
+                    file=sys.stderr,
+                )
                 sys.exit(stop_request.exit_status or 130)
         if stop_request.requested is not None:
-            print(f"stopped at {counters['frames']} frames; continue with: python -m sparsevis.train "
-                  f"resume={run_dir}", file=sys.stderr)
+            print(
+                f"stopped at {counters['frames']} frames; continue with: python -m sparsevis.train resume={run_dir}",
+                file=sys.stderr,
+            )
             sys.exit(stop_request.exit_status)
 
     _app()

@@ -13,29 +13,51 @@ import sparsevis.bench as package
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m sparsevis.bench", description=package.__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m sparsevis.bench",
+        description=package.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = parser.add_subparsers(dest="what", required=True)
     train = sub.add_parser("train", help="the training loop at the defaults, part by part")
     train.add_argument("--iterations", type=int, default=3, help="PPO iterations timed")
-    train.add_argument("--backend", choices=("mujoco", "warp"), default="mujoco",
-                       help="warp: a short training on the Warp backend beside the CPU one, in the same run")
+    train.add_argument(
+        "--backend",
+        choices=("mujoco", "warp"),
+        default="mujoco",
+        help="warp: a short training on the Warp backend beside the CPU one, in the same run",
+    )
     train.add_argument("--device", default="cpu", help="with --backend warp: the Warp env's and learner's device")
     train.add_argument("overrides", nargs="*", help="config overrides, e.g. env.physics_dt=0.005")
     env = sub.add_parser("env", help="the env alone against raw physics")
     env.add_argument("--seconds", type=float, default=3.0, help="duration of each measurement")
-    env.add_argument("--num-envs", type=int, nargs="*", default=None,
-                     help="robot counts (default 1 16 64 100; with --backend warp 1 16 64)")
-    env.add_argument("--backend", choices=("mujoco", "warp"), default="mujoco",
-                     help="warp: the Warp backend beside the CPU one, in the same run")
+    env.add_argument(
+        "--num-envs",
+        type=int,
+        nargs="*",
+        default=None,
+        help="robot counts (default 1 16 64 100; with --backend warp 1 16 64)",
+    )
+    env.add_argument(
+        "--backend",
+        choices=("mujoco", "warp"),
+        default="mujoco",
+        help="warp: the Warp backend beside the CPU one, in the same run",
+    )
     env.add_argument("--device", default="cpu", help="the Warp backend's device (cpu, cuda)")
     physics = sub.add_parser("physics", help="solver and contact options on visited states")
     physics.add_argument("--repeats", type=int, default=3)
     physics.add_argument("overrides", nargs="*", help="config overrides (init_from=NAME: its visited states)")
     cmp = sub.add_parser("compare", help="the training loop of source trees side by side")
     cmp.add_argument("--baseline", type=Path, required=True, help="a checkout of the baseline commit")
-    cmp.add_argument("--variant", nargs="+", action="append", default=[], metavar=("LABEL TREE", "OVERRIDE"),
-                     help="a tree to compare (default: this one) and its overrides; repeatable")
+    cmp.add_argument(
+        "--variant",
+        nargs="+",
+        action="append",
+        default=[],
+        metavar=("LABEL TREE", "OVERRIDE"),
+        help="a tree to compare (default: this one) and its overrides; repeatable",
+    )
     cmp.add_argument("--frames", type=int, default=60_000)
     cmp.add_argument("--repeats", type=int, default=2)
     cmp.add_argument("--common", default="", help="overrides for every run, e.g. 'env.num_envs=50'")
@@ -47,8 +69,10 @@ def main(argv=None) -> None:
         print(bench_train_warp(args.iterations, args.overrides, device=args.device))
     elif args.what == "train":
         if args.device != "cpu":
-            parser.error(f"--device {args.device}: the CPU backend's bench trains on the CPU; "
-                         "use --backend warp for another device")
+            parser.error(
+                f"--device {args.device}: the CPU backend's bench trains on the CPU; "
+                "use --backend warp for another device"
+            )
         from sparsevis.bench.train import bench_train
 
         print(bench_train(args.iterations, args.overrides))

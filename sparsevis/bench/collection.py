@@ -42,8 +42,11 @@ def worker_collector(cfg: Mapping, actor, sampler, seed: int = 0):
     from sparsevis.training.factories import make_collector
 
     workers = resolve_workers(cfg)
-    share = {**cfg, "env": {**cfg["env"], "num_envs": cfg["env"]["num_envs"] // workers},
-             "collector": {**cfg["collector"], "workers": 1}}
+    share = {
+        **cfg,
+        "env": {**cfg["env"], "num_envs": cfg["env"]["num_envs"] // workers},
+        "collector": {**cfg["collector"], "workers": 1},
+    }
     collector = make_collector(share, actor, sampler, seed=seed)
     torch.set_num_threads(1)  # a worker's thread count (make_collector gave the learner all)
     return collector
@@ -62,7 +65,8 @@ def time_collection(collector, actor, iterations: int) -> tuple[dict, int]:
     started = {}
     pre = actor.register_forward_pre_hook(lambda m, a: started.__setitem__("t", time.perf_counter()))
     post = actor.register_forward_hook(
-        lambda m, a, o: raw.__setitem__("policy", raw.get("policy", 0.0) + time.perf_counter() - started["t"]))
+        lambda m, a, o: raw.__setitem__("policy", raw.get("policy", 0.0) + time.perf_counter() - started["t"])
+    )
     batches = iter(collector)
     try:
         next(batches)  # warm-up: the first batch includes start-up
@@ -77,7 +81,9 @@ def time_collection(collector, actor, iterations: int) -> tuple[dict, int]:
         pre.remove(), post.remove()
         base.step_times = None
     parts = {
-        "physics": st.get("physics", 0.0), "rays": st.get("rays", 0.0), "env_other": st.get("env_other", 0.0),
+        "physics": st.get("physics", 0.0),
+        "rays": st.get("rays", 0.0),
+        "env_other": st.get("env_other", 0.0),
         "resets": raw.get("resets", 0.0),
         "transforms": raw.get("env_total", 0.0) - raw.get("base_step", 0.0) - raw.get("resets", 0.0),
         "policy": raw.get("policy", 0.0),

@@ -44,23 +44,36 @@ def train_fps(tree: Path, frames: int, overrides: Sequence[str], workdir: Path) 
     run_dir = scratch / "run"  # train refuses an existing run directory: let it make this one
     overlay = package_overlay(tree, scratch / "pkg")
     env = {**os.environ, "PYTHONPATH": str(overlay), "MUJOCO_GL": "disable"}
-    cmd = [sys.executable, "-m", "sparsevis.train", f"run_dir={run_dir}", f"total_frames={frames}",
-           "progress=false", *overrides]
+    cmd = [
+        sys.executable,
+        "-m",
+        "sparsevis.train",
+        f"run_dir={run_dir}",
+        f"total_frames={frames}",
+        "progress=false",
+        *overrides,
+    ]
     proc = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} in {tree} failed:\n{proc.stderr[-3000:]}")
     with open(run_dir / "train_log.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     cumulative = [0.0] + [float(r["frames"]) for r in rows]
-    timed = [(cumulative[k + 1] - cumulative[k], float(r["collect_s"]) + float(r["update_s"]))
-             for k, r in enumerate(rows)][1:]
+    timed = [
+        (cumulative[k + 1] - cumulative[k], float(r["collect_s"]) + float(r["update_s"])) for k, r in enumerate(rows)
+    ][1:]
     if not timed:
         raise ValueError(f"--frames={frames} gives one iteration; the first is left out, so ask for more")
     return sum(n for n, _ in timed) / sum(s for _, s in timed)
 
 
-def compare(baseline: Path, variants: Sequence[tuple[str, Path, Sequence[str]]], frames: int,
-            repeats: int, common: Sequence[str] = ()) -> Table:
+def compare(
+    baseline: Path,
+    variants: Sequence[tuple[str, Path, Sequence[str]]],
+    frames: int,
+    repeats: int,
+    common: Sequence[str] = (),
+) -> Table:
     """``variants``: (label, tree, overrides); the baseline runs with ``common`` only."""
     runs = [("baseline", baseline, list(common))] + [(lbl, t, [*common, *o]) for lbl, t, o in variants]
     fps = {label: [] for label, _, _ in runs}
@@ -69,12 +82,17 @@ def compare(baseline: Path, variants: Sequence[tuple[str, Path, Sequence[str]]],
             for label, tree, overrides in runs:
                 fps[label].append(train_fps(Path(tree), frames, overrides, Path(tmp)))
     base = float(np.median(fps["baseline"]))
-    table = Table(f"python -m sparsevis.bench compare --baseline {baseline}",
-                  f"training loop from scratch, {frames:,} frames per run, median of {repeats} "
-                  "alternating runs; seconds per 10,000 frames")
+    table = Table(
+        f"python -m sparsevis.bench compare --baseline {baseline}",
+        f"training loop from scratch, {frames:,} frames per run, median of {repeats} "
+        "alternating runs; seconds per 10,000 frames",
+    )
     for label, tree, overrides in runs:
         med = float(np.median(fps[label]))
-        table.row(f"{label}: {tree} {' '.join(overrides)}".strip(), 1e4 / med,
-                  rate=f"{med:,.0f} frames/s = {med / base:.2f}x the baseline "
-                       f"(runs: {', '.join(f'{v:,.0f}' for v in fps[label])})")
+        table.row(
+            f"{label}: {tree} {' '.join(overrides)}".strip(),
+            1e4 / med,
+            rate=f"{med:,.0f} frames/s = {med / base:.2f}x the baseline "
+            f"(runs: {', '.join(f'{v:,.0f}' for v in fps[label])})",
+        )
     return table

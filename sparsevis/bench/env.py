@@ -20,13 +20,14 @@ from sparsevis.bench.visited import VisitedStates
 ACTION_AMPLITUDE = 0.1
 
 
-def bench_env(num_envs_list: Sequence[int] = (1, 16, 64, 100), seconds: float = 3.0,
-              terrain: str = "flat") -> Table:
+def bench_env(num_envs_list: Sequence[int] = (1, 16, 64, 100), seconds: float = 3.0, terrain: str = "flat") -> Table:
     from sparsevis.envs import make_env
 
-    table = Table("python -m sparsevis.bench env",
-                  f"control steps/s on one core, {terrain} terrain, random actions U(-{ACTION_AMPLITUDE}, "
-                  f"{ACTION_AMPLITUDE}); seconds per 10,000 control steps")
+    table = Table(
+        "python -m sparsevis.bench env",
+        f"control steps/s on one core, {terrain} terrain, random actions U(-{ACTION_AMPLITUDE}, "
+        f"{ACTION_AMPLITUDE}); seconds per 10,000 control steps",
+    )
     env = make_env(num_envs=1, terrain=terrain, vx=0.5)
     env.reset()
     n_sub = int(round(env._cfg["control_dt"] / env._cfg["physics_dt"]))
@@ -61,10 +62,13 @@ def bench_env(num_envs_list: Sequence[int] = (1, 16, 64, 100), seconds: float = 
         raw, _ = visited.restep(n_sub)
         raw_per = raw / len(visited.records) * 1e4
         per = total / n * 1e4
-        table.row(f"batched TorchRL env, {num_envs} robots", per,
-                  rate=f"{n / total:,.0f} control steps/s; physics {times['physics'] / total:.0%}, "
-                       f"rays {times['rays'] / total:.0%}; raw mj_step on its visited states "
-                       f"{raw_per:.3f} s = {raw_per / per:.2f} of the env")
+        table.row(
+            f"batched TorchRL env, {num_envs} robots",
+            per,
+            rate=f"{n / total:,.0f} control steps/s; physics {times['physics'] / total:.0%}, "
+            f"rays {times['rays'] / total:.0%}; raw mj_step on its visited states "
+            f"{raw_per:.3f} s = {raw_per / per:.2f} of the env",
+        )
         env.close()
 
     n_reset = 16
@@ -75,7 +79,9 @@ def bench_env(num_envs_list: Sequence[int] = (1, 16, 64, 100), seconds: float = 
         env.reset()  # every sub-env: new terrain, robot placed, first observation
     reset_ms = (time.perf_counter() - t0) / (k * n_reset) * 1e3
     recompiled = env.composer_envs[0].physics.model.ptr is not model
-    table.note(f"reset with a new stairs terrain: {reset_ms:.2f} ms per robot (batch of {n_reset}); "
-               f"the model was recompiled: {recompiled}")
+    table.note(
+        f"reset with a new stairs terrain: {reset_ms:.2f} ms per robot (batch of {n_reset}); "
+        f"the model was recompiled: {recompiled}"
+    )
     env.close()
     return table

@@ -62,14 +62,19 @@ def bench_physics(iterations: int = 1, repeats: int = 3, overrides: Sequence[str
     ref, ref_end = np.median(seconds["config"]), ends["config"]
     nq = visited.models[0].nq
     per = 1e4 / len(visited.records)
-    table = Table(f"python -m sparsevis.bench physics {' '.join(overrides)}".strip(),
-                  f"{len(visited.records):,} visited states re-stepped one control step; seconds "
-                  f"per 10,000 control steps on one core (median of {repeats})")
+    table = Table(
+        f"python -m sparsevis.bench physics {' '.join(overrides)}".strip(),
+        f"{len(visited.records):,} visited states re-stepped one control step; seconds "
+        f"per 10,000 control steps on one core (median of {repeats})",
+    )
     table.row("the config's options", ref * per)
     for name in VARIANTS:
         dq = np.abs(ends[name][:, :nq] - ref_end[:, :nq]).max(axis=1)
         dv = np.abs(ends[name][:, nq:] - ref_end[:, nq:]).max(axis=1)
-        table.row(name, np.median(seconds[name]) * per,
-                  rate=f"{np.median(seconds[name]) / ref:.2f}x time; max dqpos {np.median(dq):.1e} (p99 "
-                       f"{np.percentile(dq, 99):.1e}), max dqvel {np.median(dv):.1e} (p99 {np.percentile(dv, 99):.1e})")
+        table.row(
+            name,
+            np.median(seconds[name]) * per,
+            rate=f"{np.median(seconds[name]) / ref:.2f}x time; max dqpos {np.median(dq):.1e} (p99 "
+            f"{np.percentile(dq, 99):.1e}), max dqvel {np.median(dv):.1e} (p99 {np.percentile(dv, 99):.1e})",
+        )
     return table

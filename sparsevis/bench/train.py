@@ -89,10 +89,12 @@ def bench_train(iterations: int = 3, overrides: Sequence[str] = ()) -> Table:
 
     scale = PER / share_frames / workers  # one core's seconds -> the loop's, per 10k frames
     visited_physics = physics_s * PER / visited_frames / workers
-    table = Table(f"python -m sparsevis.bench train {' '.join(overrides)}".strip(),
-                  f"per {PER:,} frames ({PER * dt:.0f} s simulated): {env_cfg['num_envs']} robots on "
-                  f"{workers} worker(s), physics {1 / env_cfg['physics_dt']:.0f} Hz, "
-                  f"control {1 / dt:.0f} Hz")
+    table = Table(
+        f"python -m sparsevis.bench train {' '.join(overrides)}".strip(),
+        f"per {PER:,} frames ({PER * dt:.0f} s simulated): {env_cfg['num_envs']} robots on "
+        f"{workers} worker(s), physics {1 / env_cfg['physics_dt']:.0f} Hz, "
+        f"control {1 / dt:.0f} Hz",
+    )
     table.row("physics on the visited states (raw mj_step, same models)", visited_physics)
     collection_parts = sum(parts.values()) * scale
     for key in PARTS:
@@ -107,7 +109,10 @@ def bench_train(iterations: int = 3, overrides: Sequence[str] = ()) -> Table:
     loop = loop_collect + loop_update
     table.row("whole loop", loop, rate=f"{PER / loop:,.0f} frames/s = {PER * dt / loop:.0f}x real time")
     ceiling = visited_physics + loop_update
-    table.row("ceiling: visited-state physics + update", ceiling,
-              rate=f"{PER / ceiling:,.0f} frames/s = {PER * dt / ceiling:.0f}x real time")
+    table.row(
+        "ceiling: visited-state physics + update",
+        ceiling,
+        rate=f"{PER / ceiling:,.0f} frames/s = {PER * dt / ceiling:.0f}x real time",
+    )
     table.note(f"the loop runs at {ceiling / loop:.0%} of the ceiling")
     return table

@@ -61,8 +61,9 @@ class VisitedStates:
             self.records.append((self._episode_model[i], state, targets[i].copy()))
         return self._step(tensordict)
 
-    def restep(self, n_sub: int, options: Mapping[str, float] | None = None,
-               act_ids: np.ndarray | None = None) -> tuple[float, np.ndarray]:
+    def restep(
+        self, n_sub: int, options: Mapping[str, float] | None = None, act_ids: np.ndarray | None = None
+    ) -> tuple[float, np.ndarray]:
         """Seconds of raw ``mj_step`` (``n_sub`` per record) over every record, and the
         states they end in (``(n_records, nq + nv)``). ``options`` sets ``MjModel.opt``
         fields (e.g. ``{"tolerance": 1e-5}``) on copies of the snapshots first."""
@@ -83,5 +84,5 @@ class VisitedStates:
             t = time.perf_counter()
             mujoco.mj_step(m, d, n_sub)
             seconds += time.perf_counter() - t
-            out[k, :m.nq], out[k, m.nq:] = d.qpos, d.qvel
+            out[k, : m.nq], out[k, m.nq :] = d.qpos, d.qvel
         return seconds, out

@@ -38,17 +38,24 @@ def _rate(env, num_envs: int, seconds: float, device) -> tuple[float, dict]:
     return n / total, {k: v / total for k, v in times.items()}
 
 
-def bench_env_warp(num_envs_list: Sequence[int] = (1, 16, 64), seconds: float = 3.0, terrain: str = "flat",
-                   device: str = "cpu", cpu_num_envs: Sequence[int] | None = None) -> Table:
+def bench_env_warp(
+    num_envs_list: Sequence[int] = (1, 16, 64),
+    seconds: float = 3.0,
+    terrain: str = "flat",
+    device: str = "cpu",
+    cpu_num_envs: Sequence[int] | None = None,
+) -> Table:
     """Control steps/s of the CPU env and of the Warp env (``device``), side by side."""
     from sparsevis.envs import make_env
     from sparsevis.envs.factory import default_env_config
     from sparsevis.envs.warp import WarpLocomotionEnv
 
-    table = Table("python -m sparsevis.bench env --backend warp",
-                  f"control steps/s, {terrain} terrain, random actions U(-{ACTION_AMPLITUDE}, {ACTION_AMPLITUDE}), "
-                  f"auto-reset; seconds per 10,000 control steps; Warp device {device!r}")
-    for num_envs in (num_envs_list if cpu_num_envs is None else cpu_num_envs):
+    table = Table(
+        "python -m sparsevis.bench env --backend warp",
+        f"control steps/s, {terrain} terrain, random actions U(-{ACTION_AMPLITUDE}, {ACTION_AMPLITUDE}), "
+        f"auto-reset; seconds per 10,000 control steps; Warp device {device!r}",
+    )
+    for num_envs in num_envs_list if cpu_num_envs is None else cpu_num_envs:
         env = make_env(num_envs=num_envs, terrain=terrain, vx=0.5)
         rate, _ = _rate(env, num_envs, seconds, "cpu")
         table.row(f"CPU backend (mujoco), {num_envs} robots", 1e4 / rate, rate=f"{rate:,.0f} control steps/s")
@@ -60,9 +67,12 @@ def bench_env_warp(num_envs_list: Sequence[int] = (1, 16, 64), seconds: float = 
         env = WarpLocomotionEnv(cfg, num_envs=num_envs, seed=0, device=device)
         build = time.perf_counter() - t0
         rate, parts = _rate(env, num_envs, seconds, device)
-        table.row(f"Warp backend ({device}), {num_envs} robots", 1e4 / rate,
-                  rate=f"{rate:,.0f} control steps/s ({rate * env._n_sub:,.0f} physics steps/s); physics "
-                       f"{parts.get('physics', 0):.0%}; built in {build:.1f} s")
+        table.row(
+            f"Warp backend ({device}), {num_envs} robots",
+            1e4 / rate,
+            rate=f"{rate:,.0f} control steps/s ({rate * env._n_sub:,.0f} physics steps/s); physics "
+            f"{parts.get('physics', 0):.0%}; built in {build:.1f} s",
+        )
         env.close()
     n_reset = max(num_envs_list)
     cfg["task"] = {**cfg["task"], "terrain": "stairs"}
@@ -74,9 +84,13 @@ def bench_env_warp(num_envs_list: Sequence[int] = (1, 16, 64), seconds: float = 
     if torch.device(device).type == "cuda":
         torch.cuda.synchronize(device)
     reset_ms = (time.perf_counter() - t0) / (k * n_reset) * 1e3
-    table.note(f"Warp reset with a new stairs terrain: {reset_ms:.2f} ms per world (batch of {n_reset}); "
-               f"the model was rebuilt: {env.wp_model is not model}")
+    table.note(
+        f"Warp reset with a new stairs terrain: {reset_ms:.2f} ms per world (batch of {n_reset}); "
+        f"the model was rebuilt: {env.wp_model is not model}"
+    )
     env.close()
-    table.note("The CPU backend steps its robots one after another on one core; the Warp backend all "
-               "worlds at once on its device (on Warp's CPU device the kernels run on the host, one launch after another).")
+    table.note(
+        "The CPU backend steps its robots one after another on one core; the Warp backend all "
+        "worlds at once on its device (on Warp's CPU device the kernels run on the host, one launch after another)."
+    )
     return table

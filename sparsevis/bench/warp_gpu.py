@@ -62,8 +62,9 @@ def check_on_device(device: str, steps: int = 20) -> dict:
         for key in ("proprio", "rays", "reward", "base_pos"):
             diff = (oc["next", key].double() - ow["next", key].cpu().double()).abs()
             worst[key] = max(worst.get(key, 0.0), float(diff[torch.isfinite(diff)].max()))
-        flags_equal &= all(torch.equal(oc["next", k], ow["next", k].cpu()) for k in ("terminated", "truncated",
-                                                                                    "success"))
+        flags_equal &= all(
+            torch.equal(oc["next", k], ow["next", k].cpu()) for k in ("terminated", "truncated", "success")
+        )
     check_env_specs(wenv)
     cpu.close()
     wenv.close()
@@ -71,8 +72,11 @@ def check_on_device(device: str, steps: int = 20) -> dict:
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m sparsevis.bench.warp_gpu", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m sparsevis.bench.warp_gpu",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--device", default="cuda:0")
     parser.add_argument("--num-envs", type=int, nargs="+", default=[1024, 4096, 8192])
     parser.add_argument("--seconds", type=float, default=10.0)
@@ -91,10 +95,18 @@ def main(argv=None) -> None:
     import mujoco_warp
     import warp as wp
 
-    figures = {"device": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else args.device,
-               "versions": {"torch": torch.__version__, "warp": wp.__version__, "mujoco_warp": mujoco_warp.__version__,
-                            "python": platform.python_version()},
-               "terrain": args.terrain, "seconds": args.seconds, "rows": []}
+    figures = {
+        "device": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else args.device,
+        "versions": {
+            "torch": torch.__version__,
+            "warp": wp.__version__,
+            "mujoco_warp": mujoco_warp.__version__,
+            "python": platform.python_version(),
+        },
+        "terrain": args.terrain,
+        "seconds": args.seconds,
+        "rows": [],
+    }
     t0 = time.perf_counter()
     figures["check"] = check_on_device(args.device)
     figures["check"]["seconds"] = time.perf_counter() - t0
@@ -107,11 +119,19 @@ def main(argv=None) -> None:
         env = WarpLocomotionEnv(cfg, num_envs=n, seed=0, device=args.device, cuda_graph=graph)
         build = time.perf_counter() - t0
         rate, parts = _rate(env, n, args.seconds, args.device)
-        row = {"backend": "warp", "device": args.device, "num_envs": n, "cuda_graph": graph,
-               "control_steps_per_s": rate, "physics_steps_per_s": rate * env._n_sub,
-               "physics_share": parts.get("physics"), "build_s": build,
-               "torch_max_mem_gb": (torch.cuda.max_memory_allocated(args.device) / 1e9
-                                     if args.device.startswith("cuda") else None)}  # Warp's own pool not included
+        row = {
+            "backend": "warp",
+            "device": args.device,
+            "num_envs": n,
+            "cuda_graph": graph,
+            "control_steps_per_s": rate,
+            "physics_steps_per_s": rate * env._n_sub,
+            "physics_share": parts.get("physics"),
+            "build_s": build,
+            "torch_max_mem_gb": (
+                torch.cuda.max_memory_allocated(args.device) / 1e9 if args.device.startswith("cuda") else None
+            ),
+        }  # Warp's own pool not included
         figures["rows"].append(row)
         print(json.dumps(row), flush=True)
         env.close()
@@ -123,20 +143,34 @@ def main(argv=None) -> None:
     if args.train_iterations > 0:
         figures["training"] = short_trainings(args.device, args.train_num_envs, args.train_iterations)
     (args.out / "figures.json").write_text(json.dumps(figures, indent=2))
-    lines = [f"Warp backend on {figures['device']} ({args.terrain}, random actions, auto-reset; "
-             f"torch {torch.__version__}, warp {wp.__version__}, mujoco_warp {mujoco_warp.__version__})", "",
-             "| backend | robots | CUDA graph | control steps/s | physics steps/s |", "|---|---:|---|---:|---:|"]
+    lines = [
+        f"Warp backend on {figures['device']} ({args.terrain}, random actions, auto-reset; "
+        f"torch {torch.__version__}, warp {wp.__version__}, mujoco_warp {mujoco_warp.__version__})",
+        "",
+        "| backend | robots | CUDA graph | control steps/s | physics steps/s |",
+        "|---|---:|---|---:|---:|",
+    ]
     for r in figures["rows"]:
-        lines.append(f"| {r['backend']} | {r['num_envs']:,} | {r.get('cuda_graph', '')} | "
-                     f"{r['control_steps_per_s']:,.0f} | {r.get('physics_steps_per_s', 0) or 0:,.0f} |")
+        lines.append(
+            f"| {r['backend']} | {r['num_envs']:,} | {r.get('cuda_graph', '')} | "
+            f"{r['control_steps_per_s']:,.0f} | {r.get('physics_steps_per_s', 0) or 0:,.0f} |"
+        )
     if figures["training"]:
-        lines += ["", "| short training | robots x steps | frames/s | collection s | update s |", "|---|---:|---:|---:|---:|"]
+        lines += [
+            "",
+            "| short training | robots x steps | frames/s | collection s | update s |",
+            "|---|---:|---:|---:|---:|",
+        ]
         for r in figures["training"]:
             if "error" in r:
-                lines.append(f"| {r['backend']} | {r['num_envs']:,} x {r['rollout_steps']} | failed: {r['error']} | | |")
+                lines.append(
+                    f"| {r['backend']} | {r['num_envs']:,} x {r['rollout_steps']} | failed: {r['error']} | | |"
+                )
             else:
-                lines.append(f"| {r['backend']} | {r['num_envs']:,} x {r['rollout_steps']} | {r['frames_per_s']:,.0f} | "
-                             f"{r['collect_s']:.2f} | {r['update_s']:.2f} |")
+                lines.append(
+                    f"| {r['backend']} | {r['num_envs']:,} x {r['rollout_steps']} | {r['frames_per_s']:,.0f} | "
+                    f"{r['collect_s']:.2f} | {r['update_s']:.2f} |"
+                )
     lines += ["", f"check against the CPU env on {args.device}: {json.dumps(figures['check'])}"]
     (args.out / "figures.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
@@ -149,14 +183,19 @@ def short_trainings(device: str, num_envs: int, iterations: int) -> list[dict]:
     from sparsevis.config import compose, to_container
     from sparsevis.training.checks import check_config
 
-    runs = [(f"warp ({device}, learner there too)",
-             ["+gpu=warp", f"device={device}", f"env.num_envs={num_envs}"]),
-            ("mujoco (CPU, every core)", ["algo=ppo_gpu", "env.num_envs=64", "collector.workers=auto"])]
+    runs = [
+        (f"warp ({device}, learner there too)", ["+gpu=warp", f"device={device}", f"env.num_envs={num_envs}"]),
+        ("mujoco (CPU, every core)", ["algo=ppo_gpu", "env.num_envs=64", "collector.workers=auto"]),
+    ]
     rows = []
     for label, overrides in runs:
         cfg = to_container(compose("train", ["run_dir=/tmp/sparsevis-bench", "progress=false", *overrides]))
-        row = {"backend": label, "num_envs": cfg["env"]["num_envs"], "rollout_steps": cfg["algo"]["rollout_steps"],
-               "overrides": overrides}
+        row = {
+            "backend": label,
+            "num_envs": cfg["env"]["num_envs"],
+            "rollout_steps": cfg["algo"]["rollout_steps"],
+            "overrides": overrides,
+        }
         try:
             check_config(cfg)
             row.update(timed_training(cfg, iterations))

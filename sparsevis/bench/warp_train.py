@@ -70,8 +70,9 @@ def backend_configs(overrides: Sequence[str], device: str) -> tuple[dict, dict]:
     """(CPU backend's, Warp backend's) training config of one command line."""
     from sparsevis.config import compose, to_container
 
-    if torch.device(device).type == "cpu" and not any(o.split("=")[0].lstrip("+") in
-                                                      ("env.num_envs", "algo.rollout_steps", "gpu") for o in overrides):
+    if torch.device(device).type == "cpu" and not any(
+        o.split("=")[0].lstrip("+") in ("env.num_envs", "algo.rollout_steps", "gpu") for o in overrides
+    ):
         overrides = (*SMALL, *overrides)
     base = ["run_dir=/tmp/sparsevis-bench", "progress=false", *overrides]
     # the CPU env: the command line's collector workers, else one per core (not +gpu=warp's 1);
@@ -91,10 +92,12 @@ def bench_train_warp(iterations: int = 2, overrides: Sequence[str] = (), device:
         check_config(cfg)  # a bad override or device fails before either training starts
     env_cfg, algo = warp_cfg["env"], warp_cfg["algo"]
     per = 10_000
-    table = Table(f"python -m sparsevis.bench train --backend warp --device {device} {' '.join(overrides)}".strip(),
-                  f"seconds per {per:,} frames of a short training ({iterations} timed iterations of "
-                  f"{env_cfg['num_envs']} robots x {algo['rollout_steps']} control steps, "
-                  f"{algo['epochs']} epochs x {algo['minibatches']} minibatches); warm-up stage task")
+    table = Table(
+        f"python -m sparsevis.bench train --backend warp --device {device} {' '.join(overrides)}".strip(),
+        f"seconds per {per:,} frames of a short training ({iterations} timed iterations of "
+        f"{env_cfg['num_envs']} robots x {algo['rollout_steps']} control steps, "
+        f"{algo['epochs']} epochs x {algo['minibatches']} minibatches); warm-up stage task",
+    )
     rates = {}
     for label, cfg in (("CPU backend (mujoco)", cpu_cfg), (f"Warp backend ({device})", warp_cfg)):
         r = timed_training(cfg, iterations)
@@ -102,12 +105,17 @@ def bench_train_warp(iterations: int = 2, overrides: Sequence[str] = (), device:
         where = f"{r['workers']} collector worker(s)" if cfg is cpu_cfg else f"one process, learner on {device}"
         table.row(f"{label}: collection", r["collect_s"] * scale)
         table.row(f"{label}: PPO update", r["update_s"] * scale)
-        table.row(f"= {label}, {where}", (r["collect_s"] + r["update_s"]) * scale,
-                  rate=f"{r['frames_per_s']:,.0f} frames/s; first iteration {r['first_iteration_s']:.1f} s (untimed)")
+        table.row(
+            f"= {label}, {where}",
+            (r["collect_s"] + r["update_s"]) * scale,
+            rate=f"{r['frames_per_s']:,.0f} frames/s; first iteration {r['first_iteration_s']:.1f} s (untimed)",
+        )
         rates[label] = r["frames_per_s"]
     cpu_rate, warp_rate = rates.values()
     table.note(f"Warp / CPU backend: {warp_rate / cpu_rate:.2f}x the frames/s")
     if torch.device(device).type == "cpu":
-        table.note("On Warp's CPU device the kernels run on the host (it is there to test them); "
-                   "the figures that matter come from a GPU (scripts/warp_gpu_bench.sh).")
+        table.note(
+            "On Warp's CPU device the kernels run on the host (it is there to test them); "
+            "the figures that matter come from a GPU (scripts/warp_gpu_bench.sh)."
+        )
     return table

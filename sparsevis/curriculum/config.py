@@ -25,6 +25,7 @@ from .stage import CommandRange, Stage
 
 __all__ = ["curriculum_from_config", "stage_from_config"]
 
+
 def _plain(cfg: Any) -> Any:
     """A DictConfig/ListConfig as plain containers (interpolations resolved; ``???`` raises)."""
     from omegaconf import Container, OmegaConf
@@ -62,8 +63,13 @@ def stage_from_config(cfg: Any, name: str | None = None) -> Stage:
             ranges[kind] = CommandRange(**rng)
         except ValueError as err:
             raise ValueError(f"stage config {stage_name!r}: commands[{kind!r}]: {err}") from None
-    return Stage(name=stage_name, terrain_probs=node["terrain_probs"], commands=ranges,
-                 max_frames=node["max_frames"], end_on_noise=node["end_on_noise"])
+    return Stage(
+        name=stage_name,
+        terrain_probs=node["terrain_probs"],
+        commands=ranges,
+        max_frames=node["max_frames"],
+        end_on_noise=node["end_on_noise"],
+    )
 
 
 def curriculum_from_config(cfg: Any) -> Curriculum:
@@ -83,9 +89,13 @@ def curriculum_from_config(cfg: Any) -> Curriculum:
     missing = [n for n in order if n not in stages_node]
     if missing:
         raise ValueError(
-            f"curriculum config: order names stage(s) {missing} that are not in stages "
-            f"{list(stages_node)}"
+            f"curriculum config: order names stage(s) {missing} that are not in stages {list(stages_node)}"
         )
     built = {key: stage_from_config(sub, name=key) for key, sub in stages_node.items()}
-    return Curriculum([built[n] for n in order], min_policy_noise=node["min_policy_noise"],
-                      noise_tol=node["noise_tol"], start=node["start"], stop_after=node["stop_after"])
+    return Curriculum(
+        [built[n] for n in order],
+        min_policy_noise=node["min_policy_noise"],
+        noise_tol=node["noise_tol"],
+        start=node["start"],
+        stop_after=node["stop_after"],
+    )

@@ -203,8 +203,7 @@ class Curriculum:
             self._stop = index
         elif index > self._stop:
             raise ValueError(
-                f"cannot start at stage {name!r}: it comes after stop_after="
-                f"{self.stage_names[self._stop]!r}"
+                f"cannot start at stage {name!r}: it comes after stop_after={self.stage_names[self._stop]!r}"
             )
         self._reset_stage(index)
 
@@ -225,9 +224,7 @@ class Curriculum:
         if self._finished:
             raise RuntimeError("the curriculum is finished; observe() has nothing to observe")
         if self._stage_ended:
-            raise RuntimeError(
-                f"stage {self.current_stage.name!r} has already ended; call advance() first"
-            )
+            raise RuntimeError(f"stage {self.current_stage.name!r} has already ended; call advance() first")
         if isinstance(policy_noise, bool) or not isinstance(policy_noise, numbers.Real):
             raise ValueError(f"policy_noise must be a number >= 0, got {policy_noise!r}")
         noise = float(policy_noise)
@@ -307,13 +304,10 @@ class Curriculum:
         missing = sorted(expected - set(state))
         unknown = sorted(set(state) - expected)
         if missing or unknown:
-            raise ValueError(
-                f"curriculum state has missing keys {missing} and unknown keys {unknown}"
-            )
+            raise ValueError(f"curriculum state has missing keys {missing} and unknown keys {unknown}")
         if state["version"] != _STATE_VERSION:
             raise ValueError(
-                f"curriculum state version {state['version']!r} is not supported "
-                f"(expected {_STATE_VERSION})"
+                f"curriculum state version {state['version']!r} is not supported (expected {_STATE_VERSION})"
             )
         if list(state["stage_names"]) != list(self.stage_names):
             raise ValueError(
@@ -323,16 +317,13 @@ class Curriculum:
         index = _count(state["index"], "state['index']")
         if index >= len(self._stages) or self.stage_names[index] != state["stage"]:
             raise ValueError(
-                f"curriculum state has index {state['index']!r} and stage {state['stage']!r}, "
-                "which do not agree"
+                f"curriculum state has index {state['index']!r} and stage {state['stage']!r}, which do not agree"
             )
         stop = self._index_of(state["stop_after"])
         last_noise = state["last_noise"]
         history = []
         for rec in state["history"]:
-            if not isinstance(rec, Mapping) or set(rec) != {
-                "stage", "frames", "total_frames", "noise", "reason"
-            }:
+            if not isinstance(rec, Mapping) or set(rec) != {"stage", "frames", "total_frames", "noise", "reason"}:
                 raise ValueError(f"bad curriculum history record {rec!r}")
             history.append(StageRecord(**rec))
 

@@ -153,15 +153,12 @@ class Stage:
 
         if not isinstance(self.terrain_probs, Mapping) or not self.terrain_probs:
             raise ValueError(
-                f"{where}: terrain_probs must be a non-empty mapping terrain -> probability, "
-                f"got {self.terrain_probs!r}"
+                f"{where}: terrain_probs must be a non-empty mapping terrain -> probability, got {self.terrain_probs!r}"
             )
         probs: dict[str, float] = {}
         for kind, p in self.terrain_probs.items():
             if kind not in TERRAIN_KINDS:
-                raise ValueError(
-                    f"{where}: terrain_probs has unknown terrain {kind!r}; allowed: {allowed}"
-                )
+                raise ValueError(f"{where}: terrain_probs has unknown terrain {kind!r}; allowed: {allowed}")
             p = _real(p, f"{where}: terrain_probs[{kind!r}]")
             if p < 0:
                 raise ValueError(f"{where}: terrain_probs[{kind!r}] must be >= 0, got {p!r}")
@@ -174,22 +171,16 @@ class Stage:
             )
 
         if not isinstance(self.commands, Mapping):
-            raise ValueError(
-                f"{where}: commands must be a mapping terrain -> CommandRange, "
-                f"got {self.commands!r}"
-            )
+            raise ValueError(f"{where}: commands must be a mapping terrain -> CommandRange, got {self.commands!r}")
         commands: dict[str, CommandRange] = {}
         for kind, rng in self.commands.items():
             if kind not in TERRAIN_KINDS:
-                raise ValueError(
-                    f"{where}: commands has unknown terrain {kind!r}; allowed: {allowed}"
-                )
+                raise ValueError(f"{where}: commands has unknown terrain {kind!r}; allowed: {allowed}")
             if isinstance(rng, Mapping):
                 unknown = sorted(set(rng) - {"vx", "vy", "zero_below"})
                 if unknown:
                     raise ValueError(
-                        f"{where}: commands[{kind!r}] has unknown keys {unknown}; "
-                        "allowed: vx, vy, zero_below"
+                        f"{where}: commands[{kind!r}] has unknown keys {unknown}; allowed: vx, vy, zero_below"
                     )
                 try:
                     rng = CommandRange(**rng)
@@ -211,28 +202,18 @@ class Stage:
         max_frames = self.max_frames
         if max_frames is not None:
             if isinstance(max_frames, bool) or not isinstance(max_frames, numbers.Real):
-                raise ValueError(
-                    f"{where}: max_frames must be a positive integer or None, got {max_frames!r}"
-                )
+                raise ValueError(f"{where}: max_frames must be a positive integer or None, got {max_frames!r}")
             if not math.isfinite(max_frames) or max_frames != int(max_frames) or max_frames <= 0:
-                raise ValueError(
-                    f"{where}: max_frames must be a positive integer or None, got {max_frames!r}"
-                )
+                raise ValueError(f"{where}: max_frames must be a positive integer or None, got {max_frames!r}")
             max_frames = int(max_frames)
         if not isinstance(self.end_on_noise, bool):
             raise ValueError(f"{where}: end_on_noise must be a bool, got {self.end_on_noise!r}")
         if not self.end_on_noise and max_frames is None:
-            raise ValueError(
-                f"{where}: end_on_noise=False needs max_frames, otherwise the stage never ends"
-            )
+            raise ValueError(f"{where}: end_on_noise=False needs max_frames, otherwise the stage never ends")
 
         order = {k: i for i, k in enumerate(TERRAIN_KINDS)}
-        object.__setattr__(
-            self, "terrain_probs", FrozenMapping(sorted(probs.items(), key=lambda kv: order[kv[0]]))
-        )
-        object.__setattr__(
-            self, "commands", FrozenMapping(sorted(commands.items(), key=lambda kv: order[kv[0]]))
-        )
+        object.__setattr__(self, "terrain_probs", FrozenMapping(sorted(probs.items(), key=lambda kv: order[kv[0]])))
+        object.__setattr__(self, "commands", FrozenMapping(sorted(commands.items(), key=lambda kv: order[kv[0]])))
         object.__setattr__(self, "max_frames", max_frames)
 
     @property
@@ -246,6 +227,5 @@ class Stage:
             return self.commands[terrain]
         except KeyError:
             raise ValueError(
-                f"stage {self.name!r} has no command range for terrain {terrain!r}; "
-                f"it has {list(self.commands)}"
+                f"stage {self.name!r} has no command range for terrain {terrain!r}; it has {list(self.commands)}"
             ) from None

@@ -69,12 +69,20 @@ from sparsevis.schema import EnvConfig, typed
 
 N_ACTIONS = 12
 _TERRAIN_INDEX = {kind: k for k, kind in enumerate(TERRAIN_KINDS)}
-_QPOS, _QVEL, _QACC, _CTRL = (int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
-                                                  mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL))
+_QPOS, _QVEL, _QACC, _CTRL = (
+    int(w)
+    for w in (
+        mujoco.mjtWarning.mjWARN_BADQPOS,
+        mujoco.mjtWarning.mjWARN_BADQVEL,
+        mujoco.mjtWarning.mjWARN_BADQACC,
+        mujoco.mjtWarning.mjWARN_BADCTRL,
+    )
+)
 
 
-def build_composer_env(cfg: EnvConfig | Mapping, task_sampler: TaskSampler, seed: int | None,
-                       initial_levels: Sequence[int] | None = None) -> composer.Environment:
+def build_composer_env(
+    cfg: EnvConfig | Mapping, task_sampler: TaskSampler, seed: int | None, initial_levels: Sequence[int] | None = None
+) -> composer.Environment:
     """One composer environment of the locomotion task from the env config: an ``EnvConfig``,
     or a validated mapping (typed here; ``LocomotionEnv`` types it once for all its
     sub-environments, as a merge over the schema takes tenths of a second); ``initial_levels``: its
@@ -83,18 +91,28 @@ def build_composer_env(cfg: EnvConfig | Mapping, task_sampler: TaskSampler, seed
         cfg = typed(EnvConfig, cfg, "env")
     r, s = cfg.robot, cfg.sensor
     robot = AnymalB(
-        nominal_pose=r.nominal_pose, kp=r.kp, kd=r.kd, torque_limit=r.torque_limit,
-        action_scale=r.action_scale, action_clip=r.action_clip, source=r.source, foot_condim=r.foot_condim,
+        nominal_pose=r.nominal_pose,
+        kp=r.kp,
+        kd=r.kd,
+        torque_limit=r.torque_limit,
+        action_scale=r.action_scale,
+        action_clip=r.action_clip,
+        source=r.source,
+        foot_condim=r.foot_condim,
     )
     arena = TerrainArena.from_config(dataclasses.asdict(cfg.terrain))
     fan = RayFan(s.n_rays, math.radians(s.fov_deg), s.max_distance)
-    levels = None if cfg.terrain_levels is None else TerrainLevels(
-        cfg.terrain_levels, episode_length_s=cfg.episode_length_s, initial=initial_levels, seed=seed)
+    levels = (
+        None
+        if cfg.terrain_levels is None
+        else TerrainLevels(cfg.terrain_levels, episode_length_s=cfg.episode_length_s, initial=initial_levels, seed=seed)
+    )
     task = LocomotionTask(cfg, robot, arena, fan, task_sampler, terrain_levels=levels)
     return composer.Environment(
         # composer compares float physics time: half a step of slack ends a 1.0 s episode after
         # exactly 100 control steps (400 x 0.0025 s sums to 0.99999999999999), as the batched env does.
-        task, time_limit=cfg.episode_length_s - 0.5 * cfg.physics_dt,
+        task,
+        time_limit=cfg.episode_length_s - 0.5 * cfg.physics_dt,
         random_state=np.random.RandomState(seed),
         recompile_mjcf_every_episode=False,  # the terrain pool is moved, never recompiled
         strip_singleton_obs_buffer_dim=True,
@@ -114,18 +132,20 @@ class LocomotionEnv(EnvBase):
             ``("task", "levels")`` of an earlier env); ``None``: the config's start levels.
     """
 
-    def __init__(self, cfg: Mapping, task_sampler: TaskSampler, seed: int = 0, device="cpu",
-                 initial_levels=None):
+    def __init__(self, cfg: Mapping, task_sampler: TaskSampler, seed: int = 0, device="cpu", initial_levels=None):
         n = int(cfg["num_envs"])
         super().__init__(device=device, batch_size=torch.Size([n]))
         self._cfg = cfg
         if initial_levels is not None and np.shape(initial_levels) != (n, len(TERRAIN_KINDS)):
-            raise ValueError(f"initial_levels of shape {list(np.shape(initial_levels))} must be "
-                             f"[num_envs={n}, {len(TERRAIN_KINDS)} terrain kinds]")
+            raise ValueError(
+                f"initial_levels of shape {list(np.shape(initial_levels))} must be "
+                f"[num_envs={n}, {len(TERRAIN_KINDS)} terrain kinds]"
+            )
         typed_cfg = typed(EnvConfig, cfg, "env")
-        self._envs = [build_composer_env(typed_cfg, task_sampler, seed + i,
-                                         None if initial_levels is None else initial_levels[i])
-                      for i in range(n)]
+        self._envs = [
+            build_composer_env(typed_cfg, task_sampler, seed + i, None if initial_levels is None else initial_levels[i])
+            for i in range(n)
+        ]
         self._tasks = [e.task for e in self._envs]
         #: ``{}`` to accumulate the seconds ``_step`` spends in physics, ray casting and the
         #: rest of the step (``sparsevis.bench``); ``None``, the default, records nothing.
@@ -133,13 +153,17 @@ class LocomotionEnv(EnvBase):
         task = self._tasks[0]
         for hook in ("before_substep", "after_substep"):
             if getattr(type(task), hook) is not getattr(composer.Task, hook):
-                raise TypeError(f"{type(task).__name__}.{hook} is defined: the batched fast path "
-                                "steps physics without sub-step hooks")
+                raise TypeError(
+                    f"{type(task).__name__}.{hook} is defined: the batched fast path "
+                    "steps physics without sub-step hooks"
+                )
         for entity in task.root_entity.iter_entities():
             for hook in ("initialize_episode", "before_step", "after_step", "before_substep", "after_substep"):
                 if getattr(type(entity), hook) is not getattr(composer.Entity, hook):
-                    raise TypeError(f"entity {type(entity).__name__} defines {hook}: the batched fast "
-                                    "path calls only the Task's hooks")
+                    raise TypeError(
+                        f"entity {type(entity).__name__} defines {hook}: the batched fast "
+                        "path calls only the Task's hooks"
+                    )
         self._n_sub = int(round(cfg["control_dt"] / cfg["physics_dt"]))
         # The time limit in control steps: physics time is a float sum of physics_dt and
         # 400 x 0.0025 s is 0.99999999999999, one step short of 1.0 s.
@@ -264,8 +288,7 @@ class LocomotionEnv(EnvBase):
                     batch_size=n,
                 ),
                 "reward_terms": TensorDict(
-                    {k: torch.from_numpy(buf["terms"][:, j:j + 1].copy())
-                     for j, k in enumerate(REWARD_TERM_NAMES)},
+                    {k: torch.from_numpy(buf["terms"][:, j : j + 1].copy()) for j, k in enumerate(REWARD_TERM_NAMES)},
                     batch_size=n,
                 ),
             },
@@ -321,7 +344,8 @@ class LocomotionEnv(EnvBase):
         warnings = np.array([self._instability_warnings(t.mj_data) for t in tasks])
         # MuJoCo's own warnings, or a finite state beyond physical bounds (envs/runaway.py).
         diverged = (warnings > self._warnings) | np.array(
-            [is_runaway(t.mj_data.qpos, t.mj_data.qvel, self._runaway) for t in tasks])
+            [is_runaway(t.mj_data.qpos, t.mj_data.qvel, self._runaway) for t in tasks]
+        )
         self._warnings = warnings
         buf = self._buffers
         n = len(tasks)

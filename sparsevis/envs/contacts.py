@@ -34,8 +34,9 @@ class ContactMasks:
     any_penalised: bool
 
     @classmethod
-    def build(cls, model, terrain_geoms, fatal_bodies, penalised_bodies, foot_geoms,
-              track_feet: bool) -> "ContactMasks":
+    def build(
+        cls, model, terrain_geoms, fatal_bodies, penalised_bodies, foot_geoms, track_feet: bool
+    ) -> "ContactMasks":
         """The masks of ``model`` (an ``MjModel``) from element ids: the terrain geoms, the
         bodies whose contacts are falls or collisions, and the foot spheres."""
         is_terrain = np.zeros(model.ngeom, dtype=bool)
@@ -52,8 +53,17 @@ class ContactMasks:
         foot_slot = np.full(model.ngeom, -1)
         foot_slot[foot_ids] = np.arange(len(foot_ids))
         fatal_pair = np.outer(is_terrain, is_fatal) | np.outer(is_fatal, is_terrain)
-        return cls(is_terrain, is_fatal, fatal_pair, is_penalised, np.asarray(model.geom_bodyid),
-                   foot_ids, foot_slot, bool(track_feet), bool(is_penalised.any()))
+        return cls(
+            is_terrain,
+            is_fatal,
+            fatal_pair,
+            is_penalised,
+            np.asarray(model.geom_bodyid),
+            foot_ids,
+            foot_slot,
+            bool(track_feet),
+            bool(is_penalised.any()),
+        )
 
     def fall_contact(self, data) -> bool:
         """Whether a fatal body touches the terrain in ``data`` (an ``MjData``)."""
@@ -66,8 +76,9 @@ class ContactMasks:
         """Bodies of ``reward.collision_bodies`` touching the terrain (feet excluded)."""
         if not (data.ncon and self.any_penalised):
             return 0
-        return rewards.penalised_contact_count(data.contact.geom[: data.ncon], self.is_terrain,
-                                               self.is_penalised, self.geom_body)
+        return rewards.penalised_contact_count(
+            data.contact.geom[: data.ncon], self.is_terrain, self.is_penalised, self.geom_body
+        )
 
     def foot_contacts(self, data) -> np.ndarray:
         """Which feet (swing-clock slots) touch the terrain; all False unless ``track_feet``."""
@@ -85,7 +96,7 @@ class ContactMasks:
         """The robot-model names (e.g. ``LH_HIP``) of the fatal bodies touching the terrain,
         sorted."""
         bodies = set()
-        for geom in (data.contact.geom[: data.ncon] if data.ncon else ()):
+        for geom in data.contact.geom[: data.ncon] if data.ncon else ():
             if self.fatal_pair[geom[0], geom[1]]:
                 g = geom[0] if self.is_fatal[geom[0]] else geom[1]
                 bodies.add(model.body(int(model.geom_bodyid[g])).name.split("/")[-1])

@@ -25,8 +25,13 @@ def terrain_top(spec: TerrainSpec) -> float:
     """The highest point of the terrain (m; 0 on flat ground): only a base below it plus the
     minimum height needs the height query. A box pitched by p tops out at
     cz + |sin p| hx + cos p hz."""
-    return max((b.center[2] + abs(math.sin(b.pitch)) * b.half_size[0] + math.cos(b.pitch) * b.half_size[2]
-                for b in spec.boxes), default=0.0)
+    return max(
+        (
+            b.center[2] + abs(math.sin(b.pitch)) * b.half_size[0] + math.cos(b.pitch) * b.half_size[2]
+            for b in spec.boxes
+        ),
+        default=0.0,
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,9 +50,17 @@ class Episode:
 
     @classmethod
     def of(cls, draw: TaskDraw, terrain: TerrainSpec, joints, yaw: float, goal: str, level: int) -> "Episode":
-        return cls(draw, terrain, joints, yaw, terrain.goals.get(goal, terrain.goals["end"]), level,
-                   terrain_top(terrain), np.array((draw.vx, draw.vy)),
-                   yaw + draw.yaw_ref if draw.yaw_lead is None else math.nan)
+        return cls(
+            draw,
+            terrain,
+            joints,
+            yaw,
+            terrain.goals.get(goal, terrain.goals["end"]),
+            level,
+            terrain_top(terrain),
+            np.array((draw.vx, draw.vy)),
+            yaw + draw.yaw_ref if draw.yaw_lead is None else math.nan,
+        )
 
 
 class EpisodeDraws:
@@ -63,8 +76,16 @@ class EpisodeDraws:
         levels: this robot's ``TerrainLevels``, or ``None`` (the paper).
     """
 
-    def __init__(self, sampler: TaskSampler, terrain_cfg: Mapping, goal: str, nominal_pose,
-                 joint_noise: float = 0.0, yaw_noise: float = 0.0, levels: TerrainLevels | None = None):
+    def __init__(
+        self,
+        sampler: TaskSampler,
+        terrain_cfg: Mapping,
+        goal: str,
+        nominal_pose,
+        joint_noise: float = 0.0,
+        yaw_noise: float = 0.0,
+        levels: TerrainLevels | None = None,
+    ):
         self.sampler = sampler
         self.levels = levels
         self._terrain_cfg = terrain_cfg
@@ -90,10 +111,13 @@ class EpisodeDraws:
         """An episode that has just ended with the base at (x, y), as the terrain-level rules
         read it."""
         margin = float(self._terrain_cfg.get("goal_margin", DEFAULT_CONFIG["goal_margin"]))
-        return EpisodeEnd(fell=fell, progress=x - episode.terrain.start_x,
-                          distance=math.hypot(x, y),  # the spawn is at (0, 0)
-                          command_speed=math.hypot(episode.draw.vx, episode.draw.vy),
-                          course_length=episode.terrain.goals["end"] - margin)
+        return EpisodeEnd(
+            fell=fell,
+            progress=x - episode.terrain.start_x,
+            distance=math.hypot(x, y),  # the spawn is at (0, 0)
+            command_speed=math.hypot(episode.draw.vx, episode.draw.vy),
+            course_length=episode.terrain.goals["end"] - margin,
+        )
 
     def draw(self, rng: np.random.Generator, ended: tuple[Episode, EpisodeEnd] | None = None) -> Episode:
         """The next episode; ``ended``: the last episode and how it ended (``end_of``), which

@@ -69,8 +69,7 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
     cfg = upgrade_env_config(cfg)
     ratio = cfg["control_dt"] / cfg["physics_dt"]
     if abs(ratio - round(ratio)) > 1e-6:
-        raise ValueError(f"env.control_dt={cfg['control_dt']} must be a multiple of "
-                         f"env.physics_dt={cfg['physics_dt']}")
+        raise ValueError(f"env.control_dt={cfg['control_dt']} must be a multiple of env.physics_dt={cfg['physics_dt']}")
     reward, t = cfg["reward"], cfg["termination"]
     if cfg["robot"]["source"] not in SOURCES:
         raise ValueError(f"env.robot.source={cfg['robot']['source']!r}; allowed: {list(SOURCES)}")
@@ -80,15 +79,20 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
     validate_terrain_config(cfg["terrain"])
     validate_terrain_levels(cfg["terrain_levels"], cfg["terrain"])
     validate_runaway(cfg["runaway"])
-    for path, bodies in (("reward.collision_bodies", reward["collision_bodies"]),
-                         ("termination.contact_bodies", t["contact_bodies"])):
+    for path, bodies in (
+        ("reward.collision_bodies", reward["collision_bodies"]),
+        ("termination.contact_bodies", t["contact_bodies"]),
+    ):
         unknown = [b for b in bodies if b not in BODY_NAMES]
         if unknown:
-            raise ValueError(f"env.{path}={bodies!r} names {unknown}, not bodies of the robot; "
-                             f"allowed: {list(BODY_NAMES)}")
+            raise ValueError(
+                f"env.{path}={bodies!r} names {unknown}, not bodies of the robot; allowed: {list(BODY_NAMES)}"
+            )
     if reward["c_collision"] != 0 and not reward["collision_bodies"]:
-        raise ValueError(f"env.reward.c_collision={reward['c_collision']!r} with no env.reward.collision_bodies "
-                         "counts nothing; list the bodies (e.g. +contacts=legged_gym)")
+        raise ValueError(
+            f"env.reward.c_collision={reward['c_collision']!r} with no env.reward.collision_bodies "
+            "counts nothing; list the bodies (e.g. +contacts=legged_gym)"
+        )
     return cfg
 
 
@@ -100,8 +104,10 @@ def _range(value) -> list[float]:
 def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
     """The env's default task sampler from ``env.task``."""
     return FixedTerrainSampler(
-        terrain=task_cfg["terrain"], vx=tuple(_range(task_cfg["vx"])),
-        vy=tuple(_range(task_cfg["vy"])), zero_below=float(task_cfg["zero_below"]),
+        terrain=task_cfg["terrain"],
+        vx=tuple(_range(task_cfg["vx"])),
+        vy=tuple(_range(task_cfg["vy"])),
+        zero_below=float(task_cfg["zero_below"]),
         yaw_ref=float(task_cfg["yaw_ref"]),
         yaw_lead=None if task_cfg["yaw_lead"] is None else float(task_cfg["yaw_lead"]),
     )
@@ -111,9 +117,15 @@ def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
 BACKENDS = ("mujoco", "warp")
 
 
-def make_env(cfg: Mapping | DictConfig | None = None, *, seed: int = 0,
-             task_sampler: TaskSampler | None = None, device: str = "cpu", initial_levels=None,
-             **overrides: Any):
+def make_env(
+    cfg: Mapping | DictConfig | None = None,
+    *,
+    seed: int = 0,
+    task_sampler: TaskSampler | None = None,
+    device: str = "cpu",
+    initial_levels=None,
+    **overrides: Any,
+):
     """The batched TorchRL locomotion env (``batch_size == [num_envs]``).
 
     Args:

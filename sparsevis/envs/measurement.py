@@ -131,8 +131,8 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> Measurement:
     qvel = np.stack([r.qvel for r in readings])
     rot = np.stack([r.base_rot for r in readings]).reshape(-1, 3, 3)
     torque = np.stack([r.actuator_force for r in readings])[:, layout.act_ids]
-    pos = qpos[:, q0:q0 + 3]  # the free joint's body is the base: qpos is exact
-    v_world, w_body = qvel[:, v0:v0 + 3], qvel[:, v0 + 3:v0 + 6]
+    pos = qpos[:, q0 : q0 + 3]  # the free joint's body is the base: qpos is exact
+    v_world, w_body = qvel[:, v0 : v0 + 3], qvel[:, v0 + 3 : v0 + 6]
     roll, pitch, yaw = euler_from_matrix(rot)
     v_ref = np.array([r.v_ref for r in readings])
     # psi_ref: fixed for the episode, or yaw_lead ahead of the measured yaw (NaN marks it).
@@ -141,23 +141,44 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> Measurement:
     if lead.any():
         yaw_ref = np.where(lead, yaw + np.array([r.yaw_lead for r in readings]), yaw_ref)
     batch = {
-        "base_pos": pos, "rot": rot, "roll": roll, "pitch": pitch, "yaw": yaw,
-        "yaw_error": rewards.wrap_angle(yaw_ref - yaw), "v_ref": v_ref,
-        "v_heading": heading_frame(v_world, yaw), "v_body": np.einsum("nji,nj->ni", rot, v_world),
-        "w_body": w_body, "q": qpos[:, layout.joint_qpos], "qvel": qvel[:, layout.joint_qvel], "torque": torque,
+        "base_pos": pos,
+        "rot": rot,
+        "roll": roll,
+        "pitch": pitch,
+        "yaw": yaw,
+        "yaw_error": rewards.wrap_angle(yaw_ref - yaw),
+        "v_ref": v_ref,
+        "v_heading": heading_frame(v_world, yaw),
+        "v_body": np.einsum("nji,nj->ni", rot, v_world),
+        "w_body": w_body,
+        "q": qpos[:, layout.joint_qpos],
+        "qvel": qvel[:, layout.joint_qvel],
+        "torque": torque,
         "collision_count": np.array([r.collision_count for r in readings], dtype=np.float64),
     }
     # The swing clock as it would be after this step; record_step keeps it.
     contact = np.stack([r.foot_contact for r in readings])
     batch["foot_contact"] = contact
     batch["first_contact"], batch["swing"], batch["air_time_next"] = rewards.feet_air_time_step(
-        np.stack([r.air_time for r in readings]), np.stack([r.last_foot_contact for r in readings]),
-        contact, layout.control_dt)
+        np.stack([r.air_time for r in readings]),
+        np.stack([r.last_foot_contact for r in readings]),
+        contact,
+        layout.control_dt,
+    )
     terms = np.stack([fn(batch, layout.coeffs) for fn in rewards.REWARD_TERMS.values()], axis=-1)
-    proprio = np.concatenate([
-        pos[:, 2:3], rot[:, 2], batch["yaw_error"][:, None], v_ref - batch["v_heading"],
-        batch["q"], batch["v_body"], w_body, batch["qvel"],
-    ], axis=1).astype(np.float32)
+    proprio = np.concatenate(
+        [
+            pos[:, 2:3],
+            rot[:, 2],
+            batch["yaw_error"][:, None],
+            v_ref - batch["v_heading"],
+            batch["q"],
+            batch["v_body"],
+            w_body,
+            batch["qvel"],
+        ],
+        axis=1,
+    ).astype(np.float32)
     # A fall: tilt, a fatal contact, or the base too low. The height test needs the terrain
     # only for a base below the highest box top plus the minimum height.
     fallen = rot[:, 2, 2] < layout.cos_max_tilt

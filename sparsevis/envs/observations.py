@@ -17,9 +17,16 @@ if TYPE_CHECKING:
 def cast_rays(tasks: Sequence["LocomotionTask"]) -> np.ndarray:
     """Every task's ray fan on its current state, ``(n, n_rays)`` float32."""
     poses = [t.ray_pose() for t in tasks]
-    return tasks[0].fan.cast_many([t.mj_model for t in tasks], [t.mj_data for t in tasks],
-                                  np.stack([p[0] for p in poses]), np.stack([p[1] for p in poses])
-                                  ).astype(np.float32)
+    return (
+        tasks[0]
+        .fan.cast_many(
+            [t.mj_model for t in tasks],
+            [t.mj_data for t in tasks],
+            np.stack([p[0] for p in poses]),
+            np.stack([p[1] for p in poses]),
+        )
+        .astype(np.float32)
+    )
 
 
 def privileged_observation(tasks: Sequence["LocomotionTask"], states: Sequence[Mapping]) -> np.ndarray:
@@ -28,6 +35,7 @@ def privileged_observation(tasks: Sequence["LocomotionTask"], states: Sequence[M
     asymmetric critic's extra input."""
     out = np.empty((len(tasks), PRIVILEGED_DIM), np.float32)
     for i, (t, s) in enumerate(zip(tasks, states)):
-        out[i] = privileged_features(t.terrain, s["base_pos"], float(s["yaw"]), t.foot_positions(),
-                                     t.foot_radius, t.obstacle_height)
+        out[i] = privileged_features(
+            t.terrain, s["base_pos"], float(s["yaw"]), t.foot_positions(), t.foot_radius, t.obstacle_height
+        )
     return out

@@ -32,8 +32,9 @@ N_FEET = 4
 PRIVILEGED_DIM = len(SCAN_X) + N_FEET + 1
 
 
-def privileged_features(terrain: TerrainSpec, base_pos, yaw: float, foot_pos, foot_radius: float,
-                        obstacle_height: float) -> np.ndarray:
+def privileged_features(
+    terrain: TerrainSpec, base_pos, yaw: float, foot_pos, foot_radius: float, obstacle_height: float
+) -> np.ndarray:
     """The ``PRIVILEGED_DIM`` features of one robot (module docstring), float64.
 
     ``base_pos`` (3,) and ``foot_pos`` (4, 3): world positions (m) of the base and of the foot

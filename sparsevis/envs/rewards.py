@@ -122,8 +122,7 @@ def feet_air_time_step(air_time, last_contact, contact, dt: float):
     return first_contact, swing, np.where(filtered, 0.0, swing)
 
 
-def feet_air_time_reward(swing, first_contact, v_ref, c_air: float, threshold: float,
-                         min_command: float):
+def feet_air_time_reward(swing, first_contact, v_ref, c_air: float, threshold: float, min_command: float):
     """Not in the paper: legged_gym's ``feet_air_time`` term, ``c_air sum_f (t_air,f -
     threshold)`` over the feet touching down this step, 0 for commands slower than
     ``min_command`` (m/s): a swing longer than ``threshold`` (s) earns, a shorter one costs.
@@ -148,9 +147,14 @@ REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, floa
     "velocity": lambda s, c: velocity_reward(s["v_ref"], s["v_heading"], c["c_v"], c["v_ref_min"]),
     "heading": lambda s, c: heading_reward(s["yaw_error"], c["c_psi"], c["psi_clip"]),
     "collision": lambda s, c: collision_reward(s["collision_count"], c["c_collision"]),
-    "feet_air_time": lambda s, c: feet_air_time_reward(s["swing"], s["first_contact"], s["v_ref"],
-                                                       c["c_feet_air_time"], c["feet_air_time_threshold"],
-                                                       c["feet_air_time_min_command"]),
+    "feet_air_time": lambda s, c: feet_air_time_reward(
+        s["swing"],
+        s["first_contact"],
+        s["v_ref"],
+        c["c_feet_air_time"],
+        c["feet_air_time_threshold"],
+        c["feet_air_time_min_command"],
+    ),
 }
 
 

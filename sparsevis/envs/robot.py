@@ -95,11 +95,15 @@ class AnymalB(composer.Entity):
             raise ValueError(f"robot.source={source!r} is not one of {SOURCES}")
         if len(nominal_pose) != len(JOINT_NAMES):
             raise ValueError(
-                f"robot.nominal_pose has {len(nominal_pose)} values, expected "
-                f"{len(JOINT_NAMES)} (order {JOINT_NAMES})"
+                f"robot.nominal_pose has {len(nominal_pose)} values, expected {len(JOINT_NAMES)} (order {JOINT_NAMES})"
             )
-        for key, value in (("kp", kp), ("kd", kd), ("torque_limit", torque_limit),
-                           ("action_scale", action_scale), ("action_clip", action_clip)):
+        for key, value in (
+            ("kp", kp),
+            ("kd", kd),
+            ("torque_limit", torque_limit),
+            ("action_scale", action_scale),
+            ("action_clip", action_clip),
+        ):
             if not value > 0:
                 raise ValueError(f"robot.{key}={value} must be > 0")
         if foot_condim not in (1, 3, 4, 6):
@@ -158,4 +162,3 @@ class AnymalB(composer.Entity):
         """Desired joint angles (rad) for policy actions ``(..., 12)`` (pure map, no physics)."""
         a = np.asarray(action, dtype=np.float64)
         return self._nominal + self._action_scale * np.minimum(np.maximum(a, -self._action_clip), self._action_clip)
-

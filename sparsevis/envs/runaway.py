@@ -18,8 +18,8 @@ __all__ = ["RunawayLimits", "is_runaway", "runaway_limits", "validate_runaway"]
 
 
 class RunawayLimits(NamedTuple):
-    max_speed: float   # m/s, base linear speed
-    half_x: float      # m, the arena (ground plane) half-size
+    max_speed: float  # m/s, base linear speed
+    half_x: float  # m, the arena (ground plane) half-size
     half_y: float
     min_height: float  # m, base z
     max_height: float
@@ -28,8 +28,7 @@ class RunawayLimits(NamedTuple):
 def runaway_limits(env_cfg: Mapping) -> RunawayLimits:
     r = env_cfg["runaway"]  # configs saved before it existed get the schema's default (upgrade_env_config)
     gx, gy = env_cfg["terrain"]["ground_size"]
-    return RunawayLimits(float(r["max_speed"]), float(gx), float(gy), float(r["min_height"]),
-                         float(r["max_height"]))
+    return RunawayLimits(float(r["max_speed"]), float(gx), float(gy), float(r["min_height"]), float(r["max_height"]))
 
 
 def is_runaway(qpos: np.ndarray, qvel: np.ndarray, limits: RunawayLimits) -> bool:
@@ -37,14 +36,18 @@ def is_runaway(qpos: np.ndarray, qvel: np.ndarray, limits: RunawayLimits) -> boo
     frame: the free joint comes first) has left the bounds."""
     x, y, z = qpos[0], qpos[1], qpos[2]
     vx, vy, vz = qvel[0], qvel[1], qvel[2]
-    return bool(vx * vx + vy * vy + vz * vz > limits.max_speed ** 2
-                or abs(x) > limits.half_x or abs(y) > limits.half_y
-                or not limits.min_height <= z <= limits.max_height)
+    return bool(
+        vx * vx + vy * vy + vz * vz > limits.max_speed**2
+        or abs(x) > limits.half_x
+        or abs(y) > limits.half_y
+        or not limits.min_height <= z <= limits.max_height
+    )
 
 
 def validate_runaway(r: Mapping) -> None:
     """The domain rules of ``env.runaway`` (keys, types and finiteness: its schema,
     ``sparsevis.schema.RunawayConfig``, with max_speed > 0, and ``check_finite``)."""
     if not r["min_height"] < r["max_height"]:
-        raise ValueError(f"env.runaway.min_height={r['min_height']!r} must be below "
-                         f"env.runaway.max_height={r['max_height']!r}")
+        raise ValueError(
+            f"env.runaway.min_height={r['min_height']!r} must be below env.runaway.max_height={r['max_height']!r}"
+        )

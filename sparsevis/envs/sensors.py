@@ -90,8 +90,7 @@ class RayFan:
     def n_rays(self) -> int:
         return len(self.angles)
 
-    def cast(self, model: mujoco.MjModel, data: mujoco.MjData, origin: np.ndarray,
-             rotation: np.ndarray) -> np.ndarray:
+    def cast(self, model: mujoco.MjModel, data: mujoco.MjData, origin: np.ndarray, rotation: np.ndarray) -> np.ndarray:
         """Distances (m) along each ray from ``origin`` (world, m) for a base rotation matrix.
 
         ``rotation`` maps base-frame vectors to the world frame (``xmat`` reshaped 3x3).
@@ -110,8 +109,20 @@ class RayFan:
         dist = np.empty((n, self.n_rays), dtype=np.float64)
         geomid = np.empty((n, self.n_rays), dtype=np.int32)
         for i in range(n):
-            mujoco.mj_multiRay(models[i], datas[i], origins[i], vec[i], self._geomgroup, 1, -1,
-                               geomid[i], dist[i], None, self.n_rays, self.max_distance)
+            mujoco.mj_multiRay(
+                models[i],
+                datas[i],
+                origins[i],
+                vec[i],
+                self._geomgroup,
+                1,
+                -1,
+                geomid[i],
+                dist[i],
+                None,
+                self.n_rays,
+                self.max_distance,
+            )
         # mj_multiRay's cutoff prunes geoms by bounding sphere only (never the infinite plane),
         # so the range is enforced here too.
         dist[(geomid < 0) | (dist > self.max_distance)] = NO_HIT

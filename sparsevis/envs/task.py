@@ -92,11 +92,20 @@ class LocomotionTask(composer.Task):
             alone.
     """
 
-    def __init__(self, cfg: EnvConfig, robot: AnymalB, arena: TerrainArena, fan: RayFan,
-                 task_sampler: TaskSampler, terrain_levels: TerrainLevels | None = None):
+    def __init__(
+        self,
+        cfg: EnvConfig,
+        robot: AnymalB,
+        arena: TerrainArena,
+        fan: RayFan,
+        task_sampler: TaskSampler,
+        terrain_levels: TerrainLevels | None = None,
+    ):
         if not isinstance(cfg, EnvConfig):
-            raise TypeError(f"LocomotionTask takes the env config as an EnvConfig, not a {type(cfg).__name__}: "
-                            "sparsevis.schema.typed(EnvConfig, cfg, 'env') makes one of a mapping")
+            raise TypeError(
+                f"LocomotionTask takes the env config as an EnvConfig, not a {type(cfg).__name__}: "
+                "sparsevis.schema.typed(EnvConfig, cfg, 'env') makes one of a mapping"
+            )
         if terrain_levels is not None and not isinstance(terrain_levels, TerrainLevels):
             raise TypeError(f"terrain_levels is a TerrainLevels or None, not a {type(terrain_levels).__name__}")
         self._robot = robot
@@ -119,8 +128,7 @@ class LocomotionTask(composer.Task):
         option.cone = "elliptic"
         option.impratio = 100
         self.set_timesteps(control_timestep=control_dt, physics_timestep=physics_dt)
-        self._site = robot.base.add("site", name="ray_origin", pos=tuple(cfg.sensor.position), size=(0.01,),
-                                    group=4)
+        self._site = robot.base.add("site", name="ray_origin", pos=tuple(cfg.sensor.position), size=(0.01,), group=4)
         contact_names = list(cfg.termination.contact_bodies)
         bodies = [robot.mjcf_model.find("body", n) for n in contact_names]
         if any(b is None for b in bodies):
@@ -131,8 +139,9 @@ class LocomotionTask(composer.Task):
             raise ValueError(f"reward.collision_bodies={collision_names} names a body the robot does not have")
         self._penalised_bodies = penalised
         # The foot spheres hang off the shanks: their contacts are steps, not collisions.
-        self._foot_geoms = [g for g in robot.mjcf_model.find_all("geom")
-                            if g.dclass is not None and g.dclass.dclass == "foot"]
+        self._foot_geoms = [
+            g for g in robot.mjcf_model.find_all("geom") if g.dclass is not None and g.dclass.dclass == "foot"
+        ]
         self._control_dt = control_dt
         # Feet are only looked at when the swing term counts (the paper's reward never does).
         self._track_feet = cfg.reward.c_feet_air_time != 0.0
@@ -147,8 +156,15 @@ class LocomotionTask(composer.Task):
             self._task_observables["privileged"] = observable.Generic(self._privileged, update_interval=n_sub)
         for obs in self._task_observables.values():
             obs.enabled = True
-        self._episodes = EpisodeDraws(task_sampler, self._terrain_cfg, cfg.goal, robot.nominal_pose,
-                                      cfg.init_noise.joint_pos, cfg.init_noise.base_yaw, terrain_levels)
+        self._episodes = EpisodeDraws(
+            task_sampler,
+            self._terrain_cfg,
+            cfg.goal,
+            robot.nominal_pose,
+            cfg.init_noise.joint_pos,
+            cfg.init_noise.base_yaw,
+            terrain_levels,
+        )
         self._ep: Episode = self._episodes.placeholder()
         self._fallen = self._reached_goal = False
         self._last_x = self._last_y = 0.0
@@ -177,8 +193,13 @@ class LocomotionTask(composer.Task):
         self._site_id = int(physics.bind(self._site).element_id)
         ids = lambda elements: physics.bind(elements).element_id if elements else []  # noqa: E731
         c = self._contacts = ContactMasks.build(
-            self._m, ids(self._arena.ground_geoms), ids(self._fatal_bodies), ids(self._penalised_bodies),
-            ids(self._foot_geoms), self._track_feet)
+            self._m,
+            ids(self._arena.ground_geoms),
+            ids(self._fatal_bodies),
+            ids(self._penalised_bodies),
+            ids(self._foot_geoms),
+            self._track_feet,
+        )
         # envs/warp/env.py reads the masks under these names.
         self._is_terrain, self._fatal_pair, self._is_penalised = c.is_terrain, c.fatal_pair, c.is_penalised
         self._geom_body, self._any_penalised, self._foot_slot = c.geom_body, c.any_penalised, c.foot_slot
@@ -186,12 +207,22 @@ class LocomotionTask(composer.Task):
         fj = physics.bind(self._freejoint)
         self._qpos_adr, self._qvel_adr = int(fj.qposadr), int(fj.dofadr)
         joints = physics.bind(self._robot.joints)
-        self._joint_qpos, self._joint_qvel = (np.asarray(joints.qposadr, dtype=int),
-                                              np.asarray(joints.dofadr, dtype=int))
+        self._joint_qpos, self._joint_qvel = (
+            np.asarray(joints.qposadr, dtype=int),
+            np.asarray(joints.dofadr, dtype=int),
+        )
         self._act_ids = np.asarray(physics.bind(self._robot.actuators).element_id, dtype=int)
-        self._layout = MeasureLayout(self._qpos_adr, self._qvel_adr, self._joint_qpos, self._joint_qvel,
-                                     self._act_ids, self._control_dt, self._reward_cfg, self._cos_max_tilt,
-                                     float(self._termination["min_base_height"]))
+        self._layout = MeasureLayout(
+            self._qpos_adr,
+            self._qvel_adr,
+            self._joint_qpos,
+            self._joint_qvel,
+            self._act_ids,
+            self._control_dt,
+            self._reward_cfg,
+            self._cos_max_tilt,
+            float(self._termination["min_base_height"]),
+        )
         # Views into this physics' data (valid until the next compile), read every step.
         data = self._d
         self._qpos_v, self._qvel_v, self._force_v = data.qpos, data.qvel, data.actuator_force
@@ -212,8 +243,8 @@ class LocomotionTask(composer.Task):
         self._arena.apply(physics, ep.terrain)
         data = self._d
         q0 = self._qpos_adr
-        data.qpos[q0:q0 + 3] = (0.0, 0.0, self._spawn_height)
-        data.qpos[q0 + 3:q0 + 7] = (math.cos(ep.yaw / 2), 0.0, 0.0, math.sin(ep.yaw / 2))
+        data.qpos[q0 : q0 + 3] = (0.0, 0.0, self._spawn_height)
+        data.qpos[q0 + 3 : q0 + 7] = (math.cos(ep.yaw / 2), 0.0, 0.0, math.sin(ep.yaw / 2))
         data.qpos[self._joint_qpos] = ep.joints
         data.qvel[:] = 0.0
         data.ctrl[self._act_ids] = self._robot.nominal_pose
@@ -271,9 +302,21 @@ class LocomotionTask(composer.Task):
     def reading(self) -> Reading:
         """This task's raw inputs to a measurement of its current state (``measure_tasks``)."""
         ep, c, d = self._ep, self._contacts, self._d
-        return Reading(self._qpos_v, self._qvel_v, self._base_xmat_v, self._force_v, ep.v_ref, ep.yaw_ref,
-                       ep.draw.yaw_lead or 0.0, c.collision_count(d), c.foot_contacts(d), self._air_time,
-                       self._last_foot_contact, c.fall_contact(d), ep.max_top)
+        return Reading(
+            self._qpos_v,
+            self._qvel_v,
+            self._base_xmat_v,
+            self._force_v,
+            ep.v_ref,
+            ep.yaw_ref,
+            ep.draw.yaw_lead or 0.0,
+            c.collision_count(d),
+            c.foot_contacts(d),
+            self._air_time,
+            self._last_foot_contact,
+            c.fall_contact(d),
+            ep.max_top,
+        )
 
     def is_below_min_height(self, pos) -> bool:
         """Whether the base at ``pos`` is lower than ``min_base_height`` above the lowest terrain
@@ -377,7 +420,7 @@ class LocomotionTask(composer.Task):
         if self._base_xmat_v[8] < self._cos_max_tilt:  # rot[2, 2]
             causes.append("tilt")
         q0 = self._qpos_adr
-        if self.is_below_min_height(self._qpos_v[q0:q0 + 3]):
+        if self.is_below_min_height(self._qpos_v[q0 : q0 + 3]):
             causes.append("height")
         causes.extend(f"contact:{b}" for b in self._contacts.fatal_bodies_touching(self._m, self._d))
         return tuple(causes)

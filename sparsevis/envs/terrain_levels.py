@@ -54,9 +54,20 @@ import numpy as np
 
 from sparsevis.envs.terrain import TERRAIN_KINDS
 
-__all__ = ["TerrainLevels", "EpisodeEnd", "level_range", "next_level", "next_level_legged_gym",
-           "initial_level_legged_gym", "validate_terrain_levels", "RULES", "RULE_KEYS",
-           "levels_checkpoint", "levels_from_checkpoint", "levels_slice"]
+__all__ = [
+    "TerrainLevels",
+    "EpisodeEnd",
+    "level_range",
+    "next_level",
+    "next_level_legged_gym",
+    "initial_level_legged_gym",
+    "validate_terrain_levels",
+    "RULES",
+    "RULE_KEYS",
+    "levels_checkpoint",
+    "levels_from_checkpoint",
+    "levels_slice",
+]
 
 #: The keys each rule takes (all required but ``rule`` and legged_gym's ``max_init_level``).
 RULE_KEYS = {
@@ -83,8 +94,7 @@ def level_range(easiest: float, hardest: float, level: int, n_levels: int) -> li
     return [easiest + width * level, easiest + width * (level + 1)]
 
 
-def next_level(level: int, n_levels: int, *, fell: bool, progress: float,
-               promote_distance: float) -> int:
+def next_level(level: int, n_levels: int, *, fell: bool, progress: float, promote_distance: float) -> int:
     """Rule ``progress``: the level after an episode: one down after a fall, one up after
     walking at least ``promote_distance`` (m) past the first obstacle edge, else unchanged;
     within ``[0, n_levels - 1]``."""
@@ -95,9 +105,16 @@ def next_level(level: int, n_levels: int, *, fell: bool, progress: float,
     return level
 
 
-def next_level_legged_gym(level: int, n_levels: int, *, distance: float, command_speed: float,
-                          episode_length_s: float, course_length: float,
-                          rng: np.random.Generator) -> int:
+def next_level_legged_gym(
+    level: int,
+    n_levels: int,
+    *,
+    distance: float,
+    command_speed: float,
+    episode_length_s: float,
+    course_length: float,
+    rng: np.random.Generator,
+) -> int:
     """Rule ``legged_gym`` (``_update_terrain_curriculum``): one up when ``distance`` (m, from
     the spawn point) exceeds half the course length, else one down when it is below half the
     commanded distance ``command_speed * episode_length_s``; a robot promoted from the top
@@ -141,20 +158,22 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
         raise ValueError(f"env.terrain_levels.promote_distance={cfg['promote_distance']!r} must be a number > 0 (m)")
     params = checked_cfg["params"]
     if not params:
-        raise ValueError(f"env.terrain_levels.params={params!r} must map terrain kinds to "
-                         "{parameter: [easiest, hardest]}")
+        raise ValueError(
+            f"env.terrain_levels.params={params!r} must map terrain kinds to {{parameter: [easiest, hardest]}}"
+        )
     for kind, ranges in params.items():
         if kind not in TERRAIN_KINDS or kind == "flat":
-            raise ValueError(f"env.terrain_levels.params.{kind}: not an obstacle terrain; allowed: "
-                             f"{[k for k in TERRAIN_KINDS if k != 'flat']}")
+            raise ValueError(
+                f"env.terrain_levels.params.{kind}: not an obstacle terrain; allowed: "
+                f"{[k for k in TERRAIN_KINDS if k != 'flat']}"
+            )
         for name, pair in dict(ranges).items():
             where = f"env.terrain_levels.params.{kind}.{name}"
             own = dict(terrain_cfg.get(kind) or {})
             if name not in own:
                 raise ValueError(f"{where}: {kind} has no parameter {name!r}; allowed: {sorted(own)}")
             if not (len(pair) == 2 and 0 <= pair[0] <= pair[1]):
-                raise ValueError(f"{where}={pair!r} must be an [easiest, hardest] pair with "
-                                 "0 <= easiest <= hardest")
+                raise ValueError(f"{where}={pair!r} must be an [easiest, hardest] pair with 0 <= easiest <= hardest")
     # The easiest and the hardest level must both be terrains the generators can build.
     from sparsevis.envs.terrain import validate_terrain_config
 
@@ -164,8 +183,7 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
             try:
                 validate_terrain_config(levels.terrain_config(kind, terrain_cfg))
             except ValueError as err:
-                raise ValueError(f"env.terrain_levels: level {level} of {kind} is not a valid "
-                                 f"terrain: {err}") from None
+                raise ValueError(f"env.terrain_levels: level {level} of {kind} is not a valid terrain: {err}") from None
 
 
 def _vector_at(cfg: Mapping, level: int) -> list[int]:
@@ -188,17 +206,26 @@ class TerrainLevels:
     Kinds without listed parameters (flat ground) have no level (``level(kind)`` is -1).
     """
 
-    def __init__(self, cfg: Mapping, *, episode_length_s: float | None = None,
-                 initial: Sequence[int] | None = None, seed: int | None = None):
+    def __init__(
+        self,
+        cfg: Mapping,
+        *,
+        episode_length_s: float | None = None,
+        initial: Sequence[int] | None = None,
+        seed: int | None = None,
+    ):
         self.rule = cfg.get("rule", "progress")
         self.n_levels = int(cfg["n_levels"])
-        self.params = {k: {p: (float(a), float(b)) for p, (a, b) in dict(v).items()}
-                       for k, v in dict(cfg["params"]).items()}
+        self.params = {
+            k: {p: (float(a), float(b)) for p, (a, b) in dict(v).items()} for k, v in dict(cfg["params"]).items()
+        }
         self._rng = np.random.default_rng(None if seed is None else [int(seed), 0x1E7E1])
         if self.rule == "legged_gym":
             if episode_length_s is None or not episode_length_s > 0:
-                raise ValueError(f"terrain levels of rule legged_gym need the episode length "
-                                 f"(s, > 0), got episode_length_s={episode_length_s!r}")
+                raise ValueError(
+                    f"terrain levels of rule legged_gym need the episode length "
+                    f"(s, > 0), got episode_length_s={episode_length_s!r}"
+                )
             self.promote_distance = math.nan
             self.max_init_level = int(cfg.get("max_init_level", self.n_levels // 2))
         else:
@@ -214,13 +241,16 @@ class TerrainLevels:
     def _checked_initial(self, initial: Sequence[int]) -> dict[str, int]:
         values = [int(v) for v in np.asarray(initial).reshape(-1)]
         if len(values) != len(TERRAIN_KINDS):
-            raise ValueError(f"initial terrain levels {values} must hold one level per terrain kind "
-                             f"{list(TERRAIN_KINDS)}")
+            raise ValueError(
+                f"initial terrain levels {values} must hold one level per terrain kind {list(TERRAIN_KINDS)}"
+            )
         levels = dict(zip(TERRAIN_KINDS, values))
         for kind in self.params:
             if not 0 <= levels[kind] < self.n_levels:
-                raise ValueError(f"initial terrain level of {kind}={levels[kind]} must lie in "
-                                 f"[0, {self.n_levels - 1}] (env.terrain_levels.n_levels={self.n_levels})")
+                raise ValueError(
+                    f"initial terrain level of {kind}={levels[kind]} must lie in "
+                    f"[0, {self.n_levels - 1}] (env.terrain_levels.n_levels={self.n_levels})"
+                )
         return {k: levels[k] for k in self.params}
 
     def level(self, kind: str) -> int:
@@ -236,13 +266,19 @@ class TerrainLevels:
             return -1
         level = self._levels[kind]
         if self.rule == "legged_gym":
-            level = next_level_legged_gym(level, self.n_levels, distance=end.distance,
-                                          command_speed=end.command_speed,
-                                          episode_length_s=self.episode_length_s,
-                                          course_length=end.course_length, rng=self._rng)
+            level = next_level_legged_gym(
+                level,
+                self.n_levels,
+                distance=end.distance,
+                command_speed=end.command_speed,
+                episode_length_s=self.episode_length_s,
+                course_length=end.course_length,
+                rng=self._rng,
+            )
         else:
-            level = next_level(level, self.n_levels, fell=end.fell, progress=end.progress,
-                               promote_distance=self.promote_distance)
+            level = next_level(
+                level, self.n_levels, fell=end.fell, progress=end.progress, promote_distance=self.promote_distance
+            )
         self._levels[kind] = level
         return level
 
@@ -272,8 +308,10 @@ def levels_from_checkpoint(entry: Mapping | None, num_envs: int) -> np.ndarray |
         return None
     saved = np.asarray(entry["levels"], dtype=np.int64)
     if saved.ndim != 2 or saved.shape[0] != num_envs or saved.shape[1] != len(entry["kinds"]):
-        raise ValueError(f"checkpoint terrain levels of shape {list(saved.shape)} do not hold one row "
-                         f"per robot (env.num_envs={num_envs}) and one column per kind {entry['kinds']}")
+        raise ValueError(
+            f"checkpoint terrain levels of shape {list(saved.shape)} do not hold one row "
+            f"per robot (env.num_envs={num_envs}) and one column per kind {entry['kinds']}"
+        )
     out = np.full((num_envs, len(TERRAIN_KINDS)), -1, dtype=np.int64)
     for j, kind in enumerate(entry["kinds"]):
         if kind in TERRAIN_KINDS:
@@ -283,4 +321,4 @@ def levels_from_checkpoint(entry: Mapping | None, num_envs: int) -> np.ndarray |
 
 def levels_slice(levels, start: int, count: int):
     """Rows ``start .. start + count - 1`` (the robots of one worker), or ``None``."""
-    return None if levels is None else np.asarray(levels)[start:start + count]
+    return None if levels is None else np.asarray(levels)[start : start + count]

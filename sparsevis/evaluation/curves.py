@@ -41,17 +41,27 @@ def read_curves(run_dir: str, run: str | None = None) -> list[dict]:
         if frames is None or not os.path.exists(summary_path):
             continue  # a scripted policy (no training frames) or an interrupted evaluation
         for row in records.read_json(summary_path)["rows"]:
-            rows.append({"run": run or os.path.basename(os.path.normpath(run_dir)), "frames": int(frames),
-                         "scenario": row["scenario"], "label": row["label"], "episodes": int(row["episodes"]),
-                         "success_rate": float(row["success_rate"])})
+            rows.append(
+                {
+                    "run": run or os.path.basename(os.path.normpath(run_dir)),
+                    "frames": int(frames),
+                    "scenario": row["scenario"],
+                    "label": row["label"],
+                    "episodes": int(row["episodes"]),
+                    "success_rate": float(row["success_rate"]),
+                }
+            )
     if not rows:
-        raise FileNotFoundError(f"no evaluation of a trained snapshot below {run_dir!r} "
-                                "(evaluation.json with meta.frames, beside summary.json)")
+        raise FileNotFoundError(
+            f"no evaluation of a trained snapshot below {run_dir!r} "
+            "(evaluation.json with meta.frames, beside summary.json)"
+        )
     return sorted(rows, key=lambda r: (r["frames"], r["scenario"]))
 
 
-def write_curves(rows: Sequence[dict], out: str, *, overwrite: bool = False, width: int = 1200,
-                 height: int = 900, dpi: int = 150) -> dict:
+def write_curves(
+    rows: Sequence[dict], out: str, *, overwrite: bool = False, width: int = 1200, height: int = 900, dpi: int = 150
+) -> dict:
     """``curves.csv`` and ``curves.png`` in ``out`` (refused if there already, unless
     ``overwrite``); returns their paths."""
     from sparsevis.evaluation.plots import plt, save_figure
@@ -67,8 +77,9 @@ def write_curves(rows: Sequence[dict], out: str, *, overwrite: bool = False, wid
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     cols = min(3, len(scenarios))
     nrows = math.ceil(len(scenarios) / cols)
-    fig, axes = plt.subplots(nrows, cols, figsize=(width / dpi, height / dpi), dpi=dpi, squeeze=False,
-                             sharex=True, sharey=True)
+    fig, axes = plt.subplots(
+        nrows, cols, figsize=(width / dpi, height / dpi), dpi=dpi, squeeze=False, sharex=True, sharey=True
+    )
     for ax, scenario in zip(axes.flat, scenarios):
         for run in dict.fromkeys(r["run"] for r in rows):
             pts = [(r["frames"], r["success_rate"]) for r in rows if r["run"] == run and r["scenario"] == scenario]
@@ -77,7 +88,7 @@ def write_curves(rows: Sequence[dict], out: str, *, overwrite: bool = False, wid
         ax.set_title(next(r["label"] for r in rows if r["scenario"] == scenario), fontsize=7)
         ax.set_ylim(-5, 105)
         ax.grid(alpha=0.3)
-    for ax in axes.flat[len(scenarios):]:
+    for ax in axes.flat[len(scenarios) :]:
         ax.set_visible(False)
     for ax in axes[-1]:
         ax.set_xlabel("training frames [M]")
@@ -89,8 +100,11 @@ def write_curves(rows: Sequence[dict], out: str, *, overwrite: bool = False, wid
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m sparsevis.evaluation.curves", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m sparsevis.evaluation.curves",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("run_dirs", nargs="+", help="one directory of snapshot evaluations per run")
     parser.add_argument("--labels", nargs="+", help="a legend label per run directory")
     parser.add_argument("--out", required=True, help="where curves.csv and curves.png go")

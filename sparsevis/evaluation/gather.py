@@ -44,8 +44,9 @@ def gather(multirun_dir: str, *, reference: str | None = None, out: str | None =
     if reference is not None:
         refs = [r for r in rows if reference in r["overrides"].split()]
         if len(refs) != 1:
-            raise ValueError(f"--reference {reference!r} matches {len(refs)} rows (need exactly 1): "
-                             f"{[r['overrides'] for r in refs]}")
+            raise ValueError(
+                f"--reference {reference!r} matches {len(refs)} rows (need exactly 1): {[r['overrides'] for r in refs]}"
+            )
         for r in rows:
             records.add_ratios(r, {k: (float("nan") if v is None else v) for k, v in refs[0].items()})
     common = set.intersection(*(set(r["overrides"].split()) for r in rows)) if rows else set()
@@ -56,15 +57,30 @@ def gather(multirun_dir: str, *, reference: str | None = None, out: str | None =
 
     if reference is None:
         cols = ["Run"] + tables.COLUMNS["table3"][1:]
-        body = [[label(r), tables.format_rate(r["success_rate"]),
-                 *[tables.format_cell(r.get(f"{t}_mse"), r.get(f"{t}_mean"), r.get(f"{t}_std"))
-                   for t in ("vx", "vy", "yaw")]] for r in rows]
+        body = [
+            [
+                label(r),
+                tables.format_rate(r["success_rate"]),
+                *[
+                    tables.format_cell(r.get(f"{t}_mse"), r.get(f"{t}_mean"), r.get(f"{t}_std"))
+                    for t in ("vx", "vy", "yaw")
+                ],
+            ]
+            for r in rows
+        ]
     else:
         cols = ["Run"] + tables.COLUMNS["table4"][1:]
-        body = [[label(r), tables.format_rate(r["success_rate"]),
-                 *[tables.format_cell(r.get(f"ratio_{t}_mse"), r.get(f"ratio_{t}_mean"),
-                                      r.get(f"ratio_{t}_std")) for t in ("vx", "vy", "yaw")]]
-                for r in rows]
+        body = [
+            [
+                label(r),
+                tables.format_rate(r["success_rate"]),
+                *[
+                    tables.format_cell(r.get(f"ratio_{t}_mse"), r.get(f"ratio_{t}_mean"), r.get(f"ratio_{t}_std"))
+                    for t in ("vx", "vy", "yaw")
+                ],
+            ]
+            for r in rows
+        ]
     markdown = f"**Multirun {os.path.abspath(multirun_dir)}**\n\n" + tables.markdown_table(cols, body)
     out = out or multirun_dir
     os.makedirs(out, exist_ok=True)
@@ -76,11 +92,13 @@ def gather(multirun_dir: str, *, reference: str | None = None, out: str | None =
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m sparsevis.evaluation.gather",
-                                     description="Gather a multirun's evaluation summaries.")
+    parser = argparse.ArgumentParser(
+        prog="python -m sparsevis.evaluation.gather", description="Gather a multirun's evaluation summaries."
+    )
     parser.add_argument("multirun_dir")
-    parser.add_argument("--reference", default=None,
-                        help="one override of the reference job, e.g. noise_std=0.0 (Table IV ratios)")
+    parser.add_argument(
+        "--reference", default=None, help="one override of the reference job, e.g. noise_std=0.0 (Table IV ratios)"
+    )
     parser.add_argument("--out", default=None, help="output directory (default: the multirun dir)")
     args = parser.parse_args(argv)
     try:

@@ -114,8 +114,9 @@ def pool(stats: Iterable[ErrorStats]) -> ErrorStats:
     return ErrorStats(int(total), mse, mean, math.sqrt(max(var, 0.0)))
 
 
-def counted_steps(lengths: Sequence[int] | np.ndarray, n_steps: int, control_dt: float,
-                  skip_s: float = DEFAULT_SKIP_S) -> np.ndarray:
+def counted_steps(
+    lengths: Sequence[int] | np.ndarray, n_steps: int, control_dt: float, skip_s: float = DEFAULT_SKIP_S
+) -> np.ndarray:
     """Boolean mask ``[episodes, n_steps]`` of the counted steps (see module docstring).
 
     ``lengths[i]``: number of control steps episode ``i`` lived (its last step included).
@@ -147,8 +148,7 @@ def ratio_row(stats: ErrorStats, reference: ErrorStats) -> dict[str, float]:
     return {k: ratio(getattr(stats, k), getattr(reference, k)) for k in ("mse", "mean", "std")}
 
 
-def first_crossing_time(x: np.ndarray, threshold: float, control_dt: float,
-                        length: int | None = None) -> float:
+def first_crossing_time(x: np.ndarray, threshold: float, control_dt: float, length: int | None = None) -> float:
     """Time ``(k + 1) * control_dt`` of the first step ``k`` with ``x[k] >= threshold``.
 
     Only the first ``length`` steps are searched; ``nan`` if ``x`` never reaches it.

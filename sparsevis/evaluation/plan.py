@@ -28,8 +28,18 @@ from sparsevis.evaluation.scenarios import (
     transforms_config,
 )
 
-__all__ = ["compose_evaluate", "resolve_study", "resolve_policy", "default_out", "check_out",
-           "policy_name_of", "command_line_values", "Plan", "plan_evaluation", "MANIFEST"]
+__all__ = [
+    "compose_evaluate",
+    "resolve_study",
+    "resolve_policy",
+    "default_out",
+    "check_out",
+    "policy_name_of",
+    "command_line_values",
+    "Plan",
+    "plan_evaluation",
+    "MANIFEST",
+]
 
 MANIFEST = "evaluation.json"
 POLICY_MODES = ("checkpoint", "scripted")
@@ -83,12 +93,12 @@ def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
     if (study_cfg is None) == (scenario_cfg is None):
         raise EvaluationError(
             "give exactly one of study=NAME or scenario=NAME; studies: "
-            f"{', '.join(available_studies())}; scenarios: {', '.join(available_scenarios())}")
+            f"{', '.join(available_studies())}; scenarios: {', '.join(available_scenarios())}"
+        )
     if study_cfg is not None:
         study = study_from_mapping(str(choices.get("study") or "study"), study_cfg)
     else:
-        study = single_study(scenario_from_mapping(str(choices.get("scenario") or "scenario"),
-                                                   scenario_cfg))
+        study = single_study(scenario_from_mapping(str(choices.get("scenario") or "scenario"), scenario_cfg))
     overrides = {k: to_container(cfg.get(k)) for k in SCENARIO_KEYS if k != "label" and cfg.get(k) is not None}
     if overrides:
         study = replace(study, scenarios=tuple(s.with_overrides(**overrides) for s in study.scenarios))
@@ -98,12 +108,16 @@ def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
         names = [s.name for s in study.scenarios]
         unknown = [n for n in only if n not in names]
         if unknown:
-            raise EvaluationError(f"only={unknown} names no scenario of study {study.name!r}; "
-                                  f"its scenarios: {', '.join(names)}")
+            raise EvaluationError(
+                f"only={unknown} names no scenario of study {study.name!r}; its scenarios: {', '.join(names)}"
+            )
         keep = set(only) | ({study.reference} if study.reference else set())
-        study = replace(study, scenarios=tuple(s for s in study.scenarios if s.name in keep),
-                        rows=tuple(r for r in study.rows if r in keep),
-                        figures=tuple(f for f in study.figures if set(f["scenarios"]) <= keep))
+        study = replace(
+            study,
+            scenarios=tuple(s for s in study.scenarios if s.name in keep),
+            rows=tuple(r for r in study.rows if r in keep),
+            figures=tuple(f for f in study.figures if set(f["scenarios"]) <= keep),
+        )
     return study
 
 
@@ -124,7 +138,7 @@ def _override_keys(overrides: Sequence[str], prefix: str) -> list[str]:
     for o in overrides:
         key = o.split("=", 1)[0].lstrip("+~")
         if key.startswith(prefix + "."):
-            keys.append(key[len(prefix) + 1:])
+            keys.append(key[len(prefix) + 1 :])
     return keys
 
 
@@ -153,9 +167,11 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
     pcfg = cfg.get("policy") or {}
     mode = pcfg.get("kind") if isinstance(pcfg, Mapping) else None
     if mode not in POLICY_MODES:
-        raise EvaluationError(f"policy={pcfg.get('name', pcfg) if isinstance(pcfg, Mapping) else pcfg!r} "
-                              f"is not an evaluation policy; allowed: policy=checkpoint (with "
-                              f"checkpoint=PATH) or policy=scripted")
+        raise EvaluationError(
+            f"policy={pcfg.get('name', pcfg) if isinstance(pcfg, Mapping) else pcfg!r} "
+            f"is not an evaluation policy; allowed: policy=checkpoint (with "
+            f"checkpoint=PATH) or policy=scripted"
+        )
     if mode == "scripted":
         from sparsevis.evaluation.scripted import ScriptedPolicy
 
@@ -164,12 +180,18 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
             policy = ScriptedPolicy.from_config(pcfg, env_cfg)
         except (ValueError, KeyError) as err:
             raise EvaluationError(f"policy=scripted: {err}") from err
-        return (policy, env_cfg, to_container(cfg.get("transforms")), policy.name,
-                {"policy": policy.name, "checkpoint": None})
+        return (
+            policy,
+            env_cfg,
+            to_container(cfg.get("transforms")),
+            policy.name,
+            {"policy": policy.name, "checkpoint": None},
+        )
     ckpt = cfg.get("checkpoint")
     if not ckpt:
-        raise EvaluationError("policy=checkpoint needs checkpoint=PATH (a policy file or run "
-                              "directory); or run policy=scripted")
+        raise EvaluationError(
+            "policy=checkpoint needs checkpoint=PATH (a policy file or run directory); or run policy=scripted"
+        )
     from sparsevis.policy import load_policy
 
     try:
@@ -185,8 +207,7 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
     env_update = command_line_values(cfg, overrides, "env")
     if env_update:
         env_cfg = _merge_values(env_cfg, env_update)
-    info = {"policy": "checkpoint", "checkpoint": os.path.abspath(policy.path),
-            "meta": to_container(policy.meta)}
+    info = {"policy": "checkpoint", "checkpoint": os.path.abspath(policy.path), "meta": to_container(policy.meta)}
     return policy, env_cfg, to_container(policy.transforms_cfg), policy_name_of(ckpt), info
 
 
@@ -211,8 +232,9 @@ def check_out(out: str, overwrite: bool) -> None:
     if not os.listdir(out):
         return
     if not overwrite:
-        raise EvaluationError(f"out={out!r} already holds a result; pass overwrite=true to replace "
-                              "it or choose another out=")
+        raise EvaluationError(
+            f"out={out!r} already holds a result; pass overwrite=true to replace it or choose another out="
+        )
     manifest = os.path.join(out, MANIFEST)
     if os.path.exists(manifest):
         old = rec_mod.read_json(manifest)
@@ -228,8 +250,9 @@ def check_out(out: str, overwrite: bool) -> None:
                     os.rmdir(full)
 
 
-def _validate_configs(study: Study, env_base: Mapping, transforms_base, transforms_overrides,
-                      batch_envs: int) -> dict[str, tuple[dict, dict]]:
+def _validate_configs(
+    study: Study, env_base: Mapping, transforms_base, transforms_overrides, batch_envs: int
+) -> dict[str, tuple[dict, dict]]:
     from sparsevis.envs import validate_env_config
     from sparsevis.transforms import sensor_pipeline
 
@@ -244,8 +267,9 @@ def _validate_configs(study: Study, env_base: Mapping, transforms_base, transfor
         n_rays = int(ecfg["sensor"]["n_rays"])
         bad = [r for r in s.ablate if r > n_rays]
         if bad:
-            raise EvaluationError(f"scenario {s.name!r}: ablate={list(s.ablate)} names rays {bad} "
-                                  f"beyond the sensor's {n_rays}")
+            raise EvaluationError(
+                f"scenario {s.name!r}: ablate={list(s.ablate)} names rays {bad} beyond the sensor's {n_rays}"
+            )
         try:
             sensor_pipeline(tcfg)
         except (ValueError, TypeError) as err:
@@ -254,22 +278,21 @@ def _validate_configs(study: Study, env_base: Mapping, transforms_base, transfor
     return out
 
 
-
 @dataclass(frozen=True)
 class Plan:
     """One evaluation, decided: what ``evaluate`` simulates and writes."""
 
-    cfg: dict                       # the composed config as plain containers
-    overrides: tuple                # the command line it was composed with
+    cfg: dict  # the composed config as plain containers
+    overrides: tuple  # the command line it was composed with
     study: Study
     policy: Any
     policy_name: str
-    info: dict                      # the manifest's policy entries (policy, checkpoint, meta)
+    info: dict  # the manifest's policy entries (policy, checkpoint, meta)
     out: str
     batch_envs: int
-    configs: dict                   # scenario name -> (env config, transforms config)
+    configs: dict  # scenario name -> (env config, transforms config)
     video_on: bool
-    vopts: dict                     # video options less scenarios and fps
+    vopts: dict  # video options less scenarios and fps
     video_names: list
     fps_override: Any
     plots_on: bool
@@ -278,8 +301,9 @@ class Plan:
     skip_s: float
 
 
-def plan_evaluation(cfg: Mapping, choices: Mapping[str, Any], overrides: Sequence[str] = (),
-                    out: str | None = None) -> Plan:
+def plan_evaluation(
+    cfg: Mapping, choices: Mapping[str, Any], overrides: Sequence[str] = (), out: str | None = None
+) -> Plan:
     """Every decision and check of ``evaluate`` (see the module docstring); raises
     ``EvaluationError`` for bad input. Writes nothing, simulates nothing."""
     cfg_plain = _plain(cfg)
@@ -296,17 +320,20 @@ def plan_evaluation(cfg: Mapping, choices: Mapping[str, Any], overrides: Sequenc
     policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
     env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
     if env_base.get("backend", "mujoco") != "mujoco":
-        raise EvaluationError(f"env.backend={env_base['backend']!r}: evaluation runs on the CPU env only (its "
-                              "records read each robot's MuJoCo state: fall causes, fore-foot positions, "
-                              "video); allowed: mujoco. A policy trained with env.backend=warp is evaluated "
-                              "there by default (the same task)")
+        raise EvaluationError(
+            f"env.backend={env_base['backend']!r}: evaluation runs on the CPU env only (its "
+            "records read each robot's MuJoCo state: fall causes, fore-foot positions, "
+            "video); allowed: mujoco. A policy trained with env.backend=warp is evaluated "
+            "there by default (the same task)"
+        )
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
     check_out(out, bool(cfg_plain.get("overwrite", False)))
     batch_envs = int(cfg_plain.get("batch_envs", 60))
     if batch_envs < 1:
         raise EvaluationError(f"batch_envs={batch_envs} must be >= 1")
-    configs = _validate_configs(study, env_base, transforms_base,
-                                command_line_values(cfg_plain, overrides, "transforms"), batch_envs)
+    configs = _validate_configs(
+        study, env_base, transforms_base, command_line_values(cfg_plain, overrides, "transforms"), batch_envs
+    )
     video_on = bool(cfg_plain.get("video", False))
     vopts = dict(cfg_plain.get("video_opts") or {})
     video_names = vopts.pop("scenarios", None) or [study.scenarios[0].name]
@@ -318,7 +345,22 @@ def plan_evaluation(cfg: Mapping, choices: Mapping[str, Any], overrides: Sequenc
     popts = dict(cfg_plain.get("plot_opts") or {})
     seed = int(cfg_plain.get("seed", 0))
     skip_s = float(cfg_plain.get("skip_s", 1.0))
-    return Plan(cfg=cfg_plain, overrides=tuple(overrides), study=study, policy=policy,
-                policy_name=policy_name, info=info, out=out, batch_envs=batch_envs, configs=configs,
-                video_on=video_on, vopts=vopts, video_names=video_names, fps_override=fps_override,
-                plots_on=plots_on, popts=popts, seed=seed, skip_s=skip_s)
+    return Plan(
+        cfg=cfg_plain,
+        overrides=tuple(overrides),
+        study=study,
+        policy=policy,
+        policy_name=policy_name,
+        info=info,
+        out=out,
+        batch_envs=batch_envs,
+        configs=configs,
+        video_on=video_on,
+        vopts=vopts,
+        video_names=video_names,
+        fps_override=fps_override,
+        plots_on=plots_on,
+        popts=popts,
+        seed=seed,
+        skip_s=skip_s,
+    )

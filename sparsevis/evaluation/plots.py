@@ -40,22 +40,32 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["TRAINING_COLUMNS", "save_figure", "mean_std_band", "plot_velocities", "plot_joints",
-           "plot_success_bars", "read_training_log", "plot_training", "velocity_series",
-           "chain_training_logs", "stage_summary", "noise_trend", "truncate_log"]
+__all__ = [
+    "TRAINING_COLUMNS",
+    "save_figure",
+    "mean_std_band",
+    "plot_velocities",
+    "plot_joints",
+    "plot_success_bars",
+    "read_training_log",
+    "plot_training",
+    "velocity_series",
+    "chain_training_logs",
+    "stage_summary",
+    "noise_trend",
+    "truncate_log",
+]
 
 TRAINING_COLUMNS = ("frames", "stage", "episode_return", "policy_loss", "policy_noise")
 _METRICS = ("episode_return", "policy_loss", "policy_noise")
-_METRIC_LABELS = {"episode_return": "episode return", "policy_loss": "policy loss",
-                  "policy_noise": "policy noise"}
+_METRIC_LABELS = {"episode_return": "episode return", "policy_loss": "policy loss", "policy_noise": "policy noise"}
 # proprio indices (sparsevis.envs.task): base height, body-frame linear velocity, joints.
 _HEIGHT, _VX, _VY = 0, 19, 20
 _FORE_JOINTS = {"LF_HFE": 8, "RF_HFE": 11, "LF_KFE": 9, "RF_KFE": 12}
 
 
 def _figure(width: int, height: int, dpi: int, nrows: int):
-    return plt.subplots(nrows, 1, figsize=(width / dpi, height / dpi), dpi=dpi, squeeze=False,
-                        sharex=True)
+    return plt.subplots(nrows, 1, figsize=(width / dpi, height / dpi), dpi=dpi, squeeze=False, sharex=True)
 
 
 def save_figure(fig, path: str, dpi: int) -> str:
@@ -85,13 +95,22 @@ def velocity_series(label: str, eps, t_reach: float | None = None) -> dict:
     return {
         "label": label,
         "t": (np.arange(T) + 1) * eps.control_dt,
-        "vx": eps.proprio[..., _VX], "vy": eps.proprio[..., _VY], "height": eps.proprio[..., _HEIGHT],
+        "vx": eps.proprio[..., _VX],
+        "vy": eps.proprio[..., _VY],
+        "height": eps.proprio[..., _HEIGHT],
         "t_reach": t_reach,
     }
 
 
-def plot_velocities(series: Sequence[Mapping], path: str, *, width: int = 1200, height: int = 900,
-                    dpi: int = 150, title: str | None = None) -> str:
+def plot_velocities(
+    series: Sequence[Mapping],
+    path: str,
+    *,
+    width: int = 1200,
+    height: int = 900,
+    dpi: int = 150,
+    title: str | None = None,
+) -> str:
     """Fig. 7: v_x, v_y and base height, mean ± std across repetitions per scenario."""
     fig, axes = _figure(width, height, dpi, 3)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -115,8 +134,17 @@ def plot_velocities(series: Sequence[Mapping], path: str, *, width: int = 1200, 
     return save_figure(fig, path, dpi)
 
 
-def plot_joints(eps, episode: int, path: str, *, t_reach: float | None = None, label: str = "",
-                width: int = 1200, height: int = 900, dpi: int = 150) -> str:
+def plot_joints(
+    eps,
+    episode: int,
+    path: str,
+    *,
+    t_reach: float | None = None,
+    label: str = "",
+    width: int = 1200,
+    height: int = 900,
+    dpi: int = 150,
+) -> str:
     """Fig. 8: one episode's body velocities and fore-leg HFE/KFE angles over time."""
     L = int(eps.lengths[episode])
     t = (np.arange(L) + 1) * eps.control_dt
@@ -142,9 +170,16 @@ def plot_joints(eps, episode: int, path: str, *, t_reach: float | None = None, l
     return save_figure(fig, path, dpi)
 
 
-def plot_success_bars(labels: Sequence[str], rates: Sequence[float], path: str, *,
-                      title: str | None = None, width: int = 1200, height: int = 900,
-                      dpi: int = 150) -> str:
+def plot_success_bars(
+    labels: Sequence[str],
+    rates: Sequence[float],
+    path: str,
+    *,
+    title: str | None = None,
+    width: int = 1200,
+    height: int = 900,
+    dpi: int = 150,
+) -> str:
     """Horizontal bars of success rates (percent), one per scenario, in table order."""
     fig, axes = plt.subplots(figsize=(width / dpi, height / dpi), dpi=dpi)
     y = np.arange(len(labels))
@@ -198,20 +233,23 @@ def read_training_log(run_dir: str) -> dict[str, np.ndarray]:
         frames = np.unique(np.concatenate([s[0] for s in series.values()]))
         out = {"frames": frames}
         for name in _METRICS:
-            out[name] = (np.interp(frames, *series[name], left=np.nan, right=np.nan)
-                         if name in series else np.full(frames.shape, np.nan))
+            out[name] = (
+                np.interp(frames, *series[name], left=np.nan, right=np.nan)
+                if name in series
+                else np.full(frames.shape, np.nan)
+            )
         if "stage" in series:
             idx = np.searchsorted(series["stage"][0], frames, side="right") - 1
             vals = series["stage"][1][np.clip(idx, 0, None)]
-            out["stage"] = np.array([str(int(v)) if i >= 0 else "" for i, v in zip(idx, vals)],
-                                    dtype=object)
+            out["stage"] = np.array([str(int(v)) if i >= 0 else "" for i, v in zip(idx, vals)], dtype=object)
         else:
             out["stage"] = np.array([""] * len(frames), dtype=object)
         out["wall_time_s"] = np.full(frames.shape, np.nan)
         return out
     raise FileNotFoundError(
         f"no training log under {run_dir!r}: expected a CSV with columns {list(TRAINING_COLUMNS)} "
-        "or TorchRL CSVLogger files scalars/{episode_return,policy_loss,policy_noise}.csv")
+        "or TorchRL CSVLogger files scalars/{episode_return,policy_loss,policy_noise}.csv"
+    )
 
 
 def chain_training_logs(logs: Sequence[Mapping[str, np.ndarray]]) -> dict[str, np.ndarray]:
@@ -249,9 +287,14 @@ def stage_summary(log: Mapping[str, np.ndarray]) -> list[dict]:
             continue
         f0 = frames[start - 1] if start else 0.0
         w0 = wall[start - 1] if start else 0.0
-        rows.append({"stage": str(stages[start]), "frames": int(frames[k - 1] - f0),
-                     "hours": float(wall[k - 1] - w0) / 3600.0,
-                     "final_noise": float(log["policy_noise"][k - 1])})
+        rows.append(
+            {
+                "stage": str(stages[start]),
+                "frames": int(frames[k - 1] - f0),
+                "hours": float(wall[k - 1] - w0) / 3600.0,
+                "final_noise": float(log["policy_noise"][k - 1]),
+            }
+        )
         start = k
     return rows
 
@@ -271,8 +314,12 @@ def noise_trend(log: Mapping[str, np.ndarray]) -> dict:
         slope = float(np.polyfit(frames / 1e6, noise, 1)[0])
     first = float(noise[0]) if len(noise) else math.nan
     last = float(noise[-1]) if len(noise) else math.nan
-    return {"frames": float(frames[-1] - frames[0]) if len(frames) else 0.0,
-            "first": first, "last": last, "slope_per_million": slope}
+    return {
+        "frames": float(frames[-1] - frames[0]) if len(frames) else 0.0,
+        "first": first,
+        "last": last,
+        "slope_per_million": slope,
+    }
 
 
 def truncate_log(log: Mapping[str, np.ndarray], max_frames: float) -> dict[str, np.ndarray]:
@@ -281,9 +328,17 @@ def truncate_log(log: Mapping[str, np.ndarray], max_frames: float) -> dict[str, 
     return {k: np.asarray(v)[keep] for k, v in log.items()}
 
 
-def plot_training(run_dirs: Sequence[str], path: str, *, labels: Sequence[str] | None = None,
-                  width: int = 1200, height: int = 900, dpi: int = 150, chain: bool = False,
-                  max_frames: float | None = None) -> str:
+def plot_training(
+    run_dirs: Sequence[str],
+    path: str,
+    *,
+    labels: Sequence[str] | None = None,
+    width: int = 1200,
+    height: int = 900,
+    dpi: int = 150,
+    chain: bool = False,
+    max_frames: float | None = None,
+) -> str:
     """Fig. 5: episode return, policy loss and policy noise vs frames, one line per run;
     stage changes (where the ``stage`` column changes) as dashed vertical lines.  With
     ``chain`` the runs are consecutive parts of one curriculum, drawn as one line; with
@@ -307,9 +362,14 @@ def plot_training(run_dirs: Sequence[str], path: str, *, labels: Sequence[str] |
             if stages[k] != stages[k - 1] and stages[k]:
                 for ax in axes[:, 0]:
                     ax.axvline(log["frames"][k], color=c, ls="--", lw=0.6, alpha=0.6)
-                axes[0, 0].annotate(str(stages[k]), (log["frames"][k], 1.0),
-                                    xycoords=("data", "axes fraction"), fontsize="x-small",
-                                    color=c, va="top")
+                axes[0, 0].annotate(
+                    str(stages[k]),
+                    (log["frames"][k], 1.0),
+                    xycoords=("data", "axes fraction"),
+                    fontsize="x-small",
+                    color=c,
+                    va="top",
+                )
     for ax, m in zip(axes[:, 0], _METRICS):
         ax.set_ylabel(_METRIC_LABELS[m])
         ax.grid(alpha=0.3)
@@ -328,26 +388,43 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--out", default="training_curves.png")
     parser.add_argument("--width", type=int, default=1200)
     parser.add_argument("--height", type=int, default=900)
-    parser.add_argument("--chain", action="store_true",
-                        help="the runs are consecutive parts of one curriculum (one line)")
-    parser.add_argument("--max-frames", type=float, default=None,
-                        help="only the rows up to this many frames (compare runs over one budget)")
-    parser.add_argument("--labels", nargs="+", default=None,
-                        help="one legend label per run (default: the run directories' names)")
+    parser.add_argument(
+        "--chain", action="store_true", help="the runs are consecutive parts of one curriculum (one line)"
+    )
+    parser.add_argument(
+        "--max-frames",
+        type=float,
+        default=None,
+        help="only the rows up to this many frames (compare runs over one budget)",
+    )
+    parser.add_argument(
+        "--labels", nargs="+", default=None, help="one legend label per run (default: the run directories' names)"
+    )
     args = parser.parse_args(argv)
     if args.labels is not None and len(args.labels) != (1 if args.chain else len(args.runs)):
-        parser.error(f"--labels needs {1 if args.chain else len(args.runs)} label(s), "
-                     f"got {len(args.labels)}: {args.labels}")
-    print(plot_training(args.runs, args.out, width=args.width, height=args.height, chain=args.chain,
-                        labels=args.labels, max_frames=args.max_frames))
+        parser.error(
+            f"--labels needs {1 if args.chain else len(args.runs)} label(s), got {len(args.labels)}: {args.labels}"
+        )
+    print(
+        plot_training(
+            args.runs,
+            args.out,
+            width=args.width,
+            height=args.height,
+            chain=args.chain,
+            labels=args.labels,
+            max_frames=args.max_frames,
+        )
+    )
     if not args.chain:
         print("| run | frames | policy noise first -> last | slope [per 1M frames] |\n|---|---:|---:|---:|")
         for j, run in enumerate(args.runs):
             log = read_training_log(run)
             t = noise_trend(log if args.max_frames is None else truncate_log(log, args.max_frames))
             name = args.labels[j] if args.labels else run
-            print(f"| {name} | {t['frames']:,.0f} | {t['first']:.3f} -> {t['last']:.3f} | "
-                  f"{t['slope_per_million']:+.3f} |")
+            print(
+                f"| {name} | {t['frames']:,.0f} | {t['first']:.3f} -> {t['last']:.3f} | {t['slope_per_million']:+.3f} |"
+            )
     if args.chain:
         print("| stage | frames | wall-clock [h] | final policy noise |\n|---|---:|---:|---:|")
         log = chain_training_logs([read_training_log(r) for r in args.runs])

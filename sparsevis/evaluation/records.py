@@ -34,8 +34,18 @@ import numpy as np
 from sparsevis.evaluation import metrics
 from sparsevis.evaluation.metrics import ERROR_TERMS, ErrorStats
 
-__all__ = ["FOOT_RADIUS", "count_fall_causes", "episode_errors", "reach_time", "episode_records", "scenario_summary",
-           "add_ratios", "write_csv", "write_json", "read_json"]
+__all__ = [
+    "FOOT_RADIUS",
+    "count_fall_causes",
+    "episode_errors",
+    "reach_time",
+    "episode_records",
+    "scenario_summary",
+    "add_ratios",
+    "write_csv",
+    "write_json",
+    "read_json",
+]
 
 FOOT_RADIUS = 0.031  # m, ANYmal B foot sphere
 YAW_RATE_INDEX = 24  # proprio: base angular velocity z (body frame)
@@ -62,8 +72,7 @@ def episode_records(scenario, eps, *, skip_s: float = metrics.DEFAULT_SKIP_S):
     """(records, per-episode ErrorStats per term, yaw-rate stats) of one scenario's episodes."""
     E, T = eps.n_episodes, eps.n_steps
     # A diverged episode's last observation is zeroed by the env: it does not count.
-    mask = metrics.counted_steps(eps.lengths - eps.diverged.astype(np.int64), T, eps.control_dt,
-                                 skip_s)
+    mask = metrics.counted_steps(eps.lengths - eps.diverged.astype(np.int64), T, eps.control_dt, skip_s)
     errors = episode_errors(eps.proprio)
     per_term = {term: metrics.masked_error_stats(np.nan_to_num(e), mask) for term, e in errors.items()}
     yaw_rate = np.degrees(np.nan_to_num(eps.proprio[..., YAW_RATE_INDEX].astype(np.float64)))
@@ -88,8 +97,7 @@ def episode_records(scenario, eps, *, skip_s: float = metrics.DEFAULT_SKIP_S):
             "progress_x_m": float(xy[-1, 0] - eps.start_pos[i, 0]) if L else 0.0,
             "goal_x": float(eps.goal_x[i]),
             "start_x": float(eps.start_x[i]),
-            "t_reach_s": (reach_time(eps.fore_foot_x[i], eps.start_x[i], eps.control_dt, L)
-                          if obstacle else math.nan),
+            "t_reach_s": (reach_time(eps.fore_foot_x[i], eps.start_x[i], eps.control_dt, L) if obstacle else math.nan),
             "n_counted": int(mask[i].sum()),
         }
         for term, stats in per_term.items():
@@ -113,8 +121,12 @@ def count_fall_causes(records: Iterable[Mapping]) -> str:
     return ", ".join(f"{c} {k}" for c, k in sorted(counts.items(), key=lambda ck: (-ck[1], ck[0])))
 
 
-def scenario_summary(scenario, records: Sequence[Mapping], per_term: Mapping[str, Sequence[ErrorStats]],
-                     yaw_rate_stats: Sequence[ErrorStats]) -> dict[str, Any]:
+def scenario_summary(
+    scenario,
+    records: Sequence[Mapping],
+    per_term: Mapping[str, Sequence[ErrorStats]],
+    yaw_rate_stats: Sequence[ErrorStats],
+) -> dict[str, Any]:
     """One summary row (see module docstring)."""
     row: dict[str, Any] = {
         "scenario": scenario.name,
@@ -146,8 +158,9 @@ def scenario_summary(scenario, records: Sequence[Mapping], per_term: Mapping[str
 
 
 def stats_of(row: Mapping, term: str) -> ErrorStats:
-    return ErrorStats(int(row[f"{term}_n"]), float(row[f"{term}_mse"]), float(row[f"{term}_mean"]),
-                      float(row[f"{term}_std"]))
+    return ErrorStats(
+        int(row[f"{term}_n"]), float(row[f"{term}_mse"]), float(row[f"{term}_mean"]), float(row[f"{term}_std"])
+    )
 
 
 def add_ratios(row: dict, reference: Mapping) -> dict:

@@ -99,13 +99,18 @@ class EpisodeBatch:
         cat = lambda name: np.concatenate([getattr(b, name) for b in batches])  # noqa: E731
         return EpisodeBatch(
             control_dt=batches[0].control_dt,
-            seeds=cat("seeds"), lengths=cat("lengths"),
+            seeds=cat("seeds"),
+            lengths=cat("lengths"),
             end_reason=sum((b.end_reason for b in batches), []),
-            success=cat("success"), fell=cat("fell"), diverged=cat("diverged"),
+            success=cat("success"),
+            fell=cat("fell"),
+            diverged=cat("diverged"),
             proprio=np.concatenate([pad(b.proprio) for b in batches]),
             base_pos=np.concatenate([pad(b.base_pos) for b in batches]),
             fore_foot_x=np.concatenate([pad(b.fore_foot_x) for b in batches]),
-            start_pos=cat("start_pos"), command=cat("command"), goal_x=cat("goal_x"),
+            start_pos=cat("start_pos"),
+            command=cat("command"),
+            goal_x=cat("goal_x"),
             start_x=cat("start_x"),
             terrain_params=sum((b.terrain_params for b in batches), []),
             terrain_kind=sum((b.terrain_kind for b in batches), []),
@@ -120,22 +125,38 @@ def fore_foot_geoms(physics) -> np.ndarray | None:
     model = physics.model.ptr
     ids = []
     for leg in ("LF", "RF"):
-        body = next((b for b in range(model.nbody)
-                     if (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or "").endswith(f"{leg}_SHANK")),
-                    None)
+        body = next(
+            (
+                b
+                for b in range(model.nbody)
+                if (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or "").endswith(f"{leg}_SHANK")
+            ),
+            None,
+        )
         if body is None:
             return None
-        spheres = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body
-                   and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE]
+        spheres = [
+            g
+            for g in range(model.ngeom)
+            if model.geom_bodyid[g] == body and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE
+        ]
         if not spheres:
             return None
         ids += spheres
     return np.asarray(ids, dtype=int)
 
 
-def rollout(tenv, base_env, policy, *, max_steps: int, control_dt: float,
-            stop_at_goal: bool = True, recorder=None,
-            seeds: Sequence[int] | None = None) -> EpisodeBatch:
+def rollout(
+    tenv,
+    base_env,
+    policy,
+    *,
+    max_steps: int,
+    control_dt: float,
+    stop_at_goal: bool = True,
+    recorder=None,
+    seeds: Sequence[int] | None = None,
+) -> EpisodeBatch:
     """Step ``tenv`` (``base_env`` wrapped in transforms) until every first episode ended.
 
     ``policy.act(td)`` must write ``"action"``; ``recorder`` (a ``VideoRecorder``) renders
@@ -186,8 +207,7 @@ def rollout(tenv, base_env, policy, *, max_steps: int, control_dt: float,
         B[idx, k] = pos[idx]
         for i in idx:
             ids = feet[i]
-            F[i, k] = (physics[i].data.geom_xpos[ids, 0].max() if ids is not None
-                       else pos[i, 0] + FORE_FOOT_OFFSET)
+            F[i, k] = physics[i].data.geom_xpos[ids, 0].max() if ids is not None else pos[i, 0] + FORE_FOOT_OFFSET
         done = nxt["done"].numpy()[:, 0]
         term = nxt["terminated"].numpy()[:, 0]
         succ = nxt["success"].numpy()[:, 0]
@@ -199,8 +219,9 @@ def rollout(tenv, base_env, policy, *, max_steps: int, control_dt: float,
             success[i] = bool(succ[i]) and not div[i]
             diverged[i] = bool(div[i])
             fell[i] = bool(term[i]) and not div[i]
-            reason[i] = ("diverged" if div[i] else "fall" if term[i] else
-                         "goal" if goal[i] and not done[i] else "time_limit")
+            reason[i] = (
+                "diverged" if div[i] else "fall" if term[i] else "goal" if goal[i] and not done[i] else "time_limit"
+            )
             if fell[i]:  # the sub-env still holds the fallen state (it resets on the next step)
                 fall_cause[i] = " ".join(tasks[i].fall_causes())
         if rec is not None and active[rec.env_index]:
@@ -215,19 +236,36 @@ def rollout(tenv, base_env, policy, *, max_steps: int, control_dt: float,
     return EpisodeBatch(
         control_dt=control_dt,
         seeds=np.asarray(seeds if seeds is not None else np.arange(n), dtype=np.int64),
-        lengths=lengths, end_reason=reason, success=success, fell=fell, diverged=diverged,
-        proprio=P[:, :T], base_pos=B[:, :T], fore_foot_x=F[:, :T], start_pos=start,
-        command=command, goal_x=goal_x,
+        lengths=lengths,
+        end_reason=reason,
+        success=success,
+        fell=fell,
+        diverged=diverged,
+        proprio=P[:, :T],
+        base_pos=B[:, :T],
+        fore_foot_x=F[:, :T],
+        start_pos=start,
+        command=command,
+        goal_x=goal_x,
         start_x=np.array([t.start_x for t in terrains], dtype=np.float64),
-        terrain_params=[dict(t.params) for t in terrains], terrain_kind=kinds,
+        terrain_params=[dict(t.params) for t in terrains],
+        terrain_kind=kinds,
         fall_cause=fall_cause,
     )
 
 
-def run_scenario(env_cfg: Mapping, transforms_cfg: Mapping, policy, *, repetitions: int,
-                 seed: int = 0, batch_envs: int = 60, stop_at_goal: bool = True,
-                 video: Mapping[str, Any] | None = None,
-                 progress: Callable[[str], None] | None = None) -> tuple[EpisodeBatch, Any]:
+def run_scenario(
+    env_cfg: Mapping,
+    transforms_cfg: Mapping,
+    policy,
+    *,
+    repetitions: int,
+    seed: int = 0,
+    batch_envs: int = 60,
+    stop_at_goal: bool = True,
+    video: Mapping[str, Any] | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[EpisodeBatch, Any]:
     """Simulate ``repetitions`` episodes of one scenario; returns (episodes, video recorder).
 
     ``env_cfg``/``transforms_cfg``: the scenario's full configs (``scenarios.env_config``,
@@ -257,9 +295,18 @@ def run_scenario(env_cfg: Mapping, transforms_cfg: Mapping, policy, *, repetitio
         tenv = TransformedEnv(env, sensor_pipeline(transforms_cfg, generator=streams))
         rec = VideoRecorder(**video) if (video is not None and b == 0) else None
         try:
-            batches.append(rollout(tenv, env, policy, max_steps=max_steps,
-                                   control_dt=control_dt, stop_at_goal=stop_at_goal, recorder=rec,
-                                   seeds=range(seed + first, seed + first + n)))
+            batches.append(
+                rollout(
+                    tenv,
+                    env,
+                    policy,
+                    max_steps=max_steps,
+                    control_dt=control_dt,
+                    stop_at_goal=stop_at_goal,
+                    recorder=rec,
+                    seeds=range(seed + first, seed + first + n),
+                )
+            )
         finally:
             tenv.close()
         if rec is not None:

@@ -17,7 +17,13 @@ def run_row(plan: Plan, s: Scenario):
     video = None
     if plan.video_on and s.name in plan.video_names:
         video = {k: v for k, v in plan.vopts.items()}
-    return run_scenario(ecfg, tcfg, plan.policy, repetitions=s.repetitions, seed=plan.seed,
-                        batch_envs=plan.batch_envs,
-                        stop_at_goal=bool(plan.cfg.get("stop_at_goal", True)),
-                        video=video)
+    return run_scenario(
+        ecfg,
+        tcfg,
+        plan.policy,
+        repetitions=s.repetitions,
+        seed=plan.seed,
+        batch_envs=plan.batch_envs,
+        stop_at_goal=bool(plan.cfg.get("stop_at_goal", True)),
+        video=video,
+    )

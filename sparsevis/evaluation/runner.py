@@ -52,8 +52,14 @@ from sparsevis.evaluation.write import (
 __all__ = ["evaluate"]
 
 
-def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[str] = (),
-             out: str | None = None, log: Callable[[str], None] = print) -> dict[str, Any]:
+def evaluate(
+    cfg: Mapping,
+    choices: Mapping[str, Any],
+    *,
+    overrides: Sequence[str] = (),
+    out: str | None = None,
+    log: Callable[[str], None] = print,
+) -> dict[str, Any]:
     """Run an evaluation from a composed ``conf/evaluate.yaml`` config, its group ``choices``
     and the command-line ``overrides`` it was composed with (``compose_evaluate``); returns
     ``{"out", "summaries", "files", "table"}``. Raises ``EvaluationError`` before any
@@ -84,9 +90,11 @@ def evaluate(cfg: Mapping, choices: Mapping[str, Any], *, overrides: Sequence[st
             episodes_of[s.name] = eps
         summaries[s.name] = write_scenario(files, plan, s, eps, recorder)
         r = summaries[s.name]
-        log(f"[{s.name}] {r['episodes']} episodes, success {tables.format_rate(r['success_rate'])}, "
+        log(
+            f"[{s.name}] {r['episodes']} episodes, success {tables.format_rate(r['success_rate'])}, "
             f"falls {tables.format_rate(r['fall_rate'])}"
-            f"{' (' + r['fall_causes'] + ')' if r['fall_causes'] else ''} ({time.time() - t0:.1f} s)")
+            f"{' (' + r['fall_causes'] + ')' if r['fall_causes'] else ''} ({time.time() - t0:.1f} s)"
+        )
 
     rows, table = write_study(files, plan, summaries, episodes_of)
     manifest = write_manifest(files, plan, rows, t_start)

@@ -68,8 +68,19 @@ __all__ = [
     "ablate_tag",
 ]
 
-SCENARIO_KEYS = ("label", "terrain", "vx", "vy", "yaw_lead", "goal", "noise_std", "ablate",
-                 "repetitions", "episode_length_s", "terrain_params")
+SCENARIO_KEYS = (
+    "label",
+    "terrain",
+    "vx",
+    "vy",
+    "yaw_lead",
+    "goal",
+    "noise_std",
+    "ablate",
+    "repetitions",
+    "episode_length_s",
+    "terrain_params",
+)
 LAYOUTS = ("table3", "table4", "table5", "ablation", "turning")
 FIGURE_KINDS = ("velocities", "joints")
 
@@ -126,7 +137,7 @@ class Study:
     title: str
     layout: str
     scenarios: tuple[Scenario, ...]  # every scenario run, reference included
-    rows: tuple[str, ...]            # names shown as table rows, in order
+    rows: tuple[str, ...]  # names shown as table rows, in order
     reference: str | None = None
     figures: tuple[Mapping[str, Any], ...] = ()
 
@@ -198,10 +209,20 @@ def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
     ablate = data["ablate"]  # each >= 1, repetitions >= 1, noise_std >= 0 ...: the schema's rules
     if len(set(ablate)) != len(ablate):
         raise EvaluationError(f"{where}: ablate={ablate!r} lists a ray twice")
-    return Scenario(name=name, label=str(data["label"]), terrain=data["terrain"], vx=data["vx"],
-                    vy=data["vy"], yaw_lead=data["yaw_lead"], goal=data["goal"], noise_std=data["noise_std"],
-                    ablate=tuple(sorted(ablate)), repetitions=data["repetitions"],
-                    episode_length_s=data["episode_length_s"], terrain_params=dict(data["terrain_params"]))
+    return Scenario(
+        name=name,
+        label=str(data["label"]),
+        terrain=data["terrain"],
+        vx=data["vx"],
+        vy=data["vy"],
+        yaw_lead=data["yaw_lead"],
+        goal=data["goal"],
+        noise_std=data["noise_std"],
+        ablate=tuple(sorted(ablate)),
+        repetitions=data["repetitions"],
+        episode_length_s=data["episode_length_s"],
+        terrain_params=dict(data["terrain_params"]),
+    )
 
 
 def load_scenario(name: str) -> Scenario:
@@ -225,16 +246,20 @@ def _number_tag(x: Any) -> str:
 
 def _params_text(params: Mapping[str, Any]) -> str:
     """``{"riser": [0.02, 0.05]}`` -> ``"riser 0.02-0.05"`` (row labels of a terrain grid)."""
-    return ", ".join(f"{k} {'-'.join(f'{x:g}' for x in v)}" if isinstance(v, (list, tuple)) else f"{k} {v:g}"
-                     for k, v in params.items())
+    return ", ".join(
+        f"{k} {'-'.join(f'{x:g}' for x in v)}" if isinstance(v, (list, tuple)) else f"{k} {v:g}"
+        for k, v in params.items()
+    )
 
 
 def _value_tag(key: str, value: Any) -> str:
     if key == "ablate":
         return f"ablate{ablate_tag(value if isinstance(value, (list, tuple)) else [value])}"
     if key == "terrain_params":  # {"riser": [0.02, 0.05]} -> "riser0p02-0p05"
-        return "_".join(f"{k}{'-'.join(map(_number_tag, v)) if isinstance(v, (list, tuple)) else _number_tag(v)}"
-                        for k, v in to_container(value).items())
+        return "_".join(
+            f"{k}{'-'.join(map(_number_tag, v)) if isinstance(v, (list, tuple)) else _number_tag(v)}"
+            for k, v in to_container(value).items()
+        )
     if isinstance(value, float):  # noise_std 0.03 -> "noise003" (Table IV's row names)
         return f"{'noise' if key == 'noise_std' else key}{value:g}".replace(".", "").replace("-", "m")
     return f"{key}{value}"
@@ -273,8 +298,7 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
                     s = replace(s, label=f"{base.label}, {_params_text(to_container(variant['terrain_params']))}")
                 if "noise_std" in variant:  # ... and with which noise
                     s = replace(s, label=f"{s.label}, sigma_n = {variant['noise_std']:g} m")
-                scenarios.append(replace(s, name=f"{base.name}_{tag}", base=base.name,
-                                         variant=variant))
+                scenarios.append(replace(s, name=f"{base.name}_{tag}", base=base.name, variant=variant))
     else:
         scenarios = bases
     rows = tuple(s.name for s in scenarios)
@@ -293,18 +317,25 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
             raise EvaluationError(f"{where}: figure kind {fig.get('kind')!r}; allowed: {list(FIGURE_KINDS)}")
         missing = [n for n in fig.get("scenarios", []) if n not in names]
         if missing or not fig.get("name") or not fig.get("scenarios"):
-            raise EvaluationError(f"{where}: figure {fig!r} needs a name and scenarios of the study "
-                                  f"(not in it: {missing})")
+            raise EvaluationError(
+                f"{where}: figure {fig!r} needs a name and scenarios of the study (not in it: {missing})"
+            )
     if len(names) != len(scenarios):
         raise EvaluationError(f"{where}: a scenario appears twice")
-    return Study(name=name, title=str(data.get("title") or name), layout=layout,
-                 scenarios=tuple(scenarios), rows=rows, reference=reference, figures=figures)
+    return Study(
+        name=name,
+        title=str(data.get("title") or name),
+        layout=layout,
+        scenarios=tuple(scenarios),
+        rows=rows,
+        reference=reference,
+        figures=figures,
+    )
 
 
 def single_study(scenario: Scenario, layout: str = "table3") -> Study:
     """A one-scenario study (what ``scenario=NAME`` runs)."""
-    return Study(name=scenario.name, title=scenario.label, layout=layout,
-                 scenarios=(scenario,), rows=(scenario.name,))
+    return Study(name=scenario.name, title=scenario.label, layout=layout, scenarios=(scenario,), rows=(scenario.name,))
 
 
 # ------------------------------------------------------------ applying to the configs
@@ -317,13 +348,20 @@ def env_config(scenario: Scenario, base_env_cfg: Mapping, num_envs: int) -> dict
     cfg["episode_length_s"] = float(scenario.episode_length_s)
     cfg["goal"] = scenario.goal
     task = dict(cfg.get("task", {}))
-    task.update(terrain=scenario.terrain, vx=[scenario.vx, scenario.vx],
-                vy=[scenario.vy, scenario.vy], zero_below=0.0, yaw_ref=0.0,
-                yaw_lead=scenario.yaw_lead)
+    task.update(
+        terrain=scenario.terrain,
+        vx=[scenario.vx, scenario.vx],
+        vy=[scenario.vy, scenario.vy],
+        zero_below=0.0,
+        yaw_ref=0.0,
+        yaw_lead=scenario.yaw_lead,
+    )
     cfg["task"] = task
     terrain = dict(cfg.get("terrain", {}))
-    terrain[scenario.terrain] = {**dict(terrain.get(scenario.terrain) or {}),
-                                 **copy.deepcopy(dict(scenario.terrain_params))}
+    terrain[scenario.terrain] = {
+        **dict(terrain.get(scenario.terrain) or {}),
+        **copy.deepcopy(dict(scenario.terrain_params)),
+    }
     cfg["terrain"] = terrain
     # A scenario is one fixed terrain distribution: a policy trained with terrain levels is
     # evaluated on the scenario's obstacle sizes, not on the levels it reached.
@@ -340,8 +378,9 @@ def _merge(base: dict, update: Mapping) -> dict:
     return base
 
 
-def transforms_config(scenario: Scenario, base_transforms_cfg: Mapping | None,
-                      overrides: Mapping | None = None) -> dict:
+def transforms_config(
+    scenario: Scenario, base_transforms_cfg: Mapping | None, overrides: Mapping | None = None
+) -> dict:
     """The sensor-pipeline config of ``scenario``.
 
     ``base_transforms_cfg`` (the checkpoint's; ``None``: the paper's defaults) with the

@@ -27,15 +27,23 @@ __all__ = ["ScriptedPolicy", "GAITS"]
 GAITS = ("stand", "trot")
 # Joint order of sparsevis.envs.robot.JOINT_NAMES: (HAA, HFE, KFE) x (LF, RF, LH, RH).
 _PHASE = (0.0, math.pi, math.pi, 0.0)  # LF, RF, LH, RH: diagonal pairs in anti-phase
-_KNEE_SIGN = (-1.0, -1.0, 1.0, 1.0)    # flexion direction of KFE (fore -, hind +)
+_KNEE_SIGN = (-1.0, -1.0, 1.0, 1.0)  # flexion direction of KFE (fore -, hind +)
 
 
 class ScriptedPolicy:
     """A scripted controller with the ``act(td)`` interface of ``LoadedPolicy``."""
 
-    def __init__(self, gait: str = "stand", *, control_dt: float = 0.01, action_scale: float = 0.3,
-                 frequency: float = 2.5, hip_amplitude: float = 0.1, knee_amplitude: float = 0.3,
-                 n_actions: int = 12):
+    def __init__(
+        self,
+        gait: str = "stand",
+        *,
+        control_dt: float = 0.01,
+        action_scale: float = 0.3,
+        frequency: float = 2.5,
+        hip_amplitude: float = 0.1,
+        knee_amplitude: float = 0.3,
+        n_actions: int = 12,
+    ):
         if gait not in GAITS:
             raise ValueError(f"scripted gait {gait!r}; allowed: {list(GAITS)}")
         if action_scale <= 0 or control_dt <= 0:
@@ -56,10 +64,14 @@ class ScriptedPolicy:
     def from_config(cls, cfg: Mapping, env_cfg: Mapping) -> "ScriptedPolicy":
         """From ``conf/evaluate.yaml: scripted`` (gait, frequency, hip/knee amplitudes) and the
         env config (control_dt, robot.action_scale)."""
-        return cls(cfg["gait"], control_dt=float(env_cfg["control_dt"]),
-                   action_scale=float(env_cfg["robot"]["action_scale"]),
-                   frequency=float(cfg["frequency"]), hip_amplitude=float(cfg["hip_amplitude"]),
-                   knee_amplitude=float(cfg["knee_amplitude"]))
+        return cls(
+            cfg["gait"],
+            control_dt=float(env_cfg["control_dt"]),
+            action_scale=float(env_cfg["robot"]["action_scale"]),
+            frequency=float(cfg["frequency"]),
+            hip_amplitude=float(cfg["hip_amplitude"]),
+            knee_amplitude=float(cfg["knee_amplitude"]),
+        )
 
     @property
     def name(self) -> str:

@@ -28,8 +28,13 @@ __all__ = ["COLUMNS", "markdown_table", "study_table", "format_rate", "format_ce
 VX, VY, PSI = "v\u0304x", "v\u0304y", "\u03c8\u0304"
 COLUMNS = {
     "table3": ["Task", "Success Rate", f"{VX} [m/s]", f"{VY} [m/s]", f"{PSI} [deg]"],
-    "table4": ["Exteroceptive Noise \u03c3n [m]", "Success Rate", f"Ratio {VX} [-]",
-               f"Ratio {VY} [-]", f"Ratio {PSI} [-]"],
+    "table4": [
+        "Exteroceptive Noise \u03c3n [m]",
+        "Success Rate",
+        f"Ratio {VX} [-]",
+        f"Ratio {VY} [-]",
+        f"Ratio {PSI} [-]",
+    ],
     "table5": ["Terrain", "Success Rate"],
     "turning": ["Task", "Success Rate", f"{VX} [m/s]", f"{VY} [m/s]", "\u03c8\u0307 [deg/s]"],
 }
@@ -57,8 +62,10 @@ def format_cell(mse, mean, std) -> str:
 
 def markdown_table(columns: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     esc = lambda c: str(c).replace("|", "\\|")  # noqa: E731
-    lines = ["| " + " | ".join(esc(c) for c in columns) + " |",
-             "|" + "|".join(":---:" if i else ":---" for i in range(len(columns))) + "|"]
+    lines = [
+        "| " + " | ".join(esc(c) for c in columns) + " |",
+        "|" + "|".join(":---:" if i else ":---" for i in range(len(columns))) + "|",
+    ]
     lines += ["| " + " | ".join(esc(c) for c in row) + " |" for row in rows]
     return "\n".join(lines) + "\n"
 
@@ -72,25 +79,33 @@ def parse_header(markdown: str) -> list[str]:
 
 
 def _error_cells(row: Mapping, prefix: str = "") -> list[str]:
-    return [format_cell(row.get(f"{prefix}{t}_mse"), row.get(f"{prefix}{t}_mean"), row.get(f"{prefix}{t}_std"))
-            for t in ("vx", "vy", "yaw")]
+    return [
+        format_cell(row.get(f"{prefix}{t}_mse"), row.get(f"{prefix}{t}_mean"), row.get(f"{prefix}{t}_std"))
+        for t in ("vx", "vy", "yaw")
+    ]
 
 
 def table_rows(layout: str, study: Study, summaries: Mapping[str, Mapping]) -> tuple[list[str], list[list[str]]]:
     """(columns, rows) of ``study`` in ``layout`` from ``{scenario name: summary row}``."""
     shown = [summaries[n] for n in study.rows if n in summaries]
     if layout == "table3":
-        return COLUMNS[layout], [[r["label"], format_rate(r["success_rate"]), *_error_cells(r)]
-                                 for r in shown]
+        return COLUMNS[layout], [[r["label"], format_rate(r["success_rate"]), *_error_cells(r)] for r in shown]
     if layout == "table4":
-        return COLUMNS[layout], [[f"{float(r['noise_std']):g}", format_rate(r["success_rate"]),
-                                  *_error_cells(r, "ratio_")] for r in shown]
+        return COLUMNS[layout], [
+            [f"{float(r['noise_std']):g}", format_rate(r["success_rate"]), *_error_cells(r, "ratio_")] for r in shown
+        ]
     if layout == "table5":
         return COLUMNS[layout], [[r["label"], format_rate(r["success_rate"])] for r in shown]
     if layout == "turning":
-        return COLUMNS[layout], [[r["label"], format_rate(r["success_rate"]), *_error_cells(r)[:2],
-                                  f"{_num(r.get('yaw_rate_mean'))} \u00b1 {_num(r.get('yaw_rate_std'))}"]
-                                 for r in shown]
+        return COLUMNS[layout], [
+            [
+                r["label"],
+                format_rate(r["success_rate"]),
+                *_error_cells(r)[:2],
+                f"{_num(r.get('yaw_rate_mean'))} \u00b1 {_num(r.get('yaw_rate_std'))}",
+            ]
+            for r in shown
+        ]
     if layout == "ablation":
         bases = [s for s in study.scenarios if s.base is None]
         variants: list[str] = ["none"]
@@ -109,8 +124,10 @@ def table_rows(layout: str, study: Study, summaries: Mapping[str, Mapping]) -> t
             tag = ablate_tag(s.variant.get("ablate", s.ablate)) if s.base else "none"
             cell[(tag, base)] = format_rate(summaries[s.name]["success_rate"])
         cols = [b for b in bases if any((v, b.name) in cell for v in variants)]
-        return (["Ablated rays", *[b.label for b in cols]],
-                [[v, *[cell.get((v, b.name), "") for b in cols]] for v in variants])
+        return (
+            ["Ablated rays", *[b.label for b in cols]],
+            [[v, *[cell.get((v, b.name), "") for b in cols]] for v in variants],
+        )
     raise ValueError(f"unknown table layout {layout!r}")
 
 

@@ -25,16 +25,27 @@ __all__ = ["TrackingCamera", "VideoRecorder", "write_mp4"]
 class TrackingCamera:
     """Offscreen renderer of one dm_control ``Physics`` from a camera following its base."""
 
-    def __init__(self, physics, *, width: int = 320, height: int = 240, distance: float = 3.0,
-                 azimuth: float = 90.0, elevation: float = -20.0, shadows: bool = False,
-                 reflections: bool = False, geom_groups: Sequence[int] = (0, 1, 2, 3)):
+    def __init__(
+        self,
+        physics,
+        *,
+        width: int = 320,
+        height: int = 240,
+        distance: float = 3.0,
+        azimuth: float = 90.0,
+        elevation: float = -20.0,
+        shadows: bool = False,
+        reflections: bool = False,
+        geom_groups: Sequence[int] = (0, 1, 2, 3),
+    ):
         import mujoco
 
         model = physics.model.ptr
         vis = model.vis.global_
         if width > vis.offwidth or height > vis.offheight:
-            raise ValueError(f"video size {width}x{height} exceeds the model's offscreen buffer "
-                             f"{vis.offwidth}x{vis.offheight}")
+            raise ValueError(
+                f"video size {width}x{height} exceeds the model's offscreen buffer {vis.offwidth}x{vis.offheight}"
+            )
         if width % 2 or height % 2:
             raise ValueError(f"video size {width}x{height}: H.264 (yuv420p) needs even sizes")
         self._mujoco = mujoco
@@ -49,8 +60,10 @@ class TrackingCamera:
         for g in geom_groups:
             opt.geomgroup[g] = 1
         self._option = opt
-        self._flags = {mujoco.mjtRndFlag.mjRND_SHADOW: int(shadows),
-                       mujoco.mjtRndFlag.mjRND_REFLECTION: int(reflections)}
+        self._flags = {
+            mujoco.mjtRndFlag.mjRND_SHADOW: int(shadows),
+            mujoco.mjtRndFlag.mjRND_REFLECTION: int(reflections),
+        }
         self.width, self.height = int(width), int(height)
 
     def render(self, lookat: Sequence[float]) -> np.ndarray:
@@ -101,9 +114,15 @@ def write_mp4(path: str | os.PathLike, frames: Sequence[np.ndarray], fps: float)
         raise ValueError("write_mp4: no frames")
     path = str(path)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with imageio.get_writer(path, fps=float(fps), codec="libx264", format="FFMPEG",
-                            macro_block_size=1, ffmpeg_log_level="error",
-                            output_params=["-pix_fmt", "yuv420p"]) as writer:
+    with imageio.get_writer(
+        path,
+        fps=float(fps),
+        codec="libx264",
+        format="FFMPEG",
+        macro_block_size=1,
+        ffmpeg_log_level="error",
+        output_params=["-pix_fmt", "yuv420p"],
+    ) as writer:
         for frame in frames:
             writer.append_data(np.asarray(frame, dtype=np.uint8))
     return path

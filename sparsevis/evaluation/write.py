@@ -59,10 +59,21 @@ def write_scenario_configs(files: OutputFiles, s: Scenario, ecfg: Mapping, tcfg:
 
 def _save_trajectories(path: str, eps) -> None:
     np.savez_compressed(
-        path, control_dt=eps.control_dt, lengths=eps.lengths, seeds=eps.seeds,
-        success=eps.success, fell=eps.fell, diverged=eps.diverged,
-        proprio=eps.proprio, base_pos=eps.base_pos, fore_foot_x=eps.fore_foot_x,
-        start_pos=eps.start_pos, command=eps.command, goal_x=eps.goal_x, start_x=eps.start_x)
+        path,
+        control_dt=eps.control_dt,
+        lengths=eps.lengths,
+        seeds=eps.seeds,
+        success=eps.success,
+        fell=eps.fell,
+        diverged=eps.diverged,
+        proprio=eps.proprio,
+        base_pos=eps.base_pos,
+        fore_foot_x=eps.fore_foot_x,
+        start_pos=eps.start_pos,
+        command=eps.command,
+        goal_x=eps.goal_x,
+        start_x=eps.start_x,
+    )
 
 
 def write_scenario(files: OutputFiles, plan: Plan, s: Scenario, eps, recorder) -> dict:
@@ -87,20 +98,24 @@ def write_scenario(files: OutputFiles, plan: Plan, s: Scenario, eps, recorder) -
     if plan.plots_on:
         popts = plan.popts
         t_reach = summary["t_reach_mean_s"]
-        plots.plot_velocities([plots.velocity_series(s.label, eps, t_reach)],
-                              os.path.join(sdir, "velocities.png"), title=s.label, **popts)
+        plots.plot_velocities(
+            [plots.velocity_series(s.label, eps, t_reach)], os.path.join(sdir, "velocities.png"), title=s.label, **popts
+        )
         files.rel(os.path.join(sdir, "velocities.png"))
         if eps.n_episodes and eps.lengths[0] > 0:
-            tr0 = rec_mod.reach_time(eps.fore_foot_x[0], eps.start_x[0], eps.control_dt,
-                                     int(eps.lengths[0])) if s.terrain != "flat" else None
-            plots.plot_joints(eps, 0, os.path.join(sdir, "joints.png"), t_reach=tr0,
-                              label=s.label, **popts)
+            tr0 = (
+                rec_mod.reach_time(eps.fore_foot_x[0], eps.start_x[0], eps.control_dt, int(eps.lengths[0]))
+                if s.terrain != "flat"
+                else None
+            )
+            plots.plot_joints(eps, 0, os.path.join(sdir, "joints.png"), t_reach=tr0, label=s.label, **popts)
             files.rel(os.path.join(sdir, "joints.png"))
     return summary
 
 
-def write_study(files: OutputFiles, plan: Plan, summaries: dict[str, dict],
-                episodes_of: Mapping[str, Any]) -> tuple[list[dict], str]:
+def write_study(
+    files: OutputFiles, plan: Plan, summaries: dict[str, dict], episodes_of: Mapping[str, Any]
+) -> tuple[list[dict], str]:
     """The reference ratios, ``summary.csv``, ``table.md``, the success bars and the study's
     figures; returns ``(rows, table)``."""
     from sparsevis.evaluation import plots, tables
@@ -131,21 +146,26 @@ def write_study(files: OutputFiles, plan: Plan, summaries: dict[str, dict],
     files.rel(os.path.join(out, "table.md"))
     if plan.plots_on:
         shown = [summaries[n] for n in (s.name for s in study.scenarios)]
-        plots.plot_success_bars([r["label"] if not r.get("base") else f"{r['label']} [{r['ablate']}]"
-                                 for r in shown], [r["success_rate"] for r in shown],
-                                os.path.join(out, "success.png"), title=study.title, **popts)
+        plots.plot_success_bars(
+            [r["label"] if not r.get("base") else f"{r['label']} [{r['ablate']}]" for r in shown],
+            [r["success_rate"] for r in shown],
+            os.path.join(out, "success.png"),
+            title=study.title,
+            **popts,
+        )
         files.rel(os.path.join(out, "success.png"))
         for fig in study.figures:
             path = os.path.join(out, f"{fig['name']}.png")
             if fig["kind"] == "velocities":
-                series = [plots.velocity_series(study.scenario(n).label, episodes_of[n],
-                                                summaries[n]["t_reach_mean_s"]) for n in fig["scenarios"]]
+                series = [
+                    plots.velocity_series(study.scenario(n).label, episodes_of[n], summaries[n]["t_reach_mean_s"])
+                    for n in fig["scenarios"]
+                ]
                 plots.plot_velocities(series, path, **popts)
             else:
                 n = fig["scenarios"][0]
                 eps = episodes_of[n]
-                tr = rec_mod.reach_time(eps.fore_foot_x[0], eps.start_x[0], eps.control_dt,
-                                        int(eps.lengths[0]))
+                tr = rec_mod.reach_time(eps.fore_foot_x[0], eps.start_x[0], eps.control_dt, int(eps.lengths[0]))
                 plots.plot_joints(eps, 0, path, t_reach=tr, label=study.scenario(n).label, **popts)
             files.rel(path)
     return rows, table
@@ -168,8 +188,15 @@ def write_manifest(files: OutputFiles, plan: Plan, rows: list[dict], t_start: fl
         "wall_time_s": time.time() - t_start,
         "files": files.files + ["summary.json", MANIFEST],
     }
-    rec_mod.write_json(os.path.join(files.out, "summary.json"),
-                       {"study": study.name, "layout": study.layout, "policy": plan.policy_name,
-                        "overrides": list(overrides), "rows": rows})
+    rec_mod.write_json(
+        os.path.join(files.out, "summary.json"),
+        {
+            "study": study.name,
+            "layout": study.layout,
+            "policy": plan.policy_name,
+            "overrides": list(overrides),
+            "rows": rows,
+        },
+    )
     rec_mod.write_json(os.path.join(files.out, MANIFEST), manifest)
     return manifest

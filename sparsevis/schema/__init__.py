@@ -29,8 +29,17 @@ from omegaconf.errors import ConfigKeyError, OmegaConfBaseException
 
 from .algo import PPOConfig
 from .curriculum import CommandConfig, CurriculumConfig, StageConfig
-from .env import (TERRAIN_LEVELS_SCHEMAS, EnvConfig, InitNoiseConfig, LeggedGymLevelsConfig,
-                  ProgressLevelsConfig, RewardConfig, RunawayConfig, TaskConfig, TerminationConfig)
+from .env import (
+    TERRAIN_LEVELS_SCHEMAS,
+    EnvConfig,
+    InitNoiseConfig,
+    LeggedGymLevelsConfig,
+    ProgressLevelsConfig,
+    RewardConfig,
+    RunawayConfig,
+    TaskConfig,
+    TerminationConfig,
+)
 from .evaluate import EvaluateConfig, MakeEnvConfig, PlotOptions, VideoOptions
 from .policy import CheckpointPolicyConfig, NetworkPolicyConfig, ScriptedPolicyConfig
 from .robot import RobotConfig
@@ -42,16 +51,53 @@ from .train import CollectorConfig, LoggerConfig, RayCollectorConfig, TrainConfi
 from .transforms import AblationConfig, ClipConfig, NoiseConfig, TransformsConfig
 
 __all__ = [
-    "ConfigError", "register_configs", "checked", "structured", "typed", "SCHEMAS", "PRIMARY_SCHEMAS",
-    "Rule", "ruled", "rule_of", "check_rules",
-    "check_policy", "policy_schema",
-    "TERRAIN_LEVELS_SCHEMAS", "LeggedGymLevelsConfig", "ProgressLevelsConfig",
-    "PPOConfig", "CommandConfig", "CurriculumConfig", "StageConfig", "EnvConfig", "InitNoiseConfig",
-    "RewardConfig", "RunawayConfig", "TaskConfig", "TerminationConfig", "EvaluateConfig",
-    "MakeEnvConfig", "PlotOptions", "VideoOptions", "CheckpointPolicyConfig", "NetworkPolicyConfig",
-    "ScriptedPolicyConfig", "RobotConfig", "FigureConfig", "ScenarioConfig", "StudyConfig",
-    "SensorConfig", "TerrainConfig", "CollectorConfig", "LoggerConfig", "RayCollectorConfig",
-    "TrainConfig", "AblationConfig", "ClipConfig", "NoiseConfig", "TransformsConfig",
+    "ConfigError",
+    "register_configs",
+    "checked",
+    "structured",
+    "typed",
+    "SCHEMAS",
+    "PRIMARY_SCHEMAS",
+    "Rule",
+    "ruled",
+    "rule_of",
+    "check_rules",
+    "check_policy",
+    "policy_schema",
+    "TERRAIN_LEVELS_SCHEMAS",
+    "LeggedGymLevelsConfig",
+    "ProgressLevelsConfig",
+    "PPOConfig",
+    "CommandConfig",
+    "CurriculumConfig",
+    "StageConfig",
+    "EnvConfig",
+    "InitNoiseConfig",
+    "RewardConfig",
+    "RunawayConfig",
+    "TaskConfig",
+    "TerminationConfig",
+    "EvaluateConfig",
+    "MakeEnvConfig",
+    "PlotOptions",
+    "VideoOptions",
+    "CheckpointPolicyConfig",
+    "NetworkPolicyConfig",
+    "ScriptedPolicyConfig",
+    "RobotConfig",
+    "FigureConfig",
+    "ScenarioConfig",
+    "StudyConfig",
+    "SensorConfig",
+    "TerrainConfig",
+    "CollectorConfig",
+    "LoggerConfig",
+    "RayCollectorConfig",
+    "TrainConfig",
+    "AblationConfig",
+    "ClipConfig",
+    "NoiseConfig",
+    "TransformsConfig",
 ]
 
 #: (group, name, schema) of every ConfigStore entry; group None: a primary config's schema.
@@ -137,8 +183,10 @@ def structured(schema: type, cfg: Mapping | None, where: str = "", *more: Mappin
     missing = sorted(OmegaConf.missing_keys(node))
     if missing:
         prefix = f"{where}." if where else ""
-        raise ConfigError(f"config key {prefix}{missing[0]!s} is missing (it has no default here); "
-                          f"missing: {[prefix + m for m in missing]}")
+        raise ConfigError(
+            f"config key {prefix}{missing[0]!s} is missing (it has no default here); "
+            f"missing: {[prefix + m for m in missing]}"
+        )
     return node
 
 

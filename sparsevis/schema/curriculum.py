@@ -10,14 +10,14 @@ from omegaconf import MISSING
 
 @dataclass
 class CommandConfig:
-    vx: Any = MISSING            # m/s, [low, high] or one number
+    vx: Any = MISSING  # m/s, [low, high] or one number
     vy: Any = MISSING
     zero_below: float = 0.0
 
 
 @dataclass
 class StageConfig:
-    name: Optional[str] = None   # null: the stage's key under curriculum.stages
+    name: Optional[str] = None  # null: the stage's key under curriculum.stages
     end_on_noise: bool = True
     max_frames: Optional[int] = None
     terrain_probs: Dict[str, float] = MISSING

@@ -41,6 +41,7 @@ class RunawayConfig:
 @dataclass
 class ProgressLevelsConfig:
     """``env.terrain_levels`` with rule ``progress`` (the default rule)."""
+
     rule: str = "progress"
     n_levels: int = MISSING
     start_level: int = MISSING
@@ -51,6 +52,7 @@ class ProgressLevelsConfig:
 @dataclass
 class LeggedGymLevelsConfig:
     """``env.terrain_levels`` with rule ``legged_gym``; no ``max_init_level``: ``n_levels // 2``."""
+
     rule: str = "legged_gym"
     n_levels: int = MISSING
     max_init_level: Optional[int] = None
@@ -81,9 +83,9 @@ class RewardConfig:
     psi_clip: float = MISSING
     v_ref_min: float = MISSING
     fall_penalty: float = MISSING
-    c_collision: float = ruled(0.0, le=0)            # a cost per contact
+    c_collision: float = ruled(0.0, le=0)  # a cost per contact
     collision_bodies: List[str] = field(default_factory=list)
-    c_feet_air_time: float = ruled(0.0, ge=0)        # a reward for swings longer than the threshold
+    c_feet_air_time: float = ruled(0.0, ge=0)  # a reward for swings longer than the threshold
     feet_air_time_threshold: float = ruled(0.5, gt=0, unit="s")
     feet_air_time_min_command: float = ruled(0.1, ge=0, unit="m/s")
 

@@ -40,7 +40,7 @@ class EvaluateConfig:
     scenario: Optional[ScenarioConfig] = None
     study: Optional[StudyConfig] = None
     checkpoint: Optional[str] = MISSING
-    only: Any = MISSING                       # null, a scenario name or a list of them
+    only: Any = MISSING  # null, a scenario name or a list of them
     seed: int = MISSING
     batch_envs: int = MISSING
     stop_at_goal: bool = MISSING
@@ -51,7 +51,7 @@ class EvaluateConfig:
     repetitions: Optional[int] = MISSING
     episode_length_s: Optional[float] = MISSING
     noise_std: Optional[float] = MISSING
-    ablate: Any = MISSING                     # null, a ray number or a list of them
+    ablate: Any = MISSING  # null, a ray number or a list of them
     vx: Optional[float] = MISSING
     vy: Optional[float] = MISSING
     yaw_lead: Optional[float] = MISSING

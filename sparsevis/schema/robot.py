@@ -12,11 +12,11 @@ from .rules import ruled
 
 @dataclass
 class RobotConfig:
-    source: str = MISSING    # bundled | menagerie (checked by envs/factory.py)
+    source: str = MISSING  # bundled | menagerie (checked by envs/factory.py)
     kp: float = ruled(gt=0)
     kd: float = ruled(gt=0)
-    torque_limit: float = ruled(gt=0)      # N m
-    action_scale: float = ruled(gt=0)      # rad per unit of action
+    torque_limit: float = ruled(gt=0)  # N m
+    action_scale: float = ruled(gt=0)  # rad per unit of action
     action_clip: float = ruled(gt=0)
     foot_condim: int = ruled(choices=(1, 3, 4, 6))
     nominal_pose: List[float] = ruled(length=12)  # rad, the 12 joints (HAA, HFE, KFE x LF, RF, LH, RH)

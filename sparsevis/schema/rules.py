@@ -52,8 +52,8 @@ class Rule:
     unit: str = ""
 
     def _bounds_text(self) -> str:
-        low = (f"({_num(self.gt)}" if self.gt is not None else f"[{_num(self.ge)}" if self.ge is not None else None)
-        high = (f"{_num(self.lt)})" if self.lt is not None else f"{_num(self.le)}]" if self.le is not None else None)
+        low = f"({_num(self.gt)}" if self.gt is not None else f"[{_num(self.ge)}" if self.ge is not None else None
+        high = f"{_num(self.lt)})" if self.lt is not None else f"{_num(self.le)}]" if self.le is not None else None
         if low and high:
             text = f"in {low}, {high}"
         elif low:
@@ -80,16 +80,24 @@ class Rule:
     def _in_bounds(self, x: Any) -> bool:
         if not _is_number(x):
             return False
-        return ((self.gt is None or x > self.gt) and (self.ge is None or x >= self.ge)
-                and (self.lt is None or x < self.lt) and (self.le is None or x <= self.le))
+        return (
+            (self.gt is None or x > self.gt)
+            and (self.ge is None or x >= self.ge)
+            and (self.lt is None or x < self.lt)
+            and (self.le is None or x <= self.le)
+        )
 
     def allows(self, value: Any) -> bool:
         if self.choices is not None:
             return value in self.choices
         if self.span:
             pair = [value, value] if _is_number(value) else value
-            return (isinstance(pair, (list, tuple)) and len(pair) == 2 and all(map(self._in_bounds, pair))
-                    and pair[0] <= pair[1])
+            return (
+                isinstance(pair, (list, tuple))
+                and len(pair) == 2
+                and all(map(self._in_bounds, pair))
+                and pair[0] <= pair[1]
+            )
         if self.length is not None or self.each:
             if not isinstance(value, (list, tuple)) or (self.length is not None and len(value) != self.length):
                 return False
@@ -140,5 +148,5 @@ def check_rules(schema: type, cfg: Any, where: str = "") -> None:
         inner, is_dict = _dataclass_of(hints[f.name])
         if inner is None or not isinstance(value, Mapping):
             continue
-        for key, item in (value.items() if is_dict else [(None, value)]):
+        for key, item in value.items() if is_dict else [(None, value)]:
             check_rules(inner, item, path if key is None else f"{path}.{key}")

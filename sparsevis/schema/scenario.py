@@ -19,7 +19,7 @@ class ScenarioConfig:
     yaw_lead: Optional[float] = MISSING
     goal: str = ruled(choices=("end", "first_block"))
     noise_std: float = ruled(ge=0, unit="m")
-    ablate: List[int] = ruled(each=True, ge=1)   # 1-based ray numbers
+    ablate: List[int] = ruled(each=True, ge=1)  # 1-based ray numbers
     repetitions: int = ruled(ge=1, integer=True)
     episode_length_s: float = ruled(gt=0, unit="s")
     terrain_params: Dict[str, Any] = MISSING

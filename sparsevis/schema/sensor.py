@@ -13,5 +13,5 @@ from .rules import ruled
 class SensorConfig:
     n_rays: int = ruled(ge=2, integer=True)
     fov_deg: float = ruled(gt=0, lt=90, unit="degrees")
-    position: List[float] = ruled(length=3)   # m, in the base frame
-    max_distance: float = ruled(gt=0)          # m
+    position: List[float] = ruled(length=3)  # m, in the base frame
+    max_distance: float = ruled(gt=0)  # m

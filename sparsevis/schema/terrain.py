@@ -22,20 +22,20 @@ class FlatTerrain:
 
 @dataclass
 class StepTerrain:
-    height: Any = MISSING            # m, [low, high] or one number
+    height: Any = MISSING  # m, [low, high] or one number
     platform_length: float = MISSING
 
 
 @dataclass
 class RampTerrain:
-    slope_deg: Any = MISSING         # deg, [low, high] or one number
+    slope_deg: Any = MISSING  # deg, [low, high] or one number
     ramp_length: float = MISSING
     plateau_length: float = MISSING
 
 
 @dataclass
 class StairsTerrain:
-    riser: Any = MISSING             # m, [low, high] or one number
+    riser: Any = MISSING  # m, [low, high] or one number
     tread: float = MISSING
     n_steps: int = MISSING
     landing_length: float = MISSING
@@ -58,8 +58,8 @@ class DitchesTerrain:
 
 @dataclass
 class AlternatingStairsTerrain:
-    riser: Any = MISSING             # m, [low, high] or one number
-    tread: Any = MISSING             # m, [low, high] or one number (drawn per tread)
+    riser: Any = MISSING  # m, [low, high] or one number
+    tread: Any = MISSING  # m, [low, high] or one number (drawn per tread)
     n_steps: int = MISSING
     landing_length: float = MISSING
     block_gap: float = MISSING
@@ -71,7 +71,7 @@ class TerrainConfig:
     half_width: float = MISSING
     friction: float = MISSING
     ground_size: List[float] = MISSING
-    start_x: Any = MISSING           # m, [low, high] or one number
+    start_x: Any = MISSING  # m, [low, high] or one number
     goal_margin: float = MISSING
     flat: FlatTerrain = MISSING
     step: StepTerrain = MISSING

@@ -22,7 +22,7 @@ class ClipConfig:
 
 @dataclass
 class NoiseConfig:
-    std: Any = 0.0               # m: one number or one per ray (a float or a list: no Union in OmegaConf 2.3)
+    std: Any = 0.0  # m: one number or one per ray (a float or a list: no Union in OmegaConf 2.3)
     reclip: bool = True
     enabled: bool = True
 
@@ -30,7 +30,7 @@ class NoiseConfig:
 @dataclass
 class AblationConfig:
     rays: List[int] = field(default_factory=list)
-    mask: Any = None             # null, or one bool per ray (a list or a tensor: Any)
+    mask: Any = None  # null, or one bool per ray (a list or a tensor: Any)
     fill: Optional[float] = None
     p: float = 0.0
     resample: str = "episode"
@@ -38,7 +38,7 @@ class AblationConfig:
 
 @dataclass
 class TransformsConfig:
-    ray_key: Any = "rays"        # a key or a nested key written as a list
+    ray_key: Any = "rays"  # a key or a nested key written as a list
     clip: ClipConfig = field(default_factory=ClipConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     ablation: AblationConfig = field(default_factory=AblationConfig)

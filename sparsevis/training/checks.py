@@ -28,24 +28,28 @@ def check_config(cfg: Mapping) -> Curriculum:
     validate_env_config(cfg["env"])
     ignored = ignored_in_training(cfg, default_env_config())
     if ignored:
-        raise ValueError(f"{', '.join(ignored)} set, but training never reads env.task: the curriculum draws "
-                         "every episode's terrain and command (curriculum.stages.<stage>.terrain_probs and "
-                         "its command ranges); drop the override or set the curriculum's")
+        raise ValueError(
+            f"{', '.join(ignored)} set, but training never reads env.task: the curriculum draws "
+            "every episode's terrain and command (curriculum.stages.<stage>.terrain_probs and "
+            "its command ranges); drop the override or set the curriculum's"
+        )
     if "obs_keys" not in cfg["policy"]:
-        raise ValueError(f"policy={cfg['policy'].get('kind', cfg['policy'])!r} is an evaluation "
-                         "policy; train one of conf/policy's networks: perceptual, blind")
+        raise ValueError(
+            f"policy={cfg['policy'].get('kind', cfg['policy'])!r} is an evaluation "
+            "policy; train one of conf/policy's networks: perceptual, blind"
+        )
     sensor_pipeline(cfg["transforms"])  # raises on bad clip/noise/ablation values
     algo = cfg["algo"]  # each value's range: the schema's field rules (sparsevis/schema/algo.py)
     batch = cfg["env"]["num_envs"] * algo["rollout_steps"]
     if batch % algo["minibatches"]:
-        raise ValueError(f"env.num_envs * algo.rollout_steps = {batch} is not divisible by "
-                         f"algo.minibatches={algo['minibatches']}")
+        raise ValueError(
+            f"env.num_envs * algo.rollout_steps = {batch} is not divisible by algo.minibatches={algo['minibatches']}"
+        )
     check_backend(cfg)
     resolve_device(cfg)
     workers = resolve_workers(cfg)
     if cfg["env"]["num_envs"] % workers:
-        raise ValueError(f"env.num_envs={cfg['env']['num_envs']} must be divisible by "
-                         f"collector.workers={workers}")
+        raise ValueError(f"env.num_envs={cfg['env']['num_envs']} must be divisible by collector.workers={workers}")
     from sparsevis.distributed import validate_collector_backend
 
     validate_collector_backend(cfg["collector"])
@@ -72,15 +76,20 @@ def check_backend(cfg: Mapping) -> None:
     if env["backend"] != "warp":
         return
     if importlib.util.find_spec("mujoco_warp") is None or importlib.util.find_spec("warp") is None:
-        raise ValueError("env.backend=warp needs the optional extra: pip install -e '.[warp]' "
-                         "(mujoco-warp 4.0.x and warp-lang)")
+        raise ValueError(
+            "env.backend=warp needs the optional extra: pip install -e '.[warp]' (mujoco-warp 4.0.x and warp-lang)"
+        )
     if env.get("privileged_obs"):
-        raise ValueError("env.privileged_obs=true (the asymmetric critic, +critic=privileged) is not "
-                         "implemented on env.backend=warp; allowed there: false")
+        raise ValueError(
+            "env.privileged_obs=true (the asymmetric critic, +critic=privileged) is not "
+            "implemented on env.backend=warp; allowed there: false"
+        )
     backend = cfg["collector"].get("backend", "local")
     if backend != "local":
-        raise ValueError(f"collector.backend={backend!r} with env.backend=warp: the Warp env steps every "
-                         "world in this process on its device; allowed: local")
+        raise ValueError(
+            f"collector.backend={backend!r} with env.backend=warp: the Warp env steps every "
+            "world in this process on its device; allowed: local"
+        )
 
 
 #: ``device``: the learner's (policy, GAE, loss) and, with ``env.backend=warp``, the worlds'.
@@ -97,18 +106,27 @@ def resolve_device(cfg: Mapping) -> torch.device:
     if device.type == "cpu":
         return device
     if not torch.cuda.is_available():
-        why = ("a CPU build" if torch.version.cuda is None else f"built for CUDA {torch.version.cuda}, "
-               "but no GPU is visible")
-        raise ValueError(f"device={value!r}, but this torch {torch.__version__} is {why}; "
-                         "use device=cpu or a CUDA build of torch on a GPU machine")
+        why = (
+            "a CPU build"
+            if torch.version.cuda is None
+            else f"built for CUDA {torch.version.cuda}, but no GPU is visible"
+        )
+        raise ValueError(
+            f"device={value!r}, but this torch {torch.__version__} is {why}; "
+            "use device=cpu or a CUDA build of torch on a GPU machine"
+        )
     if device.index is not None and device.index >= torch.cuda.device_count():
-        raise ValueError(f"device={value!r}: this machine has {torch.cuda.device_count()} CUDA device(s); "
-                         f"allowed: cuda:0 .. cuda:{torch.cuda.device_count() - 1}")
+        raise ValueError(
+            f"device={value!r}: this machine has {torch.cuda.device_count()} CUDA device(s); "
+            f"allowed: cuda:0 .. cuda:{torch.cuda.device_count() - 1}"
+        )
     if cfg["env"]["backend"] != "warp":
         # The C MuJoCo env steps on the CPU cores (one process per worker); its batches would
         # cross to the GPU every step for an MLP that is small at 100 robots.
-        raise ValueError(f"device={value!r} with env.backend={cfg['env']['backend']!r}: the CPU env "
-                         "trains on the CPU; device=cuda needs env.backend=warp")
+        raise ValueError(
+            f"device={value!r} with env.backend={cfg['env']['backend']!r}: the CPU env "
+            "trains on the CPU; device=cuda needs env.backend=warp"
+        )
     return device
 
 
@@ -118,8 +136,10 @@ def resolve_workers(cfg: Mapping) -> int:
         # One process steps every world on the device: more workers would split the batch
         # that the device is there to step at once.
         if workers not in ("auto", 1):
-            raise ValueError(f"collector.workers={workers!r} with env.backend=warp: the Warp env steps "
-                             "all env.num_envs worlds in one process; allowed: 1 or auto (= 1)")
+            raise ValueError(
+                f"collector.workers={workers!r} with env.backend=warp: the Warp env steps "
+                "all env.num_envs worlds in one process; allowed: 1 or auto (= 1)"
+            )
         return 1
     if workers == "auto":
         workers = max(1, min(usable_cores(), cfg["env"]["num_envs"]))

@@ -16,21 +16,36 @@ from torchrl.objectives.value import GAE
 from sparsevis.envs.factory import make_env
 from sparsevis.envs.terrain_levels import levels_slice
 from sparsevis.interrupt import ignore_interrupts
-from sparsevis.policy import build_actor_critic, critic_obs_keys, env_observation_dims, load_policy, widened_critic_state
+from sparsevis.policy import (
+    build_actor_critic,
+    critic_obs_keys,
+    env_observation_dims,
+    load_policy,
+    widened_critic_state,
+)
 from sparsevis.seeding import seeded_call, worker_seed
 from sparsevis.training.checks import resolve_device, resolve_workers, usable_cores
 from sparsevis.transforms import sensor_pipeline
 
 
-def make_train_env(env_cfg: Mapping, transforms_cfg: Mapping, num_envs: int, seed: int,
-                   sampler, threads: int = 1, initial_levels=None, device="cpu"):
+def make_train_env(
+    env_cfg: Mapping,
+    transforms_cfg: Mapping,
+    num_envs: int,
+    seed: int,
+    sampler,
+    threads: int = 1,
+    initial_levels=None,
+    device="cpu",
+):
     """One collector worker's env: batched locomotion env -> sensor pipeline -> episode return
     and length (``episode_return``, ``step_count``); ``initial_levels``: its robots' terrain
     levels to start from (``[num_envs, len(TERRAIN_KINDS)]``); ``device``: where its tensors
     live (and, with ``env.backend=warp``, where its worlds are stepped)."""
     torch.set_num_threads(threads)
-    env = make_env({**env_cfg, "num_envs": num_envs}, seed=seed, task_sampler=sampler,
-                   initial_levels=initial_levels, device=device)
+    env = make_env(
+        {**env_cfg, "num_envs": num_envs}, seed=seed, task_sampler=sampler, initial_levels=initial_levels, device=device
+    )
     episode_stats = Compose(RewardSum(in_keys=["reward"], out_keys=["episode_return"]), StepCounter())
     return TransformedEnv(env, sensor_pipeline(transforms_cfg)).append_transform(episode_stats)
 
@@ -44,10 +59,20 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int, initial_levels=None)
     frames = cfg["env"]["num_envs"] * cfg["algo"]["rollout_steps"]
     threads = cfg["collector"]["threads_per_worker"]
     device = resolve_device(cfg)  # cpu unless env.backend=warp (checks.resolve_device)
-    env_fns = [functools.partial(make_train_env, cfg["env"], cfg["transforms"], per_worker,
-                                 worker_seed(seed, w), sampler, threads,
-                                 levels_slice(initial_levels, w * per_worker, per_worker), device)
-               for w in range(workers)]
+    env_fns = [
+        functools.partial(
+            make_train_env,
+            cfg["env"],
+            cfg["transforms"],
+            per_worker,
+            worker_seed(seed, w),
+            sampler,
+            threads,
+            levels_slice(initial_levels, w * per_worker, per_worker),
+            device,
+        )
+        for w in range(workers)
+    ]
     # Collection and the PPO update take turns (the workers wait while the learner updates),
     # so the update may use every core.  Left alone, MultiSyncCollector would give this
     # process cores - workers threads (1 on a 2-core machine: a 1.6 s instead of 1.0 s update).
@@ -60,16 +85,24 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int, initial_levels=None)
         # The Warp env, the policy and the batch share the run's device: nothing crosses it.
         placement = {"device": device} if cfg["env"]["backend"] == "warp" else {}
         # The MLP policy needs no extra env transforms (no recurrent state to track).
-        collector = Collector(env_fns[0](), actor, frames_per_batch=frames, total_frames=-1,
-                              auto_register_policy_transforms=False, **placement)
+        collector = Collector(
+            env_fns[0](),
+            actor,
+            frames_per_batch=frames,
+            total_frames=-1,
+            auto_register_policy_transforms=False,
+            **placement,
+        )
         torch.set_num_threads(learner_threads)  # make_train_env set the worker's count here
         return collector
     # Each worker process seeds its own torch/numpy/python RNGs (action sampling, noise) too.
     # SIGINT/SIGTERM are ignored there: the learner stops the run (sparsevis/interrupt.py).
-    env_fns = [functools.partial(ignore_interrupts, seeded_call, worker_seed(seed, w), fn)
-               for w, fn in enumerate(env_fns)]
-    return MultiSyncCollector(env_fns, actor, frames_per_batch=frames, total_frames=-1,
-                              cat_results=0, num_threads=learner_threads)
+    env_fns = [
+        functools.partial(ignore_interrupts, seeded_call, worker_seed(seed, w), fn) for w, fn in enumerate(env_fns)
+    ]
+    return MultiSyncCollector(
+        env_fns, actor, frames_per_batch=frames, total_frames=-1, cat_results=0, num_threads=learner_threads
+    )
 
 
 def make_learner(cfg: Mapping, init_from: str | None):
@@ -82,20 +115,32 @@ def make_learner(cfg: Mapping, init_from: str | None):
     if init_from is not None:
         src = load_policy(init_from)
         if src.policy_cfg["obs_keys"] != cfg["policy"]["obs_keys"]:
-            raise ValueError(f"init_from={init_from!r} reads {src.policy_cfg['obs_keys']}, this "
-                             f"run's policy reads {cfg['policy']['obs_keys']}")
+            raise ValueError(
+                f"init_from={init_from!r} reads {src.policy_cfg['obs_keys']}, this "
+                f"run's policy reads {cfg['policy']['obs_keys']}"
+            )
         actor.load_state_dict(src.actor.state_dict())
         if critic_obs_keys(src.policy_cfg) == critic_obs_keys(cfg["policy"]):
             critic.load_state_dict(src.critic.state_dict())
-        elif critic_obs_keys(src.policy_cfg) == list(src.policy_cfg["obs_keys"]):  # an asymmetric critic from a plain one
+        elif critic_obs_keys(src.policy_cfg) == list(
+            src.policy_cfg["obs_keys"]
+        ):  # an asymmetric critic from a plain one
             critic.load_state_dict(widened_critic_state(src.critic.state_dict(), critic))
         else:
-            raise ValueError(f"init_from={init_from!r}'s critic reads {critic_obs_keys(src.policy_cfg)}, this "
-                             f"run's reads {critic_obs_keys(cfg['policy'])}")
+            raise ValueError(
+                f"init_from={init_from!r}'s critic reads {critic_obs_keys(src.policy_cfg)}, this "
+                f"run's reads {critic_obs_keys(cfg['policy'])}"
+            )
     algo = cfg["algo"]
-    loss = ClipPPOLoss(actor, critic, clip_epsilon=algo["clip_epsilon"],
-                       entropy_coeff=algo["entropy_coeff"], critic_coeff=algo["critic_coeff"],
-                       loss_critic_type="l2", normalize_advantage=algo["normalize_advantage"])
+    loss = ClipPPOLoss(
+        actor,
+        critic,
+        clip_epsilon=algo["clip_epsilon"],
+        entropy_coeff=algo["entropy_coeff"],
+        critic_coeff=algo["critic_coeff"],
+        loss_critic_type="l2",
+        normalize_advantage=algo["normalize_advantage"],
+    )
     gae = GAE(gamma=algo["gamma"], lmbda=algo["lmbda"], value_network=critic, average_gae=False)
     optim = torch.optim.Adam(loss.parameters(), lr=algo["lr"])
     return actor, critic, norm, loss, gae, optim

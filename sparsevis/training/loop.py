@@ -54,7 +54,7 @@ def on_cpu(obj):
 def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest) -> dict:
     seed_everything(cfg["seed"])
     actor, critic, norm, loss, gae, optim = make_learner(cfg, cfg.get("init_from"))
-    extra_norm, extra_keys = critic_extra_norm(critic), critic_obs_keys(cfg["policy"])[len(cfg["policy"]["obs_keys"]):]
+    extra_norm, extra_keys = critic_extra_norm(critic), critic_obs_keys(cfg["policy"])[len(cfg["policy"]["obs_keys"]) :]
     counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
     # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
     # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
@@ -77,10 +77,12 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
     if cfg["logger"]["backend"] != "csv":
         from torchrl.record.loggers import get_logger  # late: pulls optional dependencies
 
-        extra_logger = get_logger(cfg["logger"]["backend"], logger_name=str(run_dir / "logs"),
-                                  experiment_name=run_dir.name,
-                                  wandb_kwargs={"project": cfg["logger"]["project"],
-                                                "offline": bool(cfg["logger"].get("offline", False))})
+        extra_logger = get_logger(
+            cfg["logger"]["backend"],
+            logger_name=str(run_dir / "logs"),
+            experiment_name=run_dir.name,
+            wandb_kwargs={"project": cfg["logger"]["project"], "offline": bool(cfg["logger"].get("offline", False))},
+        )
     log = CSVLog(run_dir / "train_log.csv", extra_logger)
     algo, env_cfg = cfg["algo"], cfg["env"]
     min_std = float(cfg["policy"]["min_std"])
@@ -91,34 +93,51 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
     commit = git_commit()  # the code this (part of the) run trains with
 
     def save(path: Path, stage: str) -> None:
-        meta = {"stage": stage, "frames": counters["frames"], "iteration": counters["iteration"],
-                "wall_time_s": counters["wall_time_s"], "seed": cfg["seed"], "commit": commit,
-                "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in curriculum.history]}
+        meta = {
+            "stage": stage,
+            "frames": counters["frames"],
+            "iteration": counters["iteration"],
+            "wall_time_s": counters["wall_time_s"],
+            "seed": cfg["seed"],
+            "commit": commit,
+            "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in curriculum.history],
+        }
         # Files hold CPU tensors whatever the run's device (a GPU run's policy loads anywhere).
         payload = with_checksum(on_cpu(policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta)))
         if not path.name == last.name:  # a stage's end or a snapshot: the policy file alone
             save_checked(payload, path)
             return
-        save_checked({"policy": payload, "optimizer": on_cpu(optim.state_dict()), "curriculum": curriculum.state_dict(),
-                      "counters": dict(counters), "rng": rng_state(), "config": dict(cfg),
-                      "terrain_levels": levels_checkpoint(levels)}, path)
+        save_checked(
+            {
+                "policy": payload,
+                "optimizer": on_cpu(optim.state_dict()),
+                "curriculum": curriculum.state_dict(),
+                "counters": dict(counters),
+                "rng": rng_state(),
+                "config": dict(cfg),
+                "terrain_levels": levels_checkpoint(levels),
+            },
+            path,
+        )
 
     progress = None
     if cfg.get("progress", True):
         from tqdm import tqdm
 
-        progress = tqdm(total=cfg.get("total_frames"), initial=counters["frames"], unit="frames",
-                        dynamic_ncols=True)
+        progress = tqdm(total=cfg.get("total_frames"), initial=counters["frames"], unit="frames", dynamic_ncols=True)
+
     def budget_spent() -> bool:
-        return ((cfg.get("total_frames") is not None and counters["frames"] >= cfg["total_frames"])
-                or (max_s is not None and counters["wall_time_s"] >= max_s))
+        return (cfg.get("total_frames") is not None and counters["frames"] >= cfg["total_frames"]) or (
+            max_s is not None and counters["wall_time_s"] >= max_s
+        )
 
     stop = budget_spent()
     try:
         while not curriculum.finished and not stop and stop_request.requested is None:
             stage = curriculum.current_stage.name
-            collector = make_collector(cfg, actor, curriculum.current_sampler(), cfg["seed"] + counters["iteration"],
-                                       initial_levels=levels)
+            collector = make_collector(
+                cfg, actor, curriculum.current_sampler(), cfg["seed"] + counters["iteration"], initial_levels=levels
+            )
             t_collect = time.perf_counter()
             try:
                 for batch in collector:
@@ -137,19 +156,32 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
                     counters["frames"] += frames
                     counters["wall_time_s"] = time.time() - start_wall
                     noise = policy_noise(actor, min_std)
-                    row = {"iteration": counters["iteration"], "frames": counters["frames"], "stage": stage,
-                           "stage_frames": curriculum.frames_in_stage + frames,
-                           "policy_loss": losses["loss_objective"] + losses["loss_entropy"],
-                           "value_loss": losses["loss_critic"], "entropy_loss": losses["loss_entropy"],
-                           "policy_noise": noise, "fps": frames / (collect_s + update_s),
-                           "real_time_factor": frames * control_dt / (collect_s + update_s),
-                           "collect_s": collect_s, "update_s": update_s,
-                           "wall_time_s": counters["wall_time_s"], **batch_statistics(batch, control_dt)}
+                    row = {
+                        "iteration": counters["iteration"],
+                        "frames": counters["frames"],
+                        "stage": stage,
+                        "stage_frames": curriculum.frames_in_stage + frames,
+                        "policy_loss": losses["loss_objective"] + losses["loss_entropy"],
+                        "value_loss": losses["loss_critic"],
+                        "entropy_loss": losses["loss_entropy"],
+                        "policy_noise": noise,
+                        "fps": frames / (collect_s + update_s),
+                        "real_time_factor": frames * control_dt / (collect_s + update_s),
+                        "collect_s": collect_s,
+                        "update_s": update_s,
+                        "wall_time_s": counters["wall_time_s"],
+                        **batch_statistics(batch, control_dt),
+                    }
                     log.write(row)
                     if progress is not None:
                         progress.update(frames)
-                        progress.set_postfix(stage=stage, ret=f"{row['episode_return']:.1f}", noise=f"{noise:.3f}",
-                                             fps=f"{row['fps']:.0f}", rtf=f"{row['real_time_factor']:.0f}x")
+                        progress.set_postfix(
+                            stage=stage,
+                            ret=f"{row['episode_return']:.1f}",
+                            noise=f"{noise:.3f}",
+                            fps=f"{row['fps']:.0f}",
+                            rtf=f"{row['real_time_factor']:.0f}x",
+                        )
                     ended = curriculum.observe(noise, frames)
                     if ended:
                         save(run_dir / "checkpoints" / f"stage_{stage}.pt", stage)

@@ -26,8 +26,10 @@ def resumed_config(run_dir: Path, cfg: Mapping, overrides: Sequence[str] | None 
         raise FileNotFoundError(f"resume={str(run_dir)!r} does not exist")
     path = run_dir / "config.yaml"
     if not path.exists():
-        raise FileNotFoundError(f"resume={str(run_dir)!r} holds no config.yaml: not a training run "
-                                "directory (a run writes config.yaml, then checkpoints/last.pt)")
+        raise FileNotFoundError(
+            f"resume={str(run_dir)!r} holds no config.yaml: not a training run "
+            "directory (a run writes config.yaml, then checkpoints/last.pt)"
+        )
     saved = to_container(OmegaConf.load(path))
     conflicts = resume_conflicts(saved, cfg, overrides)
     if conflicts:
@@ -46,8 +48,10 @@ def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool, overwrite: bool
     removed); clean temporary files of killed writes; write the resolved config."""
     holds_run = (run_dir / "checkpoints").exists() or (run_dir / "train_log.csv").exists()
     if not resuming and holds_run and not overwrite:
-        raise FileExistsError(f"run directory {str(run_dir)!r} already holds a run; continue it with "
-                              f"resume={str(run_dir)}, replace it with overwrite=true, or choose another run_dir=")
+        raise FileExistsError(
+            f"run directory {str(run_dir)!r} already holds a run; continue it with "
+            f"resume={str(run_dir)}, replace it with overwrite=true, or choose another run_dir="
+        )
     if overwrite and holds_run:
         import shutil
 

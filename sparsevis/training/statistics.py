@@ -8,8 +8,7 @@ from tensordict import TensorDict
 from sparsevis.band_log import success_by_band
 from sparsevis.envs.terrain import TERRAIN_KINDS, TRAINING_TERRAINS
 
-REWARD_LOG_TERMS = ("torque", "joint_velocity", "orientation", "velocity", "heading", "collision",
-                    "feet_air_time")
+REWARD_LOG_TERMS = ("torque", "joint_velocity", "orientation", "velocity", "heading", "collision", "feet_air_time")
 
 
 def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
@@ -33,14 +32,17 @@ def batch_statistics(batch: TensorDict, control_dt: float) -> dict:
     for name in TRAINING_TERRAINS:
         on = kind == TERRAIN_KINDS.index(name)
         n_on = int(on.sum())
-        stats[f"falls_per_1k_steps_{name}"] = (1000.0 * float((terminated & on).sum()) / n_on
-                                               if n_on else float("nan"))
+        stats[f"falls_per_1k_steps_{name}"] = 1000.0 * float((terminated & on).sum()) / n_on if n_on else float("nan")
         if name != "flat":
             leveled = on & (level >= 0)
-            stats[f"terrain_level_{name}"] = (float(level[leveled].float().mean()) if leveled.any()
-                                              else float("nan"))
+            stats[f"terrain_level_{name}"] = float(level[leveled].float().mean()) if leveled.any() else float("nan")
     # Success of the episodes that ended, per obstacle and height band (on their last step).
-    stats.update(success_by_band(nxt.get(("task", "terrain")).reshape(done.shape),
-                                 nxt.get(("task", "obstacle_height")).reshape(done.shape),
-                                 nxt.get("success").reshape(done.shape), done))
+    stats.update(
+        success_by_band(
+            nxt.get(("task", "terrain")).reshape(done.shape),
+            nxt.get(("task", "obstacle_height")).reshape(done.shape),
+            nxt.get("success").reshape(done.shape),
+            done,
+        )
+    )
     return stats

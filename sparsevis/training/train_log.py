@@ -14,14 +14,32 @@ from sparsevis.envs.terrain import TRAINING_TERRAINS
 
 # The log splits falls by the training terrains (an obstacle's falls are otherwise lost in
 # the flat-ground majority).
-LOG_COLUMNS = ("iteration", "frames", "stage", "stage_frames", "episode_return", "episode_length",
-               "falls_per_1k_steps", "success_rate", "policy_loss", "value_loss", "entropy_loss",
-               "policy_noise", "fps", "real_time_factor", "collect_s", "update_s", "wall_time_s",
-               *(f"reward_{k}" for k in ("torque", "joint_velocity", "orientation", "velocity", "heading")),
-               *(f"falls_per_1k_steps_{k}" for k in TRAINING_TERRAINS),
-               *(f"terrain_level_{k}" for k in TRAINING_TERRAINS if k != "flat"),
-               # added later (appended: older logs are rewritten under this header on resume)
-               "reward_collision", *BAND_COLUMNS, "reward_feet_air_time")
+LOG_COLUMNS = (
+    "iteration",
+    "frames",
+    "stage",
+    "stage_frames",
+    "episode_return",
+    "episode_length",
+    "falls_per_1k_steps",
+    "success_rate",
+    "policy_loss",
+    "value_loss",
+    "entropy_loss",
+    "policy_noise",
+    "fps",
+    "real_time_factor",
+    "collect_s",
+    "update_s",
+    "wall_time_s",
+    *(f"reward_{k}" for k in ("torque", "joint_velocity", "orientation", "velocity", "heading")),
+    *(f"falls_per_1k_steps_{k}" for k in TRAINING_TERRAINS),
+    *(f"terrain_level_{k}" for k in TRAINING_TERRAINS if k != "flat"),
+    # added later (appended: older logs are rewritten under this header on resume)
+    "reward_collision",
+    *BAND_COLUMNS,
+    "reward_feet_air_time",
+)
 
 
 class CSVLog:
@@ -49,7 +67,6 @@ class CSVLog:
         self._file.close()
         if self.extra is not None:  # flush and close the event file / finish the W&B run
             self.extra.close()
-
 
 
 def _rewrite_log(path: Path, rows) -> None:

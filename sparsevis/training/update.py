@@ -12,8 +12,9 @@ from tensordict import TensorDict
 from sparsevis.policy import action_std_parameter
 
 
-def ppo_update(batch: TensorDict, loss, gae, optim, algo: Mapping, min_std: float, actor,
-               times: dict | None = None) -> dict:
+def ppo_update(
+    batch: TensorDict, loss, gae, optim, algo: Mapping, min_std: float, actor, times: dict | None = None
+) -> dict:
     """GAE on the whole batch, then ``epochs`` x ``minibatches`` clipped-PPO steps.
 
     With ``algo.advantage_every_epoch`` the advantages are recomputed with the current critic
@@ -37,7 +38,7 @@ def ppo_update(batch: TensorDict, loss, gae, optim, algo: Mapping, min_std: floa
         perm = torch.randperm(flat_size, device=batch.device)  # the CPU generator on the CPU, as before
         for k in range(algo["minibatches"]):
             t0 = clock()
-            mb = flat[perm[k * mb_size:(k + 1) * mb_size]]
+            mb = flat[perm[k * mb_size : (k + 1) * mb_size]]
             out = loss(mb)
             total = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
             t1 = clock()

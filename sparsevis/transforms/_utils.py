@@ -88,11 +88,12 @@ def _check_generator(generator: Any) -> torch.Generator | list[torch.Generator] 
     """``None``, one generator, or one per batch row (a non-empty sequence of generators)."""
     if generator is None or isinstance(generator, torch.Generator):
         return generator
-    if (isinstance(generator, (list, tuple)) and generator
-            and all(isinstance(g, torch.Generator) for g in generator)):
+    if isinstance(generator, (list, tuple)) and generator and all(isinstance(g, torch.Generator) for g in generator):
         return list(generator)
-    raise TypeError(f"generator must be a torch.Generator, a non-empty sequence of them (one per batch "
-                    f"row) or None, got {generator!r}.")
+    raise TypeError(
+        f"generator must be a torch.Generator, a non-empty sequence of them (one per batch "
+        f"row) or None, got {generator!r}."
+    )
 
 
 def _random(fn, shape: torch.Size, generator, device: torch.device, dtype=None) -> torch.Tensor:
@@ -104,7 +105,9 @@ def _random(fn, shape: torch.Size, generator, device: torch.device, dtype=None) 
         gen_device = generator.device if generator is not None else device
         return fn(shape, generator=generator, dtype=dtype, device=gen_device).to(device)
     if len(shape) == 0 or shape[0] != len(generator):
-        raise ValueError(f"{len(generator)} per-row generators for a batch of shape {tuple(shape)}; "
-                         "give one generator per row of the first dimension.")
+        raise ValueError(
+            f"{len(generator)} per-row generators for a batch of shape {tuple(shape)}; "
+            "give one generator per row of the first dimension."
+        )
     rows = [fn(shape[1:], generator=g, dtype=dtype, device=g.device) for g in generator]
     return torch.stack(rows).to(device)

@@ -225,8 +225,7 @@ class RayAblation(Transform):
             )
         if self._max_ray is not None and self._max_ray > n:
             raise ValueError(
-                f"RayAblation: ray number {self._max_ray} is outside 1..{n} "
-                f"(the ray observation has {n} rays)."
+                f"RayAblation: ray number {self._max_ray} is outside 1..{n} (the ray observation has {n} rays)."
             )
 
     # -- core op ----------------------------------------------------------------

@@ -22,7 +22,11 @@ DEFAULT_SENSOR_CONFIG: dict[str, Any] = checked(TransformsConfig, {})
 def _is_zero_std(std: Any) -> bool:
     if isinstance(std, (int, float)) and not isinstance(std, bool):
         return std == 0
-    if isinstance(std, (list, tuple)) and std and all(isinstance(s, (int, float)) and not isinstance(s, bool) for s in std):
+    if (
+        isinstance(std, (list, tuple))
+        and std
+        and all(isinstance(s, (int, float)) and not isinstance(s, bool) for s in std)
+    ):
         return all(s == 0 for s in std)
     return False  # anything else: let RayNoise validate it
 

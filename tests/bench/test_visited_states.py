@@ -34,8 +34,8 @@ def test_restepping_a_recorded_state_reproduces_the_env_step_exactly():
         model_b, state_b, _ = visited.records[k + 2]
         if model_a != model_b:
             continue
-        qpos = state_b[1:1 + nq]  # mjSTATE_INTEGRATION starts with time, then qpos, qvel
-        qvel = state_b[1 + nq:1 + nq + visited.models[0].nv]
+        qpos = state_b[1 : 1 + nq]  # mjSTATE_INTEGRATION starts with time, then qpos, qvel
+        qvel = state_b[1 + nq : 1 + nq + visited.models[0].nv]
         np.testing.assert_array_equal(ends[k, :nq], qpos)
         np.testing.assert_array_equal(ends[k, nq:], qvel)
         matched += 1

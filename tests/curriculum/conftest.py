@@ -40,9 +40,7 @@ PAPER_ORDER = ["warmup", "alpha", "beta", "gamma", "delta"]
 def compose_root(tmp_path: Path, curriculum: str = "paper", overrides=()):
     """Compose a throw-away primary config ``defaults: [curriculum: <name>]`` with conf/ on
     the search path (the real conf/train.yaml belongs to the training code)."""
-    (tmp_path / "primary.yaml").write_text(
-        f"defaults:\n  - curriculum: {curriculum}\n  - _self_\n"
-    )
+    (tmp_path / "primary.yaml").write_text(f"defaults:\n  - curriculum: {curriculum}\n  - _self_\n")
     with initialize_config_dir(config_dir=str(tmp_path), version_base="1.3"):
         return compose(
             "primary",

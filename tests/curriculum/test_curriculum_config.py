@@ -43,9 +43,7 @@ def test_uniform_curriculum_is_one_budgeted_stage(uniform_cfg, paper_table):
     cur = curriculum_from_config(uniform_cfg)
     assert cur.stage_names == ("uniform",)
     (stage,) = cur.stages
-    assert stage == expected_stage(
-        "uniform", paper_table, max_frames=2_945_000_000, end_on_noise=False
-    )
+    assert stage == expected_stage("uniform", paper_table, max_frames=2_945_000_000, end_on_noise=False)
     # the baseline samples the final stage's tasks: same command ranges as delta
     assert stage.commands == expected_stage("delta", paper_table).commands
 
@@ -133,14 +131,23 @@ def _paper_dict(paper_cfg):
 @pytest.mark.parametrize(
     "edit, match",
     [
-        (lambda d: d.update(min_noise=0.1), r"curriculum\.min_noise=0\.1: Key 'min_noise' not in .*allowed: min_policy_noise"),
+        (
+            lambda d: d.update(min_noise=0.1),
+            r"curriculum\.min_noise=0\.1: Key 'min_noise' not in .*allowed: min_policy_noise",
+        ),
         (lambda d: d.pop("min_policy_noise"), r"curriculum\.min_policy_noise is missing"),
         (lambda d: d.pop("order"), r"curriculum\.order is missing"),
         (lambda d: d.update(order=["warmup", "zeta"]), r"stage\(s\) \['zeta'\]"),
         (lambda d: d.update(order="warmup"), r"curriculum\.order='warmup': .*not a ListConfig, list or tuple"),
         (lambda d: d.update(order=[]), r"non-empty list.*\[\]"),
-        (lambda d: d["stages"]["beta"].update(terrain_prob={}), r"stages\.beta\.terrain_prob=\{\}: Key 'terrain_prob' not in"),
-        (lambda d: d["stages"]["beta"]["commands"]["flat"].update(vz=[0, 1]), r"stages\.beta\.commands\.flat\.vz=\[0, 1\]: Key 'vz' not in .*allowed: vx, vy, zero_below"),
+        (
+            lambda d: d["stages"]["beta"].update(terrain_prob={}),
+            r"stages\.beta\.terrain_prob=\{\}: Key 'terrain_prob' not in",
+        ),
+        (
+            lambda d: d["stages"]["beta"]["commands"]["flat"].update(vz=[0, 1]),
+            r"stages\.beta\.commands\.flat\.vz=\[0, 1\]: Key 'vz' not in .*allowed: vx, vy, zero_below",
+        ),
         (lambda d: d["stages"]["beta"].update(name="b"), r"under key 'beta' has name 'b'"),
         (lambda d: d["stages"]["beta"].pop("commands"), r"stages\.beta\.commands is missing"),
         (lambda d: d["stages"]["beta"]["commands"]["flat"].update(vy=[0, -0.3]), r"lo=0\.0 > hi=-0\.3"),
@@ -179,8 +186,7 @@ def test_stage_group_selected_at_top_level(tmp_path):
 
     (tmp_path / "primary.yaml").write_text("defaults:\n  - curriculum/stage@stage: warmup\n  - _self_\n")
     with initialize_config_dir(config_dir=str(tmp_path), version_base="1.3"):
-        cfg = compose("primary", overrides=[f"hydra.searchpath=[file://{CONF_DIR}]",
-                                            "curriculum/stage@stage=alpha"])
+        cfg = compose("primary", overrides=[f"hydra.searchpath=[file://{CONF_DIR}]", "curriculum/stage@stage=alpha"])
     stage = stage_from_config(cfg.stage)
     assert stage.name == "alpha" and stage.terrain_probs["stairs"] == 0.5
     cur = Curriculum([stage], min_policy_noise=0.2)

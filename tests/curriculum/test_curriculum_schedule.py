@@ -92,9 +92,7 @@ def test_uniform_stage_ignores_noise_and_ends_on_its_budget(compose_cfg):
 
     root = compose_cfg("uniform", ["curriculum.stages.uniform.max_frames=1000"])
     cur = curriculum_from_config(root.curriculum)
-    assert [cur.observe(0.2, 400), cur.observe(0.2, 400), cur.observe(0.2, 300)] == [
-        False, False, True
-    ]
+    assert [cur.observe(0.2, 400), cur.observe(0.2, 400), cur.observe(0.2, 300)] == [False, False, True]
     assert cur.history == (StageRecord("uniform", 1100, 1100, 0.2, "max_frames"),)
     assert cur.advance() is False and cur.finished
 

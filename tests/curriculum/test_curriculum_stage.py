@@ -23,9 +23,7 @@ def make(**kw):
 
 
 def test_terrain_kinds_are_the_papers_seven():
-    assert set(TERRAIN_KINDS) == {
-        "flat", "step", "ramp", "stairs", "barriers", "ditches", "alternating_stairs"
-    }
+    assert set(TERRAIN_KINDS) == {"flat", "step", "ramp", "stairs", "barriers", "ditches", "alternating_stairs"}
 
 
 def test_command_range_coerces_lists_to_float_tuples():

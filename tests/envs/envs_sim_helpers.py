@@ -42,8 +42,16 @@ def joint_addresses(physics) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(m.jnt_qposadr[ids]), np.asarray(m.jnt_dofadr[ids])
 
 
-def set_state(physics, pos, quat=(1.0, 0.0, 0.0, 0.0), lin_vel=(0.0, 0.0, 0.0), ang_vel=(0.0, 0.0, 0.0),
-              joints=None, joint_vel=None, new_time: bool = True) -> None:
+def set_state(
+    physics,
+    pos,
+    quat=(1.0, 0.0, 0.0, 0.0),
+    lin_vel=(0.0, 0.0, 0.0),
+    ang_vel=(0.0, 0.0, 0.0),
+    joints=None,
+    joint_vel=None,
+    new_time: bool = True,
+) -> None:
     """Writes a base pose/velocity (free-joint qvel: world linear, body-frame angular velocity)
     and joint angles/velocities, then ``mj_forward``.
 
@@ -54,10 +62,10 @@ def set_state(physics, pos, quat=(1.0, 0.0, 0.0, 0.0), lin_vel=(0.0, 0.0, 0.0), 
     d = physics.data.ptr
     q0, v0 = free_joint(physics)
     quat = np.asarray(quat, float)
-    d.qpos[q0:q0 + 3] = pos
-    d.qpos[q0 + 3:q0 + 7] = quat / np.linalg.norm(quat)
-    d.qvel[v0:v0 + 3] = lin_vel
-    d.qvel[v0 + 3:v0 + 6] = ang_vel
+    d.qpos[q0 : q0 + 3] = pos
+    d.qpos[q0 + 3 : q0 + 7] = quat / np.linalg.norm(quat)
+    d.qvel[v0 : v0 + 3] = lin_vel
+    d.qvel[v0 + 3 : v0 + 6] = ang_vel
     jq, jv = joint_addresses(physics)
     if joints is not None:
         d.qpos[jq] = joints

@@ -23,8 +23,9 @@ from sparsevis.transforms import sensor_pipeline
 def _assert_td_equal(a, b, where=""):
     assert set(a.keys(True, True)) == set(b.keys(True, True))
     for key in a.keys(True, True):
-        torch.testing.assert_close(a[key], b[key], rtol=0, atol=0, equal_nan=True,
-                                   msg=lambda m, k=key: f"{where} {k}: {m}")
+        torch.testing.assert_close(
+            a[key], b[key], rtol=0, atol=0, equal_nan=True, msg=lambda m, k=key: f"{where} {k}: {m}"
+        )
 
 
 def _drive(env, acts, record=None):
@@ -123,8 +124,11 @@ def test_a_new_terrain_per_episode_never_recompiles_the_model():
 
 
 # legged_gym's opt-in terms, so the comparison covers the per-foot swing clock the Task carries
-OPT_IN_TERMS = {"c_collision": -1.0, "collision_bodies": ["LF_SHANK", "RF_SHANK", "LH_SHANK", "RH_SHANK"],
-                "c_feet_air_time": 2.0}
+OPT_IN_TERMS = {
+    "c_collision": -1.0,
+    "collision_bodies": ["LF_SHANK", "RF_SHANK", "LH_SHANK", "RH_SHANK"],
+    "c_feet_air_time": 2.0,
+}
 
 
 @pytest.mark.parametrize("opt_in", [False, True], ids=["paper_reward", "opt_in_terms"])
@@ -174,14 +178,19 @@ def test_fast_path_equals_composer_environment_step(env_cfg, opt_in):
         fast.close(), ref.close()
 
 
-LEVELS = {"rule": "legged_gym", "n_levels": 10, "max_init_level": 5,
-          "params": {"stairs": {"riser": [0.02, 0.20]}, "step": {"height": [0.02, 0.20]}}}
+LEVELS = {
+    "rule": "legged_gym",
+    "n_levels": 10,
+    "max_init_level": 5,
+    "params": {"stairs": {"riser": [0.02, 0.20]}, "step": {"height": [0.02, 0.20]}},
+}
 CASES = [(kind, n, None) for kind in TERRAIN_KINDS for n in (1, 3)]
 CASES += [(kind, n, LEVELS) for kind in ("step", "stairs") for n in (1, 3)]
 
 
-@pytest.mark.parametrize("terrain, n, levels", CASES,
-                         ids=[f"{k}-{n}robots-{'levels' if lv else 'nolevels'}" for k, n, lv in CASES])
+@pytest.mark.parametrize(
+    "terrain, n, levels", CASES, ids=[f"{k}-{n}robots-{'levels' if lv else 'nolevels'}" for k, n, lv in CASES]
+)
 def test_batched_env_equals_composer_over_episodes_robots_and_terrains(env_cfg, terrain, n, levels):
     """``n`` robots of one batched env (auto-reset by ``step_and_maybe_reset``) against ``n``
     composer environments of an identically seeded twin, each stepped by
@@ -208,8 +217,9 @@ def test_batched_env_equals_composer_over_episodes_robots_and_terrains(env_cfg, 
                 assert fast.tasks[i].terrain_level == c.task.terrain_level, where
                 assert td["proprio"][i].numpy() == pytest.approx(timesteps[i].observation["proprio"], abs=1e-6), where
                 assert td["rays"][i].numpy() == pytest.approx(timesteps[i].observation["rays"], abs=1e-6), where
-                assert td["privileged"][i].numpy() == pytest.approx(timesteps[i].observation["privileged"],
-                                                                     abs=1e-6), where
+                assert td["privileged"][i].numpy() == pytest.approx(timesteps[i].observation["privileged"], abs=1e-6), (
+                    where
+                )
             a = rng.uniform(-1.5, 1.5, (n, 12)).astype(np.float32)
             td["action"] = torch.as_tensor(a)
             out, td = fast.step_and_maybe_reset(td)
@@ -272,11 +282,14 @@ def test_check_env_specs_with_the_sensor_pipeline(env2, sensor):
 # --------------------------------------------------------------------- truncation
 
 
-@pytest.mark.parametrize("length, n_steps", [
-    (0.2, 20),
-    (8.0, 800),  # the paper's episodes
-    (1.0, 100),  # 400 x 0.0025 s sums to 0.99999999999999 s: counted in control steps
-])
+@pytest.mark.parametrize(
+    "length, n_steps",
+    [
+        (0.2, 20),
+        (8.0, 800),  # the paper's episodes
+        (1.0, 100),  # 400 x 0.0025 s sums to 0.99999999999999 s: counted in control steps
+    ],
+)
 def test_time_limit_truncates_after_length_over_control_dt_steps(length, n_steps):
     env = make_env(num_envs=1, seed=0, vx=0.0, episode_length_s=length)
     try:
@@ -291,10 +304,13 @@ def test_time_limit_truncates_after_length_over_control_dt_steps(length, n_steps
         env.close()
 
 
-@pytest.mark.parametrize("length, n_steps", [
-    (0.2, 20),
-    (1.0, 100),
-])
+@pytest.mark.parametrize(
+    "length, n_steps",
+    [
+        (0.2, 20),
+        (1.0, 100),
+    ],
+)
 def test_composer_reports_the_same_time_limit_as_last_with_discount_one(length, n_steps):
     env = make_env(num_envs=1, seed=0, vx=0.0, episode_length_s=length)
     try:

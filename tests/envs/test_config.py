@@ -67,8 +67,10 @@ def test_the_defaults_pass_validation(no_build):
 
 
 def test_unknown_terrain(no_build):
-    fails(["'lava'", "terrain", "flat", "step", "ramp", "stairs", "barriers", "ditches", "alternating_stairs"],
-          terrain="lava")
+    fails(
+        ["'lava'", "terrain", "flat", "step", "ramp", "stairs", "barriers", "ditches", "alternating_stairs"],
+        terrain="lava",
+    )
 
 
 @pytest.mark.parametrize("n", [0, 1, -3, 11.0])
@@ -104,17 +106,21 @@ def test_unknown_make_env_keyword(no_build):
 
 # Issue 15's env rows and make_env's shortcut: each was accepted and ended in NaN rewards or
 # diverged physics. One rule refuses them (sparsevis.config.check_finite).
-@pytest.mark.parametrize("kwargs, key", [
-    ({"vx": math.nan}, "env.task.vx=nan"),  # make_env(vx=float("nan"))
-    ({"vx": [0.0, math.inf]}, "env.task.vx[1]=inf"),
-    ({"episode_length_s": math.inf}, "env.episode_length_s=inf"),
-])
+@pytest.mark.parametrize(
+    "kwargs, key",
+    [
+        ({"vx": math.nan}, "env.task.vx=nan"),  # make_env(vx=float("nan"))
+        ({"vx": [0.0, math.inf]}, "env.task.vx[1]=inf"),
+        ({"episode_length_s": math.inf}, "env.episode_length_s=inf"),
+    ],
+)
 def test_a_non_finite_make_env_keyword_is_refused(no_build, kwargs, key):
     assert fails([], **kwargs) == f"{key} {FINITE}"
 
 
-@pytest.mark.parametrize("path, value", [("reward.c_v", math.nan), ("robot.kp", math.inf),
-                                         ("episode_length_s", math.inf)])
+@pytest.mark.parametrize(
+    "path, value", [("reward.c_v", math.nan), ("robot.kp", math.inf), ("episode_length_s", math.inf)]
+)
 def test_a_non_finite_env_config_value_is_refused(no_build, env_cfg, path, value):
     assert fails([], edited(env_cfg, path, value)) == f"env.{path}={value!r} {FINITE}"
 
@@ -137,13 +143,16 @@ def test_the_finite_rule_checks_only_numbers_and_exempts_only_listed_keys():
         check_finite({"a": {"b": math.inf, "c": math.nan}}, "x", allowed={"x.a.b"})
 
 
-@pytest.mark.parametrize("path, value, parts", [
-    ("control_dt", 0.011, ["control_dt=0.011", "multiple", "physics_dt=0.0025"]),
-    ("episode_length_s", -1.0, ["episode_length_s=-1.0", "> 0"]),
-    ("goal", "middle", ["'middle'", "end", "first_block"]),
-    ("termination.max_tilt", 4.0, ["max_tilt=4.0", "(0, pi]"]),
-    ("sensor.max_distance", 0.0, ["max_distance=0.0", "> 0"]),
-])
+@pytest.mark.parametrize(
+    "path, value, parts",
+    [
+        ("control_dt", 0.011, ["control_dt=0.011", "multiple", "physics_dt=0.0025"]),
+        ("episode_length_s", -1.0, ["episode_length_s=-1.0", "> 0"]),
+        ("goal", "middle", ["'middle'", "end", "first_block"]),
+        ("termination.max_tilt", 4.0, ["max_tilt=4.0", "(0, pi]"]),
+        ("sensor.max_distance", 0.0, ["max_distance=0.0", "> 0"]),
+    ],
+)
 def test_other_bad_values(no_build, env_cfg, path, value, parts):
     fails(parts, edited(env_cfg, path, value))
 
@@ -165,10 +174,13 @@ def test_num_envs_must_be_positive(no_build, n):
     fails([f"num_envs={n!r}"], num_envs=n)
 
 
-@pytest.mark.parametrize("n", [
-    2.5,
-    True,
-])
+@pytest.mark.parametrize(
+    "n",
+    [
+        2.5,
+        True,
+    ],
+)
 def test_num_envs_must_be_an_integer(no_build, n):
     fails([f"num_envs={n!r}", "Integer"], num_envs=n)
 
@@ -185,13 +197,16 @@ def test_a_non_numeric_field_of_view_is_named(no_build, env_cfg):
     fails(["fov_deg='sixty'", "Float"], edited(env_cfg, "sensor.fov_deg", "sixty"))  # "60" is 60.0 (OmegaConf)
 
 
-@pytest.mark.parametrize("path, value, part", [
-    ("robot.kp", -1.0, "kp"),
-    ("robot.source", "bundle", "bundle"),
-    ("robot.nominal_pose", [0.0] * 11, "nominal_pose"),
-    ("termination.contact_bodies", ["torso"], "torso"),
-    ("sensor.position", [0.3, 0.0], "position"),
-])
+@pytest.mark.parametrize(
+    "path, value, part",
+    [
+        ("robot.kp", -1.0, "kp"),
+        ("robot.source", "bundle", "bundle"),
+        ("robot.nominal_pose", [0.0] * 11, "nominal_pose"),
+        ("termination.contact_bodies", ["torso"], "torso"),
+        ("sensor.position", [0.3, 0.0], "position"),
+    ],
+)
 def test_robot_and_termination_values_are_checked_before_building(no_build, env_cfg, path, value, part):
     fails([part], edited(env_cfg, path, value))
 
@@ -202,18 +217,25 @@ def test_robot_and_termination_values_are_checked_before_building(no_build, env_
 def test_config_dir_is_found_from_the_installed_package():
     root = config_dir()
     assert os.path.isdir(root)
-    for rel in ("env/paper.yaml", "make_env.yaml", "robot/anymal_b.yaml", "sensor/fan11.yaml",
-                "terrain/paper.yaml"):
+    for rel in ("env/paper.yaml", "make_env.yaml", "robot/anymal_b.yaml", "sensor/fan11.yaml", "terrain/paper.yaml"):
         assert os.path.isfile(os.path.join(root, rel)), rel
 
 
 def test_config_resolves_from_any_working_directory(tmp_path):
-    code = ("import os; from sparsevis.config import config_dir; "
-            "from sparsevis.envs.factory import default_env_config; "
-            "c = default_env_config(); "
-            "print(os.path.isfile(os.path.join(config_dir(), 'env', 'paper.yaml')), c['sensor']['n_rays'])")
-    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
-                         timeout=60, env={**os.environ, "PYTHONPATH": ""})
+    code = (
+        "import os; from sparsevis.config import config_dir; "
+        "from sparsevis.envs.factory import default_env_config; "
+        "c = default_env_config(); "
+        "print(os.path.isfile(os.path.join(config_dir(), 'env', 'paper.yaml')), c['sensor']['n_rays'])"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**os.environ, "PYTHONPATH": ""},
+    )
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["True", "11"]
 
@@ -223,8 +245,17 @@ def test_default_env_config_is_the_yaml_files():
     load = lambda rel: yaml.safe_load(open(os.path.join(root, rel)))  # noqa: E731
     cfg = default_env_config()
     paper = load("env/paper.yaml")
-    for key in ("num_envs", "physics_dt", "control_dt", "episode_length_s", "spawn_height", "goal",
-                "task", "reward", "termination"):
+    for key in (
+        "num_envs",
+        "physics_dt",
+        "control_dt",
+        "episode_length_s",
+        "spawn_height",
+        "goal",
+        "task",
+        "reward",
+        "termination",
+    ):
         assert cfg[key] == paper[key], key
     assert cfg["robot"] == load("robot/anymal_b.yaml")
     assert cfg["sensor"] == load("sensor/fan11.yaml")

@@ -41,11 +41,14 @@ def test_the_conf_group_sets_legged_gyms_choice():
     validate_env_config(env)
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"c_collision": 1.0}, "c_collision=1.0 must be <= 0"),
-    ({"c_collision": -1.0, "collision_bodies": ["LF_FOOT"]}, "collision_bodies=['LF_FOOT']"),
-    ({"c_collision": -1.0}, "counts nothing"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"c_collision": 1.0}, "c_collision=1.0 must be <= 0"),
+        ({"c_collision": -1.0, "collision_bodies": ["LF_FOOT"]}, "collision_bodies=['LF_FOOT']"),
+        ({"c_collision": -1.0}, "counts nothing"),
+    ],
+)
 def test_a_bad_collision_config_is_refused_naming_the_value(change, message):
     cfg = default_env_config()
     cfg["reward"] = {**cfg["reward"], **change}
@@ -59,8 +62,12 @@ def _sinking_robot(termination_bodies):
     cfg = default_env_config()
     cfg.update(num_envs=1)
     cfg["robot"] = {**cfg["robot"], "kp": 3.0}
-    cfg["termination"] = {**cfg["termination"], "contact_bodies": termination_bodies,
-                          "min_base_height": 0.01, "max_tilt": 3.0}
+    cfg["termination"] = {
+        **cfg["termination"],
+        "contact_bodies": termination_bodies,
+        "min_base_height": 0.01,
+        "max_tilt": 3.0,
+    }
     cfg["reward"] = {**cfg["reward"], "c_collision": -1.0, "collision_bodies": LEG_BODIES}
     return make_env(cfg, seed=0)
 

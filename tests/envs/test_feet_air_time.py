@@ -58,11 +58,14 @@ def test_the_term_is_off_in_the_paper_and_the_conf_group_sets_legged_gyms_choice
     assert upgrade_env_config(old)["reward"]["c_feet_air_time"] == 0.0  # a saved policy keeps its reward
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"c_feet_air_time": -1.0}, "c_feet_air_time=-1.0 must be >= 0"),
-    ({"feet_air_time_threshold": 0.0}, "feet_air_time_threshold=0.0 must be a number > 0"),
-    ({"feet_air_time_min_command": -0.1}, "feet_air_time_min_command=-0.1 must be >= 0"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"c_feet_air_time": -1.0}, "c_feet_air_time=-1.0 must be >= 0"),
+        ({"feet_air_time_threshold": 0.0}, "feet_air_time_threshold=0.0 must be a number > 0"),
+        ({"feet_air_time_min_command": -0.1}, "feet_air_time_min_command=-0.1 must be >= 0"),
+    ],
+)
 def test_a_bad_swing_config_is_refused_naming_the_value(change, message):
     cfg = default_env_config()
     cfg["reward"] = {**cfg["reward"], **change}
@@ -97,4 +100,4 @@ def test_a_dropped_robot_pays_for_its_short_fall_at_touchdown_only():
     per_foot = 2.0 * (fall_s - 0.5)
     # the four feet land within a step or two of each other
     assert sum(terms[: touchdowns[0] + 3]) == pytest.approx(4 * per_foot, abs=4 * 2.0 * 2 * DT)
-    assert all(t == 0.0 for t in terms[touchdowns[0] + 10:])  # standing: no feet leave the ground
+    assert all(t == 0.0 for t in terms[touchdowns[0] + 10 :])  # standing: no feet leave the ground

@@ -74,12 +74,14 @@ def test_a_config_saved_before_init_noise_existed_builds_as_without_noise(env_cf
     del old["init_noise"]
     validate_env_config(old)  # the missing key is filled in, not an error
     assert upgrade_env_config(old)["init_noise"] == {"joint_pos": 0.0, "base_yaw": 0.0}
-    torch.testing.assert_close(make_env(old, seed=2).reset()["proprio"],
-                               make_env(_cfg(env_cfg), seed=2).reset()["proprio"], rtol=0, atol=0)
+    torch.testing.assert_close(
+        make_env(old, seed=2).reset()["proprio"], make_env(_cfg(env_cfg), seed=2).reset()["proprio"], rtol=0, atol=0
+    )
 
 
-@pytest.mark.parametrize("key, value", [("joint_pos", -0.1), ("joint_pos", 0.8), ("base_yaw", 4.0),
-                                        ("base_yaw", "small")])
+@pytest.mark.parametrize(
+    "key, value", [("joint_pos", -0.1), ("joint_pos", 0.8), ("base_yaw", 4.0), ("base_yaw", "small")]
+)
 def test_bad_init_noise_is_refused_naming_the_key(env_cfg, key, value):
     cfg = _cfg(env_cfg)
     cfg["init_noise"][key] = value

@@ -17,7 +17,7 @@ def test_on_flat_ground_the_scan_is_minus_the_base_height_and_clearances_are_foo
     f = privileged_features(terrain, (1.0, 2.0, 0.46), 0.7, feet, 0.031, float("nan"))
     assert f.shape == (PRIVILEGED_DIM,) == (len(SCAN_X) + 5,)
     assert f[: len(SCAN_X)] == pytest.approx(np.full(len(SCAN_X), -0.46))
-    assert f[len(SCAN_X):-1] == pytest.approx([0.019, 0.0, 0.069, 0.0])  # sphere bottom above ground
+    assert f[len(SCAN_X) : -1] == pytest.approx([0.019, 0.0, 0.069, 0.0])  # sphere bottom above ground
     assert f[-1] == 0.0  # no obstacle
 
 

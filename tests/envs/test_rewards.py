@@ -8,8 +8,7 @@ import pytest
 from sparsevis.envs import rewards
 from sparsevis.envs.factory import default_env_config
 
-PAPER = dict(c_tau=-1e-4, c_qdot=-1e-4, c_orient=-0.05, c_v=1.0, c_psi=-5.0, psi_clip=0.3,
-             v_ref_min=0.15)
+PAPER = dict(c_tau=-1e-4, c_qdot=-1e-4, c_orient=-0.05, c_v=1.0, c_psi=-5.0, psi_clip=0.3, v_ref_min=0.15)
 
 
 def test_torque_term_is_coefficient_times_squared_norm():
@@ -51,12 +50,28 @@ def test_heading_term_clips_at_psi_clip():
 
 
 def test_reward_table_names_the_five_terms_of_the_paper_and_the_opt_in_terms():
-    state = dict(torque=np.full(12, 10.0), qvel=np.zeros(12), roll=0.0, pitch=0.0,
-                 v_ref=np.array([0.5, 0.0]), v_heading=np.array([0.5, 0.0]), yaw_error=0.0,
-                 collision_count=2.0, swing=np.full(4, 0.2), first_contact=np.ones(4, bool))
+    state = dict(
+        torque=np.full(12, 10.0),
+        qvel=np.zeros(12),
+        roll=0.0,
+        pitch=0.0,
+        v_ref=np.array([0.5, 0.0]),
+        v_heading=np.array([0.5, 0.0]),
+        yaw_error=0.0,
+        collision_count=2.0,
+        swing=np.full(4, 0.2),
+        first_contact=np.ones(4, bool),
+    )
     reward = default_env_config()["reward"]  # Table I, the opt-in terms at their off values
     assert {k: reward[k] for k in PAPER} == PAPER
     values = {k: f(state, reward) for k, f in rewards.REWARD_TERMS.items()}
-    assert set(values) == {"torque", "joint_velocity", "orientation", "velocity", "heading", "collision",
-                           "feet_air_time"}
+    assert set(values) == {
+        "torque",
+        "joint_velocity",
+        "orientation",
+        "velocity",
+        "heading",
+        "collision",
+        "feet_air_time",
+    }
     assert sum(values.values()) == pytest.approx(1.0 - 0.12)  # the opt-in terms off: the paper's sum

@@ -118,8 +118,7 @@ def test_a_15cm_step_ahead_shortens_exactly_the_rays_that_land_beyond_its_edge(s
     x_s, _, z_s = sensor_pos
     h, top = BASE_Z + z_s, 0.15
     edge = x_s + 0.40  # 0.4 m ahead of the ray origin: rays 8-11 land beyond it
-    spec = generate_terrain("step", np.random.default_rng(0), {"height": top, "platform_length": 2.0},
-                            start_x=edge)
+    spec = generate_terrain("step", np.random.default_rng(0), {"height": top, "platform_length": 2.0}, start_x=edge)
     assert spec.start_x == edge and spec.height_at(edge + 0.01) == pytest.approx(top)
     flat = read_rays(physics, task, pos=(0.0, 0.0, BASE_Z))
     task._arena.apply(physics, spec)
@@ -132,8 +131,11 @@ def test_a_15cm_step_ahead_shortens_exactly_the_rays_that_land_beyond_its_edge(s
     on_riser = beyond & ~on_top  # reaches x = edge below z = 0.15: hits the riser face
     assert beyond.tolist() == [False] * 7 + [True] * 4  # rays 8-11
     assert on_top.tolist() == [False] * 9 + [True] * 2  # rays 10, 11 on the top face
-    expected = np.where(on_top, (h - top) / np.cos(THETA),
-                        np.where(on_riser, (edge - x_s) / np.maximum(np.sin(THETA), 1e-12), h / np.cos(THETA)))
+    expected = np.where(
+        on_top,
+        (h - top) / np.cos(THETA),
+        np.where(on_riser, (edge - x_s) / np.maximum(np.sin(THETA), 1e-12), h / np.cos(THETA)),
+    )
     assert rays == pytest.approx(expected, abs=TOL)
     changed = np.abs(rays - flat) > TOL
     assert changed.tolist() == beyond.tolist()  # the others are unchanged

@@ -13,10 +13,10 @@ def test_fan_spans_the_field_of_view_from_straight_down():
     assert angles[0] == 0.0 and angles[-1] == pytest.approx(math.radians(60))
     assert np.allclose(np.diff(angles), math.radians(6))
     dirs = sensors.fan_directions(angles)
-    assert np.allclose(dirs[0], [0, 0, -1])               # ray 1 points straight down
+    assert np.allclose(dirs[0], [0, 0, -1])  # ray 1 points straight down
     assert np.allclose(np.linalg.norm(dirs, axis=1), 1.0)
-    assert np.all(dirs[:, 1] == 0)                        # sagittal plane
-    assert np.all(np.diff(dirs[:, 0]) > 0)                # each next ray reaches further ahead
+    assert np.all(dirs[:, 1] == 0)  # sagittal plane
+    assert np.all(np.diff(dirs[:, 0]) > 0)  # each next ray reaches further ahead
 
 
 def test_flat_ground_distance_is_h_over_cos_theta():
@@ -30,7 +30,8 @@ def test_design_guide_inter_ray_spacing():
     assert sensors.inter_ray_spacing(0.5, 0.0, math.radians(6)) == pytest.approx(0.05255, abs=1e-5)
     # d_ij = h (tan theta_j - tan theta_i)
     assert sensors.inter_ray_spacing(0.5, math.radians(30), math.radians(60)) == pytest.approx(
-        0.5 * (math.sqrt(3) - 1 / math.sqrt(3)))
+        0.5 * (math.sqrt(3) - 1 / math.sqrt(3))
+    )
 
 
 def test_design_guide_gives_eleven_rays_for_anymal():

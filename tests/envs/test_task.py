@@ -124,23 +124,21 @@ def test_proprio_layout_on_a_known_state(env, env_cfg):
     w_body = np.array([0.1, -0.2, 0.3])
     yaw = 0.2
     pos = (0.1, -0.2, 0.43)
-    set_state(physics, pos=pos, quat=quat_about("z", yaw), lin_vel=v_world, ang_vel=w_body,
-              joints=q, joint_vel=qdot)
+    set_state(physics, pos=pos, quat=quat_about("z", yaw), lin_vel=v_world, ang_vel=w_body, joints=q, joint_vel=qdot)
     proprio, _ = task.observe(physics)
     assert proprio.shape == (PROPRIO_DIM,) == (37,) and proprio.dtype == np.float32
     p = proprio.astype(np.float64)
     tol = dict(abs=1e-6)
-    assert p[0] == pytest.approx(0.43, **tol)                       # d_z, world
-    assert p[1:4] == pytest.approx([0.0, 0.0, 1.0], **tol)          # level: world z = base z
-    assert p[4] == pytest.approx(-0.2, **tol)                       # psi_ref - psi, psi_ref = 0
+    assert p[0] == pytest.approx(0.43, **tol)  # d_z, world
+    assert p[1:4] == pytest.approx([0.0, 0.0, 1.0], **tol)  # level: world z = base z
+    assert p[4] == pytest.approx(-0.2, **tol)  # psi_ref - psi, psi_ref = 0
     c, s = math.cos(yaw), math.sin(yaw)
     v_heading = np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1]])
     assert p[5:7] == pytest.approx(np.array([0.5, 0.1]) - v_heading, **tol)
     assert p[7:19] == pytest.approx(q, **tol)
     # Base-frame velocities of the base frame origin, as MuJoCo itself reports them.
     res = np.zeros(6)
-    mujoco.mj_objectVelocity(physics.model.ptr, physics.data.ptr, mujoco.mjtObj.mjOBJ_XBODY,
-                             _base_id(physics), res, 1)
+    mujoco.mj_objectVelocity(physics.model.ptr, physics.data.ptr, mujoco.mjtObj.mjOBJ_XBODY, _base_id(physics), res, 1)
     assert p[19:22] == pytest.approx(res[3:], **tol)
     assert p[19:22] == pytest.approx([v_heading[0], v_heading[1], v_world[2]], **tol)  # yaw only
     assert p[22:25] == pytest.approx(res[:3], **tol)
@@ -178,7 +176,7 @@ def test_observe_reports_an_externally_set_state(env):
     set_state(physics, pos=(0.0, 0.0, 0.40), new_time=False)
     proprio, rays = task.observe(physics)
     assert rays[0] == pytest.approx(0.40 + 0.05, abs=1e-4)  # the rays see the new height
-    assert proprio[0] == pytest.approx(0.40, abs=1e-6)      # so must d_z
+    assert proprio[0] == pytest.approx(0.40, abs=1e-6)  # so must d_z
 
 
 # ------------------------------------------------------------------------ reward terms
@@ -203,7 +201,7 @@ def _expected_terms(physics, draw, c) -> dict[str, float]:
     """Eq. 2-6 from raw physics quantities (no use of the Task's state)."""
     d = physics.data
     q0, _ = free_joint(physics)
-    quat = np.array(d.qpos[q0 + 3:q0 + 7])
+    quat = np.array(d.qpos[q0 + 3 : q0 + 7])
     roll, pitch, yaw = _rpy(quat)
     vx, vy = d.qvel[0], d.qvel[1]
     v_heading = (math.cos(yaw) * vx + math.sin(yaw) * vy, -math.sin(yaw) * vx + math.cos(yaw) * vy)
@@ -229,8 +227,7 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
     env2.reset()
     rng = np.random.default_rng(0)
     names = set(REWARD_TERM_NAMES)
-    assert names == {"torque", "joint_velocity", "orientation", "velocity", "heading", "collision",
-                     "feet_air_time"}
+    assert names == {"torque", "joint_velocity", "orientation", "velocity", "heading", "collision", "feet_air_time"}
     nonzero = {n: False for n in names}
     for _ in range(40):
         out = env2.step(actions(2, rng.uniform(-0.4, 0.4, (2, 12))))["next"]
@@ -249,8 +246,13 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                 "heading": rewards.heading_reward(s["yaw_error"], c["c_psi"], c["psi_clip"]),
                 "collision": rewards.collision_reward(s["collision_count"], c["c_collision"]),
                 "feet_air_time": rewards.feet_air_time_reward(
-                    s["swing"], s["first_contact"], s["v_ref"], c["c_feet_air_time"],
-                    c["feet_air_time_threshold"], c["feet_air_time_min_command"]),
+                    s["swing"],
+                    s["first_contact"],
+                    s["v_ref"],
+                    c["c_feet_air_time"],
+                    c["feet_air_time_threshold"],
+                    c["feet_air_time_min_command"],
+                ),
             }
             physical = _expected_terms(cenv.physics, cenv.task.draw, c)
             for n in names:
@@ -319,13 +321,16 @@ def step_env(env_cfg):
     e.close()
 
 
-@pytest.mark.parametrize("base_x, base_z, fallen", [
-    (1.55, 0.46, False),  # base just past the edge, hind hips over the ground: 0.46 m above it
-    (1.00, 0.46, False),  # on the ground before the step
-    (2.50, 0.66, False),  # standing on the platform: 0.46 m above it
-    (2.50, 0.45, True),   # the whole body over the platform, 0.25 m above it: collapsed
-    (1.00, 0.25, True),   # on the ground, 0.25 m above it
-])
+@pytest.mark.parametrize(
+    "base_x, base_z, fallen",
+    [
+        (1.55, 0.46, False),  # base just past the edge, hind hips over the ground: 0.46 m above it
+        (1.00, 0.46, False),  # on the ground before the step
+        (2.50, 0.66, False),  # standing on the platform: 0.46 m above it
+        (2.50, 0.45, True),  # the whole body over the platform, 0.25 m above it: collapsed
+        (1.00, 0.25, True),  # on the ground, 0.25 m above it
+    ],
+)
 def test_height_test_looks_at_the_lowest_terrain_under_the_body(step_env, base_x, base_z, fallen):
     """The base's height is measured above the lowest terrain under the base and its hips
     (x +- 0.277 m): passing over a 20 cm step edge is not a fall, sinking onto it is."""
@@ -335,11 +340,18 @@ def test_height_test_looks_at_the_lowest_terrain_under_the_body(step_env, base_x
     assert task.is_below_min_height(np.array([base_x, 0.0, base_z])) is fallen
 
 
-@pytest.mark.parametrize("pos, quat, expected", [
-    ((1.0, 0.0, 0.46), (1.0, 0.0, 0.0, 0.0), ()),                          # standing: no fall
-    ((1.0, 0.0, 0.25), (1.0, 0.0, 0.0, 0.0), ("height",)),                 # sunk 0.25 m above the ground
-    ((1.0, 0.0, 0.15), tuple(quat_about("x", math.pi)), ("tilt", "height", "contact:base")),  # upside down on the floor
-])
+@pytest.mark.parametrize(
+    "pos, quat, expected",
+    [
+        ((1.0, 0.0, 0.46), (1.0, 0.0, 0.0, 0.0), ()),  # standing: no fall
+        ((1.0, 0.0, 0.25), (1.0, 0.0, 0.0, 0.0), ("height",)),  # sunk 0.25 m above the ground
+        (
+            (1.0, 0.0, 0.15),
+            tuple(quat_about("x", math.pi)),
+            ("tilt", "height", "contact:base"),
+        ),  # upside down on the floor
+    ],
+)
 def test_fall_causes_name_the_tests_a_state_fails(step_env, pos, quat, expected):
     """The diagnosis of a fall names each failed test: tilt beyond max_tilt, the base below
     min_base_height, and every forbidden body touching the terrain."""
@@ -347,7 +359,8 @@ def test_fall_causes_name_the_tests_a_state_fails(step_env, pos, quat, expected)
     set_state(physics, pos, quat)
     causes = task.fall_causes()
     assert tuple(c for c in causes if not c.startswith("contact:")) == tuple(
-        c for c in expected if not c.startswith("contact:"))
+        c for c in expected if not c.startswith("contact:")
+    )
     assert all(c in causes for c in expected)  # the base on the floor (hips, thighs may touch too)
     # The diagnosis agrees with the fall flag the env ends episodes on.
     assert bool(causes) == measure_tasks([task]).quantities["fallen"][0]

@@ -44,8 +44,15 @@ def test_yaml_is_the_default_config_and_validates():
     resolved = T.validate_terrain_config(cfg)
     assert resolved["stairs"]["riser"] == (0.10, 0.20)
     assert resolved["ramp"]["slope_deg"] == (5.7, 11.3)
-    assert set(cfg) == {*T.TERRAIN_KINDS, "max_boxes", "half_width", "friction", "ground_size",
-                        "start_x", "goal_margin"}
+    assert set(cfg) == {
+        *T.TERRAIN_KINDS,
+        "max_boxes",
+        "half_width",
+        "friction",
+        "ground_size",
+        "start_x",
+        "goal_margin",
+    }
     # As Hydra mounts it (DictConfig / ListConfig), it resolves to the same values.
     assert T.validate_terrain_config(OmegaConf.load(PAPER_YAML)) == resolved
 
@@ -58,8 +65,7 @@ def test_kind_lists_split_training_and_unseen():
 
 def test_pool_needed_per_kind_fits_default_pool():
     need = T.max_boxes_needed(paper_cfg())
-    assert need == {"flat": 0, "step": 1, "ramp": 3, "stairs": 7, "barriers": 3, "ditches": 7,
-                    "alternating_stairs": 14}
+    assert need == {"flat": 0, "step": 1, "ramp": 3, "stairs": 7, "barriers": 3, "ditches": 7, "alternating_stairs": 14}
     # The worst case is what generation actually uses.
     for kind, n in need.items():
         assert len(spec_of(kind, seed=3).boxes) == n
@@ -154,8 +160,7 @@ def test_barriers_are_square_sections_in_configured_order():
         assert x_out - x_in == pytest.approx(size, abs=2e-4)  # x-extent = height
         if k:
             assert x_in - found[2 * k - 1][0] == pytest.approx(1.5, abs=2e-4)  # spacing
-    shuffled = {tuple(b.half_size[2] * 2 for b in spec_of("barriers", s, shuffle=True).boxes)
-                for s in range(8)}
+    shuffled = {tuple(b.half_size[2] * 2 for b in spec_of("barriers", s, shuffle=True).boxes) for s in range(8)}
     assert len(shuffled) > 1
     assert all(sorted(order) == pytest.approx([0.10, 0.15, 0.20]) for order in shuffled)
 
@@ -187,7 +192,7 @@ def test_alternating_stairs_two_blocks_of_varying_treads():
     xs = np.array([e[0] for e in found])
     after = np.array([e[2] for e in found])
     assert np.allclose(after, r * np.array([1, 2, 3, 4, 3, 2, 1, 0] * 2))
-    treads = np.concatenate([np.diff(xs[b:b + 4]) for b in (0, 4, 8, 12)])
+    treads = np.concatenate([np.diff(xs[b : b + 4]) for b in (0, 4, 8, 12)])
     assert np.all((treads > 0.20 - 2e-4) & (treads < 0.55 + 2e-4))
     assert treads.std() > 0.02  # they vary from step to step
     assert spec.params["tread_min"] == pytest.approx(treads.min(), abs=2e-4)
@@ -253,8 +258,11 @@ def test_validation_names_the_bad_value(cfg, match):
 
 
 def test_unknown_kind_lists_allowed_kinds():
-    with pytest.raises(ValueError, match=r"unknown terrain kind 'stairz'; allowed kinds: flat, step, ramp, "
-                                         r"stairs, barriers, ditches, alternating_stairs"):
+    with pytest.raises(
+        ValueError,
+        match=r"unknown terrain kind 'stairz'; allowed kinds: flat, step, ramp, "
+        r"stairs, barriers, ditches, alternating_stairs",
+    ):
         T.generate_terrain("stairz", np.random.default_rng(0), {})
 
 
@@ -278,8 +286,12 @@ def arena_physics():
 def ray_heights(physics, xs, y=0.3):
     """Surface height under each x from a ray cast straight down from z = 2 m."""
     geomid = np.zeros(1, np.int32)
-    dist = [mujoco.mj_ray(physics.model.ptr, physics.data.ptr, np.array([x, y, 2.0]),
-                          np.array([0.0, 0.0, -1.0]), None, 1, -1, geomid) for x in xs]
+    dist = [
+        mujoco.mj_ray(
+            physics.model.ptr, physics.data.ptr, np.array([x, y, 2.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, geomid
+        )
+        for x in xs
+    ]
     return 2.0 - np.array(dist)
 
 
@@ -328,7 +340,7 @@ def test_rays_agree_with_height_at_for_every_kind(arena_physics, kind):
     assert np.allclose(ray_heights(physics, xs), spec.height_at(xs, 0.3), atol=1e-3)
     model = physics.model.ptr
     ids = physics.bind(arena.box_geoms).element_id
-    unused = ids[len(spec.boxes):]
+    unused = ids[len(spec.boxes) :]
     assert np.all(model.geom_pos[unused, 0] == -100.0) and np.all(model.geom_pos[unused, 2] == -10.0)
     assert np.allclose(model.geom_rbound[ids], np.linalg.norm(model.geom_size[ids], axis=1))
     assert np.array_equal(model.geom_aabb[ids, 3:], model.geom_size[ids])

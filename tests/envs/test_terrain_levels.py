@@ -6,20 +6,32 @@ import pytest
 from sparsevis.envs import make_env
 from sparsevis.envs.factory import default_env_config
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.envs.terrain_levels import (EpisodeEnd, TerrainLevels, initial_level_legged_gym, level_range,
-                                           levels_checkpoint, levels_from_checkpoint, next_level,
-                                           next_level_legged_gym, validate_terrain_levels)
+from sparsevis.envs.terrain_levels import (
+    EpisodeEnd,
+    TerrainLevels,
+    initial_level_legged_gym,
+    level_range,
+    levels_checkpoint,
+    levels_from_checkpoint,
+    next_level,
+    next_level_legged_gym,
+    validate_terrain_levels,
+)
 
-LEVELS = {"n_levels": 4, "start_level": 3, "promote_distance": 1.0,
-          "params": {"stairs": {"riser": [0.02, 0.18]}}}
-LEGGED_GYM = {"rule": "legged_gym", "n_levels": 10, "max_init_level": 5,
-              "params": {"stairs": {"riser": [0.02, 0.20]}, "step": {"height": [0.02, 0.20]}}}
+LEVELS = {"n_levels": 4, "start_level": 3, "promote_distance": 1.0, "params": {"stairs": {"riser": [0.02, 0.18]}}}
+LEGGED_GYM = {
+    "rule": "legged_gym",
+    "n_levels": 10,
+    "max_init_level": 5,
+    "params": {"stairs": {"riser": [0.02, 0.20]}, "step": {"height": [0.02, 0.20]}},
+}
 STAIRS, STEP = TERRAIN_KINDS.index("stairs"), TERRAIN_KINDS.index("step")
 
 
 def _end(**kw) -> EpisodeEnd:
-    return EpisodeEnd(**{"fell": False, "progress": 0.0, "distance": 0.0, "command_speed": 0.0,
-                         "course_length": 0.0, **kw})
+    return EpisodeEnd(
+        **{"fell": False, "progress": 0.0, "distance": 0.0, "command_speed": 0.0, "course_length": 0.0, **kw}
+    )
 
 
 def test_the_levels_split_the_range_into_equal_slices_from_easiest_to_hardest():
@@ -49,17 +61,20 @@ def test_only_the_listed_parameters_of_the_drawn_kind_are_narrowed():
     assert levels.update("stairs", _end(progress=2.0)) == 2
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"params": {"flat": {"riser": [0.02, 0.2]}}}, "not an obstacle terrain"),
-    ({"params": {"stairs": {"rise": [0.02, 0.2]}}}, "has no parameter 'rise'"),
-    ({"params": {"stairs": {"riser": [0.2, 0.02]}}}, "easiest <= hardest"),
-    ({"params": {"stairs": {"riser": [0.0, 0.2]}}}, "level 0 of stairs is not a valid terrain"),
-    ({"start_level": 4}, "start_level=4 must be an integer in [0, 3]"),
-    ({"promote_distance": -1}, "promote_distance=-1"),
-    ({"n_level": 4}, "env.terrain_levels.n_level=4: Key 'n_level' not in 'ProgressLevelsConfig'"),
-    ({"rule": "games"}, "rule='games'; allowed: ['progress', 'legged_gym']"),
-    ({"rule": "legged_gym"}, "env.terrain_levels.start_level=3: Key 'start_level' not in 'LeggedGymLevelsConfig'"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"params": {"flat": {"riser": [0.02, 0.2]}}}, "not an obstacle terrain"),
+        ({"params": {"stairs": {"rise": [0.02, 0.2]}}}, "has no parameter 'rise'"),
+        ({"params": {"stairs": {"riser": [0.2, 0.02]}}}, "easiest <= hardest"),
+        ({"params": {"stairs": {"riser": [0.0, 0.2]}}}, "level 0 of stairs is not a valid terrain"),
+        ({"start_level": 4}, "start_level=4 must be an integer in [0, 3]"),
+        ({"promote_distance": -1}, "promote_distance=-1"),
+        ({"n_level": 4}, "env.terrain_levels.n_level=4: Key 'n_level' not in 'ProgressLevelsConfig'"),
+        ({"rule": "games"}, "rule='games'; allowed: ['progress', 'legged_gym']"),
+        ({"rule": "legged_gym"}, "env.terrain_levels.start_level=3: Key 'start_level' not in 'LeggedGymLevelsConfig'"),
+    ],
+)
 def test_a_bad_level_config_is_refused_naming_the_value(change, message):
     base = default_env_config()["terrain"]
     with pytest.raises(ValueError) as err:
@@ -100,8 +115,15 @@ def test_every_fall_moves_the_robot_one_level_down_and_its_risers_follow():
 
 # -- legged_gym's rule (legged_robot.py: _update_terrain_curriculum, _get_env_origins) -------
 def _lg(level, distance, *, speed=0.6, course=5.0, n=10, seed=0):
-    return next_level_legged_gym(level, n, distance=distance, command_speed=speed, episode_length_s=8.0,
-                                 course_length=course, rng=np.random.default_rng(seed))
+    return next_level_legged_gym(
+        level,
+        n,
+        distance=distance,
+        command_speed=speed,
+        episode_length_s=8.0,
+        course_length=course,
+        rng=np.random.default_rng(seed),
+    )
 
 
 def test_legged_gym_promotes_past_half_the_course_and_demotes_short_of_half_the_command():
@@ -115,8 +137,10 @@ def test_legged_gym_promotes_past_half_the_course_and_demotes_short_of_half_the_
 
 def test_legged_gym_sends_a_robot_that_solves_the_top_level_to_a_random_level():
     rng = np.random.default_rng(0)
-    after_top = [next_level_legged_gym(9, 10, distance=9.0, command_speed=0.6, episode_length_s=8.0,
-                                       course_length=5.0, rng=rng) for _ in range(400)]
+    after_top = [
+        next_level_legged_gym(9, 10, distance=9.0, command_speed=0.6, episode_length_s=8.0, course_length=5.0, rng=rng)
+        for _ in range(400)
+    ]
     assert set(after_top) == set(range(10))  # randint_like(levels, max_terrain_level): 0 .. 9
     assert _lg(8, 9.0) == 9  # below the top: one level up
 
@@ -129,12 +153,18 @@ def test_legged_gym_start_levels_are_uniform_up_to_max_init_level():
     levels = [TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=s) for s in range(40)]
     starts = {(lv.level("stairs"), lv.level("step")) for lv in levels}
     assert all(0 <= a <= 5 and 0 <= b <= 5 for a, b in starts) and len(starts) > 10  # per kind
-    assert TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=3).levels_vector().tolist() == \
-        TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=3).levels_vector().tolist()  # seeded
+    assert (
+        TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=3).levels_vector().tolist()
+        == TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=3).levels_vector().tolist()
+    )  # seeded
     with pytest.raises(ValueError, match="episode length"):
         TerrainLevels(LEGGED_GYM)
-    assert TerrainLevels({k: v for k, v in LEGGED_GYM.items() if k != "max_init_level"},
-                         episode_length_s=8.0).max_init_level == 5  # legged_gym's 5 of 10 levels
+    assert (
+        TerrainLevels(
+            {k: v for k, v in LEGGED_GYM.items() if k != "max_init_level"}, episode_length_s=8.0
+        ).max_init_level
+        == 5
+    )  # legged_gym's 5 of 10 levels
 
 
 def test_initial_levels_replace_the_start_levels_and_are_checked():

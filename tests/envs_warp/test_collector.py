@@ -26,8 +26,9 @@ def test_collector_and_gae_on_warp_env():
     cfg = default_env_config()
     cfg["episode_length_s"] = 0.1  # 10 steps: every robot resets within a batch
     env = TransformedEnv(WarpLocomotionEnv(cfg, num_envs=4, seed=0, device="cpu"), sensor_pipeline())
-    collector = Collector(env, policy.actor, frames_per_batch=4 * 12, total_frames=2 * 4 * 12,
-                          auto_register_policy_transforms=False)  # as train.py builds it
+    collector = Collector(
+        env, policy.actor, frames_per_batch=4 * 12, total_frames=2 * 4 * 12, auto_register_policy_transforms=False
+    )  # as train.py builds it
     gae = GAE(gamma=0.99, lmbda=0.95, value_network=policy.critic)
     batches = 0
     for batch in collector:

@@ -43,15 +43,21 @@ from warp_helpers import cpu_state, pair  # noqa: E402
 
 pytestmark = pytest.mark.slow
 
-POSE = np.r_[0:5, 7:19]   # proprio: height, gravity, yaw error, joint angles
-VEL = np.r_[5:7, 19:37]   # proprio: velocity errors, base and joint velocities
-POSE_ATOL = 5e-4          # m, rad (and base_pos): a velocity difference times the control step
-VEL_ATOL, VEL_RTOL = 6e-2, 1e-2   # m/s, rad/s
-RAY_ATOL = 1e-4           # m: a ray's error is the pose's, amplified where it grazes a riser
+POSE = np.r_[0:5, 7:19]  # proprio: height, gravity, yaw error, joint angles
+VEL = np.r_[5:7, 19:37]  # proprio: velocity errors, base and joint velocities
+POSE_ATOL = 5e-4  # m, rad (and base_pos): a velocity difference times the control step
+VEL_ATOL, VEL_RTOL = 6e-2, 1e-2  # m/s, rad/s
+RAY_ATOL = 1e-4  # m: a ray's error is the pose's, amplified where it grazes a riser
 # terms of velocities and torques inherit the velocities' tolerance; the others the pose's
-TERM_TOL = {"torque": (1e-2, 1e-2), "joint_velocity": (1e-2, 1e-2), "velocity": (1e-2, 1e-2),
-            "feet_air_time": (1e-2, 1e-2), "orientation": (1e-5, 1e-4), "heading": (1e-4, 1e-4),
-            "collision": (0.0, 0.0)}
+TERM_TOL = {
+    "torque": (1e-2, 1e-2),
+    "joint_velocity": (1e-2, 1e-2),
+    "velocity": (1e-2, 1e-2),
+    "feet_air_time": (1e-2, 1e-2),
+    "orientation": (1e-5, 1e-4),
+    "heading": (1e-4, 1e-4),
+    "collision": (0.0, 0.0),
+}
 REWARD_ATOL, REWARD_RTOL = 2e-2, 1e-2
 #: the largest differences seen, per quantity (printed with ``pytest -s``)
 WORST: dict[str, float] = {}
@@ -89,8 +95,9 @@ def _compare(nc, nw):
     np.testing.assert_allclose(nw["rays"].numpy(), nc["rays"].numpy(), atol=RAY_ATOL, rtol=0)
     for t in REWARD_TERM_NAMES:
         atol, rtol = TERM_TOL[t]
-        np.testing.assert_allclose(nw["reward_terms", t].numpy(), nc["reward_terms", t].numpy(),
-                                   atol=atol, rtol=rtol, err_msg=t)
+        np.testing.assert_allclose(
+            nw["reward_terms", t].numpy(), nc["reward_terms", t].numpy(), atol=atol, rtol=rtol, err_msg=t
+        )
     np.testing.assert_allclose(nw["reward"].numpy(), nc["reward"].numpy(), atol=REWARD_ATOL, rtol=REWARD_RTOL)
     for key in ("terminated", "truncated", "done", "success", "diverged"):
         assert torch.equal(nw[key], nc[key]), key
@@ -152,9 +159,21 @@ def test_opt_in_terms_equal_cpu():
     """legged_gym's collision and feet_air_time terms (contact counts from MJWarp's list)."""
     from sparsevis.envs.factory import default_env_config
 
-    reward = {**default_env_config()["reward"], "c_collision": -1.0, "c_feet_air_time": 2.0,
-              "collision_bodies": ["LF_THIGH", "RF_THIGH", "LH_THIGH", "RH_THIGH", "LF_SHANK", "RF_SHANK",
-                                   "LH_SHANK", "RH_SHANK"]}
+    reward = {
+        **default_env_config()["reward"],
+        "c_collision": -1.0,
+        "c_feet_air_time": 2.0,
+        "collision_bodies": [
+            "LF_THIGH",
+            "RF_THIGH",
+            "LH_THIGH",
+            "RH_THIGH",
+            "LF_SHANK",
+            "RF_SHANK",
+            "LH_SHANK",
+            "RH_SHANK",
+        ],
+    }
     _, nonzero = _run("stairs", 1.0, 40, x_offsets=(0.0, 0.6), reward=reward)
     assert {"collision", "feet_air_time"} <= nonzero
 

@@ -31,8 +31,9 @@ def test_surface_height_equals_height_at(kind):
     stack = {k: torch.as_tensor(np.stack([s[k] for s in sec])) for k in sec[0]}
     rng = np.random.default_rng(1)
     x, y = rng.uniform(-1, 8, (3, 200)), rng.uniform(-1.5, 1.5, (3, 200))
-    got = surface_height(torch.as_tensor(x), torch.as_tensor(y), stack["corners"], stack["yc"], stack["hy"],
-                         stack["valid"]).numpy()
+    got = surface_height(
+        torch.as_tensor(x), torch.as_tensor(y), stack["corners"], stack["yc"], stack["hy"], stack["valid"]
+    ).numpy()
     for i, s in enumerate(specs):
         np.testing.assert_allclose(got[i], s.height_at(x[i], y[i]), atol=1e-12)
 
@@ -59,21 +60,40 @@ def test_pool_fields_equal_arena_apply(kind):
 def test_reward_terms_on_tensors_equal_numpy():
     rng = np.random.default_rng(0)
     n = 7
-    s = {"torque": rng.normal(0, 20, (n, 12)), "qvel": rng.normal(0, 3, (n, 12)), "roll": rng.normal(0, .2, n),
-         "pitch": rng.normal(0, .2, n), "v_ref": rng.uniform(-.7, .7, (n, 2)), "v_heading": rng.normal(0, .5, (n, 2)),
-         "yaw_error": rng.uniform(-6, 6, n), "collision_count": rng.integers(0, 3, n).astype(float),
-         "swing": rng.uniform(0, 1, (n, 4)), "first_contact": rng.random((n, 4)) < .5}
+    s = {
+        "torque": rng.normal(0, 20, (n, 12)),
+        "qvel": rng.normal(0, 3, (n, 12)),
+        "roll": rng.normal(0, 0.2, n),
+        "pitch": rng.normal(0, 0.2, n),
+        "v_ref": rng.uniform(-0.7, 0.7, (n, 2)),
+        "v_heading": rng.normal(0, 0.5, (n, 2)),
+        "yaw_error": rng.uniform(-6, 6, n),
+        "collision_count": rng.integers(0, 3, n).astype(float),
+        "swing": rng.uniform(0, 1, (n, 4)),
+        "first_contact": rng.random((n, 4)) < 0.5,
+    }
     s["v_ref"][0] = 0.0  # a standing command: v_ref_min's floor
-    coeffs = {"c_tau": -1e-4, "c_qdot": -1e-4, "c_orient": -.05, "c_v": 1.0, "c_psi": -5.0, "psi_clip": .3,
-              "v_ref_min": .15, "c_collision": -1.0, "c_feet_air_time": 2.0, "feet_air_time_threshold": .5,
-              "feet_air_time_min_command": .1}
+    coeffs = {
+        "c_tau": -1e-4,
+        "c_qdot": -1e-4,
+        "c_orient": -0.05,
+        "c_v": 1.0,
+        "c_psi": -5.0,
+        "psi_clip": 0.3,
+        "v_ref_min": 0.15,
+        "c_collision": -1.0,
+        "c_feet_air_time": 2.0,
+        "feet_air_time_threshold": 0.5,
+        "feet_air_time_min_command": 0.1,
+    }
     st = {k: torch.as_tensor(v) for k, v in s.items()}
     for name, fn in rewards.REWARD_TERMS.items():
         np.testing.assert_allclose(fn(st, coeffs).numpy(), fn(s, coeffs), rtol=1e-12, atol=1e-15, err_msg=name)
-    air, last, contact = rng.uniform(0, .5, (n, 4)), rng.random((n, 4)) < .5, rng.random((n, 4)) < .5
-    for a, b in zip(rewards.feet_air_time_step(torch.as_tensor(air), torch.as_tensor(last), torch.as_tensor(contact),
-                                               0.01),
-                    rewards.feet_air_time_step(air, last, contact, 0.01)):
+    air, last, contact = rng.uniform(0, 0.5, (n, 4)), rng.random((n, 4)) < 0.5, rng.random((n, 4)) < 0.5
+    for a, b in zip(
+        rewards.feet_air_time_step(torch.as_tensor(air), torch.as_tensor(last), torch.as_tensor(contact), 0.01),
+        rewards.feet_air_time_step(air, last, contact, 0.01),
+    ):
         np.testing.assert_allclose(a.numpy(), b)
     assert isinstance(rewards.wrap_angle(4.0), float)
 
@@ -88,15 +108,16 @@ def test_frames_equal_task():
     for a, b in zip(M.euler_from_matrix(torch.as_tensor(rot)), euler_from_matrix(rot)):
         np.testing.assert_allclose(a.numpy(), b, atol=1e-12)
     v, yaw = rng.normal(size=(20, 3)), rng.uniform(-math.pi, math.pi, 20)
-    np.testing.assert_allclose(M.heading_frame(torch.as_tensor(v), torch.as_tensor(yaw)).numpy(), heading_frame(v, yaw),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        M.heading_frame(torch.as_tensor(v), torch.as_tensor(yaw)).numpy(), heading_frame(v, yaw), atol=1e-12
+    )
 
 
 def test_contact_counts_per_world():
     """Distinct slots per world from a flat contact list; inactive entries and non-terrain
     pairs do not count (``rewards.penalised_contact_count``'s rule, per world)."""
     is_terrain = torch.tensor([True, True, False, False, False])
-    slot = torch.tensor([-1, -1, 0, 0, 1])          # geoms 2 and 3 on body slot 0, geom 4 on slot 1
+    slot = torch.tensor([-1, -1, 0, 0, 1])  # geoms 2 and 3 on body slot 0, geom 4 on slot 1
     geom = torch.tensor([[0, 2], [3, 1], [4, 0], [2, 4], [0, 4]], dtype=torch.int32)
     worldid = torch.tensor([0, 0, 1, 1, 0], dtype=torch.int32)
     active = torch.tensor([True, True, True, True, False])

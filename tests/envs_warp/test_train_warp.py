@@ -18,8 +18,16 @@ from _extras import need
 from sparsevis.config import compose, to_container
 
 FRAMES_PER_ITER = 4 * 8
-TINY = ("env.backend=warp", "env.num_envs=4", "algo.rollout_steps=8", "algo.minibatches=2",
-        "progress=false", "env.episode_length_s=0.05", "stage=delta", "+terrain_levels=legged_gym")
+TINY = (
+    "env.backend=warp",
+    "env.num_envs=4",
+    "algo.rollout_steps=8",
+    "algo.minibatches=2",
+    "progress=false",
+    "env.episode_length_s=0.05",
+    "stage=delta",
+    "+terrain_levels=legged_gym",
+)
 
 
 def tiny_cfg(*overrides: str) -> dict:
@@ -81,8 +89,18 @@ def test_a_warp_run_counts_its_frames_logs_every_column_and_writes_a_resumable_c
     assert header == list(LOG_COLUMNS)
     assert [int(r["frames"]) for r in rows] == [FRAMES_PER_ITER, 2 * FRAMES_PER_ITER]
     for r, rec in zip(rows, batches):
-        for key in ("policy_loss", "value_loss", "entropy_loss", "policy_noise", "episode_return",
-                    "episode_length", "success_rate", "falls_per_1k_steps", "fps", "reward_velocity"):
+        for key in (
+            "policy_loss",
+            "value_loss",
+            "entropy_loss",
+            "policy_noise",
+            "episode_return",
+            "episode_length",
+            "success_rate",
+            "falls_per_1k_steps",
+            "fps",
+            "reward_velocity",
+        ):
             assert math.isfinite(float(r[key])), (key, r[key])
         assert float(r["episode_length"]) == 5.0  # every episode ran into the 5-step time limit
         # success: the ended episodes' last step; on flat ground it is not falling, on an
@@ -134,22 +152,28 @@ def test_the_warp_run_draws_the_cpu_runs_episodes(warp_run, tmp_path):
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(loop, "ppo_update", first_batch)
-        train(tiny_cfg(f"total_frames={FRAMES_PER_ITER}", "env.backend=mujoco", "collector.workers=1"),
-              tmp_path / "cpu")
+        train(
+            tiny_cfg(f"total_frames={FRAMES_PER_ITER}", "env.backend=mujoco", "collector.workers=1"), tmp_path / "cpu"
+        )
         train(tiny_cfg(f"total_frames={FRAMES_PER_ITER}"), tmp_path / "warp")
     cpu, warp = records
     for key in (("task", "terrain"), ("task", "levels"), ("task", "level"), ("task", "obstacle_height")):
-        torch.testing.assert_close(warp[key], cpu[key], rtol=0, atol=0, equal_nan=True, msg=str(key))  # NaN: no obstacle
+        torch.testing.assert_close(
+            warp[key], cpu[key], rtol=0, atol=0, equal_nan=True, msg=str(key)
+        )  # NaN: no obstacle
     # the first command of every episode (the yaw reference then follows each backend's heading)
     assert torch.equal(cpu["task", "command"][:, 0, :2], warp["task", "command"][:, 0, :2])
 
 
-@pytest.mark.parametrize("override, message", [
-    ("collector.workers=2", r"collector.workers=2 with env.backend=warp: .*allowed: 1 or auto"),
-    ("collector.backend=ray", r"collector.backend='ray' with env.backend=warp: .*allowed: local"),
-    ("+critic=privileged", r"env.privileged_obs=true .* not implemented on env.backend=warp"),
-    ("device=gpu", r"device='gpu'; allowed: cpu, cuda, cuda:N"),
-])
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("collector.workers=2", r"collector.workers=2 with env.backend=warp: .*allowed: 1 or auto"),
+        ("collector.backend=ray", r"collector.backend='ray' with env.backend=warp: .*allowed: local"),
+        ("+critic=privileged", r"env.privileged_obs=true .* not implemented on env.backend=warp"),
+        ("device=gpu", r"device='gpu'; allowed: cpu, cuda, cuda:N"),
+    ],
+)
 def test_what_the_warp_backend_cannot_do_is_refused_before_any_work(tmp_path, override, message):
     need("mujoco_warp")
     from sparsevis.training.loop import train
@@ -166,7 +190,9 @@ def test_device_cuda_is_refused_on_a_cpu_build_of_torch(tmp_path, backend):
 
     if backend == "warp":
         need("mujoco_warp")
-    with pytest.raises(ValueError, match=rf"device='cuda', but this torch {re.escape(torch.__version__)} is .*use device=cpu"):
+    with pytest.raises(
+        ValueError, match=rf"device='cuda', but this torch {re.escape(torch.__version__)} is .*use device=cpu"
+    ):
         train(tiny_cfg("device=cuda", f"env.backend={backend}"), tmp_path / "run")
     assert not (tmp_path / "run").exists()
 
@@ -179,7 +205,9 @@ def test_device_cuda_needs_the_warp_backend_and_an_existing_gpu(monkeypatch):
     monkeypatch.setattr(torch.cuda, "device_count", lambda: 1)
     assert resolve_device(tiny_cfg("device=cuda")) == torch.device("cuda")
     assert resolve_device(tiny_cfg("device=cuda:0")) == torch.device("cuda:0")
-    with pytest.raises(ValueError, match=r"device='cuda:1': this machine has 1 CUDA device\(s\); allowed: cuda:0 .. cuda:0"):
+    with pytest.raises(
+        ValueError, match=r"device='cuda:1': this machine has 1 CUDA device\(s\); allowed: cuda:0 .. cuda:0"
+    ):
         resolve_device(tiny_cfg("device=cuda:1"))
     with pytest.raises(ValueError, match=r"device='cuda' with env.backend='mujoco': .*needs env.backend=warp"):
         resolve_device(tiny_cfg("device=cuda", "env.backend=mujoco"))
@@ -206,11 +234,19 @@ def test_a_policy_trained_on_warp_is_evaluated_on_the_cpu_env_and_env_backend_wa
     from sparsevis.evaluation.scenarios import EvaluationError
 
     run_dir = warp_run[0]
-    args = [f"checkpoint={run_dir}", "scenario=flat_vx05", "repetitions=2", "episode_length_s=0.2",
-            "plots=false", "save_trajectories=false"]
+    args = [
+        f"checkpoint={run_dir}",
+        "scenario=flat_vx05",
+        "repetitions=2",
+        "episode_length_s=0.2",
+        "plots=false",
+        "save_trajectories=false",
+    ]
     overrides = [*args, "env.backend=warp"]
     cfg, choices = compose_evaluate(overrides)
-    with pytest.raises(EvaluationError, match=r"env.backend='warp': evaluation runs on the CPU env only.*allowed: mujoco"):
+    with pytest.raises(
+        EvaluationError, match=r"env.backend='warp': evaluation runs on the CPU env only.*allowed: mujoco"
+    ):
         evaluate(cfg, choices, overrides=overrides, out=str(tmp_path / "refused"), log=lambda _: None)
     assert not (tmp_path / "refused").exists()
     import sparsevis.envs

@@ -27,5 +27,8 @@ def pair(terrain: str, num_envs: int = 2, seed: int = 3, **env):
 def cpu_state(cpu_env):
     """(qpos, qvel, qacc_warmstart) of every sub-env, stacked."""
     datas = [e.physics.data.ptr for e in cpu_env.composer_envs]
-    return (np.stack([d.qpos for d in datas]), np.stack([d.qvel for d in datas]),
-            np.stack([d.qacc_warmstart for d in datas]))
+    return (
+        np.stack([d.qpos for d in datas]),
+        np.stack([d.qvel for d in datas]),
+        np.stack([d.qacc_warmstart for d in datas]),
+    )

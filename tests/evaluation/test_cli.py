@@ -13,8 +13,14 @@ ENV = {**os.environ, "MUJOCO_GL": "egl", "HYDRA_FULL_ERROR": "0"}
 
 
 def _run(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "sparsevis.evaluate", *args], cwd=cwd, env=ENV,
-                          capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "sparsevis.evaluate", *args],
+        cwd=cwd,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 def test_unknown_scenario_names_the_allowed_ones(tmp_path):
@@ -34,9 +40,18 @@ def test_missing_checkpoint_exits_2_before_anything_is_written(tmp_path):
 
 def test_a_noise_sweep_multirun_is_gathered_into_one_table(tmp_path):
     sweep = tmp_path / "mr"
-    p = _run("-m", "policy=scripted", "scenario=flat_vx05", "repetitions=1", "episode_length_s=1.2",
-             "plots=false", "save_trajectories=false", "transforms.noise.std=0.0,0.03",
-             f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    p = _run(
+        "-m",
+        "policy=scripted",
+        "scenario=flat_vx05",
+        "repetitions=1",
+        "episode_length_s=1.2",
+        "plots=false",
+        "save_trajectories=false",
+        "transforms.noise.std=0.0,0.03",
+        f"hydra.sweep.dir={sweep}",
+        cwd=tmp_path,
+    )
     assert p.returncode == 0, p.stderr[-2000:]
     jobs = sorted(d for d in os.listdir(sweep) if (sweep / d).is_dir())
     assert len(jobs) == 2 and all((sweep / j / "summary.json").exists() for j in jobs)

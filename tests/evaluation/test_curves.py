@@ -15,8 +15,10 @@ def _evaluation(path, frames, rates):
     meta, and summary.json with one row per scenario."""
     path.mkdir(parents=True)
     (path / "evaluation.json").write_text(json.dumps({"policy": "checkpoint", "meta": {"frames": frames}}))
-    rows = [{"scenario": name, "label": f"Stairs {name}", "episodes": 20, "success_rate": rate}
-            for name, rate in rates.items()]
+    rows = [
+        {"scenario": name, "label": f"Stairs {name}", "episodes": 20, "success_rate": rate}
+        for name, rate in rates.items()
+    ]
     (path / "summary.json").write_text(json.dumps({"study": "risers", "rows": rows}))
 
 
@@ -26,7 +28,11 @@ def test_rows_carry_the_snapshots_frames_in_order(tmp_path):
     (tmp_path / "A" / "scripted").mkdir()  # a directory with no trained snapshot is skipped
     rows = read_curves(str(tmp_path / "A"))
     assert [(r["frames"], r["scenario"], r["success_rate"]) for r in rows] == [
-        (1_000_000, "high", 0.0), (1_000_000, "low", 0.5), (2_000_000, "high", 0.1), (2_000_000, "low", 0.9)]
+        (1_000_000, "high", 0.0),
+        (1_000_000, "low", 0.5),
+        (2_000_000, "high", 0.1),
+        (2_000_000, "low", 0.9),
+    ]
     assert {r["run"] for r in rows} == {"A"} and {r["episodes"] for r in rows} == {20}
 
 

@@ -16,8 +16,13 @@ from sparsevis.evaluation import tables
 from sparsevis.evaluation.scenarios import EvaluationError
 
 TABLE3 = ["Task", "Success Rate", "v\u0304x [m/s]", "v\u0304y [m/s]", "\u03c8\u0304 [deg]"]
-TABLE4 = ["Exteroceptive Noise \u03c3n [m]", "Success Rate", "Ratio v\u0304x [-]", "Ratio v\u0304y [-]",
-          "Ratio \u03c8\u0304 [-]"]
+TABLE4 = [
+    "Exteroceptive Noise \u03c3n [m]",
+    "Success Rate",
+    "Ratio v\u0304x [-]",
+    "Ratio v\u0304y [-]",
+    "Ratio \u03c8\u0304 [-]",
+]
 TABLE5 = ["Terrain", "Success Rate"]
 
 
@@ -52,8 +57,9 @@ def test_standing_on_flat_ground_table3(evaluate_with):
 
 
 def test_table4_ratios_are_one_for_a_controller_that_ignores_the_rays(evaluate_with):
-    result, out = evaluate_with("policy=scripted", "policy.gait=trot", "study=table4",
-                                "only=[stairs_v06_noise015]", *SMALL)
+    result, out = evaluate_with(
+        "policy=scripted", "policy.gait=trot", "study=table4", "only=[stairs_v06_noise015]", *SMALL
+    )
     md = _read(os.path.join(out, "table.md"))
     assert tables.parse_header(md) == TABLE4
     assert set(result["summaries"]) == {"stairs_v06_noise015", "stairs_v06"}
@@ -67,8 +73,7 @@ def test_table4_ratios_are_one_for_a_controller_that_ignores_the_rays(evaluate_w
 
 
 def test_table5_layout_and_a_course_that_standing_cannot_pass(evaluate_with):
-    result, out = evaluate_with("policy=scripted", "study=table5", "only=[alt_stairs_first_v06_noise003]",
-                                *SMALL)
+    result, out = evaluate_with("policy=scripted", "study=table5", "only=[alt_stairs_first_v06_noise003]", *SMALL)
     assert tables.parse_header(_read(os.path.join(out, "table.md"))) == TABLE5
     assert result["summaries"]["alt_stairs_first_v06_noise003"]["success_rate"] == 0.0
     (ep,) = _csv(os.path.join(out, "scenarios", "alt_stairs_first_v06_noise003", "episodes.csv"))[:1]
@@ -76,17 +81,32 @@ def test_table5_layout_and_a_course_that_standing_cannot_pass(evaluate_with):
 
 
 def test_plots_and_video_are_valid_files(evaluate_with):
-    result, out = evaluate_with("policy=scripted", "policy.gait=trot", "scenario=stairs_v06", "video=true",
-                                "repetitions=2", "episode_length_s=1.0", "video_opts.frame_every=5",
-                                "plot_opts.width=640", "plot_opts.height=480", "plot_opts.dpi=80")
+    result, out = evaluate_with(
+        "policy=scripted",
+        "policy.gait=trot",
+        "scenario=stairs_v06",
+        "video=true",
+        "repetitions=2",
+        "episode_length_s=1.0",
+        "video_opts.frame_every=5",
+        "plot_opts.width=640",
+        "plot_opts.height=480",
+        "plot_opts.dpi=80",
+    )
     sdir = os.path.join(out, "scenarios", "stairs_v06")
-    for png in (os.path.join(sdir, "velocities.png"), os.path.join(sdir, "joints.png"),
-                os.path.join(out, "success.png")):
+    for png in (
+        os.path.join(sdir, "velocities.png"),
+        os.path.join(sdir, "joints.png"),
+        os.path.join(out, "success.png"),
+    ):
         assert mpimg.imread(png).shape[:2] == (480, 640)
     (ep, _) = _csv(os.path.join(sdir, "episodes.csv"))
     steps = round(float(ep["time_s"]) / 0.01)
-    frames = iio.imread(os.path.join(sdir, "video.mp4"), plugin="pyav") if False else \
-        iio.imread(os.path.join(sdir, "video.mp4"))
+    frames = (
+        iio.imread(os.path.join(sdir, "video.mp4"), plugin="pyav")
+        if False
+        else iio.imread(os.path.join(sdir, "video.mp4"))
+    )
     assert frames.shape == (1 + steps // 5, 240, 320, 3)
     assert frames.std() > 5  # a rendered scene, not a blank frame
     assert "scenarios/stairs_v06/video.mp4" in result["files"]
@@ -94,8 +114,9 @@ def test_plots_and_video_are_valid_files(evaluate_with):
 
 def test_an_earlier_result_is_not_overwritten(evaluate_with, monkeypatch, tmp_path):
     out = tmp_path / "res"
-    evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=1", "episode_length_s=0.5",
-                  "plots=false", out=out)
+    evaluate_with(
+        "policy=scripted", "scenario=flat_vx05", "repetitions=1", "episode_length_s=0.5", "plots=false", out=out
+    )
     before = _read(out / "summary.csv")
 
     def no_simulation(*a, **k):
@@ -108,8 +129,15 @@ def test_an_earlier_result_is_not_overwritten(evaluate_with, monkeypatch, tmp_pa
         evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=2", out=out)
     assert _read(out / "summary.csv") == before
     monkeypatch.undo()
-    result, _ = evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=2",
-                              "episode_length_s=0.5", "plots=false", "overwrite=true", out=out)
+    result, _ = evaluate_with(
+        "policy=scripted",
+        "scenario=flat_vx05",
+        "repetitions=2",
+        "episode_length_s=0.5",
+        "plots=false",
+        "overwrite=true",
+        out=out,
+    )
     assert result["summaries"]["flat_vx05"]["episodes"] == 2
     assert not (out / "scenarios" / "flat_vx05" / "velocities.png").exists()
 
@@ -148,10 +176,21 @@ def test_incompatible_checkpoint_is_a_clear_error_before_simulation(evaluate_wit
 # Issue 15's env rows, and the evaluation's own numbers: one rule (sparsevis.config.check_finite)
 # refuses an inf or nan anywhere in the evaluation config, before the checkpoint is loaded.
 @pytest.mark.parametrize("policy", ["policy=scripted", "checkpoint=anymal_b_delta"])
-@pytest.mark.parametrize("override", ["env.reward.c_v=nan", "env.robot.kp=inf", "env.episode_length_s=inf",
-                                      "episode_length_s=inf", "vx=nan", "scenario.vx=nan", "skip_s=inf"])
-def test_a_non_finite_value_is_refused_naming_key_value_and_what_is_allowed(evaluate_with, no_simulation,
-                                                                             tmp_path, policy, override):
+@pytest.mark.parametrize(
+    "override",
+    [
+        "env.reward.c_v=nan",
+        "env.robot.kp=inf",
+        "env.episode_length_s=inf",
+        "episode_length_s=inf",
+        "vx=nan",
+        "scenario.vx=nan",
+        "skip_s=inf",
+    ],
+)
+def test_a_non_finite_value_is_refused_naming_key_value_and_what_is_allowed(
+    evaluate_with, no_simulation, tmp_path, policy, override
+):
     with pytest.raises(EvaluationError) as err:
         evaluate_with(policy, "scenario=stairs_v06", override, out=tmp_path / "o")
     assert str(err.value) == f"{override} must be a finite number (no config key takes inf or nan)"
@@ -173,9 +212,18 @@ def test_a_policy_file_is_evaluated_deterministically(evaluate_with, tmp_path):
     path = tmp_path / "run7" / "policy.pt"
     path.parent.mkdir()
     torch.save(policy_payload(actor, critic, policy_cfg, env_cfg, t_cfg, {"stage": "test"}), path)
-    runs = [evaluate_with(f"checkpoint={path}", "scenario=stairs_v06", "repetitions=2",
-                          "episode_length_s=1.3", "plots=false", "env.termination.max_tilt=1.5",
-                          out=tmp_path / f"o{i}")[0] for i in range(2)]
+    runs = [
+        evaluate_with(
+            f"checkpoint={path}",
+            "scenario=stairs_v06",
+            "repetitions=2",
+            "episode_length_s=1.3",
+            "plots=false",
+            "env.termination.max_tilt=1.5",
+            out=tmp_path / f"o{i}",
+        )[0]
+        for i in range(2)
+    ]
     a, b = (r["summaries"]["stairs_v06"] for r in runs)
     assert a["vx_mean"] == b["vx_mean"] and a["yaw_mse"] == b["yaw_mse"]
     manifest = json.loads(_read(tmp_path / "o0" / "evaluation.json"))
@@ -194,16 +242,28 @@ def test_default_output_dir_is_named_after_checkpoint_and_study():
 
 
 def test_turning_and_ablation_layouts_end_to_end(evaluate_with, tmp_path):
-    result, out = evaluate_with("policy=scripted", "study=turning", "only=[turning_vx05]", "plots=false",
-                                *SMALL, out=tmp_path / "turn")
+    result, out = evaluate_with(
+        "policy=scripted", "study=turning", "only=[turning_vx05]", "plots=false", *SMALL, out=tmp_path / "turn"
+    )
     md = _read(os.path.join(out, "table.md"))
-    assert tables.parse_header(md) == ["Task", "Success Rate", "v\u0304x [m/s]", "v\u0304y [m/s]",
-                                       "\u03c8\u0307 [deg/s]"]
+    assert tables.parse_header(md) == [
+        "Task",
+        "Success Rate",
+        "v\u0304x [m/s]",
+        "v\u0304y [m/s]",
+        "\u03c8\u0307 [deg/s]",
+    ]
     # psi_ref is kept 0.3 rad ahead: the yaw error is 0.3 rad = 17.19 deg at every step.
     assert result["summaries"]["turning_vx05"]["yaw_mean"] == pytest.approx(17.19, abs=0.01)
 
-    result, out = evaluate_with("policy=scripted", "study=ablation", "only=[flat_vx07,flat_vx07_ablate8-11]",
-                                "plots=false", *SMALL, out=tmp_path / "abl")
+    result, out = evaluate_with(
+        "policy=scripted",
+        "study=ablation",
+        "only=[flat_vx07,flat_vx07_ablate8-11]",
+        "plots=false",
+        *SMALL,
+        out=tmp_path / "abl",
+    )
     md = _read(os.path.join(out, "table.md"))
     assert tables.parse_header(md) == ["Ablated rays", "Flat ground, vx = 0.7, vy = 0"]
     assert "| none | 100% |" in md and "| 8-11 | 100% |" in md
@@ -227,8 +287,14 @@ def _episode_distances(out: str, scenario: str) -> list[float]:
 def test_repetitions_on_flat_ground_differ_by_their_initial_state(evaluate_with, tmp_path):
     """conf/evaluate.yaml's init_noise makes the repetitions of a deterministic policy on flat
     ground distinct episodes; with init_noise=null they are one episode repeated."""
-    common = ("policy=scripted", "scenario=flat_vx05", "repetitions=3", "episode_length_s=1",
-              "plots=false", "save_trajectories=false")
+    common = (
+        "policy=scripted",
+        "scenario=flat_vx05",
+        "repetitions=3",
+        "episode_length_s=1",
+        "plots=false",
+        "save_trajectories=false",
+    )
     _, out = evaluate_with(*common, out=tmp_path / "noisy")
     noisy = _episode_distances(out, "flat_vx05")
     _, out = evaluate_with(*common, "init_noise=null", out=tmp_path / "plain")
@@ -236,23 +302,38 @@ def test_repetitions_on_flat_ground_differ_by_their_initial_state(evaluate_with,
     assert len(set(noisy)) == 3
     assert len(set(plain)) == 1
     # the command line's env.init_noise wins over the evaluation's
-    result, out = evaluate_with(*common, "env.init_noise.joint_pos=0", "env.init_noise.base_yaw=0",
-                                out=tmp_path / "cli")
+    result, out = evaluate_with(
+        *common, "env.init_noise.joint_pos=0", "env.init_noise.base_yaw=0", out=tmp_path / "cli"
+    )
     assert _episode_distances(out, "flat_vx05") == plain
 
 
 def test_a_fall_is_recorded_with_the_test_it_failed(evaluate_with, tmp_path):
     """A fall's record names the fall test that ended it: with the minimum base height raised
     above the standing height (0.46 m), standing still fails the height test and nothing else."""
-    result, out = evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=3", "episode_length_s=1",
-                                "plots=false", "save_trajectories=false", "env.termination.min_base_height=0.6",
-                                out=tmp_path / "fall")
+    result, out = evaluate_with(
+        "policy=scripted",
+        "scenario=flat_vx05",
+        "repetitions=3",
+        "episode_length_s=1",
+        "plots=false",
+        "save_trajectories=false",
+        "env.termination.min_base_height=0.6",
+        out=tmp_path / "fall",
+    )
     episodes = _csv(os.path.join(out, "scenarios", "flat_vx05", "episodes.csv"))
     assert [(e["end_reason"], e["fall_cause"]) for e in episodes] == [("fall", "height")] * 3
     row = result["summaries"]["flat_vx05"]
     assert row["fall_rate"] == 1.0 and row["fall_causes"] == "height 3"
     # without the raised threshold nobody falls and no cause is recorded
-    result, out = evaluate_with("policy=scripted", "scenario=flat_vx05", "repetitions=3", "episode_length_s=1",
-                                "plots=false", "save_trajectories=false", out=tmp_path / "stand")
+    result, out = evaluate_with(
+        "policy=scripted",
+        "scenario=flat_vx05",
+        "repetitions=3",
+        "episode_length_s=1",
+        "plots=false",
+        "save_trajectories=false",
+        out=tmp_path / "stand",
+    )
     assert all(e["fall_cause"] == "" for e in _csv(os.path.join(out, "scenarios", "flat_vx05", "episodes.csv")))
     assert result["summaries"]["flat_vx05"]["fall_causes"] == ""

@@ -93,7 +93,13 @@ def test_first_crossing_time_and_planar_distance():
 def test_fall_causes_are_counted_per_cause_most_frequent_first():
     from sparsevis.evaluation.records import count_fall_causes
 
-    records = [{"fall_cause": "tilt contact:LH_HIP"}, {"fall_cause": "contact:LH_HIP"}, {"fall_cause": ""},
-               {"fall_cause": "height"}, {"fall_cause": "contact:LH_HIP height"}, {}]
+    records = [
+        {"fall_cause": "tilt contact:LH_HIP"},
+        {"fall_cause": "contact:LH_HIP"},
+        {"fall_cause": ""},
+        {"fall_cause": "height"},
+        {"fall_cause": "contact:LH_HIP height"},
+        {},
+    ]
     assert count_fall_causes(records) == "contact:LH_HIP 3, height 2, tilt 1"
     assert count_fall_causes([{"fall_cause": ""}]) == ""

@@ -22,9 +22,17 @@ def test_band_ignores_episodes_that_have_ended():
 def test_velocity_plot_has_the_requested_size(tmp_path):
     t = np.arange(1, 201) * 0.01
     rng = np.random.default_rng(0)
-    series = [{"label": f"vx = {v}", "t": t, "vx": v + 0.1 * rng.standard_normal((5, 200)),
-               "vy": 0.1 * rng.standard_normal((5, 200)), "height": 0.45 + 0.01 * rng.standard_normal((5, 200)),
-               "t_reach": 1.2} for v in (0.4, 0.6)]
+    series = [
+        {
+            "label": f"vx = {v}",
+            "t": t,
+            "vx": v + 0.1 * rng.standard_normal((5, 200)),
+            "vy": 0.1 * rng.standard_normal((5, 200)),
+            "height": 0.45 + 0.01 * rng.standard_normal((5, 200)),
+            "t_reach": 1.2,
+        }
+        for v in (0.4, 0.6)
+    ]
     path = plots.plot_velocities(series, str(tmp_path / "v.png"), width=800, height=600, dpi=100)
     assert mpimg.imread(path).shape[:2] == (600, 800)
 
@@ -52,12 +60,22 @@ def test_training_log_wide_csv_and_fig5(tmp_path):
 
 def test_chained_runs_continue_frames_and_wall_time_and_split_by_stage():
     """A warm-up run and a run started from its policy read as one curriculum."""
-    warm = {"frames": np.array([100.0, 200.0]), "stage": np.array(["warmup", "warmup"], dtype=object),
-            "episode_return": np.array([1.0, 2.0]), "policy_loss": np.array([0.1, 0.1]),
-            "policy_noise": np.array([0.9, 0.6]), "wall_time_s": np.array([360.0, 720.0])}
-    rest = {"frames": np.array([50.0, 100.0, 150.0]), "stage": np.array(["alpha", "alpha", "beta"], dtype=object),
-            "episode_return": np.array([3.0, 4.0, 5.0]), "policy_loss": np.array([0.2, 0.2, 0.2]),
-            "policy_noise": np.array([0.62, 0.5, 0.45]), "wall_time_s": np.array([180.0, 360.0, 1080.0])}
+    warm = {
+        "frames": np.array([100.0, 200.0]),
+        "stage": np.array(["warmup", "warmup"], dtype=object),
+        "episode_return": np.array([1.0, 2.0]),
+        "policy_loss": np.array([0.1, 0.1]),
+        "policy_noise": np.array([0.9, 0.6]),
+        "wall_time_s": np.array([360.0, 720.0]),
+    }
+    rest = {
+        "frames": np.array([50.0, 100.0, 150.0]),
+        "stage": np.array(["alpha", "alpha", "beta"], dtype=object),
+        "episode_return": np.array([3.0, 4.0, 5.0]),
+        "policy_loss": np.array([0.2, 0.2, 0.2]),
+        "policy_noise": np.array([0.62, 0.5, 0.45]),
+        "wall_time_s": np.array([180.0, 360.0, 1080.0]),
+    }
     log = plots.chain_training_logs([warm, rest])
     assert log["frames"].tolist() == [100, 200, 250, 300, 350]
     assert log["wall_time_s"].tolist() == [360, 720, 900, 1080, 1800]
@@ -71,8 +89,14 @@ def test_chained_fig5_from_two_run_directories(tmp_path):
     for name, stages in (("warm", ("warmup", "warmup")), ("rest", ("alpha", "beta"))):
         (tmp_path / name).mkdir()
         _write_wide_log(tmp_path / name / "train_log.csv", stages)
-    path = plots.plot_training([str(tmp_path / "warm"), str(tmp_path / "rest")], str(tmp_path / "fig5.png"),
-                               width=600, height=600, dpi=100, chain=True)
+    path = plots.plot_training(
+        [str(tmp_path / "warm"), str(tmp_path / "rest")],
+        str(tmp_path / "fig5.png"),
+        width=600,
+        height=600,
+        dpi=100,
+        chain=True,
+    )
     assert mpimg.imread(path).shape[:2] == (600, 600)
 
 
@@ -103,8 +127,11 @@ def test_noise_trend_is_the_least_squares_slope_per_million_frames():
     # A rising noise has a positive slope; missing values are skipped, not counted as 0.
     rising = {"frames": np.array([0.0, 1e6, 2e6, 3e6]), "policy_noise": np.array([0.5, np.nan, 0.6, 0.65])}
     assert plots.noise_trend(rising)["slope_per_million"] == pytest.approx(
-        np.polyfit([0.0, 2.0, 3.0], [0.5, 0.6, 0.65], 1)[0])
-    assert math.isnan(plots.noise_trend({"frames": np.array([1.0]), "policy_noise": np.array([0.3])})["slope_per_million"])
+        np.polyfit([0.0, 2.0, 3.0], [0.5, 0.6, 0.65], 1)[0]
+    )
+    assert math.isnan(
+        plots.noise_trend({"frames": np.array([1.0]), "policy_noise": np.array([0.3])})["slope_per_million"]
+    )
 
 
 def test_cli_labels_runs_and_prints_their_noise_trends(tmp_path, capsys):
@@ -112,8 +139,21 @@ def test_cli_labels_runs_and_prints_their_noise_trends(tmp_path, capsys):
         (tmp_path / name).mkdir()
         _write_wide_log(tmp_path / name / "train_log.csv")
     out = tmp_path / "ab.png"
-    plots.main([str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(out), "--labels", "ent 0.01", "ent 0.001",
-                "--width", "600", "--height", "600"])
+    plots.main(
+        [
+            str(tmp_path / "a"),
+            str(tmp_path / "b"),
+            "--out",
+            str(out),
+            "--labels",
+            "ent 0.01",
+            "ent 0.001",
+            "--width",
+            "600",
+            "--height",
+            "600",
+        ]
+    )
     text = capsys.readouterr().out
     assert out.exists() and "| ent 0.01 | 121,600 | 1.000 -> 0.430 | -4.688 |" in text
     with pytest.raises(SystemExit):
@@ -123,7 +163,18 @@ def test_cli_labels_runs_and_prints_their_noise_trends(tmp_path, capsys):
 def test_cli_max_frames_compares_runs_over_one_budget(tmp_path, capsys):
     (tmp_path / "a").mkdir()
     _write_wide_log(tmp_path / "a" / "train_log.csv")
-    plots.main([str(tmp_path / "a"), "--out", str(tmp_path / "a.png"), "--max-frames", "64000",
-                "--width", "600", "--height", "600"])
+    plots.main(
+        [
+            str(tmp_path / "a"),
+            "--out",
+            str(tmp_path / "a.png"),
+            "--max-frames",
+            "64000",
+            "--width",
+            "600",
+            "--height",
+            "600",
+        ]
+    )
     # rows 1..10 (frames 6,400..64,000): noise 1.0 -> 0.73, slope -4.688 per 1M as before.
     assert "| " + str(tmp_path / "a") + " | 57,600 | 1.000 -> 0.730 | -4.688 |" in capsys.readouterr().out

@@ -23,14 +23,27 @@ from sparsevis.evaluation.scenarios import (
 from sparsevis.transforms import sensor_pipeline
 
 # The paper's test conditions, written out here independently of conf/scenario.
-TABLE3 = [("stairs", 0.8, 0.0), ("stairs", 0.6, 0.0), ("stairs", 0.4, 0.0),
-          ("ramp", 0.8, 0.0), ("ramp", 0.6, 0.0), ("ramp", 0.4, 0.0),
-          ("step", 0.8, 0.0), ("step", 0.6, 0.0), ("step", 0.4, 0.0),
-          ("flat", 0.7, 0.0), ("flat", -0.7, 0.0), ("flat", 0.5, 0.0), ("flat", -0.5, 0.0),
-          ("flat", 0.0, 0.3), ("flat", 0.0, -0.3), ("flat", 0.3, 0.3), ("flat", -0.5, -0.3)]
+TABLE3 = [
+    ("stairs", 0.8, 0.0),
+    ("stairs", 0.6, 0.0),
+    ("stairs", 0.4, 0.0),
+    ("ramp", 0.8, 0.0),
+    ("ramp", 0.6, 0.0),
+    ("ramp", 0.4, 0.0),
+    ("step", 0.8, 0.0),
+    ("step", 0.6, 0.0),
+    ("step", 0.4, 0.0),
+    ("flat", 0.7, 0.0),
+    ("flat", -0.7, 0.0),
+    ("flat", 0.5, 0.0),
+    ("flat", -0.5, 0.0),
+    ("flat", 0.0, 0.3),
+    ("flat", 0.0, -0.3),
+    ("flat", 0.3, 0.3),
+    ("flat", -0.5, -0.3),
+]
 TABLE4_NOISE = [0.01, 0.03, 0.07, 0.11, 0.15]
-TABLE5 = [("barriers", "end"), ("ditches", "end"), ("alternating_stairs", "end"),
-          ("alternating_stairs", "first_block")]
+TABLE5 = [("barriers", "end"), ("ditches", "end"), ("alternating_stairs", "end"), ("alternating_stairs", "first_block")]
 SCENARIOS = available_scenarios()
 
 
@@ -162,8 +175,12 @@ def test_a_policy_trained_with_terrain_levels_is_evaluated_on_the_scenario_sizes
     s = load_scenario("stairs_v06")
     cfg, _ = compose_evaluate(["policy=scripted"])
     trained = to_container(cfg.env)
-    trained["terrain_levels"] = {"n_levels": 10, "start_level": 0, "promote_distance": 1.0,
-                                 "params": {"stairs": {"riser": [0.02, 0.20]}}}
+    trained["terrain_levels"] = {
+        "n_levels": 10,
+        "start_level": 0,
+        "promote_distance": 1.0,
+        "params": {"stairs": {"riser": [0.02, 0.20]}},
+    }
     ecfg = env_config(s, trained, 1)
     assert ecfg["terrain_levels"] is None
     assert ecfg["terrain"]["stairs"]["riser"] == [0.10, 0.20]
@@ -175,7 +192,6 @@ def test_the_riser_sweep_covers_2_to_20_cm_in_contiguous_bands_with_distinct_row
     assert bands[0][0] == 0.02 and bands[-1][1] == 0.20
     assert all(hi == pytest.approx(lo) for (_, hi), (lo, _) in zip(bands, bands[1:]))
     assert len({s.label for s in study.scenarios}) == len(bands)  # one table row per band
-    assert all(s.terrain == "stairs" and s.vx == 0.6 and s.terrain_params["tread"] == 0.30
-               for s in study.scenarios)
+    assert all(s.terrain == "stairs" and s.vx == 0.6 and s.terrain_params["tread"] == 0.30 for s in study.scenarios)
     cfg, _ = compose_evaluate(["policy=scripted"])
     assert env_config(study.scenarios[1], cfg.env, 1)["terrain"]["stairs"]["riser"] == [0.05, 0.08]

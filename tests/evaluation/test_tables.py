@@ -27,14 +27,17 @@ def test_rates_and_cells_are_formatted_like_the_paper():
 
 def test_table3_layout_has_the_papers_columns_and_rows_in_study_order():
     study = load_study("table3")
-    summaries = {n: _row(n, study.scenario(n).label, 1.0, vx_mse=0.0304, vx_mean=0.02, vx_std=0.14)
-                 for n in reversed(study.rows)}
+    summaries = {
+        n: _row(n, study.scenario(n).label, 1.0, vx_mse=0.0304, vx_mean=0.02, vx_std=0.14) for n in reversed(study.rows)
+    }
     md = tables.study_table(study, summaries)
-    assert tables.parse_header(md) == ["Task", "Success Rate", "v\u0304x [m/s]", "v\u0304y [m/s]",
-                                       "\u03c8\u0304 [deg]"]
+    assert tables.parse_header(md) == ["Task", "Success Rate", "v\u0304x [m/s]", "v\u0304y [m/s]", "\u03c8\u0304 [deg]"]
     body = [line for line in md.splitlines() if line.startswith("| ")][1:]
     assert len(body) == 17
-    assert body[0] == "| Stairs, vx = 0.8, vy = 0 | 100% | 0.03, 0.02 \u00b1 0.14 | 0.00, 0.00 \u00b1 0.00 | 0.00, 0.00 \u00b1 0.00 |"
+    assert (
+        body[0]
+        == "| Stairs, vx = 0.8, vy = 0 | 100% | 0.03, 0.02 \u00b1 0.14 | 0.00, 0.00 \u00b1 0.00 | 0.00, 0.00 \u00b1 0.00 |"
+    )
     assert body[-1].startswith("| Flat ground, vx = -0.5, vy = -0.3 |")
 
 
@@ -47,8 +50,13 @@ def test_table4_rows_are_noise_levels_with_ratio_cells():
         r.update({f"ratio_{t}_{k}": 1.5 for t in ("vx", "vy", "yaw") for k in ("mse", "mean", "std")})
         summaries[n] = r
     md = tables.study_table(study, summaries)
-    assert tables.parse_header(md) == ["Exteroceptive Noise \u03c3n [m]", "Success Rate",
-                                       "Ratio v\u0304x [-]", "Ratio v\u0304y [-]", "Ratio \u03c8\u0304 [-]"]
+    assert tables.parse_header(md) == [
+        "Exteroceptive Noise \u03c3n [m]",
+        "Success Rate",
+        "Ratio v\u0304x [-]",
+        "Ratio v\u0304y [-]",
+        "Ratio \u03c8\u0304 [-]",
+    ]
     labels = [line.split(" | ")[0].strip("| ") for line in md.splitlines() if line.startswith("| ")][1:]
     assert labels == ["0.01", "0.03", "0.07", "0.11", "0.15"]  # the reference row is not shown
     assert "1.50, 1.50 \u00b1 1.50" in md
@@ -61,8 +69,7 @@ def test_table5_and_ablation_layouts():
     assert "| Alternating stairs (first block) | 78.33% |" in md
 
     abl = load_study("ablation")
-    summaries = {s.name: _row(s.name, s.label, 0.0 if s.ablate and min(s.ablate) <= 7 else 1.0)
-                 for s in abl.scenarios}
+    summaries = {s.name: _row(s.name, s.label, 0.0 if s.ablate and min(s.ablate) <= 7 else 1.0) for s in abl.scenarios}
     md = tables.study_table(abl, summaries)
     header = tables.parse_header(md)
     assert header[0] == "Ablated rays" and header[1] == "Stairs, vx = 0.8, vy = 0" and len(header) == 11

@@ -57,8 +57,9 @@ def rollout_obs(policy):
 def exported(policy, tmp_path_factory):
     need("onnxruntime")
     out = tmp_path_factory.mktemp("export")
-    return {fmt: export(POLICY, fmt, out / f"policy.{'onnx' if fmt == 'onnx' else 'pt'}")
-            for fmt in ("onnx", "torchscript")}
+    return {
+        fmt: export(POLICY, fmt, out / f"policy.{'onnx' if fmt == 'onnx' else 'pt'}") for fmt in ("onnx", "torchscript")
+    }
 
 
 def test_rollout_covers_varied_observations(rollout_obs):
@@ -95,8 +96,9 @@ def test_the_graph_clamps_raw_rays(exported, rollout_obs):
     raw[:, PROPRIO_DIM:] = float("inf")  # "no hit", as the env reports it before RayClip
     clipped = raw.clone()
     clipped[:, PROPRIO_DIM:] = 8.0
-    np.testing.assert_array_equal(session.run(None, {"obs": raw.numpy()})[0],
-                                  session.run(None, {"obs": clipped.numpy()})[0])
+    np.testing.assert_array_equal(
+        session.run(None, {"obs": raw.numpy()})[0], session.run(None, {"obs": clipped.numpy()})[0]
+    )
 
 
 def test_metadata_documents_the_layout(exported, policy):
@@ -105,7 +107,12 @@ def test_metadata_documents_the_layout(exported, policy):
         assert meta["policy"] == POLICY and meta["input"]["shape"] == ["batch", PROPRIO_DIM + 11]
         proprio, rays = meta["input"]["layout"]
         assert (proprio["start"], proprio["stop"]) == (0, PROPRIO_DIM) and len(proprio["fields"]) == PROPRIO_DIM
-        assert (rays["start"], rays["stop"], rays["clip"], rays["unit"]) == (PROPRIO_DIM, PROPRIO_DIM + 11, [0.1, 8.0], "m")
+        assert (rays["start"], rays["stop"], rays["clip"], rays["unit"]) == (
+            PROPRIO_DIM,
+            PROPRIO_DIM + 11,
+            [0.1, 8.0],
+            "m",
+        )
         out = meta["output"]
         assert out["joint_names"] == list(JOINT_NAMES) and out["action_scale"] == 0.3
         assert out["nominal_pose"] == policy.env_cfg["robot"]["nominal_pose"]
@@ -146,6 +153,19 @@ def test_cli_writes_the_file_and_refuses_bad_input(tmp_path):
     assert out.is_file() and "obs ['batch', 48] -> action ['batch', 12]" in done.stdout
     again = subprocess.run(run, capture_output=True, text=True, timeout=300)  # no silent overwrite
     assert again.returncode == 2 and "exists" in again.stderr
-    bad = subprocess.run([sys.executable, "-m", "sparsevis.export", "no_such_policy", "--format", "onnx",
-                          "--out", str(tmp_path / "q.onnx")], capture_output=True, text=True, timeout=300)
+    bad = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sparsevis.export",
+            "no_such_policy",
+            "--format",
+            "onnx",
+            "--out",
+            str(tmp_path / "q.onnx"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert bad.returncode == 2 and "no_such_policy" in bad.stderr and "anymal_b_delta" in bad.stderr

@@ -115,8 +115,13 @@ def _at_log(mp, sig):
 
 
 # phase -> (installer, iterations done when it stops, checkpoint_every)
-PHASES = {"setup": (_at_setup, 0, 100), "collection": (_at_collection, 2, 100), "update": (_at_update, 2, 100),
-          "checkpoint write": (_at_checkpoint, 1, 1), "log write": (_at_log, 2, 100)}
+PHASES = {
+    "setup": (_at_setup, 0, 100),
+    "collection": (_at_collection, 2, 100),
+    "update": (_at_update, 2, 100),
+    "checkpoint write": (_at_checkpoint, 1, 1),
+    "log write": (_at_log, 2, 100),
+}
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
@@ -146,9 +151,16 @@ def test_an_interrupt_at_any_phase_stops_after_the_iteration_with_a_checkpoint(p
 
 def _cli(*args, **kw) -> subprocess.Popen:
     env = {**os.environ, "HYDRA_FULL_ERROR": "0", **kw.pop("env", {})}
-    return subprocess.Popen([sys.executable, "-m", "sparsevis.train", *args], cwd=REPO, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, **kw)
+    return subprocess.Popen(
+        [sys.executable, "-m", "sparsevis.train", *args],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        **kw,
+    )
 
 
 def _wait_for_rows(proc, run_dir, n, timeout=240):
@@ -163,9 +175,11 @@ def _wait_for_rows(proc, run_dir, n, timeout=240):
     raise AssertionError("no training progress")
 
 
-@pytest.mark.parametrize("sig,status,workers", [(signal.SIGINT, 130, 2), (signal.SIGTERM, 143, 2),
-                                                (signal.SIGTERM, 143, 1)],
-                         ids=["ctrl-c-to-the-group-2-workers", "sigterm-to-the-group-2-workers", "sigterm-1-worker"])
+@pytest.mark.parametrize(
+    "sig,status,workers",
+    [(signal.SIGINT, 130, 2), (signal.SIGTERM, 143, 2), (signal.SIGTERM, 143, 1)],
+    ids=["ctrl-c-to-the-group-2-workers", "sigterm-to-the-group-2-workers", "sigterm-1-worker"],
+)
 def test_the_command_line_stops_with_one_line_and_the_shell_status(sig, status, workers, tmp_path):
     """Before: a 40-line KeyboardInterrupt traceback and no checkpoint. Now: exit 130 / 143, one
     line naming the resume command, no traceback, a checkpoint, no multiprocessing temp dirs.
@@ -174,16 +188,25 @@ def test_the_command_line_stops_with_one_line_and_the_shell_status(sig, status, 
     run_dir, tmp = tmp_path / "run", tmp_path / "tmp"
     tmp.mkdir()
     cfg = [a for a in TINY if not a.startswith(("collector.workers", "env.num_envs"))]
-    proc = _cli(*cfg, f"collector.workers={workers}", "env.num_envs=4", "checkpoint_every=1000",
-                "total_frames=100000000", f"run_dir={run_dir}", env={"TMPDIR": str(tmp)})
+    proc = _cli(
+        *cfg,
+        f"collector.workers={workers}",
+        "env.num_envs=4",
+        "checkpoint_every=1000",
+        "total_frames=100000000",
+        f"run_dir={run_dir}",
+        env={"TMPDIR": str(tmp)},
+    )
     _wait_for_rows(proc, run_dir, 2)
     os.killpg(proc.pid, sig)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == status, err[-3000:]
     assert "Traceback" not in err, err[-3000:]
     lines = [line for line in err.splitlines() if line.startswith("stopped at")]
-    assert lines == [f"stopped at {load_ckpt(run_dir / 'checkpoints' / 'last.pt')['counters']['frames']} frames; "
-                     f"continue with: python -m sparsevis.train resume={run_dir}"]
+    assert lines == [
+        f"stopped at {load_ckpt(run_dir / 'checkpoints' / 'last.pt')['counters']['frames']} frames; "
+        f"continue with: python -m sparsevis.train resume={run_dir}"
+    ]
     assert len(read_log(run_dir)[1]) == load_ckpt(run_dir / "checkpoints" / "last.pt")["counters"]["iteration"]
     assert not list(tmp.glob("pymp-*"))
 
@@ -202,7 +225,8 @@ def test_kill_9_during_a_checkpoint_write_keeps_the_old_checkpoint_and_the_temp_
         "def dying(obj, f, *a, **k):\n"
         "    f.write(b'PK partial')\n    f.flush()\n    os.kill(os.getpid(), signal.SIGKILL)\n"
         "torch.save = dying\n"
-        f"save_checked(load_checked({str(last)!r}), {str(last)!r})\n")
+        f"save_checked(load_checked({str(last)!r}), {str(last)!r})\n"
+    )
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert proc.returncode == -signal.SIGKILL
     stale = list(last.parent.glob(".last.pt.tmp-*"))
@@ -279,7 +303,9 @@ def test_resume_restores_every_generator(tmp_path, copy_run, monkeypatch):
     assert len(restored) == 2
     for now in restored:
         assert torch.equal(now["torch"], saved["torch"])
-        assert torch.equal(now["numpy"]["keys"], saved["numpy"]["keys"]) and now["numpy"]["pos"] == saved["numpy"]["pos"]
+        assert (
+            torch.equal(now["numpy"]["keys"], saved["numpy"]["keys"]) and now["numpy"]["pos"] == saved["numpy"]["pos"]
+        )
         assert list(now["python"][1]) == list(saved["python"][1])
 
 
@@ -292,12 +318,19 @@ def test_resume_refuses_conflicting_overrides_naming_each_key(tmp_path):
     train(tiny_cfg(f"total_frames={FRAMES_PER_ITER}"), run_dir)
     listing = sorted(p.name for p in run_dir.rglob("*"))
     with pytest.raises(ResumeConflict) as err:
-        train(tiny_cfg(f"resume={run_dir}", "algo.lr=1e-3", "env.num_envs=8", "env.reward.c_v=2.0",
-                       "seed=5", "policy=blind"), run_dir)
+        train(
+            tiny_cfg(
+                f"resume={run_dir}", "algo.lr=1e-3", "env.num_envs=8", "env.reward.c_v=2.0", "seed=5", "policy=blind"
+            ),
+            run_dir,
+        )
     msg = str(err.value)
     for key in ("algo.lr", "env.num_envs", "env.reward.c_v", "seed", "policy.obs_keys"):
         assert key in msg
-    assert "may change only: resume, total_frames, max_hours, checkpoint_every, snapshot_every, progress, collector, logger" in msg
+    assert (
+        "may change only: resume, total_frames, max_hours, checkpoint_every, snapshot_every, progress, collector, logger"
+        in msg
+    )
     assert sorted(p.name for p in run_dir.rglob("*")) == listing
 
 
@@ -319,8 +352,9 @@ def test_a_resume_takes_the_checkpointing_it_is_given(tmp_path, monkeypatch):
     run_dir = tmp_path / "run"
     train(tiny_cfg(f"total_frames={FRAMES_PER_ITER}"), run_dir)
     saved, real = [], t.save_checked
-    monkeypatch.setattr(t, "save_checked", lambda obj, path: (saved.append(obj["counters"]["iteration"]),
-                                                                real(obj, path)))
+    monkeypatch.setattr(
+        t, "save_checked", lambda obj, path: (saved.append(obj["counters"]["iteration"]), real(obj, path))
+    )
     train(tiny_cfg(f"total_frames={4 * FRAMES_PER_ITER}", "checkpoint_every=1", f"resume={run_dir}"), run_dir)
     assert saved[:3] == [2, 3, 4]
 
@@ -421,8 +455,13 @@ def _evaluate(out, *overrides):
 def test_evaluation_does_not_depend_on_its_batching(tmp_path):
     """Before: with sensor noise, 4 of 4 falls with the default batch_envs, 2 of 4 time-outs with
     batch_envs=2: the noise was drawn for the whole batch from one stream."""
-    base = ("checkpoint=anymal_b_delta", "scenario=stairs_v06", "noise_std=0.03", "repetitions=3",
-            "episode_length_s=1.0")
+    base = (
+        "checkpoint=anymal_b_delta",
+        "scenario=stairs_v06",
+        "noise_std=0.03",
+        "repetitions=3",
+        "episode_length_s=1.0",
+    )
     files = []
     for batch in (3, 2, 1):
         _evaluate(tmp_path / f"b{batch}", *base, f"batch_envs={batch}")
@@ -454,8 +493,9 @@ def test_evaluation_writes_by_default_where_git_does_not_look():
 # --------------------------------------------------------------------------- command line
 def _run_cli(module, *args, timeout=180):
     env = {**os.environ, "HYDRA_FULL_ERROR": "0", "MUJOCO_GL": "egl"}
-    return subprocess.run([sys.executable, "-m", module, *args], cwd=REPO, env=env, capture_output=True,
-                          text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", module, *args], cwd=REPO, env=env, capture_output=True, text=True, timeout=timeout
+    )
 
 
 def test_a_refused_training_config_prints_one_line_and_leaves_no_directory(tmp_path):
@@ -463,12 +503,19 @@ def test_a_refused_training_config_prints_one_line_and_leaves_no_directory(tmp_p
     run_dir = tmp_path / "run"
     proc = _run_cli("sparsevis.train", "algo.lr=-1", f"run_dir={run_dir}")
     assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines() == ["sparsevis.train: error: algo.lr=-1.0 must be > 0"]  # a float key (the schema)
+    assert proc.stderr.strip().splitlines() == [
+        "sparsevis.train: error: algo.lr=-1.0 must be > 0"
+    ]  # a float key (the schema)
     assert not run_dir.exists()
 
 
-@pytest.mark.parametrize("module,keys", [("sparsevis.train", ("run_dir=", "resume=", "total_frames=", "max_hours=")),
-                                         ("sparsevis.evaluate", ("checkpoint=", "study=", "scenario="))])
+@pytest.mark.parametrize(
+    "module,keys",
+    [
+        ("sparsevis.train", ("run_dir=", "resume=", "total_frames=", "max_hours=")),
+        ("sparsevis.evaluate", ("checkpoint=", "study=", "scenario=")),
+    ],
+)
 def test_help_starts_with_a_short_usage(module, keys):
     """Before: --help dumped 411 lines of config and no usage."""
     proc = _run_cli(module, "--help", timeout=120)
@@ -483,7 +530,7 @@ def test_the_readme_example_returns_the_steps_its_comment_says():
     """Before: env.rollout(100) returned 58 steps (it stops when any robot is done)."""
     readme = (REPO / "README.md").read_text()
     start = readme.index("from sparsevis.envs import make_env")
-    code = readme[start:readme.index("```", start)]
+    code = readme[start : readme.index("```", start)]
     scope: dict = {}
     exec(code.replace("num_envs=16", "num_envs=4"), scope)  # fewer robots, the same call
     assert tuple(scope["td"]["rays"].shape) == (4, 100, 11)

@@ -106,7 +106,9 @@ def test_vector_env_same_step_autoreset_and_episode_statistics():
     for i in range(2):  # SAME_STEP: the last observation in info, the first one returned
         np.testing.assert_array_equal(info["final_obs"][i]["proprio"], last_next[0]["proprio"][i])
     state = np.r_[0:5, 7:37]  # the spawn state; the velocity errors follow the new episode's command
-    np.testing.assert_array_equal(last_same[0]["proprio"][:, state], first[AutoresetMode.SAME_STEP]["proprio"][:, state])
+    np.testing.assert_array_equal(
+        last_same[0]["proprio"][:, state], first[AutoresetMode.SAME_STEP]["proprio"][:, state]
+    )
 
 
 def test_bad_autoreset_mode_is_refused():

@@ -24,8 +24,12 @@ def test_an_unknown_policy_name_lists_the_shipped_ones():
 
 def test_demo_overrides_replace_the_demos_choices():
     got = demo.demo_overrides(["repetitions=2"], now=0)
-    assert got[:4] == [f"checkpoint={demo.DEMO_POLICY}", "study=demo", "video=true",
-                       f"video_opts.scenarios={demo.DEMO_VIDEOS}"]
+    assert got[:4] == [
+        f"checkpoint={demo.DEMO_POLICY}",
+        "study=demo",
+        "video=true",
+        f"video_opts.scenarios={demo.DEMO_VIDEOS}",
+    ]
     assert got[4].startswith("out=runs/demo/") and got[5:] == ["repetitions=2"]
     # one scenario replaces the demo's study (and is the one filmed)
     got = demo.demo_overrides(["scenario=flat_vx05", "episode_length_s=2"], now=0)
@@ -39,8 +43,13 @@ def test_the_demo_study_runs_flat_both_ways_ramp_and_stairs_and_films_two(tmp_pa
     overrides = demo.demo_overrides([f"out={tmp_path}"])
     cfg, choices = compose_evaluate(overrides)
     study = resolve_study(cfg, choices)
-    assert [(s.terrain, s.vx) for s in study.scenarios] == [("flat", 0.5), ("flat", -0.5), ("ramp", 0.6),
-                                                             ("stairs", 0.6), ("stairs", 0.6)]
+    assert [(s.terrain, s.vx) for s in study.scenarios] == [
+        ("flat", 0.5),
+        ("flat", -0.5),
+        ("ramp", 0.6),
+        ("stairs", 0.6),
+        ("stairs", 0.6),
+    ]
     # the paper's stairs (10-20 cm risers) and the low ones the shipped policy climbs
     assert [s.terrain_params.get("riser") for s in study.scenarios[3:]] == [[0.10, 0.20], [0.02, 0.05]]
     assert all(s.repetitions == demo.DEMO_REPETITIONS for s in study.scenarios)

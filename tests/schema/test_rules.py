@@ -13,16 +13,19 @@ from sparsevis.config import compose
 from sparsevis.schema import ConfigError, EnvConfig, Rule, checked, ruled
 
 
-@pytest.mark.parametrize("rule, good, bad, words", [
-    (Rule(gt=0), [1e-9, 3.0], [0.0, -1.0, "a", True], "> 0"),
-    (Rule(ge=1, integer=True), [1, 7], [0, -3], "an integer >= 1"),
-    (Rule(gt=0, le=1), [1.0, 0.5], [0.0, 1.0001], "in (0, 1]"),
-    (Rule(gt=0, le=math.pi, unit="rad"), [math.pi], [3.2], "in (0, pi] rad"),
-    (Rule(choices=("end", "first_block")), ["end"], ["End", None], "one of ['end', 'first_block']"),
-    (Rule(length=3), [[0.3, 0.0, 0.05]], [[0.3, 0.0], 1.0], "a list of 3 numbers"),
-    (Rule(each=True, ge=1), [[1, 11], []], [[0, 3]], "each >= 1"),
-    (Rule(span=True, gt=0), [0.2, [0.1, 0.2], [0.1, 0.1]], [[0.2, 0.1], [0.0, 0.1], [0.1]], "low <= high"),
-])
+@pytest.mark.parametrize(
+    "rule, good, bad, words",
+    [
+        (Rule(gt=0), [1e-9, 3.0], [0.0, -1.0, "a", True], "> 0"),
+        (Rule(ge=1, integer=True), [1, 7], [0, -3], "an integer >= 1"),
+        (Rule(gt=0, le=1), [1.0, 0.5], [0.0, 1.0001], "in (0, 1]"),
+        (Rule(gt=0, le=math.pi, unit="rad"), [math.pi], [3.2], "in (0, pi] rad"),
+        (Rule(choices=("end", "first_block")), ["end"], ["End", None], "one of ['end', 'first_block']"),
+        (Rule(length=3), [[0.3, 0.0, 0.05]], [[0.3, 0.0], 1.0], "a list of 3 numbers"),
+        (Rule(each=True, ge=1), [[1, 11], []], [[0, 3]], "each >= 1"),
+        (Rule(span=True, gt=0), [0.2, [0.1, 0.2], [0.1, 0.1]], [[0.2, 0.1], [0.0, 0.1], [0.1]], "low <= high"),
+    ],
+)
 def test_a_rule_allows_its_range_and_words_it(rule, good, bad, words):
     assert all(rule.allows(v) for v in good)
     assert not any(rule.allows(v) for v in bad)
@@ -43,12 +46,15 @@ class _Root:
     xs: List[float] = field(default_factory=list)
 
 
-@pytest.mark.parametrize("cfg, message", [
-    ({"leaf": {"k": -1.0}}, "r.leaf.k=-1.0 must be > 0"),
-    ({"named": {"a": {"k": 1.0}, "b": {"k": 0.0}}}, "r.named.b.k=0.0 must be > 0"),
-    ({"maybe": {"k": -2.0}}, "r.maybe.k=-2.0 must be > 0"),
-    ({"n": 1}, "r.n=1 must be an integer >= 2"),
-])
+@pytest.mark.parametrize(
+    "cfg, message",
+    [
+        ({"leaf": {"k": -1.0}}, "r.leaf.k=-1.0 must be > 0"),
+        ({"named": {"a": {"k": 1.0}, "b": {"k": 0.0}}}, "r.named.b.k=0.0 must be > 0"),
+        ({"maybe": {"k": -2.0}}, "r.maybe.k=-2.0 must be > 0"),
+        ({"n": 1}, "r.n=1 must be an integer >= 2"),
+    ],
+)
 def test_checked_walks_nested_schemas_and_names_the_dotted_key(cfg, message):
     with pytest.raises(ConfigError) as err:
         checked(_Root, cfg, "r")
@@ -56,17 +62,20 @@ def test_checked_walks_nested_schemas_and_names_the_dotted_key(cfg, message):
     assert checked(_Root, {"named": {"a": {"k": 2.0}}}, "r")["named"]["a"]["k"] == 2.0
 
 
-@pytest.mark.parametrize("override, message", [
-    ("algo.gamma=1.5", "algo.gamma=1.5 must be in (0, 1]"),
-    ("algo.epochs=0", "algo.epochs=0 must be an integer >= 1"),
-    ("env.control_dt=0", "env.control_dt=0.0 must be > 0 s"),
-    ("env.robot.foot_condim=2", "env.robot.foot_condim=2 must be one of [1, 3, 4, 6]"),
-    ("env.sensor.fov_deg=90", "env.sensor.fov_deg=90.0 must be in (0, 90) degrees"),
-    ("env.task.vx=[0.7,0.1]", "env.task.vx=[0.7, 0.1] must be a number or a [low, high] pair with low <= high"),
-    ("env.backend=jax", "env.backend='jax' must be one of ['mujoco', 'warp']"),
-    ("snapshot_every=0", "snapshot_every=0 must be an integer >= 1"),
-    ("seed=-1", "seed=-1 must be an integer in [0, 2147483648)"),
-])
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("algo.gamma=1.5", "algo.gamma=1.5 must be in (0, 1]"),
+        ("algo.epochs=0", "algo.epochs=0 must be an integer >= 1"),
+        ("env.control_dt=0", "env.control_dt=0.0 must be > 0 s"),
+        ("env.robot.foot_condim=2", "env.robot.foot_condim=2 must be one of [1, 3, 4, 6]"),
+        ("env.sensor.fov_deg=90", "env.sensor.fov_deg=90.0 must be in (0, 90) degrees"),
+        ("env.task.vx=[0.7,0.1]", "env.task.vx=[0.7, 0.1] must be a number or a [low, high] pair with low <= high"),
+        ("env.backend=jax", "env.backend='jax' must be one of ['mujoco', 'warp']"),
+        ("snapshot_every=0", "snapshot_every=0 must be an integer >= 1"),
+        ("seed=-1", "seed=-1 must be an integer in [0, 2147483648)"),
+    ],
+)
 def test_composition_refuses_a_value_outside_its_fields_rule(override, message):
     with pytest.raises(ConfigError) as err:
         compose("train", [override])
@@ -82,4 +91,3 @@ def test_a_saved_env_dict_is_held_to_the_same_rules():
     env["robot"]["kp"] = -5.0
     with pytest.raises(ConfigError, match=r"^env\.robot\.kp=-5\.0 must be > 0$"):
         checked(EnvConfig, env, "env")
-

@@ -17,8 +17,7 @@ from _config_leaves import FINITE, with_leaf
 from sparsevis.config import compose, config_dir, to_container
 from sparsevis.envs import make_env
 from sparsevis.envs.factory import default_env_config, upgrade_env_config, validate_env_config
-from sparsevis.schema import (SCHEMAS, ConfigError, CurriculumConfig, EnvConfig, StageConfig,
-                              TransformsConfig, checked)
+from sparsevis.schema import SCHEMAS, ConfigError, CurriculumConfig, EnvConfig, StageConfig, TransformsConfig, checked
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -35,8 +34,17 @@ def no_build(monkeypatch):
 
 
 # ---------------------------------------------------------------- issue 15's rows, one test each
-@pytest.mark.parametrize("override", ["algo.lr=inf", "algo.entropy_coeff=nan", "env.reward.c_v=nan",
-                                      "env.robot.kp=inf", "max_hours=nan", "env.episode_length_s=inf"])
+@pytest.mark.parametrize(
+    "override",
+    [
+        "algo.lr=inf",
+        "algo.entropy_coeff=nan",
+        "env.reward.c_v=nan",
+        "env.robot.kp=inf",
+        "max_hours=nan",
+        "env.episode_length_s=inf",
+    ],
+)
 def test_a_non_finite_value_is_refused_at_composition(override):
     with pytest.raises(ValueError) as info:
         compose("train", [override])
@@ -69,8 +77,11 @@ def test_an_unknown_key_is_refused_at_composition():
         compose("train", ["env.robot.kpp=1"])
     assert "Key 'kpp' not in 'RobotConfig'" in str(info.value.__cause__)
     # '+' adds a key even to a structured config; compose() checks the result against the schema
-    with pytest.raises(ConfigError, match=r"^env\.robot\.kpp=1: Key 'kpp' not in 'RobotConfig' "
-                                          r"\(did you mean 'kp'\?\); allowed: action_clip, "):
+    with pytest.raises(
+        ConfigError,
+        match=r"^env\.robot\.kpp=1: Key 'kpp' not in 'RobotConfig' "
+        r"\(did you mean 'kp'\?\); allowed: action_clip, ",
+    ):
         compose("train", ["+env.robot.kpp=1"])
     with pytest.raises(ConfigError, match=r"^foo=1: Key 'foo' not in 'EvaluateConfig'"):
         compose("evaluate", ["+foo=1"])
@@ -121,17 +132,22 @@ def test_a_wrong_type_is_refused_at_composition(no_build):
         compose("train", ["algo.epochs=1.5"])
     cfg = default_env_config()
     cfg["terrain"]["stairs"]["n_steps"] = "four"
-    with pytest.raises(ConfigError, match=r"^env\.terrain\.stairs\.n_steps='four': Value 'four' of type "
-                                          r"'str' could not be converted to Integer"):
+    with pytest.raises(
+        ConfigError,
+        match=r"^env\.terrain\.stairs\.n_steps='four': Value 'four' of type "
+        r"'str' could not be converted to Integer",
+    ):
         make_env(cfg)
 
 
 # ---------------------------------------------------------------- the schemas and the YAML
 def test_every_schema_is_registered_when_the_entry_points_are_imported():
-    code = ("import importlib, sys; importlib.import_module(sys.argv[1]); "
-            "from hydra.core.config_store import ConfigStore; repo = ConfigStore.instance().repo; "
-            "print(all(n + '.yaml' in (repo if g is None else repo[g.split('/')[0]]) "
-            "for g, n, _ in __import__('sparsevis.schema', fromlist=['SCHEMAS']).SCHEMAS))")
+    code = (
+        "import importlib, sys; importlib.import_module(sys.argv[1]); "
+        "from hydra.core.config_store import ConfigStore; repo = ConfigStore.instance().repo; "
+        "print(all(n + '.yaml' in (repo if g is None else repo[g.split('/')[0]]) "
+        "for g, n, _ in __import__('sparsevis.schema', fromlist=['SCHEMAS']).SCHEMAS))"
+    )
     for module in ("sparsevis.train", "sparsevis.evaluate", "sparsevis.config"):
         out = subprocess.run([sys.executable, "-c", code, module], capture_output=True, text=True, timeout=300)
         assert out.stdout.strip() == "True", (module, out.stderr[-2000:])
@@ -153,6 +169,7 @@ def _defaults(schema) -> dict:
                 walk(v, p)
             else:
                 out[p] = OmegaConf.to_container(v) if OmegaConf.is_config(v) else v
+
     walk(node, "")
     return out
 
@@ -163,12 +180,15 @@ def _at(cfg, path):
     return cfg
 
 
-@pytest.mark.parametrize("schema, yaml", [
-    (EnvConfig, lambda: to_container(compose("make_env"))["env"]),
-    (TransformsConfig, lambda: to_container(compose("train"))["transforms"]),
-    (CurriculumConfig, lambda: to_container(compose("train"))["curriculum"]),
-    (StageConfig, lambda: to_container(compose("train"))["curriculum"]["stages"]["warmup"]),
-])
+@pytest.mark.parametrize(
+    "schema, yaml",
+    [
+        (EnvConfig, lambda: to_container(compose("make_env"))["env"]),
+        (TransformsConfig, lambda: to_container(compose("train"))["transforms"]),
+        (CurriculumConfig, lambda: to_container(compose("train"))["curriculum"]),
+        (StageConfig, lambda: to_container(compose("train"))["curriculum"]["stages"]["warmup"]),
+    ],
+)
 def test_schema_defaults_are_the_yaml_values(schema, yaml):
     """The YAML files hold every default; a schema default exists only where old saved
     configs need one, and equals the YAML's (name: null means the stage's key)."""
@@ -199,15 +219,22 @@ def test_the_optional_groups_still_compose():
     assert cfg.env.reward.c_feet_air_time == 2.0
     assert compose("train", ["curriculum=uniform"]).curriculum.order == ["uniform"]
     assert compose("train", ["curriculum=paper_budget"]).curriculum.stages.alpha.max_frames == 5_000_000
-    inline = compose("train", ["env.terrain_levels={n_levels: 10, start_level: 0, promote_distance: 1.0, "
-                               "params: {stairs: {riser: [0.02, 0.20]}}}"]).env.terrain_levels
+    inline = compose(
+        "train",
+        [
+            "env.terrain_levels={n_levels: 10, start_level: 0, promote_distance: 1.0, "
+            "params: {stairs: {riser: [0.02, 0.20]}}}"
+        ],
+    ).env.terrain_levels
     validate_env_config({**to_container(compose("make_env"))["env"], "terrain_levels": to_container(inline)})
 
 
 # ---------------------------------------------------------------- old saved configs
 def _saved_env_configs():
     out = []
-    for path in sorted((REPO / "policies").glob("*/config.yaml")) + sorted((REPO / "results" / "training").glob("*/config.yaml")):
+    for path in sorted((REPO / "policies").glob("*/config.yaml")) + sorted(
+        (REPO / "results" / "training").glob("*/config.yaml")
+    ):
         saved = OmegaConf.to_container(OmegaConf.load(path))
         if "env" in saved:
             out.append(pytest.param(saved["env"], id=str(path.relative_to(REPO))))
@@ -227,6 +254,7 @@ def test_old_saved_env_configs_load_over_the_schema(saved):
                 same(value, new[key], f"{path}{key}.")
             else:
                 assert new[key] == value, f"{path}{key}"
+
     same(saved, upgraded)
     schema_defaults = _defaults(EnvConfig)
     for path, default in schema_defaults.items():
@@ -246,8 +274,11 @@ def test_a_shipped_policy_loads_with_its_saved_config():
 
 
 def test_checked_names_key_value_and_allowed_keys():
-    with pytest.raises(ConfigError, match=r"^env\.reward\.c_taux=1: Key 'c_taux' not in 'RewardConfig' "
-                                          r"\(did you mean 'c_tau'\?\); allowed: c_collision"):
+    with pytest.raises(
+        ConfigError,
+        match=r"^env\.reward\.c_taux=1: Key 'c_taux' not in 'RewardConfig' "
+        r"\(did you mean 'c_tau'\?\); allowed: c_collision",
+    ):
         checked(EnvConfig, {"reward": {"c_taux": 1}}, "env")
     assert math.isclose(checked(TransformsConfig, {"noise": {"std": 0.03}})["noise"]["std"], 0.03)
     assert config_dir().endswith("conf")

@@ -17,5 +17,8 @@ class RecordJob(Callback):
         hc = HydraConfig.get()
         out = Path(hc.sweep.dir) / ".jobs"
         out.mkdir(parents=True, exist_ok=True)
-        (out / f"{hc.job.num}.json").write_text(json.dumps({"pid": os.getpid(), "cores": sorted(os.sched_getaffinity(0)),
-                                                  "threads": torch.get_num_threads()}))
+        (out / f"{hc.job.num}.json").write_text(
+            json.dumps(
+                {"pid": os.getpid(), "cores": sorted(os.sched_getaffinity(0)), "threads": torch.get_num_threads()}
+            )
+        )

@@ -19,17 +19,40 @@ from _extras import need
 
 HERE = Path(__file__).parent
 RECORD = "+hydra.callbacks.record._target_=_record_job.RecordJob"
-EVAL_TINY = ["policy=scripted", "scenario=flat_vx05", "repetitions=1", "episode_length_s=0.2", "batch_envs=1",
-             "plots=false", "save_trajectories=false"]
-TRAIN_TINY = ["env.num_envs=2", "algo.rollout_steps=8", "algo.minibatches=2", "collector.workers=1",
-              "progress=false", "env.episode_length_s=0.05", "total_frames=16"]
+EVAL_TINY = [
+    "policy=scripted",
+    "scenario=flat_vx05",
+    "repetitions=1",
+    "episode_length_s=0.2",
+    "batch_envs=1",
+    "plots=false",
+    "save_trajectories=false",
+]
+TRAIN_TINY = [
+    "env.num_envs=2",
+    "algo.rollout_steps=8",
+    "algo.minibatches=2",
+    "collector.workers=1",
+    "progress=false",
+    "env.episode_length_s=0.05",
+    "total_frames=16",
+]
 
 
 def sweep(app: str, launcher: str, sweep_dir: Path, *overrides: str) -> list[dict]:
     """Run ``python -m sparsevis.<app> -m`` through ``launcher``; the jobs' records by job number."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")])}
-    cmd = [sys.executable, "-m", f"sparsevis.{app}", "-m", f"hydra/launcher={launcher}", RECORD,
-           f"hydra.sweep.dir={sweep_dir}", "hydra.sweep.subdir=${hydra.job.num}", *overrides]
+    cmd = [
+        sys.executable,
+        "-m",
+        f"sparsevis.{app}",
+        "-m",
+        f"hydra/launcher={launcher}",
+        RECORD,
+        f"hydra.sweep.dir={sweep_dir}",
+        "hydra.sweep.subdir=${hydra.job.num}",
+        *overrides,
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=sweep_dir.parent, env=env)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     records = sorted((sweep_dir / ".jobs").glob("*.json"), key=lambda p: int(p.stem))

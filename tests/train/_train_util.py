@@ -16,8 +16,14 @@ import torch
 from sparsevis.config import compose, to_container
 
 # 2 envs x 8 steps = 16 frames per iteration; 5-step episodes (0.05 s at 100 Hz).
-TINY = ("env.num_envs=2", "algo.rollout_steps=8", "algo.minibatches=2", "collector.workers=1",
-        "progress=false", "env.episode_length_s=0.05")
+TINY = (
+    "env.num_envs=2",
+    "algo.rollout_steps=8",
+    "algo.minibatches=2",
+    "collector.workers=1",
+    "progress=false",
+    "env.episode_length_s=0.05",
+)
 FRAMES_PER_ITER = 16
 EPISODE_STEPS = 5
 # min_policy_noise above init_std (1.0): every stage ends after its first update.
@@ -54,8 +60,7 @@ def load_ckpt(path) -> dict:
 def state_equal(a, b) -> bool:
     """Two (nested) state dicts hold the same keys and equal tensors/values."""
     if isinstance(a, torch.Tensor) or isinstance(b, torch.Tensor):
-        return (isinstance(a, torch.Tensor) and isinstance(b, torch.Tensor)
-                and a.shape == b.shape and torch.equal(a, b))
+        return isinstance(a, torch.Tensor) and isinstance(b, torch.Tensor) and a.shape == b.shape and torch.equal(a, b)
     if isinstance(a, dict) and isinstance(b, dict):
         return a.keys() == b.keys() and all(state_equal(a[k], b[k]) for k in a)
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):

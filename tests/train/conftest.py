@@ -25,8 +25,12 @@ def install_capture(monkeypatch) -> list[dict]:
     real = train_mod.ppo_update
 
     def wrapped(batch, loss, gae, optim, algo, min_std, actor):
-        rec = {"actor": copy.deepcopy(actor.state_dict()), "optim": copy.deepcopy(optim.state_dict()),
-               "batch": batch.clone(), "threads": torch.get_num_threads()}
+        rec = {
+            "actor": copy.deepcopy(actor.state_dict()),
+            "optim": copy.deepcopy(optim.state_dict()),
+            "batch": batch.clone(),
+            "threads": torch.get_num_threads(),
+        }
         with torch.no_grad():
             rec["loc_now"] = actor(batch.select(*obs_keys(actor)).clone())["loc"]
         out = real(batch, loss, gae, optim, algo, min_std, actor)

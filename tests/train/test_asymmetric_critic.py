@@ -10,8 +10,13 @@ from tensordict import TensorDict
 
 from _train_util import load_ckpt, read_log, tiny_cfg
 from sparsevis.envs.privileged import PRIVILEGED_DIM
-from sparsevis.policy import (build_actor_critic, critic_extra_norm, env_observation_dims, load_policy,
-                              widened_critic_state)
+from sparsevis.policy import (
+    build_actor_critic,
+    critic_extra_norm,
+    env_observation_dims,
+    load_policy,
+    widened_critic_state,
+)
 from sparsevis.training.loop import train
 
 PLAIN = {"obs_keys": ["proprio", "rays"], "hidden": [128, 256, 128], "init_std": 1.0, "min_std": 0.2}
@@ -51,16 +56,22 @@ def test_a_widened_critic_starts_at_the_plain_critics_values_and_keeps_the_share
     wide.load_state_dict(widened_critic_state(plain.state_dict(), wide))
     td = _obs(seed=2)
     with torch.no_grad():  # equal up to float32 rounding (a wider matrix product sums in another order)
-        torch.testing.assert_close(wide(td.clone())["state_value"], plain(td.clone())["state_value"],
-                                   rtol=0, atol=1e-6)
+        torch.testing.assert_close(wide(td.clone())["state_value"], plain(td.clone())["state_value"], rtol=0, atol=1e-6)
     assert torch.equal(critic_extra_norm(wide).count, torch.tensor(0.0))
 
 
-@pytest.mark.parametrize("policy, env_privileged, message", [
-    ({**PLAIN, "critic_obs_keys": ["proprio", "rays", "privileged"]}, False, r"privileged needs env.privileged_obs"),
-    ({**PLAIN, "critic_obs_keys": ["rays", "proprio"]}, True, "must start with policy.obs_keys"),
-    ({**PLAIN, "critic_obs_keys": ["proprio", "rays", "rays"]}, True, "name each key once"),
-])
+@pytest.mark.parametrize(
+    "policy, env_privileged, message",
+    [
+        (
+            {**PLAIN, "critic_obs_keys": ["proprio", "rays", "privileged"]},
+            False,
+            r"privileged needs env.privileged_obs",
+        ),
+        ({**PLAIN, "critic_obs_keys": ["rays", "proprio"]}, True, "must start with policy.obs_keys"),
+        ({**PLAIN, "critic_obs_keys": ["proprio", "rays", "rays"]}, True, "name each key once"),
+    ],
+)
 def test_bad_critic_inputs_are_refused_naming_them(policy, env_privileged, message):
     dims = dict(DIMS) if env_privileged else {k: v for k, v in DIMS.items() if k != "privileged"}
     with pytest.raises(ValueError, match=message):

@@ -77,5 +77,5 @@ def logged_values(data: bytes, name: str) -> list[float]:
     out, pos = [], 0
     while (pos := data.find(key, pos)) != -1:
         pos += len(key)
-        out.append(float(json.loads(data[pos + 1:pos + 1 + data[pos]])))
+        out.append(float(json.loads(data[pos + 1 : pos + 1 + data[pos]])))
     return out

@@ -19,8 +19,9 @@ def test_training_and_evaluation_share_one_helper():
 
 def test_it_gives_the_full_hash_of_the_checkout():
     commit = git_commit()
-    head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                          cwd=provenance.__file__.rsplit("/", 1)[0]).stdout.strip()
+    head = subprocess.run(
+        ["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=provenance.__file__.rsplit("/", 1)[0]
+    ).stdout.strip()
     if not head:  # an installed copy outside git: the None case below covers it
         assert commit is None
         return

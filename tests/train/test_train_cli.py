@@ -29,8 +29,14 @@ REPO = Path(__file__).resolve().parents[2]
 
 def _cli(*args: str, timeout: float = 120, without: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
     env = {k: v for k, v in dict(os.environ, HYDRA_FULL_ERROR="0").items() if k not in without}
-    return subprocess.run([sys.executable, "-m", "sparsevis.train", *args], cwd=REPO, env=env,
-                          capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "sparsevis.train", *args],
+        cwd=REPO,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 # --------------------------------------------------------------------------- composing
@@ -69,13 +75,16 @@ def test_a_typo_key_is_refused_by_hydra_naming_it():
         compose("train", ["algo.lrr=1"])
 
 
-@pytest.mark.parametrize("override,message", [
-    ("algo.lr=-1", "algo.lr=-1.0 must be > 0"),
-    ("algo.gamma=1.5", "algo.gamma=1.5 must be in (0, 1]"),
-    ("algo.epochs=0", "algo.epochs=0 must be an integer >= 1"),
-    ("env.num_envs=0", "env.num_envs=0 must be an integer >= 1"),
-    ("logger.backend=mlflow", "logger.backend='mlflow' must be one of ['csv', 'tensorboard', 'wandb']"),
-])
+@pytest.mark.parametrize(
+    "override,message",
+    [
+        ("algo.lr=-1", "algo.lr=-1.0 must be > 0"),
+        ("algo.gamma=1.5", "algo.gamma=1.5 must be in (0, 1]"),
+        ("algo.epochs=0", "algo.epochs=0 must be an integer >= 1"),
+        ("env.num_envs=0", "env.num_envs=0 must be an integer >= 1"),
+        ("logger.backend=mlflow", "logger.backend='mlflow' must be one of ['csv', 'tensorboard', 'wandb']"),
+    ],
+)
 def test_a_value_outside_its_fields_range_is_refused_at_composition(override, message):
     """A field's own range is its schema's rule (sparsevis/schema/rules.py): refused when the
     command line is composed, before train() is even called."""
@@ -84,14 +93,17 @@ def test_a_value_outside_its_fields_range_is_refused_at_composition(override, me
     assert str(err.value) == message
 
 
-@pytest.mark.parametrize("override,match", [
-    ("algo.minibatches=3", r"minibatches=3"),  # 2 x 8 = 16 frames do not split in 3
-    ("env.task.terrain=lava", "lava"),
-    ("collector.workers=3", r"collector\.workers=3"),  # 2 envs do not split in 3
-    ("curriculum.start=omega", "omega"),
-    ("transforms.clip.low=9", "low=9"),  # above high = 8 m
-    ("policy=checkpoint", "evaluation policy"),
-])
+@pytest.mark.parametrize(
+    "override,match",
+    [
+        ("algo.minibatches=3", r"minibatches=3"),  # 2 x 8 = 16 frames do not split in 3
+        ("env.task.terrain=lava", "lava"),
+        ("collector.workers=3", r"collector\.workers=3"),  # 2 envs do not split in 3
+        ("curriculum.start=omega", "omega"),
+        ("transforms.clip.low=9", "low=9"),  # above high = 8 m
+        ("policy=checkpoint", "evaluation policy"),
+    ],
+)
 def test_bad_values_are_refused_before_any_env_is_built(override, match, tmp_path, no_env):
     cfg = tiny_cfg(override)
     with pytest.raises(ValueError, match=match):
@@ -103,8 +115,17 @@ def test_bad_values_are_refused_before_any_env_is_built(override, match, tmp_pat
 
 # Issue 15's list: each was accepted and ended in NaN losses, a run that never stops, diverged
 # physics with exit 0, or NaN rewards. One rule refuses them (sparsevis.config.check_finite).
-@pytest.mark.parametrize("override", ["algo.lr=inf", "algo.entropy_coeff=nan", "env.reward.c_v=nan",
-                                      "env.robot.kp=inf", "max_hours=nan", "env.episode_length_s=inf"])
+@pytest.mark.parametrize(
+    "override",
+    [
+        "algo.lr=inf",
+        "algo.entropy_coeff=nan",
+        "env.reward.c_v=nan",
+        "env.robot.kp=inf",
+        "max_hours=nan",
+        "env.episode_length_s=inf",
+    ],
+)
 def test_a_non_finite_value_is_refused_naming_key_value_and_what_is_allowed(override, tmp_path, no_env):
     message = f"{override} {FINITE}"
     with pytest.raises(ValueError) as err:  # refused at composition (sparsevis.config.compose)
@@ -127,8 +148,14 @@ def test_every_number_of_the_training_config_refuses_inf_and_nan(bad, no_env):
     the run's own keys), set to inf or nan, is refused by check_config naming it."""
     cfg = tiny_cfg()
     paths = list(number_leaves(cfg))
-    assert {"algo.lr", "env.robot.kp", "env.terrain.step.height[0]", "curriculum.min_policy_noise",
-            "transforms.clip.high", "checkpoint_every"} <= set(paths)
+    assert {
+        "algo.lr",
+        "env.robot.kp",
+        "env.terrain.step.height[0]",
+        "curriculum.min_policy_noise",
+        "transforms.clip.high",
+        "checkpoint_every",
+    } <= set(paths)
     for path in paths:
         with pytest.raises(ValueError) as err:
             check_config(with_leaf(cfg, path, bad))
@@ -180,8 +207,13 @@ def test_cli_resume_continues_the_run_in_its_own_directory(smoke_run, copy_run, 
     from _train_util import TINY
 
     run_dir = copy_run(smoke_run[0])
-    proc = _cli(*TINY, f"total_frames={3 * FRAMES_PER_ITER}", f"resume={run_dir}",
-                f"run_dir={tmp_path / 'not_this_one'}", timeout=120)
+    proc = _cli(
+        *TINY,
+        f"total_frames={3 * FRAMES_PER_ITER}",
+        f"resume={run_dir}",
+        f"run_dir={tmp_path / 'not_this_one'}",
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     _, rows = read_log(run_dir)
     assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
@@ -193,8 +225,13 @@ def test_cli_trains_with_no_gl_backend_and_no_display_warning(tmp_path):
     no GLFW warning about a missing display reaches the user's log."""
     from _train_util import TINY
 
-    proc = _cli(*TINY, "total_frames=16", f"run_dir={tmp_path / 'run'}", timeout=120,
-                without=("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM"))
+    proc = _cli(
+        *TINY,
+        "total_frames=16",
+        f"run_dir={tmp_path / 'run'}",
+        timeout=120,
+        without=("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM"),
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "GLFW" not in proc.stderr and "DISPLAY" not in proc.stderr, proc.stderr[-2000:]
     assert (tmp_path / "run" / "checkpoints" / "last.pt").is_file()
@@ -202,9 +239,19 @@ def test_cli_trains_with_no_gl_backend_and_no_display_warning(tmp_path):
 
 def test_cli_multirun_runs_one_job_per_seed(tmp_path):
     sweep = tmp_path / "sweep"
-    proc = _cli("-m", "seed=0,1", "env.num_envs=2", "algo.rollout_steps=4", "algo.minibatches=1",
-                "collector.workers=1", "total_frames=8", "progress=false", "env.episode_length_s=0.05",
-                f"hydra.sweep.dir={sweep}", timeout=240)
+    proc = _cli(
+        "-m",
+        "seed=0,1",
+        "env.num_envs=2",
+        "algo.rollout_steps=4",
+        "algo.minibatches=1",
+        "collector.workers=1",
+        "total_frames=8",
+        "progress=false",
+        "env.episode_length_s=0.05",
+        f"hydra.sweep.dir={sweep}",
+        timeout=240,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     for job, seed in ((0, 0), (1, 1)):
         job_dir = sweep / str(job)

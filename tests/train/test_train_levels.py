@@ -27,7 +27,7 @@ def test_a_resumed_run_starts_from_the_levels_saved_in_last_pt(tmp_path, capture
     assert torch.equal(torch.tensor(saved["levels"]), last_batch["next", "task", "levels"][:, -1])
     assert all(0 <= v <= 9 for row in saved["levels"] for v in np.array(row)[OBSTACLES])
     train(tiny_cfg(*first, f"total_frames={3 * FRAMES_PER_ITER}", f"resume={run_dir}"), run_dir)
-    resumed = capture_updates[len(records):]
+    resumed = capture_updates[len(records) :]
     # robot i starts the resumed run at robot i's saved levels
     assert torch.equal(resumed[0]["batch"]["task", "levels"][:, 0], torch.tensor(saved["levels"]))
     header, rows = read_log(run_dir)

@@ -23,10 +23,18 @@ def _batch(terrain: list[int], terminated: list[bool], *, done=None, success=Non
     height = torch.full((n, 1), math.nan) if height is None else torch.tensor(height).reshape(n, 1)
     reward_terms = TensorDict({k: z.clone() for k in REWARD_TERM_NAMES}, [n])
     kind = torch.tensor(terrain).reshape(n, 1)
-    nxt = TensorDict({"done": done, "terminated": term, "success": success,
-                      "episode_return": z.clone(), "step_count": torch.ones(n, 1, dtype=torch.int64),
-                      "reward_terms": reward_terms,
-                      "task": TensorDict({"terrain": kind, "obstacle_height": height}, [n])}, [n])
+    nxt = TensorDict(
+        {
+            "done": done,
+            "terminated": term,
+            "success": success,
+            "episode_return": z.clone(),
+            "step_count": torch.ones(n, 1, dtype=torch.int64),
+            "reward_terms": reward_terms,
+            "task": TensorDict({"terrain": kind, "obstacle_height": height}, [n]),
+        },
+        [n],
+    )
     task = TensorDict({"terrain": kind.clone(), "level": torch.full((n, 1), -1, dtype=torch.int64)}, [n])
     return TensorDict({"task": task, "next": nxt}, [n])
 
@@ -59,10 +67,13 @@ def test_the_log_reports_success_of_ended_episodes_per_obstacle_and_height_band(
     # stairs: two episodes end in 2-5 cm (one success), one in 17-20 cm (the band's top
     # edge, a failure); a stairs step that did not end counts for nothing; one step episode
     # ends in 11-14 cm with success; a flat episode has no height.
-    batch = _batch([stairs] * 5 + [step, flat], [False] * 7,
-                   done=[True, True, False, True, True, True, True],
-                   success=[True, False, True, False, False, True, True],
-                   height=[0.03, 0.049, 0.03, 0.20, 0.12, 0.12, math.nan])
+    batch = _batch(
+        [stairs] * 5 + [step, flat],
+        [False] * 7,
+        done=[True, True, False, True, True, True, True],
+        success=[True, False, True, False, False, True, True],
+        height=[0.03, 0.049, 0.03, 0.20, 0.12, 0.12, math.nan],
+    )
     stats = batch_statistics(batch, control_dt=0.01)
     assert stats["success_rate_stairs_2_5cm"] == 0.5
     assert stats["success_rate_stairs_17_20cm"] == 0.0

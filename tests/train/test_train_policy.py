@@ -11,8 +11,7 @@ import torch
 from torch import nn
 
 from _train_util import env_for, load_ckpt, tiny_cfg
-from sparsevis.policy import (RunningObsNorm, action_std_parameter, build_actor_critic, load_policy,
-                              policy_noise)
+from sparsevis.policy import RunningObsNorm, action_std_parameter, build_actor_critic, load_policy, policy_noise
 
 DIMS = {"proprio": 37, "rays": 11}
 
@@ -32,8 +31,9 @@ def test_running_norm_matches_numpy_over_all_batches():
     norm = RunningObsNorm(5)
     chunks = []
     for n in (7, 1, 64, 3, 250):
-        x = torch.randn(n, 5, generator=gen, dtype=torch.float64) * torch.tensor([1, 2, 0.1, 5, 1e-3]) \
-            + torch.tensor([0, -3, 10, 1, 2])
+        x = torch.randn(n, 5, generator=gen, dtype=torch.float64) * torch.tensor([1, 2, 0.1, 5, 1e-3]) + torch.tensor(
+            [0, -3, 10, 1, 2]
+        )
         norm.update(x)
         chunks.append(x.numpy())
     data = np.concatenate(chunks)
@@ -89,7 +89,12 @@ def test_networks_follow_table2_and_share_one_normaliser():
     actor, critic, norm = build_actor_critic(_policy_cfg("perceptual"), DIMS, 12)
     for net, out in ((actor, 12), (critic, 1)):
         lin = _linears(net)
-        assert [(layer.in_features, layer.out_features) for layer in lin] == [(48, 128), (128, 256), (256, 128), (128, out)]
+        assert [(layer.in_features, layer.out_features) for layer in lin] == [
+            (48, 128),
+            (128, 256),
+            (256, 128),
+            (128, out),
+        ]
         assert sum(isinstance(m, nn.LeakyReLU) for m in net.modules()) == 3
         assert [m for m in net.modules() if isinstance(m, RunningObsNorm)] == [norm]
     td = _obs_td(2)
@@ -142,8 +147,9 @@ def _obs_td(n: int):
     from tensordict import TensorDict
 
     gen = torch.Generator().manual_seed(n)
-    return TensorDict({"proprio": torch.randn(n, 37, generator=gen),
-                       "rays": torch.rand(n, 11, generator=gen) * 8}, batch_size=[n])
+    return TensorDict(
+        {"proprio": torch.randn(n, 37, generator=gen), "rays": torch.rand(n, 11, generator=gen) * 8}, batch_size=[n]
+    )
 
 
 # --------------------------------------------------------------------------- blind, trained

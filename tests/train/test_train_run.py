@@ -13,8 +13,18 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from _train_util import (EPISODE_STEPS, FRAMES_PER_ITER, STAGE_SWITCH, env_for, finite, load_ckpt,
-                         log_lines, read_log, state_equal, tiny_cfg)
+from _train_util import (
+    EPISODE_STEPS,
+    FRAMES_PER_ITER,
+    STAGE_SWITCH,
+    env_for,
+    finite,
+    load_ckpt,
+    log_lines,
+    read_log,
+    state_equal,
+    tiny_cfg,
+)
 from sparsevis.policy import POLICY_FORMAT, action_std_parameter, load_policy, policy_noise
 from sparsevis.training.checks import usable_cores
 from sparsevis.training.factories import make_learner
@@ -36,8 +46,16 @@ def test_smoke_log_has_the_columns_and_finite_losses(smoke_run):
     assert counters["iteration"] == 2 and counters["frames"] == 2 * FRAMES_PER_ITER
     for r in rows:
         assert r["stage"] == "warmup"
-        for key in ("policy_loss", "value_loss", "entropy_loss", "policy_noise", "episode_return",
-                    "falls_per_1k_steps", *TIMING, *(c for c in LOG_COLUMNS if c.startswith("reward_"))):
+        for key in (
+            "policy_loss",
+            "value_loss",
+            "entropy_loss",
+            "policy_noise",
+            "episode_return",
+            "falls_per_1k_steps",
+            *TIMING,
+            *(c for c in LOG_COLUMNS if c.startswith("reward_")),
+        ):
             assert finite(r[key]), (key, r[key])
         assert float(r["value_loss"]) >= 0
         assert 0.2 <= float(r["policy_noise"]) < 1.1  # starts at init_std = 1
@@ -118,8 +136,10 @@ def test_a_run_is_reproducible_from_its_seed(tmp_path, smoke_run):
     keep = [c for c in LOG_COLUMNS if c not in TIMING]
     rows_a, rows_b = read_log(ref_dir)[1], read_log(tmp_path / "again")[1]
     assert [[r[c] for c in keep] for r in rows_a] == [[r[c] for c in keep] for r in rows_b]
-    assert state_equal(load_ckpt(ref_dir / "checkpoints" / "last.pt")["policy"]["actor"],
-                       load_ckpt(tmp_path / "again" / "checkpoints" / "last.pt")["policy"]["actor"])
+    assert state_equal(
+        load_ckpt(ref_dir / "checkpoints" / "last.pt")["policy"]["actor"],
+        load_ckpt(tmp_path / "again" / "checkpoints" / "last.pt")["policy"]["actor"],
+    )
 
 
 def test_logged_episode_statistics_are_the_batchs(smoke_run):
@@ -144,7 +164,7 @@ def test_logged_episode_statistics_are_the_batchs(smoke_run):
         ends = first_batch["next", "done"].squeeze(-1)[env_idx].nonzero().flatten().tolist()
         starts = [0] + [e + 1 for e in ends[:-1]]
         for s, e in zip(starts, ends):
-            torch.testing.assert_close(ret[env_idx, e], reward[env_idx, s:e + 1].sum(), rtol=1e-5, atol=1e-5)
+            torch.testing.assert_close(ret[env_idx, e], reward[env_idx, s : e + 1].sum(), rtol=1e-5, atol=1e-5)
             assert e - s + 1 == EPISODE_STEPS
 
 
@@ -181,7 +201,7 @@ def test_refuses_a_directory_holding_only_a_log(tmp_path, no_env):
 def test_resume_continues_counters_and_log(resumed_run):
     run_dir, saved, lines_before, counters, records = resumed_run
     lines = log_lines(run_dir)
-    assert lines[:len(lines_before)] == lines_before  # appended, not rewritten
+    assert lines[: len(lines_before)] == lines_before  # appended, not rewritten
     assert sum(line.startswith("iteration,") for line in lines) == 1  # one header
     header, rows = read_log(run_dir)
     assert header == list(LOG_COLUMNS)
@@ -326,8 +346,15 @@ def test_stage_override_from_the_command_line_composes():
 def test_curriculum_start_and_stop_after_train_one_stage(stage_run, tmp_path):
     init = stage_run[0] / "checkpoints" / "stage_warmup.pt"
     run_dir = tmp_path / "run"
-    train(tiny_cfg("curriculum.min_policy_noise=1.5", "curriculum.start=alpha",
-                   "curriculum.stop_after=alpha", f"init_from={init}"), run_dir)
+    train(
+        tiny_cfg(
+            "curriculum.min_policy_noise=1.5",
+            "curriculum.start=alpha",
+            "curriculum.stop_after=alpha",
+            f"init_from={init}",
+        ),
+        run_dir,
+    )
     assert [r["stage"] for r in read_log(run_dir)[1]] == ["alpha"]
 
 
@@ -340,7 +367,10 @@ def test_init_from_a_shipped_policy_by_name(tmp_path, capture_updates):
 
 
 def test_an_unknown_init_from_names_the_shipped_policies(tmp_path, no_env):
-    with pytest.raises(FileNotFoundError, match=r"init_from='anymal_x': checkpoint 'anymal_x' does not exist; shipped policies: .*anymal_b_warmup"):
+    with pytest.raises(
+        FileNotFoundError,
+        match=r"init_from='anymal_x': checkpoint 'anymal_x' does not exist; shipped policies: .*anymal_b_warmup",
+    ):
         train(tiny_cfg("init_from=anymal_x"), tmp_path / "run")
     assert not (tmp_path / "run").exists()
 
@@ -354,13 +384,22 @@ def test_init_from_a_policy_reading_other_observations_is_refused(tmp_path, blin
 def test_std_floor_holds_after_every_update(tmp_path, capture_updates):
     """A large lr pushes the log-std around; it never drops below log(min_std)."""
     run_dir = tmp_path / "run"
-    train(tiny_cfg("policy.init_std=0.25", "policy.min_std=0.2", "algo.lr=0.05",
-                   "algo.entropy_coeff=0", f"total_frames={3 * FRAMES_PER_ITER}"), run_dir)
+    train(
+        tiny_cfg(
+            "policy.init_std=0.25",
+            "policy.min_std=0.2",
+            "algo.lr=0.05",
+            "algo.entropy_coeff=0",
+            f"total_frames={3 * FRAMES_PER_ITER}",
+        ),
+        run_dir,
+    )
     floor = math.log(0.2)
     log_stds = torch.stack([rec["log_std_after"] for rec in capture_updates])
     assert (log_stds >= floor - 1e-6).all()
-    assert torch.isclose(log_stds, torch.full_like(log_stds, floor), atol=1e-6).any(), \
+    assert torch.isclose(log_stds, torch.full_like(log_stds, floor), atol=1e-6).any(), (
         "the lr pushed no action dimension to the floor: the test checks nothing"
+    )
     policy = load_policy(run_dir / "checkpoints" / "last.pt")
     assert (action_std_parameter(policy.actor).detach() >= floor - 1e-6).all()
     assert policy_noise(policy.actor, 0.2) >= 0.2
@@ -477,8 +516,10 @@ def test_resume_continues_with_the_runs_own_config(tmp_path):
     that changes anything else is refused, naming each key (tests/train/test_faults.py)."""
     run_dir = tmp_path / "run"
     train(tiny_cfg("total_frames=16", "algo.lr=3e-4", "env.reward.fall_penalty=-7"), run_dir)
-    counters = train(tiny_cfg(f"resume={run_dir}", "total_frames=32", "algo.lr=3e-4",
-                              "env.reward.fall_penalty=-7"), tmp_path / "elsewhere")
+    counters = train(
+        tiny_cfg(f"resume={run_dir}", "total_frames=32", "algo.lr=3e-4", "env.reward.fall_penalty=-7"),
+        tmp_path / "elsewhere",
+    )
     assert counters["frames"] == 32
     resumed = sorted(run_dir.glob("config.resume-*.yaml"))
     assert len(resumed) == 1

@@ -47,9 +47,7 @@ class TestRayAblation:
         assert (r["rays"][..., 1:7] > 0.1).all()
 
     def test_serial_trans_env_check(self, seeded):
-        env = SerialEnv(
-            2, lambda: TransformedEnv(RayMockEnv(), Compose(RayClip(), RayAblation([3], p=0.5)))
-        )
+        env = SerialEnv(2, lambda: TransformedEnv(RayMockEnv(), Compose(RayClip(), RayAblation([3], p=0.5))))
         check_env_specs(env)
         r = env.rollout(4)
         mask = ablated(r["rays"])
@@ -115,9 +113,9 @@ class TestRayAblation:
         assert spec.space.low.min().item() == 0.0 and spec.space.high.max().item() == pytest.approx(8.0)
         assert spec.is_in(out[0])
         # default fill = the clip minimum: the RayClip spec is kept as is
-        spec = Compose(RayClip(), RayAblation([1])).transform_observation_spec(
-            Composite(rays=Unbounded((NUM_RAYS,)))
-        )["rays"]
+        spec = Compose(RayClip(), RayAblation([1])).transform_observation_spec(Composite(rays=Unbounded((NUM_RAYS,))))[
+            "rays"
+        ]
         assert spec.space.low.min().item() == pytest.approx(0.1)
         # an unbounded input stays unbounded
         spec = RayAblation([1]).transform_observation_spec(Composite(rays=Unbounded((NUM_RAYS,))))["rays"]

@@ -108,7 +108,10 @@ def test_custom_and_nested_ray_key():
     "cfg, match",
     [
         ({"nosie": {"std": 0.1}}, r"transforms\.nosie=\{'std': 0\.1\}: Key 'nosie' not in .*did you mean 'noise'"),
-        ({"noise": {"sigma": 0.1}}, r"transforms\.noise\.sigma=0\.1: Key 'sigma' not in .*allowed: enabled, reclip, std"),
+        (
+            {"noise": {"sigma": 0.1}},
+            r"transforms\.noise\.sigma=0\.1: Key 'sigma' not in .*allowed: enabled, reclip, std",
+        ),
         ({"clip": {"low": 0.1, "max": 8.0}}, r"transforms\.clip\.max=8\.0: Key 'max' not in"),
         ({"ablation": {"ray": [8]}}, r"transforms\.ablation\.ray=\[8\]: Key 'ray' not in"),
     ],
@@ -135,7 +138,11 @@ def test_unknown_kwarg():
         ({"ablation": {"rays": [8], "mask": [True] * 11}}, ValueError, r"not both"),
         ({"ablation": {"resample": "never"}}, ValueError, r"resample='never'"),
         # the schema's (sparsevis/schema/transforms.py) type errors; OmegaConf reads 'yes' as true
-        ({"noise": {"std": 0.1, "reclip": "maybe"}}, ValueError, r"transforms\.noise\.reclip='maybe': .*not a valid bool"),
+        (
+            {"noise": {"std": 0.1, "reclip": "maybe"}},
+            ValueError,
+            r"transforms\.noise\.reclip='maybe': .*not a valid bool",
+        ),
         ({"noise": 0.1}, ValueError, r"float is not a subclass of NoiseConfig\. value: 0\.1"),
     ],
 )

@@ -27,8 +27,13 @@ walk off the side.
 """
 
 from .arena import TerrainArena, _quat_to_mat, _refit_body_bvh  # noqa: F401 - the two private ones for tests
-from .generators import (GROUND_CLEARANCE, generate_terrain, generate_terrain_from_config,
-                         max_boxes_needed, validate_terrain_config)
+from .generators import (
+    GROUND_CLEARANCE,
+    generate_terrain,
+    generate_terrain_from_config,
+    max_boxes_needed,
+    validate_terrain_config,
+)
 from .schema import DEFAULT_CONFIG
 from .spec import MAX_HEIGHT, TERRAIN_KINDS, TRAINING_TERRAINS, UNSEEN_TERRAINS, Box, TerrainSpec
 

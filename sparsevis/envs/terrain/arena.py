@@ -133,12 +133,26 @@ class TerrainArena(composer.Arena):
         root = self._mjcf_root
         root.visual.headlight.set_attributes(ambient=[0.4] * 3, diffuse=[0.6] * 3, specular=[0.1] * 3)
         root.asset.add(
-            "texture", name="skybox", type="skybox", builtin="gradient",
-            rgb1=[0.4, 0.6, 0.8], rgb2=[0.0, 0.0, 0.0], width=128, height=128,
+            "texture",
+            name="skybox",
+            type="skybox",
+            builtin="gradient",
+            rgb1=[0.4, 0.6, 0.8],
+            rgb2=[0.0, 0.0, 0.0],
+            width=128,
+            height=128,
         )
         grid = root.asset.add(
-            "texture", name="grid", type="2d", builtin="checker", width=128, height=128,
-            rgb1=[0.2, 0.3, 0.4], rgb2=[0.1, 0.2, 0.3], mark="edge", markrgb=[0.8, 0.8, 0.8],
+            "texture",
+            name="grid",
+            type="2d",
+            builtin="checker",
+            width=128,
+            height=128,
+            rgb1=[0.2, 0.3, 0.4],
+            rgb2=[0.1, 0.2, 0.3],
+            mark="edge",
+            markrgb=[0.8, 0.8, 0.8],
         )
         ground_material = root.asset.add(
             "material", name="grid", texture=grid, texrepeat=[2, 2], texuniform=True, reflectance=0.2
@@ -149,17 +163,33 @@ class TerrainArena(composer.Arena):
             root.asset.add("material", name=f"terrain_box_{i}", rgba=rgba) for i, rgba in enumerate(shades)
         ]
         root.worldbody.add(
-            "light", name="sun", directional=True, pos=[0, 0, 10], dir=[0.3, 0.2, -1.0],
-            diffuse=[0.6] * 3, specular=[0.1] * 3, castshadow=True,
+            "light",
+            name="sun",
+            directional=True,
+            pos=[0, 0, 10],
+            dir=[0.3, 0.2, -1.0],
+            diffuse=[0.6] * 3,
+            specular=[0.1] * 3,
+            castshadow=True,
         )
         self._ground = root.worldbody.add(
-            "geom", name="ground", type="plane", size=[*map(float, ground_size), 0.25],
-            material=ground_material, friction=friction,
+            "geom",
+            name="ground",
+            type="plane",
+            size=[*map(float, ground_size), 0.25],
+            material=ground_material,
+            friction=friction,
         )
         self._boxes = tuple(
             root.worldbody.add(
-                "geom", name=f"terrain_box_{k}", type="box", pos=_PARK_POS, size=[_PARK_HALF] * 3,
-                material=box_materials[k % 2], rgba=shades[k % 2], friction=friction,
+                "geom",
+                name=f"terrain_box_{k}",
+                type="box",
+                pos=_PARK_POS,
+                size=[_PARK_HALF] * 3,
+                material=box_materials[k % 2],
+                rgba=shades[k % 2],
+                friction=friction,
             )
             for k in range(self._max_boxes)
         )
@@ -169,8 +199,7 @@ class TerrainArena(composer.Arena):
     def from_config(cls, cfg: Mapping) -> "TerrainArena":
         """An arena sized by a terrain config (validated first)."""
         resolved = validate_terrain_config(cfg)
-        return cls(max_boxes=resolved["max_boxes"], ground_size=resolved["ground_size"],
-                   friction=resolved["friction"])
+        return cls(max_boxes=resolved["max_boxes"], ground_size=resolved["ground_size"], friction=resolved["friction"])
 
     @property
     def max_boxes(self) -> int:
@@ -209,8 +238,7 @@ class TerrainArena(composer.Arena):
         n_used = len(spec.boxes)
         if n_used > self._max_boxes:
             raise ValueError(
-                f"terrain {spec.kind!r} has {n_used} boxes but the arena's pool holds "
-                f"max_boxes = {self._max_boxes}"
+                f"terrain {spec.kind!r} has {n_used} boxes but the arena's pool holds max_boxes = {self._max_boxes}"
             )
         model, data = physics.model.ptr, physics.data.ptr
         ids = np.asarray(physics.bind(self._boxes).element_id)

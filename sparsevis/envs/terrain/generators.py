@@ -14,8 +14,15 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from .schema import (_SETTING_RULES, _SETTINGS, DEFAULT_CONFIG, _check_kind, _resolve_params,
-                     _resolve_settings, _unknown_key)
+from .schema import (
+    _SETTING_RULES,
+    _SETTINGS,
+    DEFAULT_CONFIG,
+    _check_kind,
+    _resolve_params,
+    _resolve_settings,
+    _unknown_key,
+)
 from .spec import TERRAIN_KINDS, Box, TerrainSpec
 
 GROUND_CLEARANCE = 3.0

@@ -19,8 +19,9 @@ def import_warp():
         import mujoco_warp as mjw
         import warp as wp
     except ImportError as err:  # pragma: no cover - optional dependency
-        raise ImportError("the Warp backend needs the optional extra: pip install -e '.[warp]' "
-                          "(mujoco-warp 4.0.x and warp-lang)") from err
+        raise ImportError(
+            "the Warp backend needs the optional extra: pip install -e '.[warp]' (mujoco-warp 4.0.x and warp-lang)"
+        ) from err
     return wp, mjw
 
 
@@ -31,8 +32,18 @@ class DeviceWorlds:
     (the terrain's); ``nconmax``/``njmax`` MJWarp's contact and constraint capacity per world;
     ``cuda_graph``: capture the sub-steps once and replay them (CUDA only)."""
 
-    def __init__(self, mj_model, n: int, device: torch.device, n_rays: int, geomgroup, n_sub: int,
-                 nconmax: int, njmax: int, cuda_graph: bool):
+    def __init__(
+        self,
+        mj_model,
+        n: int,
+        device: torch.device,
+        n_rays: int,
+        geomgroup,
+        n_sub: int,
+        nconmax: int,
+        njmax: int,
+        cuda_graph: bool,
+    ):
         wp, mjw = import_warp()
         self.wp, self.mjw = wp, mjw
         self.device, self.n_sub, self.n_rays = device, n_sub, n_rays
@@ -52,12 +63,23 @@ class DeviceWorlds:
         m, d = self.model, self.data
         #: torch views of MJWarp's arrays (writes go to the device arrays themselves)
         self.views = {
-            "qpos": t(d.qpos), "qvel": t(d.qvel), "ctrl": t(d.ctrl), "xpos": t(d.xpos), "xmat": t(d.xmat),
-            "site_xpos": t(d.site_xpos), "actuator_force": t(d.actuator_force),
-            "geom_xpos": t(d.geom_xpos), "geom_xmat": t(d.geom_xmat),
-            "con_geom": t(d.contact.geom), "con_worldid": t(d.contact.worldid), "con_type": t(d.contact.type),
-            "nacon": t(d.nacon), "reset_mask": t(self.reset_mask),
-            "ray_pnt": t(self.ray_pnt), "ray_vec": t(self.ray_vec), "ray_dist": t(self.ray_dist),
+            "qpos": t(d.qpos),
+            "qvel": t(d.qvel),
+            "ctrl": t(d.ctrl),
+            "xpos": t(d.xpos),
+            "xmat": t(d.xmat),
+            "site_xpos": t(d.site_xpos),
+            "actuator_force": t(d.actuator_force),
+            "geom_xpos": t(d.geom_xpos),
+            "geom_xmat": t(d.geom_xmat),
+            "con_geom": t(d.contact.geom),
+            "con_worldid": t(d.contact.worldid),
+            "con_type": t(d.contact.type),
+            "nacon": t(d.nacon),
+            "reset_mask": t(self.reset_mask),
+            "ray_pnt": t(self.ray_pnt),
+            "ray_vec": t(self.ray_vec),
+            "ray_dist": t(self.ray_dist),
             "ray_geomid": t(self.ray_geomid),
             **{k: t(getattr(m, k)) for k in BATCHED_GEOM_FIELDS},
         }
@@ -123,7 +145,8 @@ class DeviceWorlds:
             v["qvel"].copy_(torch.as_tensor(np.asarray(qvel), dtype=torch.float32, device=dev))
             if qacc_warmstart is not None:
                 self.wp.to_torch(self.data.qacc_warmstart).copy_(
-                    torch.as_tensor(np.asarray(qacc_warmstart), dtype=torch.float32, device=dev))
+                    torch.as_tensor(np.asarray(qacc_warmstart), dtype=torch.float32, device=dev)
+                )
             self.step1()
 
     def cast_rays(self, pos_site: torch.Tensor, directions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -133,6 +156,16 @@ class DeviceWorlds:
         v["ray_pnt"].copy_(pos_site[:, None, :].expand(-1, self.n_rays, -1))
         v["ray_vec"].copy_(directions)
         with self.wp.ScopedDevice(self.wdev):
-            self.mjw.rays(self.model, self.data, self.ray_pnt, self.ray_vec, self.geomgroup, True,
-                          self.ray_exclude, self.ray_dist, self.ray_geomid, self.ray_normal)
+            self.mjw.rays(
+                self.model,
+                self.data,
+                self.ray_pnt,
+                self.ray_vec,
+                self.geomgroup,
+                True,
+                self.ray_exclude,
+                self.ray_dist,
+                self.ray_geomid,
+                self.ray_normal,
+            )
         return v["ray_dist"], v["ray_geomid"]

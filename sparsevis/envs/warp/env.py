@@ -60,9 +60,18 @@ class WarpLocomotionEnv(EnvBase):
         cuda_graph: capture the physics sub-steps in a CUDA graph (CUDA only; default on).
     """
 
-    def __init__(self, env_cfg: Mapping, num_envs: int | None = None, seed: int = 0, device="cpu",
-                 task_sampler=None, initial_levels=None, nconmax: int = 48, njmax: int = 128,
-                 cuda_graph: bool = True):
+    def __init__(
+        self,
+        env_cfg: Mapping,
+        num_envs: int | None = None,
+        seed: int = 0,
+        device="cpu",
+        task_sampler=None,
+        initial_levels=None,
+        nconmax: int = 48,
+        njmax: int = 128,
+        cuda_graph: bool = True,
+    ):
         from sparsevis.envs.batched import LocomotionEnv, build_composer_env
         from sparsevis.envs.factory import sampler_from_config, upgrade_env_config, validate_env_config
 
@@ -77,8 +86,10 @@ class WarpLocomotionEnv(EnvBase):
         self._cfg = cfg
         sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
         if initial_levels is not None and np.shape(initial_levels) != (n, len(TERRAIN_KINDS)):
-            raise ValueError(f"initial_levels of shape {list(np.shape(initial_levels))} must be "
-                             f"[num_envs={n}, {len(TERRAIN_KINDS)} terrain kinds]")
+            raise ValueError(
+                f"initial_levels of shape {list(np.shape(initial_levels))} must be "
+                f"[num_envs={n}, {len(TERRAIN_KINDS)} terrain kinds]"
+            )
         # The task's definition: one composer env (its model, its Task's layout and settings).
         self._composer = build_composer_env(cfg, sampler, seed)
         task = self._composer.task
@@ -86,8 +97,12 @@ class WarpLocomotionEnv(EnvBase):
         self.mj_model = physics.model.ptr
         self._task = task
         robot = task.robot
-        self._worlds = [WorldEpisodes(cfg, sampler, seed + i, robot.nominal_pose,
-                                      None if initial_levels is None else initial_levels[i]) for i in range(n)]
+        self._worlds = [
+            WorldEpisodes(
+                cfg, sampler, seed + i, robot.nominal_pose, None if initial_levels is None else initial_levels[i]
+            )
+            for i in range(n)
+        ]
         self._n_sub = int(round(cfg["control_dt"] / cfg["physics_dt"]))
         self._max_steps = int(round(cfg["episode_length_s"] / cfg["control_dt"]))
         self.n_rays = int(cfg["sensor"]["n_rays"])
@@ -95,8 +110,9 @@ class WarpLocomotionEnv(EnvBase):
         self._max_boxes = len(self._pool_ids)
 
         # -- the model on the device (device.py) ----------------------------------------------
-        self._dev = DeviceWorlds(self.mj_model, n, device, self.n_rays, task._fan._geomgroup, self._n_sub,
-                                 nconmax, njmax, cuda_graph)
+        self._dev = DeviceWorlds(
+            self.mj_model, n, device, self.n_rays, task._fan._geomgroup, self._n_sub, nconmax, njmax, cuda_graph
+        )
         self.wp_model, self.wp_data, self._v = self._dev.model, self._dev.data, self._dev.views
         self._con_index = torch.arange(self._v["con_geom"].shape[0], device=device)
 
@@ -132,15 +148,21 @@ class WarpLocomotionEnv(EnvBase):
         self._action_scale, self._action_clip = robot._action_scale, robot._action_clip
         self._spawn_height = float(cfg["spawn_height"])
         from sparsevis.envs.runaway import runaway_limits
+
         self._runaway = runaway_limits(cfg)
 
         # -- per-world episode state ---------------------------------------------------------
         f32 = dict(dtype=torch.float32, device=dev)
         B = self._max_boxes
         self._st = {
-            "v_ref": torch.zeros(n, 2, **f32), "yaw_ref": torch.zeros(n, **f32), "yaw_lead": torch.zeros(n, **f32),
-            "goal_x": torch.zeros(n, **f32), "max_top": torch.zeros(n, **f32),
-            "corners": torch.zeros(n, B, 4, 2, **f32), "yc": torch.zeros(n, B, **f32), "hy": torch.zeros(n, B, **f32),
+            "v_ref": torch.zeros(n, 2, **f32),
+            "yaw_ref": torch.zeros(n, **f32),
+            "yaw_lead": torch.zeros(n, **f32),
+            "goal_x": torch.zeros(n, **f32),
+            "max_top": torch.zeros(n, **f32),
+            "corners": torch.zeros(n, B, 4, 2, **f32),
+            "yc": torch.zeros(n, B, **f32),
+            "hy": torch.zeros(n, B, **f32),
             "valid": torch.zeros(n, B, dtype=torch.bool, device=dev),
             "air_time": torch.zeros(n, self._n_feet, **f32),
             "last_foot_contact": torch.zeros(n, self._n_feet, dtype=torch.bool, device=dev),
@@ -149,9 +171,12 @@ class WarpLocomotionEnv(EnvBase):
             "steps": torch.zeros(n, dtype=torch.long, device=dev),
         }
         self._out = {
-            "proprio": torch.zeros(n, len_proprio(), **f32), "rays": torch.zeros(n, self.n_rays, **f32),
-            "base_pos": torch.zeros(n, 3, **f32), "terrain": torch.zeros(n, 1, dtype=torch.long, device=dev),
-            "command": torch.zeros(n, 3, **f32), "goal_x": torch.zeros(n, 1, **f32),
+            "proprio": torch.zeros(n, len_proprio(), **f32),
+            "rays": torch.zeros(n, self.n_rays, **f32),
+            "base_pos": torch.zeros(n, 3, **f32),
+            "terrain": torch.zeros(n, 1, dtype=torch.long, device=dev),
+            "command": torch.zeros(n, 3, **f32),
+            "goal_x": torch.zeros(n, 1, **f32),
             "level": torch.full((n, 1), -1, dtype=torch.long, device=dev),
             "levels": torch.full((n, len(TERRAIN_KINDS)), -1, dtype=torch.long, device=dev),
             "obstacle_height": torch.full((n, 1), math.nan, **f32),
@@ -160,8 +185,9 @@ class WarpLocomotionEnv(EnvBase):
             "terms": torch.zeros(n, len(self.reward_term_names), **f32),
         }
         if cfg.get("privileged_obs"):
-            raise NotImplementedError("env.privileged_obs (the asymmetric critic's observation) is not "
-                                      "implemented on the Warp backend yet")
+            raise NotImplementedError(
+                "env.privileged_obs (the asymmetric critic's observation) is not implemented on the Warp backend yet"
+            )
         self.privileged = False  # what LocomotionEnv._make_specs reads of it
         # The specs are LocomotionEnv's, built by its own code.
         LocomotionEnv._make_specs(self, n)
@@ -213,27 +239,36 @@ class WarpLocomotionEnv(EnvBase):
         active = (self._con_index < nacon) & ((v["con_type"] & 1) != 0)
         geom, wid = v["con_geom"], v["con_worldid"]
         s = {
-            "pos": qpos[:, q0:q0 + 3], "rot": v["xmat"][:, self._base_id],
-            "v_world": qvel[:, v0:v0 + 3], "w_body": qvel[:, v0 + 3:v0 + 6],
-            "q": qpos[:, self._joint_qpos], "qvel": qvel[:, self._joint_qvel],
+            "pos": qpos[:, q0 : q0 + 3],
+            "rot": v["xmat"][:, self._base_id],
+            "v_world": qvel[:, v0 : v0 + 3],
+            "w_body": qvel[:, v0 + 3 : v0 + 6],
+            "q": qpos[:, self._joint_qpos],
+            "qvel": qvel[:, self._joint_qvel],
             "torque": v["actuator_force"][:, self._act_ids],
-            "v_ref": st["v_ref"], "yaw_ref": st["yaw_ref"], "yaw_lead": st["yaw_lead"],
-            "air_time": st["air_time"], "last_foot_contact": st["last_foot_contact"],
+            "v_ref": st["v_ref"],
+            "yaw_ref": st["yaw_ref"],
+            "yaw_lead": st["yaw_lead"],
+            "air_time": st["air_time"],
+            "last_foot_contact": st["last_foot_contact"],
         }
         if self._any_penalised:
-            s["collision_count"] = M.contact_counts(geom, wid, active, self._body_slot, self._is_terrain, n,
-                                                    self._n_bodies).sum(dim=1).to(torch.float32)
+            s["collision_count"] = (
+                M.contact_counts(geom, wid, active, self._body_slot, self._is_terrain, n, self._n_bodies)
+                .sum(dim=1)
+                .to(torch.float32)
+            )
         else:
             s["collision_count"] = torch.zeros(n, dtype=torch.float32, device=self.device)
         if self._track_feet:
-            s["foot_contact"] = M.contact_counts(geom, wid, active, self._foot_slot, self._is_terrain, n,
-                                                 self._n_feet)
+            s["foot_contact"] = M.contact_counts(geom, wid, active, self._foot_slot, self._is_terrain, n, self._n_feet)
         else:
             s["foot_contact"] = torch.zeros(n, self._n_feet, dtype=torch.bool, device=self.device)
         s["fatal"] = M.fatal_contacts(geom, wid, active, self._fatal_pair, n)
         xy = v["xpos"][:, self._height_bodies, :2]
-        s["surface_min"] = surface_height(xy[..., 0], xy[..., 1], st["corners"], st["yc"], st["hy"],
-                                          st["valid"]).amin(dim=1)
+        s["surface_min"] = surface_height(xy[..., 0], xy[..., 1], st["corners"], st["yc"], st["hy"], st["valid"]).amin(
+            dim=1
+        )
         return s
 
     def _cast_rays(self, pos_site: torch.Tensor, rot: torch.Tensor) -> torch.Tensor:
@@ -243,14 +278,24 @@ class WarpLocomotionEnv(EnvBase):
     # -- TorchRL API ----------------------------------------------------------------------------
     def _output(self) -> TensorDict:
         out, n = self._out, self.batch_size
-        return TensorDict({
-            "proprio": out["proprio"].clone(), "rays": out["rays"].clone(), "base_pos": out["base_pos"].clone(),
-            "success": out["success"].clone(), "diverged": out["diverged"].clone(),
-            "task": TensorDict({k: out[k].clone() for k in ("terrain", "command", "goal_x", "level", "levels",
-                                                            "obstacle_height")}, batch_size=n),
-            "reward_terms": TensorDict({k: out["terms"][:, j:j + 1].clone()
-                                        for j, k in enumerate(self.reward_term_names)}, batch_size=n),
-        }, batch_size=n, device=self.device)
+        return TensorDict(
+            {
+                "proprio": out["proprio"].clone(),
+                "rays": out["rays"].clone(),
+                "base_pos": out["base_pos"].clone(),
+                "success": out["success"].clone(),
+                "diverged": out["diverged"].clone(),
+                "task": TensorDict(
+                    {k: out[k].clone() for k in ("terrain", "command", "goal_x", "level", "levels", "obstacle_height")},
+                    batch_size=n,
+                ),
+                "reward_terms": TensorDict(
+                    {k: out["terms"][:, j : j + 1].clone() for j, k in enumerate(self.reward_term_names)}, batch_size=n
+                ),
+            },
+            batch_size=n,
+            device=self.device,
+        )
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         n = self.batch_size[0]
@@ -279,8 +324,9 @@ class WarpLocomotionEnv(EnvBase):
         """Measure every world; write the observation of worlds ``rows`` (bool mask)."""
         s = self._raw_state()
         batch = M.measure(s, self._coeffs, self._control_dt)
-        fallen = M.fall_test(s["pos"], s["rot"], s["fatal"], s["surface_min"], self._cos_max_tilt,
-                             self._min_base_height)
+        fallen = M.fall_test(
+            s["pos"], s["rot"], s["fatal"], s["surface_min"], self._cos_max_tilt, self._min_base_height
+        )
         rays = self._cast_rays(self._v["site_xpos"][:, self._site_id], s["rot"])
         out = self._out
         r = rows[:, None]
@@ -306,10 +352,15 @@ class WarpLocomotionEnv(EnvBase):
             t_physics = clock() - t_physics
             qpos, qvel = self._v["qpos"], self._v["qvel"]
             lim = self._runaway
-            pos, vel = qpos[:, self._q0:self._q0 + 3], qvel[:, self._v0:self._v0 + 3]
+            pos, vel = qpos[:, self._q0 : self._q0 + 3], qvel[:, self._v0 : self._v0 + 3]
             diverged = ~(torch.isfinite(qpos).all(1) & torch.isfinite(qvel).all(1))
-            diverged |= ((vel * vel).sum(1) > lim.max_speed ** 2) | (pos[:, 0].abs() > lim.half_x) \
-                | (pos[:, 1].abs() > lim.half_y) | (pos[:, 2] < lim.min_height) | (pos[:, 2] > lim.max_height)
+            diverged |= (
+                ((vel * vel).sum(1) > lim.max_speed**2)
+                | (pos[:, 0].abs() > lim.half_x)
+                | (pos[:, 1].abs() > lim.half_y)
+                | (pos[:, 2] < lim.min_height)
+                | (pos[:, 2] > lim.max_height)
+            )
             live = ~diverged
             s, batch, fallen = self._observe(live)
             fallen = fallen & live
@@ -354,18 +405,22 @@ class WarpLocomotionEnv(EnvBase):
 
 def len_proprio() -> int:
     from sparsevis.envs.task import PROPRIO_DIM
+
     return PROPRIO_DIM
 
 
 def _reward_term_names():
     from sparsevis.envs.task import REWARD_TERM_NAMES
+
     return REWARD_TERM_NAMES
 
 
-def make_warp_env(env_cfg: Mapping | None = None, *, num_envs: int | None = None, seed: int = 0,
-                  device="cpu", **kwargs) -> WarpLocomotionEnv:
+def make_warp_env(
+    env_cfg: Mapping | None = None, *, num_envs: int | None = None, seed: int = 0, device="cpu", **kwargs
+) -> WarpLocomotionEnv:
     """``WarpLocomotionEnv`` from an env config (the paper's defaults when omitted)."""
     from sparsevis.envs.factory import default_env_config
 
-    return WarpLocomotionEnv(default_env_config() if env_cfg is None else env_cfg, num_envs=num_envs,
-                             seed=seed, device=device, **kwargs)
+    return WarpLocomotionEnv(
+        default_env_config() if env_cfg is None else env_cfg, num_envs=num_envs, seed=seed, device=device, **kwargs
+    )

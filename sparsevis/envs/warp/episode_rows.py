@@ -26,16 +26,26 @@ def write_episodes(env, idx: np.ndarray) -> None:
     rbound, aabb, xmat = np.empty((k, B)), np.empty((k, B, 2, 3)), np.empty((k, B, 3, 3))
     corners, yc, hy, valid = np.empty((k, B, 4, 2)), np.empty((k, B)), np.empty((k, B)), np.empty((k, B), bool)
     qpos = np.empty((k, 7 + len(env._joint_qpos)))
-    v_ref, yaw_ref, yaw_lead, goal_x, top = (np.empty((k, 2)), np.empty(k), np.empty(k), np.empty(k),
-                                             np.empty(k))
-    terrain, level, levels, obstacle = (np.empty(k, np.int64), np.empty(k, np.int64),
-                                        np.empty((k, len(TERRAIN_KINDS)), np.int64), np.empty(k))
+    v_ref, yaw_ref, yaw_lead, goal_x, top = (np.empty((k, 2)), np.empty(k), np.empty(k), np.empty(k), np.empty(k))
+    terrain, level, levels, obstacle = (
+        np.empty(k, np.int64),
+        np.empty(k, np.int64),
+        np.empty((k, len(TERRAIN_KINDS)), np.int64),
+        np.empty(k),
+    )
     from sparsevis.envs.task import OBSTACLE_HEIGHT_PARAM
+
     for j, i in enumerate(idx):
         ep = env._worlds[i].new_episode()
         f = pool_fields(ep.terrain, B)
-        pos[j], quat[j], size[j], rbound[j], aabb[j], xmat[j] = (f["pos"], f["quat"], f["size"], f["rbound"],
-                                                                 f["aabb"], f["xmat"])
+        pos[j], quat[j], size[j], rbound[j], aabb[j], xmat[j] = (
+            f["pos"],
+            f["quat"],
+            f["size"],
+            f["rbound"],
+            f["aabb"],
+            f["xmat"],
+        )
         sec = surface_sections(ep.terrain, B)
         corners[j], yc[j], hy[j], valid[j] = sec["corners"], sec["yc"], sec["hy"], sec["valid"]
         yaw = ep.yaw
@@ -55,8 +65,13 @@ def write_episodes(env, idx: np.ndarray) -> None:
     f32 = lambda a: torch.as_tensor(a, dtype=torch.float32, device=dev)  # noqa: E731
     pool = env._pool_t
     # model rows (world, pool geom): MJWarp's batched geom fields
-    for name, value in (("geom_pos", pos), ("geom_quat", quat), ("geom_size", size),
-                        ("geom_rbound", rbound), ("geom_aabb", aabb)):
+    for name, value in (
+        ("geom_pos", pos),
+        ("geom_quat", quat),
+        ("geom_size", size),
+        ("geom_rbound", rbound),
+        ("geom_aabb", aabb),
+    ):
         v[name][it[:, None], pool[None, :]] = f32(value)
     # static geoms' poses are MJWarp's make_data-time values: written here
     v["geom_xpos"][it[:, None], pool[None, :]] = f32(pos)
@@ -65,8 +80,16 @@ def write_episodes(env, idx: np.ndarray) -> None:
     v["qpos"][it[:, None], q_free[None]] = f32(qpos[:, :7])
     v["qpos"][it[:, None], env._joint_qpos[None]] = f32(qpos[:, 7:])
     v["ctrl"][it[:, None], env._act_ids[None]] = env._nominal
-    for key, value in (("v_ref", v_ref), ("yaw_ref", yaw_ref), ("yaw_lead", yaw_lead), ("goal_x", goal_x),
-                       ("max_top", top), ("corners", corners), ("yc", yc), ("hy", hy)):
+    for key, value in (
+        ("v_ref", v_ref),
+        ("yaw_ref", yaw_ref),
+        ("yaw_lead", yaw_lead),
+        ("goal_x", goal_x),
+        ("max_top", top),
+        ("corners", corners),
+        ("yc", yc),
+        ("hy", hy),
+    ):
         st[key][it] = f32(value)
     st["valid"][it] = torch.as_tensor(valid, device=dev)
     for key in ("air_time", "last_foot_contact", "reached", "fallen", "steps"):

@@ -46,8 +46,7 @@ class WorldEpisodes:
         initial_levels: start levels (``TerrainLevels``' ``initial``), or None.
     """
 
-    def __init__(self, cfg: Mapping, sampler: TaskSampler, seed: int, nominal_pose: np.ndarray,
-                 initial_levels=None):
+    def __init__(self, cfg: Mapping, sampler: TaskSampler, seed: int, nominal_pose: np.ndarray, initial_levels=None):
         self.random_state = np.random.RandomState(seed)
         self.sampler = sampler
         self._terrain_cfg = cfg["terrain"]
@@ -56,8 +55,13 @@ class WorldEpisodes:
         self._joint_noise = float(noise.get("joint_pos", 0.0))
         self._yaw_noise = float(noise.get("base_yaw", 0.0))
         self._nominal = np.asarray(nominal_pose, dtype=np.float64)
-        self.levels = None if cfg.get("terrain_levels") is None else TerrainLevels(
-            cfg["terrain_levels"], episode_length_s=cfg["episode_length_s"], initial=initial_levels, seed=seed)
+        self.levels = (
+            None
+            if cfg.get("terrain_levels") is None
+            else TerrainLevels(
+                cfg["terrain_levels"], episode_length_s=cfg["episode_length_s"], initial=initial_levels, seed=seed
+            )
+        )
         self.episode: Episode | None = None
         # What the level rules read of the episode that ends: set by the env at every step.
         self.fell, self.last_x, self.last_y = False, 0.0, 0.0
@@ -65,10 +69,13 @@ class WorldEpisodes:
     def _episode_end(self) -> EpisodeEnd:
         ep = self.episode
         margin = float(self._terrain_cfg.get("goal_margin", DEFAULT_CONFIG["goal_margin"]))
-        return EpisodeEnd(fell=self.fell, progress=self.last_x - ep.terrain.start_x,
-                          distance=math.hypot(self.last_x, self.last_y),
-                          command_speed=math.hypot(ep.draw.vx, ep.draw.vy),
-                          course_length=ep.terrain.goals["end"] - margin)
+        return EpisodeEnd(
+            fell=self.fell,
+            progress=self.last_x - ep.terrain.start_x,
+            distance=math.hypot(self.last_x, self.last_y),
+            command_speed=math.hypot(ep.draw.vx, ep.draw.vy),
+            course_length=ep.terrain.goals["end"] - margin,
+        )
 
     def new_episode(self) -> Episode:
         rng = np.random.default_rng(self.random_state.randint(2**31 - 1))

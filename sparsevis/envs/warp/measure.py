@@ -31,8 +31,15 @@ def heading_frame(v_world: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
     return torch.stack([c * vx + s * vy, -s * vx + c * vy], dim=-1)
 
 
-def contact_counts(geom: torch.Tensor, worldid: torch.Tensor, active: torch.Tensor, slot: torch.Tensor,
-                   is_terrain: torch.Tensor, n_world: int, n_slots: int) -> torch.Tensor:
+def contact_counts(
+    geom: torch.Tensor,
+    worldid: torch.Tensor,
+    active: torch.Tensor,
+    slot: torch.Tensor,
+    is_terrain: torch.Tensor,
+    n_world: int,
+    n_slots: int,
+) -> torch.Tensor:
     """Per world and slot, whether a geom mapped to that slot touches the terrain.
 
     ``geom`` (C, 2), ``worldid`` (C,), ``active`` (C,) bool: MJWarp's flat contact list and
@@ -51,8 +58,9 @@ def contact_counts(geom: torch.Tensor, worldid: torch.Tensor, active: torch.Tens
     return counts.view(n_world, n_slots) > 0
 
 
-def fatal_contacts(geom: torch.Tensor, worldid: torch.Tensor, active: torch.Tensor,
-                   fatal_pair: torch.Tensor, n_world: int) -> torch.Tensor:
+def fatal_contacts(
+    geom: torch.Tensor, worldid: torch.Tensor, active: torch.Tensor, fatal_pair: torch.Tensor, n_world: int
+) -> torch.Tensor:
     """(n_world,) bool: a contact between the terrain and a body that must not touch it
     (``fatal_pair`` (ngeom, ngeom), the Task's ``_fatal_pair``)."""
     bad = active & fatal_pair[geom[:, 0].long(), geom[:, 1].long()]
@@ -75,24 +83,50 @@ def measure(s: Mapping[str, torch.Tensor], coeffs: Mapping[str, float], control_
     roll, pitch, yaw = euler_from_matrix(rot)
     yaw_ref = torch.where(torch.isnan(s["yaw_ref"]), yaw + s["yaw_lead"], s["yaw_ref"])
     batch = {
-        "base_pos": pos, "rot": rot, "roll": roll, "pitch": pitch, "yaw": yaw,
-        "yaw_error": rewards.wrap_angle(yaw_ref - yaw), "v_ref": s["v_ref"],
-        "v_heading": heading_frame(v_world, yaw), "v_body": torch.einsum("nji,nj->ni", rot, v_world),
-        "w_body": w_body, "q": s["q"], "qvel": s["qvel"], "torque": s["torque"],
-        "collision_count": s["collision_count"], "foot_contact": s["foot_contact"],
+        "base_pos": pos,
+        "rot": rot,
+        "roll": roll,
+        "pitch": pitch,
+        "yaw": yaw,
+        "yaw_error": rewards.wrap_angle(yaw_ref - yaw),
+        "v_ref": s["v_ref"],
+        "v_heading": heading_frame(v_world, yaw),
+        "v_body": torch.einsum("nji,nj->ni", rot, v_world),
+        "w_body": w_body,
+        "q": s["q"],
+        "qvel": s["qvel"],
+        "torque": s["torque"],
+        "collision_count": s["collision_count"],
+        "foot_contact": s["foot_contact"],
     }
     batch["first_contact"], batch["swing"], batch["air_time_next"] = rewards.feet_air_time_step(
-        s["air_time"], s["last_foot_contact"], s["foot_contact"], control_dt)
+        s["air_time"], s["last_foot_contact"], s["foot_contact"], control_dt
+    )
     batch["terms"] = torch.stack([fn(batch, coeffs) for fn in rewards.REWARD_TERMS.values()], dim=-1)
-    batch["proprio"] = torch.cat([
-        pos[:, 2:3], rot[:, 2], batch["yaw_error"][:, None], s["v_ref"] - batch["v_heading"],
-        s["q"], batch["v_body"], w_body, s["qvel"],
-    ], dim=1).to(torch.float32)
+    batch["proprio"] = torch.cat(
+        [
+            pos[:, 2:3],
+            rot[:, 2],
+            batch["yaw_error"][:, None],
+            s["v_ref"] - batch["v_heading"],
+            s["q"],
+            batch["v_body"],
+            w_body,
+            s["qvel"],
+        ],
+        dim=1,
+    ).to(torch.float32)
     return batch
 
 
-def fall_test(pos: torch.Tensor, rot: torch.Tensor, fatal: torch.Tensor, surface_min: torch.Tensor,
-              cos_max_tilt: float, min_base_height: float) -> torch.Tensor:
+def fall_test(
+    pos: torch.Tensor,
+    rot: torch.Tensor,
+    fatal: torch.Tensor,
+    surface_min: torch.Tensor,
+    cos_max_tilt: float,
+    min_base_height: float,
+) -> torch.Tensor:
     """(W,) bool: a tilt beyond the limit, a fatal contact, or the base lower than
     ``min_base_height`` above ``surface_min``, the lowest terrain under the base and its hips
     (the Task's three tests)."""
