@@ -147,15 +147,11 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
     if rule not in RULE_KEYS:
         raise ValueError(f"env.terrain_levels.rule={rule!r}; allowed: {list(RULES)}")
     checked_cfg = checked(TERRAIN_LEVELS_SCHEMAS[rule], cfg, "env.terrain_levels")
-    n = checked_cfg["n_levels"]
-    if n < 1:
-        raise ValueError(f"env.terrain_levels.n_levels={n!r} must be an integer >= 1")
+    n = checked_cfg["n_levels"]  # >= 1, promote_distance > 0: the schema's field rules
     for key in ("start_level", "max_init_level"):
         s = checked_cfg.get(key)
         if s is not None and not 0 <= s < n:
             raise ValueError(f"env.terrain_levels.{key}={s!r} must be an integer in [0, {n - 1}]")
-    if rule == "progress" and not checked_cfg["promote_distance"] > 0:
-        raise ValueError(f"env.terrain_levels.promote_distance={cfg['promote_distance']!r} must be a number > 0 (m)")
     params = checked_cfg["params"]
     if not params:
         raise ValueError(

@@ -43,9 +43,9 @@ class ProgressLevelsConfig:
     """``env.terrain_levels`` with rule ``progress`` (the default rule)."""
 
     rule: str = "progress"
-    n_levels: int = MISSING
+    n_levels: int = ruled(ge=1, integer=True)
     start_level: int = MISSING
-    promote_distance: float = MISSING
+    promote_distance: float = ruled(gt=0, unit="m")
     params: Dict[str, Dict[str, List[float]]] = MISSING
 
 
@@ -54,7 +54,7 @@ class LeggedGymLevelsConfig:
     """``env.terrain_levels`` with rule ``legged_gym``; no ``max_init_level``: ``n_levels // 2``."""
 
     rule: str = "legged_gym"
-    n_levels: int = MISSING
+    n_levels: int = ruled(ge=1, integer=True)
     max_init_level: Optional[int] = None
     params: Dict[str, Dict[str, List[float]]] = MISSING
 
