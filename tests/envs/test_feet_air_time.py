@@ -62,7 +62,7 @@ def test_the_term_is_off_in_the_paper_and_the_conf_group_sets_legged_gyms_choice
     "change, message",
     [
         ({"c_feet_air_time": -1.0}, "c_feet_air_time=-1.0 must be >= 0"),
-        ({"feet_air_time_threshold": 0.0}, "feet_air_time_threshold=0.0 must be a number > 0"),
+        ({"feet_air_time_threshold": 0.0}, "feet_air_time_threshold=0.0 must be > 0 s"),
         ({"feet_air_time_min_command": -0.1}, "feet_air_time_min_command=-0.1 must be >= 0"),
     ],
 )

@@ -328,7 +328,7 @@ def test_resume_refuses_conflicting_overrides_naming_each_key(tmp_path):
     for key in ("algo.lr", "env.num_envs", "env.reward.c_v", "seed", "policy.obs_keys"):
         assert key in msg
     assert (
-        "may change only: resume, total_frames, max_hours, checkpoint_every, snapshot_every, progress, collector, logger"
+        "may change only: resume, total_frames, max_hours, checkpoint_every, snapshot_every, progress, device, collector, logger"
         in msg
     )
     assert sorted(p.name for p in run_dir.rglob("*")) == listing
