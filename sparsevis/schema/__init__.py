@@ -43,7 +43,7 @@ from .env import (
 from .evaluate import EvaluateConfig, MakeEnvConfig, PlotOptions, VideoOptions
 from .policy import CheckpointPolicyConfig, NetworkPolicyConfig, ScriptedPolicyConfig
 from .robot import RobotConfig
-from .rules import Rule, check_rules, rule_of, ruled
+from .rules import Rule, check_rules, ruled
 from .scenario import FigureConfig, ScenarioConfig, StudyConfig
 from .sensor import SensorConfig
 from .terrain import TerrainConfig
@@ -60,7 +60,6 @@ __all__ = [
     "PRIMARY_SCHEMAS",
     "Rule",
     "ruled",
-    "rule_of",
     "check_rules",
     "check_policy",
     "policy_schema",

@@ -21,7 +21,7 @@ from typing import Any, Mapping
 
 from omegaconf import MISSING
 
-__all__ = ["Rule", "ruled", "rule_of", "check_rules"]
+__all__ = ["Rule", "ruled", "check_rules"]
 
 
 def _is_number(value: Any) -> bool:
@@ -52,8 +52,8 @@ class Rule:
     unit: str = ""
 
     def _bounds_text(self) -> str:
-        low = f"({_num(self.gt)}" if self.gt is not None else f"[{_num(self.ge)}" if self.ge is not None else None
-        high = f"{_num(self.lt)})" if self.lt is not None else f"{_num(self.le)}]" if self.le is not None else None
+        low = f"({_num(self.gt)}" if self.gt is not None else f"[{_num(self.ge)}" if self.ge is not None else ""
+        high = f"{_num(self.lt)})" if self.lt is not None else f"{_num(self.le)}]" if self.le is not None else ""
         if low and high:
             text = f"in {low}, {high}"
         elif low:
@@ -61,8 +61,8 @@ class Rule:
         elif high:
             text = f"{'<' if self.lt is not None else '<='} {high[:-1]}"
         else:
-            text = ""
-        return f"{text} {self.unit}".strip() if text else ""
+            return ""
+        return f"{text} {self.unit}".rstrip()
 
     def describe(self) -> str:
         """What the rule allows, as the end of "must be ...": ``> 0``, ``an integer >= 1``, ..."""
@@ -111,11 +111,6 @@ def ruled(default: Any = MISSING, *, default_factory: Any = None, **rule: Any) -
     if default_factory is not None:
         return field(default_factory=default_factory, metadata=meta)
     return field(default=default, metadata=meta)
-
-
-def rule_of(schema: type, name: str) -> Rule | None:
-    """The rule of field ``name`` of ``schema`` (``None``: it has none)."""
-    return {f.name: f for f in dataclasses.fields(schema)}[name].metadata.get("rule")
 
 
 def _dataclass_of(hint: Any) -> tuple[type | None, bool]:

@@ -104,7 +104,7 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
         }
         # Files hold CPU tensors whatever the run's device (a GPU run's policy loads anywhere).
         payload = with_checksum(on_cpu(policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta)))
-        if not path.name == last.name:  # a stage's end or a snapshot: the policy file alone
+        if path.name != last.name:  # a stage's end or a snapshot: the policy file alone
             save_checked(payload, path)
             return
         save_checked(
