@@ -16,7 +16,9 @@ holds a level per terrain kind, moved after each episode of that kind by one of 
   is promoted from the top level is sent to a level drawn uniformly from all levels, and the
   start levels are drawn uniformly from ``[0, max_init_level]`` (legged_gym: 5 of 10 levels,
   the default here is ``n_levels // 2``).  Distances are planar, from the spawn point; the
-  course length is the x of the course's end (the spawn is at x = 0).
+  course length is the x of the course's end (the spawn is at x = 0).  ``promote_fraction``
+  (not legged_gym's; default its 1/2) moves the promotion line: 1 promotes only a robot whose
+  base passed the course's end, i.e. that climbed down the stairs as well as up.
 
 A robot's levels so hover where it succeeds about half the time, the frontier of what it
 can do, instead of failing every episode on risers it cannot climb yet.
@@ -69,10 +71,11 @@ __all__ = [
     "levels_slice",
 ]
 
-#: The keys each rule takes (all required but ``rule`` and legged_gym's ``max_init_level``).
+#: The keys each rule takes (all required but ``rule`` and legged_gym's ``max_init_level`` and
+#: ``promote_fraction``).
 RULE_KEYS = {
     "progress": ("n_levels", "start_level", "promote_distance", "params"),
-    "legged_gym": ("n_levels", "params", "max_init_level"),
+    "legged_gym": ("n_levels", "params", "max_init_level", "promote_fraction"),
 }
 RULES = tuple(RULE_KEYS)
 LEVEL_KEYS = RULE_KEYS["progress"]  # the keys of the default rule (kept for older imports)
@@ -114,13 +117,15 @@ def next_level_legged_gym(
     episode_length_s: float,
     course_length: float,
     rng: np.random.Generator,
+    promote_fraction: float = 0.5,
 ) -> int:
     """Rule ``legged_gym`` (``_update_terrain_curriculum``): one up when ``distance`` (m, from
-    the spawn point) exceeds half the course length, else one down when it is below half the
-    commanded distance ``command_speed * episode_length_s``; a robot promoted from the top
-    level gets a level drawn from ``rng`` uniformly in ``[0, n_levels - 1]``; never below 0.
-    Falls count only through the distance they leave (as in legged_gym)."""
-    move_up = distance > course_length / 2
+    the spawn point) exceeds ``promote_fraction`` (legged_gym: half) of the course length, else
+    one down when it is below half the commanded distance ``command_speed * episode_length_s``;
+    a robot promoted from the top level gets a level drawn from ``rng`` uniformly in
+    ``[0, n_levels - 1]``; never below 0.  Falls count only through the distance they leave
+    (as in legged_gym)."""
+    move_up = distance > course_length * promote_fraction
     move_down = (not move_up) and distance < command_speed * episode_length_s * 0.5
     level = level + int(move_up) - int(move_down)
     if level >= n_levels:
@@ -224,6 +229,7 @@ class TerrainLevels:
                 )
             self.promote_distance = math.nan
             self.max_init_level = int(cfg.get("max_init_level", self.n_levels // 2))
+            self.promote_fraction = float(cfg.get("promote_fraction", 0.5))
         else:
             self.promote_distance = float(cfg["promote_distance"])
         self.episode_length_s = episode_length_s
@@ -270,6 +276,7 @@ class TerrainLevels:
                 episode_length_s=self.episode_length_s,
                 course_length=end.course_length,
                 rng=self._rng,
+                promote_fraction=self.promote_fraction,
             )
         else:
             level = next_level(

@@ -56,6 +56,8 @@ class LeggedGymLevelsConfig:
     rule: str = "legged_gym"
     n_levels: int = ruled(ge=1, integer=True)
     max_init_level: Optional[int] = None
+    # Promote past this fraction of the course length: legged_gym's 1/2; 1 = past the course's end.
+    promote_fraction: float = ruled(0.5, gt=0, le=1)
     params: Dict[str, Dict[str, List[float]]] = MISSING
 
 

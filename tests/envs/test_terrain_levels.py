@@ -82,6 +82,12 @@ def test_a_bad_level_config_is_refused_naming_the_value(change, message):
     assert message in str(err.value)
 
 
+@pytest.mark.parametrize("fraction", [0.0, 1.5, float("nan")])
+def test_a_promote_fraction_outside_zero_to_one_is_refused(fraction):
+    with pytest.raises(ValueError, match=r"env.terrain_levels.promote_fraction=.* must be in \(0, 1\]"):
+        validate_terrain_levels({**LEGGED_GYM, "promote_fraction": fraction}, default_env_config()["terrain"])
+
+
 def test_the_paper_env_has_no_levels_and_reports_level_minus_one():
     env = make_env(num_envs=1, terrain="stairs", vx=0.5)
     td = env.reset()
@@ -133,6 +139,22 @@ def test_legged_gym_promotes_past_half_the_course_and_demotes_short_of_half_the_
     assert _lg(3, 2.1, speed=1.0, course=4.0) == 4  # promoted although short of half the command
     assert _lg(0, 0.0) == 0  # clipped at level 0
     assert _lg(3, 0.0, speed=0.0) == 3  # a standing command never demotes
+
+
+def test_legged_gym_promote_fraction_one_promotes_only_past_the_course_end():
+    # course end 5 m from the spawn: half of it (legged_gym) promotes at 2.6 m, fraction 1 not
+    def lg(distance, fraction):
+        return next_level_legged_gym(
+            3, 10, distance=distance, command_speed=0.2, episode_length_s=8.0, course_length=5.0,
+            rng=np.random.default_rng(0), promote_fraction=fraction,
+        )  # fmt: skip
+
+    assert lg(2.6, 0.5) == 4 and lg(2.6, 1.0) == 3 and lg(5.01, 1.0) == 4
+    levels = TerrainLevels(
+        {**LEGGED_GYM, "promote_fraction": 1.0}, episode_length_s=8.0, initial=[3] * len(TERRAIN_KINDS)
+    )
+    assert levels.update("stairs", _end(distance=4.9, command_speed=0.2, course_length=5.0)) == 3
+    assert levels.update("stairs", _end(distance=5.1, command_speed=0.2, course_length=5.0)) == 4
 
 
 def test_legged_gym_sends_a_robot_that_solves_the_top_level_to_a_random_level():
