@@ -13,6 +13,7 @@ validator of the module that owns the relation.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import numbers
 import typing
@@ -36,9 +37,10 @@ def _num(x: float) -> str:
 
 @dataclass(frozen=True)
 class Rule:
-    """Bounds (``gt``, ``ge``, ``lt``, ``le``), ``choices``, a list ``length``; ``each``: the
-    bounds hold for every element of a list; ``span``: one number or a ``[low, high]`` pair
-    with ``low <= high``, the bounds holding for both ends. ``unit`` only words the message."""
+    """Bounds (``gt``, ``ge``, ``lt``, ``le``), ``choices``, a list ``length`` (or at least
+    ``min_length`` elements); ``each``: the bounds hold for every element of a list; ``span``:
+    one number or a ``[low, high]`` pair with ``low <= high``, the bounds holding for both ends;
+    ``integer``: an integer (not a bool). ``unit`` only words the message."""
 
     gt: float | None = None
     ge: float | None = None
@@ -46,6 +48,7 @@ class Rule:
     le: float | None = None
     choices: tuple | None = None
     length: int | None = None
+    min_length: int | None = None
     each: bool = False
     span: bool = False
     integer: bool = False
@@ -73,12 +76,15 @@ class Rule:
             return f"a number or a [low, high] pair with low <= high{', each ' + bounds if bounds else ''}"
         if self.length is not None:
             return f"a list of {self.length} numbers" + (f", each {bounds}" if self.each and bounds else "")
+        at_least = f" (at least {self.min_length})" if self.min_length else ""
         if self.each:
-            return f"a list of numbers, each {bounds}"
+            return f"a list of numbers{at_least}, each {bounds}"
+        if self.min_length:
+            return f"a list{at_least}"
         return f"an integer {bounds}" if self.integer else bounds
 
     def _in_bounds(self, x: Any) -> bool:
-        if not _is_number(x):
+        if not _is_number(x) or (self.integer and not isinstance(x, numbers.Integral)):
             return False
         return (
             (self.gt is None or x > self.gt)
@@ -98,8 +104,10 @@ class Rule:
                 and all(map(self._in_bounds, pair))
                 and pair[0] <= pair[1]
             )
-        if self.length is not None or self.each:
-            if not isinstance(value, (list, tuple)) or (self.length is not None and len(value) != self.length):
+        if self.length is not None or self.min_length is not None or self.each:
+            if not isinstance(value, (list, tuple)) or len(value) < (self.min_length or 0):
+                return False
+            if self.length is not None and len(value) != self.length:
                 return False
             return all(map(self._in_bounds, value)) if self.each else True
         return self._in_bounds(value)
@@ -111,6 +119,11 @@ def ruled(default: Any = MISSING, *, default_factory: Any = None, **rule: Any) -
     if default_factory is not None:
         return field(default_factory=default_factory, metadata=meta)
     return field(default=default, metadata=meta)
+
+
+def _optional(hint: Any) -> bool:
+    """``Optional[...]``: ``None`` is a value of the field, not one its rule must allow."""
+    return typing.get_origin(hint) is typing.Union and type(None) in typing.get_args(hint)
 
 
 def _dataclass_of(hint: Any) -> tuple[type | None, bool]:
@@ -125,6 +138,17 @@ def _dataclass_of(hint: Any) -> tuple[type | None, bool]:
     return None, False
 
 
+@functools.lru_cache(maxsize=None)
+def _fields(schema: type) -> tuple[tuple[str, Rule | None, bool, type | None, bool], ...]:
+    """(name, rule, is ``Optional``, inner dataclass, is a ``Dict`` of it) of each field of
+    ``schema``, worked out once per schema (a terrain config is checked every episode)."""
+    hints = typing.get_type_hints(schema)
+    return tuple(
+        (f.name, f.metadata.get("rule"), _optional(hints[f.name]), *_dataclass_of(hints[f.name]))
+        for f in dataclasses.fields(schema)
+    )
+
+
 def check_rules(schema: type, cfg: Any, where: str = "") -> None:
     """``ValueError`` for the first value of ``cfg`` (a plain mapping, merged over ``schema``)
     that its field's rule refuses: ``<where>.<key>=<value> must be <what the rule allows>``."""
@@ -132,15 +156,12 @@ def check_rules(schema: type, cfg: Any, where: str = "") -> None:
 
     if not isinstance(cfg, Mapping):
         return
-    hints = typing.get_type_hints(schema)
-    for f in dataclasses.fields(schema):
-        if f.name not in cfg:
+    for name, rule, optional, inner, is_dict in _fields(schema):
+        if name not in cfg:
             continue
-        value, path = cfg[f.name], f"{where}.{f.name}" if where else f.name
-        rule = f.metadata.get("rule")
-        if rule is not None and value is not None and not rule.allows(value):
+        value, path = cfg[name], f"{where}.{name}" if where else name
+        if rule is not None and not (value is None and optional) and not rule.allows(value):
             raise ConfigError(f"{path}={value!r} must be {rule.describe()}")
-        inner, is_dict = _dataclass_of(hints[f.name])
         if inner is None or not isinstance(value, Mapping):
             continue
         for key, item in value.items() if is_dict else [(None, value)]:

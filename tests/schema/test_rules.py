@@ -5,25 +5,26 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import Any, Dict, List, Optional
 
 import pytest
 
 from sparsevis.config import compose
-from sparsevis.schema import ConfigError, EnvConfig, Rule, checked, ruled
+from sparsevis.schema import ConfigError, EnvConfig, Rule, check_rules, checked, ruled
 
 
 @pytest.mark.parametrize(
     "rule, good, bad, words",
     [
         (Rule(gt=0), [1e-9, 3.0], [0.0, -1.0, "a", True], "> 0"),
-        (Rule(ge=1, integer=True), [1, 7], [0, -3], "an integer >= 1"),
+        (Rule(ge=1, integer=True), [1, 7], [0, -3, 2.5, True], "an integer >= 1"),
         (Rule(gt=0, le=1), [1.0, 0.5], [0.0, 1.0001], "in (0, 1]"),
         (Rule(gt=0, le=math.pi, unit="rad"), [math.pi], [3.2], "in (0, pi] rad"),
         (Rule(choices=("end", "first_block")), ["end"], ["End", None], "one of ['end', 'first_block']"),
         (Rule(length=3), [[0.3, 0.0, 0.05]], [[0.3, 0.0], 1.0], "a list of 3 numbers"),
         (Rule(each=True, ge=1), [[1, 11], []], [[0, 3]], "each >= 1"),
         (Rule(span=True, gt=0), [0.2, [0.1, 0.2], [0.1, 0.1]], [[0.2, 0.1], [0.0, 0.1], [0.1]], "low <= high"),
+        (Rule(each=True, gt=0, min_length=1), [[0.1], (0.1, 0.2)], [[], [0.0], 0.1], "(at least 1), each > 0"),
     ],
 )
 def test_a_rule_allows_its_range_and_words_it(rule, good, bad, words):
@@ -60,6 +61,18 @@ def test_checked_walks_nested_schemas_and_names_the_dotted_key(cfg, message):
         checked(_Root, cfg, "r")
     assert str(err.value) == message
     assert checked(_Root, {"named": {"a": {"k": 2.0}}}, "r")["named"]["a"]["k"] == 2.0
+
+
+@dataclass
+class _Nullable:
+    span: Any = ruled(span=True)
+    maybe: Optional[float] = ruled(None, gt=0)
+
+
+def test_none_is_held_to_the_rule_unless_the_field_is_optional():
+    check_rules(_Nullable, {"maybe": None, "span": 1.0})
+    with pytest.raises(ConfigError, match=r"^n\.span=None must be a number or a \[low, high\] pair"):
+        check_rules(_Nullable, {"span": None}, "n")
 
 
 @pytest.mark.parametrize(
