@@ -3,8 +3,9 @@
 # World frame: +x forward, +z up, ground plane z = 0, robot spawns at (0, 0) facing +x.
 # Units: metres; ramp slopes in degrees. A [low, high] pair is sampled uniformly once
 # per episode; one number instead fixes the value.
-# This file is the single source of truth: sparsevis.envs.terrain.DEFAULT_CONFIG
-# repeats it only as the fallback (tests/envs/test_terrain.py pins them equal).
+# This file is the single source of truth: the schema's defaults (sparsevis/schema/terrain.py,
+# sparsevis.envs.terrain.DEFAULT_CONFIG) repeat it only as the fallback (tests/envs/test_terrain.py
+# pins them equal).
 
 max_boxes: 32            # geom pool of the arena; worst case here: alternating_stairs, 14
 half_width: 2.0          # lateral half-extent of every box

@@ -1,6 +1,7 @@
 """Facts about the terrain generators and the box-pool arena (sparsevis/envs/terrain/)."""
 
 import copy
+import dataclasses
 import math
 import pathlib
 
@@ -41,9 +42,10 @@ def edges(spec, step=1e-4, jump=1e-6):
 def test_yaml_is_the_default_config_and_validates():
     cfg = paper_cfg()
     assert cfg == T.DEFAULT_CONFIG
-    resolved = T.validate_terrain_config(cfg)
-    assert resolved["stairs"]["riser"] == (0.10, 0.20)
-    assert resolved["ramp"]["slope_deg"] == (5.7, 11.3)
+    typed = T.validate_terrain_config(cfg)  # the config as the schema's dataclasses
+    assert typed == T.terrain_config(cfg) and dataclasses.asdict(typed) == cfg
+    assert typed.stairs.riser == [0.10, 0.20] and typed.stairs.worst_case() == (7, 2.8)
+    assert typed.ramp.slope_deg == [5.7, 11.3]
     assert set(cfg) == {
         *T.TERRAIN_KINDS,
         "max_boxes",
@@ -54,7 +56,7 @@ def test_yaml_is_the_default_config_and_validates():
         "goal_margin",
     }
     # As Hydra mounts it (DictConfig / ListConfig), it resolves to the same values.
-    assert T.validate_terrain_config(OmegaConf.load(PAPER_YAML)) == resolved
+    assert T.validate_terrain_config(OmegaConf.load(PAPER_YAML)) == typed
 
 
 def test_kind_lists_split_training_and_unseen():
@@ -224,6 +226,9 @@ def test_same_seed_same_spec_and_different_seeds_differ():
 # ------------------------------------------------------------ validation
 
 
+SPAN = r"a number or a \[low, high\] pair with low <= high, each in \(0, 0\.5\] m$"
+
+
 def _with(path, value):
     cfg = copy.deepcopy(T.DEFAULT_CONFIG)
     node = cfg
@@ -238,18 +243,28 @@ def _with(path, value):
     "cfg, match",
     [
         ({**T.DEFAULT_CONFIG, "stair": {}}, r"unknown key 'stair' \(did you mean 'stairs'\?\)"),
-        (_with(("stairs", "tred"), 0.3), r"terrain\.stairs: unknown key 'tred' \(did you mean 'tread'\?\)"),
-        (_with(("stairs", "riser"), [0.2, 0.1]), r"terrain\.stairs\.riser: low 0\.2 > high 0\.1"),
-        (_with(("stairs", "riser"), [0.1, 0.6]), r"terrain\.stairs\.riser: 0\.6 is out of range.*\(0, 0\.5\]"),
-        (_with(("step", "height"), 0.0), r"terrain\.step\.height: 0\.0 is out of range"),
-        (_with(("barriers", "sizes"), [0.1, -0.15]), r"terrain\.barriers\.sizes\[1\]: -0\.15 is out of range"),
-        (_with(("ditches", "platform_length"), -0.8), r"terrain\.ditches\.platform_length: -0\.8"),
-        (_with(("ramp", "slope_deg"), [11.3, 5.7]), r"terrain\.ramp\.slope_deg: low 11\.3 > high 5\.7"),
-        (_with(("start_x",), [2.0, 1.0]), r"terrain\.start_x: low 2\.0 > high 1\.0"),
-        (_with(("stairs", "n_steps"), 2.5), r"terrain\.stairs\.n_steps: expected an integer >= 1, got 2\.5"),
-        (_with(("max_boxes",), 10), r"alternating_stairs: needs up to 14 boxes but terrain\.max_boxes = 10"),
-        (_with(("ground_size",), [8.0, 50.0]), r"terrain\.ground_size: x half-size 8\.0 m is too short"),
-        (_with(("ditches", "shuffle"), "yes"), r"terrain\.ditches\.shuffle: expected true or false, got 'yes'"),
+        (_with(("stairs", "tred"), 0.3), r"^env\.terrain\.stairs: unknown key 'tred' \(did you mean 'tread'\?\)"),
+        (_with(("stairs", "riser"), [0.2, 0.1]), rf"^env\.terrain\.stairs\.riser=\[0\.2, 0\.1\] must be {SPAN}"),
+        (_with(("stairs", "riser"), [0.1, 0.6]), rf"^env\.terrain\.stairs\.riser=\[0\.1, 0\.6\] must be {SPAN}"),
+        (_with(("step", "height"), 0.0), rf"^env\.terrain\.step\.height=0\.0 must be {SPAN}"),
+        (
+            _with(("barriers", "sizes"), [0.1, -0.15]),
+            r"^env\.terrain\.barriers\.sizes=\[0\.1, -0\.15\] must be a list of numbers \(at least 1\), "
+            r"each in \(0, 0\.5\] m$",
+        ),
+        (_with(("ditches", "platform_length"), -0.8), r"^env\.terrain\.ditches\.platform_length=-0\.8 must be > 0 m$"),
+        (
+            _with(("ramp", "slope_deg"), [11.3, 5.7]),
+            r"^env\.terrain\.ramp\.slope_deg=\[11\.3, 5\.7\] must be .* low <= high, each in \(0, 45\] deg$",
+        ),
+        (_with(("start_x",), [2.0, 1.0]), r"^env\.terrain\.start_x=\[2\.0, 1\.0\] must be .* each >= 0 m$"),
+        (_with(("stairs", "n_steps"), 2.5), r"^env\.terrain\.stairs\.n_steps=2\.5 must be an integer >= 1$"),
+        (_with(("max_boxes",), 10), r"alternating_stairs: needs up to 14 boxes but env\.terrain\.max_boxes = 10"),
+        (_with(("ground_size",), [8.0, 50.0]), r"^env\.terrain\.ground_size: x half-size 8\.0 m is too short"),
+        (
+            _with(("ditches", "shuffle"), "yes"),
+            r"^env\.terrain\.ditches\.shuffle='yes' must be one of \[False, True\]$",
+        ),
     ],
 )
 def test_validation_names_the_bad_value(cfg, match):
@@ -267,7 +282,7 @@ def test_unknown_kind_lists_allowed_kinds():
 
 
 def test_generation_rejects_bad_params_too():
-    with pytest.raises(ValueError, match=r"terrain\.step\.height: low 0\.3 > high 0\.2"):
+    with pytest.raises(ValueError, match=rf"^env\.terrain\.step\.height=\[0\.3, 0\.2\] must be {SPAN}"):
         T.generate_terrain("step", np.random.default_rng(0), {"height": [0.3, 0.2]})
 
 

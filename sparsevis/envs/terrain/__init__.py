@@ -10,10 +10,11 @@ One concern per module (every public name is re-exported here):
 
 * :mod:`.spec`: the terrain data (:class:`Box`, :class:`TerrainSpec`) and its
   analytic surface ``height_at``; the terrain kinds,
-* :mod:`.schema`: the parameter schema of ``env.terrain`` (defaults, one rule per
-  key, resolving a kind's block),
-* :mod:`.generators`: one generator per kind with its worst case (boxes, course
-  length), and the whole-config check that the worst case fits the pool and the ground,
+* ``sparsevis.schema.terrain``: one dataclass per kind (the Hydra schema of
+  ``env.terrain``): its parameters with their rules, its draws and its worst case,
+* :mod:`.config`: a mapping as those dataclasses, and the whole-config check that
+  each kind's worst case fits the pool and the ground,
+* :mod:`.generators`: one generator per kind: the boxes of the drawn course,
 * :mod:`.arena`: the MuJoCo arena: its box-geom pool and the BVH refit.
 
 Frames and units
@@ -27,14 +28,15 @@ walk off the side.
 """
 
 from .arena import TerrainArena, _quat_to_mat, _refit_body_bvh  # noqa: F401 - the two private ones for tests
-from .generators import (
+from .config import (
+    DEFAULT_CONFIG,
     GROUND_CLEARANCE,
-    generate_terrain,
-    generate_terrain_from_config,
+    kind_config,
     max_boxes_needed,
+    terrain_config,
     validate_terrain_config,
 )
-from .schema import DEFAULT_CONFIG
+from .generators import generate_terrain, generate_terrain_from_config
 from .spec import MAX_HEIGHT, TERRAIN_KINDS, TRAINING_TERRAINS, UNSEEN_TERRAINS, Box, TerrainSpec
 
 # _quat_to_mat and _refit_body_bvh: private, imported by tests/envs/test_terrain.py.
@@ -50,6 +52,8 @@ __all__ = [
     "generate_terrain",
     "generate_terrain_from_config",
     "validate_terrain_config",
+    "terrain_config",
+    "kind_config",
     "max_boxes_needed",
     "TerrainArena",
 ]

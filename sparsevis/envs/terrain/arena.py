@@ -36,8 +36,10 @@ import mujoco
 import numpy as np
 from dm_control import composer
 
-from .generators import validate_terrain_config
-from .schema import DEFAULT_CONFIG, _count
+from sparsevis.schema import check_rules
+from sparsevis.schema.terrain import TerrainConfig
+
+from .config import DEFAULT_CONFIG, validate_terrain_config
 from .spec import TerrainSpec
 
 _PARK_POS = (-100.0, 0.0, -10.0)
@@ -128,7 +130,8 @@ class TerrainArena(composer.Arena):
           name: MJCF model name.
         """
         super()._build(name=name)
-        self._max_boxes = _count(max_boxes, "max_boxes")
+        check_rules(TerrainConfig, {"max_boxes": max_boxes})
+        self._max_boxes = int(max_boxes)
         friction = [float(friction), 0.005, 0.0001]
         root = self._mjcf_root
         root.visual.headlight.set_attributes(ambient=[0.4] * 3, diffuse=[0.6] * 3, specular=[0.1] * 3)
@@ -198,8 +201,8 @@ class TerrainArena(composer.Arena):
     @classmethod
     def from_config(cls, cfg: Mapping) -> "TerrainArena":
         """An arena sized by a terrain config (validated first)."""
-        resolved = validate_terrain_config(cfg)
-        return cls(max_boxes=resolved["max_boxes"], ground_size=resolved["ground_size"], friction=resolved["friction"])
+        typed = validate_terrain_config(cfg)
+        return cls(max_boxes=typed.max_boxes, ground_size=typed.ground_size, friction=typed.friction)
 
     @property
     def max_boxes(self) -> int:

@@ -1,32 +1,32 @@
-"""One generator per terrain kind, with its worst case, and the whole-config check.
+"""One generator per terrain kind: the boxes of a course, from its kind's config and the
+values drawn for the episode.
 
-A generator draws one course from a resolved parameter block (:mod:`.schema`); its worst
-case (:data:`_WORST_CASE`: number of boxes, course length) sizes the arena's pool and the
-ground plane, which :func:`validate_terrain_config` checks before any simulation. A MuJoCo
-ray cast ignores a plane outside its rendered half-size, so the ground plane must extend
-past the farthest goal by :data:`GROUND_CLEARANCE`.
+A kind's dataclass (``sparsevis.schema.terrain``) holds its parameters, draws the episode's
+values (``sample``) and knows its worst case; a generator here turns the drawn values into
+boxes and checkpoints. :func:`generate_terrain` draws ``start_x`` first, then the kind's
+values, so equal seeds give equal specs.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from typing import Any
 
-from .schema import (
-    _SETTING_RULES,
-    _SETTINGS,
-    DEFAULT_CONFIG,
-    _check_kind,
-    _resolve_params,
-    _resolve_settings,
-    _unknown_key,
+from sparsevis.schema.terrain import (
+    AlternatingStairsTerrain,
+    BarriersTerrain,
+    DitchesTerrain,
+    RampTerrain,
+    StairsTerrain,
+    StepTerrain,
+    TerrainConfig,
+    span,
 )
-from .spec import TERRAIN_KINDS, Box, TerrainSpec
 
-GROUND_CLEARANCE = 3.0
-"""Plane (m) required beyond the farthest goal, so forward depth rays still hit ground."""
+from .config import DEFAULT_CONFIG, _ruled, block_of, kind_config, kind_schema, settings
+from .spec import Box, TerrainSpec
 
 
 @dataclasses.dataclass
@@ -41,14 +41,13 @@ def _column(x0: float, x1: float, top: float, half_width: float) -> Box:
     return Box(((x0 + x1) / 2, 0.0, top / 2), ((x1 - x0) / 2, half_width, top / 2))
 
 
-def _flat(rng, p, x0, hw) -> _Course:
+def _flat(p, v, x0, hw) -> _Course:
     return _Course({}, [], {"end": -math.inf})
 
 
-def _step(rng, p, x0, hw) -> _Course:
-    height = float(rng.uniform(*p["height"]))
-    x1 = x0 + p["platform_length"]
-    return _Course({"height": height}, [_column(x0, x1, height, hw)], {"end": x1})
+def _step(p: StepTerrain, v, x0, hw) -> _Course:
+    x1 = x0 + p.platform_length
+    return _Course({"height": v["height"]}, [_column(x0, x1, v["height"], hw)], {"end": x1})
 
 
 def _ramp_box(x_foot: float, length: float, height: float, up: bool, hw: float) -> Box:
@@ -70,16 +69,15 @@ def _ramp_box(x_foot: float, length: float, height: float, up: bool, hw: float) 
     return Box(center, (half_len, hw, half_thick), pitch=-slope if up else slope)
 
 
-def _ramp(rng, p, x0, hw) -> _Course:
-    slope_deg = float(rng.uniform(*p["slope_deg"]))
-    length, plateau = p["ramp_length"], p["plateau_length"]
-    height = length * math.tan(math.radians(slope_deg))
+def _ramp(p: RampTerrain, v, x0, hw) -> _Course:
+    length, plateau = p.ramp_length, p.plateau_length
+    height = length * math.tan(math.radians(v["slope_deg"]))
     x_top, x_down = x0 + length, x0 + length + plateau
     boxes = [_ramp_box(x0, length, height, True, hw)]
     if plateau > 0:
         boxes.append(_column(x_top, x_down, height, hw))
     boxes.append(_ramp_box(x_down, length, height, False, hw))
-    return _Course({"slope_deg": slope_deg, "height": height}, boxes, {"end": x_down + length})
+    return _Course({"slope_deg": v["slope_deg"], "height": height}, boxes, {"end": x_down + length})
 
 
 def _stair_block(x0, riser, treads_up, landing, treads_down, hw) -> tuple[list[Box], float]:
@@ -101,55 +99,48 @@ def _stair_block(x0, riser, treads_up, landing, treads_down, hw) -> tuple[list[B
     return boxes, x
 
 
-def _stairs(rng, p, x0, hw) -> _Course:
-    riser = float(rng.uniform(*p["riser"]))
-    treads = [p["tread"]] * (p["n_steps"] - 1)
-    boxes, x_end = _stair_block(x0, riser, treads, p["landing_length"], treads, hw)
-    return _Course({"riser": riser}, boxes, {"end": x_end})
+def _stairs(p: StairsTerrain, v, x0, hw) -> _Course:
+    treads = [float(p.tread)] * (p.n_steps - 1)
+    boxes, x_end = _stair_block(x0, v["riser"], treads, p.landing_length, treads, hw)
+    return _Course({"riser": v["riser"]}, boxes, {"end": x_end})
 
 
-def _barriers(rng, p, x0, hw) -> _Course:
-    sizes = list(p["sizes"])
-    if p["shuffle"]:
-        sizes = [sizes[i] for i in rng.permutation(len(sizes))]
+def _barriers(p: BarriersTerrain, v, x0, hw) -> _Course:
     boxes, x = [], x0
-    for size in sizes:
+    for size in v["sizes"]:
         boxes.append(_column(x, x + size, size, hw))  # square section: height = x-length
-        x += size + p["spacing"]
-    return _Course({}, boxes, {"end": x - p["spacing"]})
+        x += size + p.spacing
+    return _Course({}, boxes, {"end": x - p.spacing})
 
 
-def _ditches(rng, p, x0, hw) -> _Course:
-    gaps = list(p["gaps"])
-    if p["shuffle"]:
-        gaps = [gaps[i] for i in rng.permutation(len(gaps))]
-    length, height = p["platform_length"], p["height"]
+def _ditches(p: DitchesTerrain, v, x0, hw) -> _Course:
+    length, height = p.platform_length, float(p.height)
     boxes, x = [_column(x0, x0 + length, height, hw)], x0 + length
-    for gap in gaps:
+    for gap in v["gaps"]:
         x += gap  # the ditch goes down to the floor, z = 0
         boxes.append(_column(x, x + length, height, hw))
         x += length
     return _Course({}, boxes, {"end": x})
 
 
-def _alternating_stairs(rng, p, x0, hw) -> _Course:
-    riser = float(rng.uniform(*p["riser"]))
-    n = p["n_steps"]
+def _alternating_stairs(p: AlternatingStairsTerrain, v, x0, hw) -> _Course:
+    riser, n = v["riser"], p.n_steps
     boxes, x, checkpoints = [], x0, {}
-    treads_all = []
-    for block in ("first_block", "end"):
-        treads = [float(t) for t in rng.uniform(*p["tread"], size=2 * (n - 1))]
-        treads_all += treads
-        block_boxes, x = _stair_block(x, riser, treads[: n - 1], p["landing_length"], treads[n - 1 :], hw)
+    for block, treads in zip(("first_block", "end"), v["treads"]):
+        block_boxes, x = _stair_block(x, riser, treads[: n - 1], p.landing_length, treads[n - 1 :], hw)
         boxes += block_boxes
         checkpoints[block] = x
-        x += p["block_gap"]
+        x += p.block_gap
+    treads_all = [t for treads in v["treads"] for t in treads]
     params = {"riser": riser}
     if treads_all:
         params.update(tread_min=min(treads_all), tread_max=max(treads_all))
     return _Course(params, boxes, checkpoints)
 
 
+_DEFAULT_PLACEMENT = {key: DEFAULT_CONFIG[key] for key in ("start_x", "half_width", "goal_margin")}
+
+#: The generator of each kind: (the kind's config, the values it drew, x0, half width) -> course.
 _GENERATORS: dict[str, Callable[..., _Course]] = {
     "flat": _flat,
     "step": _step,
@@ -160,34 +151,11 @@ _GENERATORS: dict[str, Callable[..., _Course]] = {
     "alternating_stairs": _alternating_stairs,
 }
 
-# Worst case of a resolved parameter block: (number of boxes, course length in m).
-_WORST_CASE: dict[str, Callable[[dict], tuple[int, float]]] = {
-    "flat": lambda p: (0, 0.0),
-    "step": lambda p: (1, p["platform_length"]),
-    "ramp": lambda p: (
-        3 if p["plateau_length"] > 0 else 2,
-        2 * p["ramp_length"] + p["plateau_length"],
-    ),
-    "stairs": lambda p: (
-        2 * p["n_steps"] - 1,
-        2 * (p["n_steps"] - 1) * p["tread"] + p["landing_length"],
-    ),
-    "barriers": lambda p: (len(p["sizes"]), sum(p["sizes"]) + p["spacing"] * (len(p["sizes"]) - 1)),
-    "ditches": lambda p: (
-        len(p["gaps"]) + 1,
-        (len(p["gaps"]) + 1) * p["platform_length"] + sum(p["gaps"]),
-    ),
-    "alternating_stairs": lambda p: (
-        2 * (2 * p["n_steps"] - 1),
-        2 * (2 * (p["n_steps"] - 1) * p["tread"][1] + p["landing_length"]) + p["block_gap"],
-    ),
-}
-
 
 def generate_terrain(
     kind: str,
     rng,
-    params: Mapping | None = None,
+    params: Mapping | Any | None = None,
     *,
     start_x=DEFAULT_CONFIG["start_x"],
     half_width: float = DEFAULT_CONFIG["half_width"],
@@ -199,10 +167,11 @@ def generate_terrain(
       kind: one of :data:`TERRAIN_KINDS`.
       rng: ``np.random.Generator`` (or a legacy ``np.random.RandomState``, as a
         composer task's ``random_state``). Draws ``start_x`` first, then the kind's
-        parameters, so equal seeds give equal specs.
-      params: the kind's block of the terrain config (missing keys take the
-        defaults of ``conf/terrain/paper.yaml``). Ranges are ``[low, high]`` and
-        sampled uniformly; one number fixes the value.
+        values (its dataclass's ``sample``), so equal seeds give equal specs.
+      params: the kind's dataclass (``sparsevis.schema.terrain``), or its block of the
+        terrain config as a mapping (missing keys take the defaults of
+        ``conf/terrain/paper.yaml``). Ranges are ``[low, high]`` and sampled uniformly;
+        one number fixes the value.
       start_x: ``[low, high]`` (m) of the first obstacle edge, or one number.
       half_width: lateral half-extent (m) of every box.
       goal_margin: metres added past the end of a course (and of the first block
@@ -211,13 +180,14 @@ def generate_terrain(
     Raises:
       ValueError: unknown kind (the message lists the allowed ones) or bad params.
     """
-    _check_kind(kind)
-    p = _resolve_params(kind, params)
-    start_range = _SETTING_RULES["start_x"](start_x, "start_x")
-    half_width = _SETTING_RULES["half_width"](half_width, "half_width")
-    goal_margin = _SETTING_RULES["goal_margin"](goal_margin, "goal_margin")
-    x0 = float(rng.uniform(*start_range))
-    course = _GENERATORS[kind](rng, p, x0, half_width)
+    p = kind_config(kind, params)
+    _ruled(TerrainConfig, {"start_x": start_x, "half_width": half_width, "goal_margin": goal_margin}, "")
+    return _generate(kind, p, rng, start_x, half_width, goal_margin)
+
+
+def _generate(kind: str, p: Any, rng, start_x, half_width, goal_margin) -> TerrainSpec:
+    x0 = float(rng.uniform(*span(start_x)))
+    course = _GENERATORS[kind](p, p.sample(rng), x0, float(half_width))
     goals = {name: float(x) + goal_margin for name, x in course.checkpoints.items()}
     return TerrainSpec(
         kind=kind,
@@ -228,69 +198,14 @@ def generate_terrain(
     )
 
 
-def generate_terrain_from_config(kind: str, rng, cfg: Mapping) -> TerrainSpec:
+def generate_terrain_from_config(kind: str, rng, cfg: Mapping | TerrainConfig) -> TerrainSpec:
     """:func:`generate_terrain` with everything taken from a whole terrain config.
 
-    ``cfg`` is the ``env.terrain`` block (``conf/terrain/paper.yaml``); missing keys
+    ``cfg`` is the ``env.terrain`` block (``conf/terrain/paper.yaml``) as a mapping (turned
+    into the kind's dataclass and the settings once) or a ``TerrainConfig``; missing keys
     fall back to :data:`DEFAULT_CONFIG`.
     """
-    _check_kind(kind)
-    settings = _resolve_settings(cfg)
-    return generate_terrain(
-        kind,
-        rng,
-        cfg.get(kind),
-        start_x=settings["start_x"],
-        half_width=settings["half_width"],
-        goal_margin=settings["goal_margin"],
-    )
-
-
-def max_boxes_needed(cfg: Mapping, kinds: Sequence[str] = TERRAIN_KINDS) -> dict[str, int]:
-    """The worst-case number of boxes per kind for this config."""
-    return {kind: _WORST_CASE[kind](_resolve_params(kind, cfg.get(kind)))[0] for kind in kinds}
-
-
-def validate_terrain_config(cfg: Mapping) -> dict[str, Any]:
-    """Checks a whole terrain config before any simulation.
-
-    Catches unknown keys (a kind block or a parameter inside one, with a
-    "did you mean" hint), ranges with low > high, negative or zero sizes, heights
-    outside (0, :data:`MAX_HEIGHT`] m, a config whose worst case needs more boxes
-    than ``max_boxes``, and a ground plane shorter than the farthest goal plus
-    :data:`GROUND_CLEARANCE` (rays miss a plane beyond its half-size).
-
-    Returns:
-      The resolved config: every setting and kind block, defaults filled in.
-
-    Raises:
-      ValueError: naming the bad key and value and what is allowed.
-    """
-    if not isinstance(cfg, Mapping):
-        raise ValueError(f"terrain: expected a mapping, got {cfg!r}")
-    for key in cfg:
-        if key not in _SETTINGS and key not in TERRAIN_KINDS:
-            raise _unknown_key("terrain", key, (*_SETTINGS, *TERRAIN_KINDS))
-    resolved = _resolve_settings(cfg)
-    start_hi = resolved["start_x"][1]
-    for kind in TERRAIN_KINDS:
-        p = _resolve_params(kind, cfg.get(kind))
-        resolved[kind] = p
-        n_boxes, length = _WORST_CASE[kind](p)
-        if n_boxes > resolved["max_boxes"]:
-            raise ValueError(
-                f"terrain.{kind}: needs up to {n_boxes} boxes but terrain.max_boxes = "
-                f"{resolved['max_boxes']}; raise max_boxes to >= {n_boxes} or shrink the course"
-            )
-        reach = start_hi + length + resolved["goal_margin"] + GROUND_CLEARANCE
-        if kind != "flat" and reach > resolved["ground_size"][0]:
-            raise ValueError(
-                f"terrain.ground_size: x half-size {resolved['ground_size'][0]!r} m is too short for "
-                f"terrain.{kind}, whose farthest goal + {GROUND_CLEARANCE} m reaches x = {reach:.2f} m"
-            )
-    if resolved["ground_size"][1] < resolved["half_width"]:
-        raise ValueError(
-            f"terrain.ground_size: y half-size {resolved['ground_size'][1]!r} m is narrower than "
-            f"terrain.half_width = {resolved['half_width']!r} m"
-        )
-    return resolved
+    kind_schema(kind)
+    given = {**_DEFAULT_PLACEMENT, **settings(cfg)}
+    p = block_of(cfg, kind)
+    return _generate(kind, p, rng, given["start_x"], given["half_width"], given["goal_margin"])

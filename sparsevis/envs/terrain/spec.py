@@ -3,7 +3,8 @@
 :func:`generate_terrain` draws one :class:`TerrainSpec` from a seeded RNG and the
 kind's block of the terrain config (``conf/terrain/paper.yaml``, mounted at
 ``env.terrain``; that file is the single source of truth for every number, and the
-defaults in :data:`DEFAULT_CONFIG` are only the documented fallback, equal to it).
+schema's defaults, :data:`DEFAULT_CONFIG`, are only the documented fallback, equal to it).
+The kinds and their parameters are the dataclasses of ``sparsevis.schema.terrain``.
 A spec is a tuple of :class:`Box` es plus goal x coordinates; it knows its own
 surface (:meth:`TerrainSpec.height_at`), so tests, plots and metrics never need
 a simulator. Every box stands on (or reaches below) the floor, so a course has no
@@ -18,23 +19,11 @@ import math
 
 import numpy as np
 
-TERRAIN_KINDS = (
-    "flat",
-    "step",
-    "ramp",
-    "stairs",
-    "barriers",
-    "ditches",
-    "alternating_stairs",
-)
+from sparsevis.schema.terrain import KINDS, MAX_HEIGHT  # noqa: F401 - MAX_HEIGHT re-exported
+
+TERRAIN_KINDS = tuple(KINDS)  # flat, step, ramp, stairs, barriers, ditches, alternating_stairs
 TRAINING_TERRAINS = TERRAIN_KINDS[:4]
 UNSEEN_TERRAINS = TERRAIN_KINDS[4:]
-
-MAX_HEIGHT = 0.5
-"""Largest single step, riser, platform or barrier height (m) the generators build.
-
-ANYmal B's leg is ~0.4 m long; the paper's hardest riser is 0.2 m ("50% leg length").
-"""
 
 
 @dataclasses.dataclass(frozen=True)

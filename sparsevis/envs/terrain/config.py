@@ -1,0 +1,134 @@
+"""``env.terrain`` as typed data: a mapping turned into the schema's dataclasses once, and the
+rules between fields that no field's rule can state.
+
+The dataclasses (``sparsevis.schema.terrain``: one per kind, with its rules, its draws and
+its worst case) are the Hydra schema too, so a composed config is checked there
+(``checked(EnvConfig, ...)``); :func:`terrain_config` and :func:`kind_config` give the same
+dataclasses, held to the same rules, from a plain mapping (a ``make_env`` dict, a config of
+terrain levels, a test's dict) without OmegaConf, as every episode's draw goes through them.
+:func:`validate_terrain_config` adds the cross-field rules: a worst case that fits the geom
+pool, and a ground plane that reaches past the farthest goal by :data:`GROUND_CLEARANCE`
+(a MuJoCo ray cast ignores a plane outside its rendered half-size).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+from sparsevis.config import check_finite
+from sparsevis.schema import ConfigError, check_rules
+from sparsevis.schema.terrain import KINDS, TerrainConfig, span
+
+from .spec import TERRAIN_KINDS
+
+WHERE = "env.terrain"
+"""Where the terrain config is mounted: the prefix of every key a message names."""
+
+GROUND_CLEARANCE = 3.0
+"""Plane (m) required beyond the farthest goal, so forward depth rays still hit ground."""
+
+# The fallback of every missing key: the schema's defaults, equal to conf/terrain/paper.yaml
+# (a test pins this).
+DEFAULT_CONFIG: dict[str, Any] = dataclasses.asdict(TerrainConfig())
+_SETTINGS = tuple(f.name for f in dataclasses.fields(TerrainConfig) if f.name not in KINDS)
+
+
+def kind_schema(kind: str) -> type:
+    """The dataclass of terrain ``kind``; ``ValueError`` listing the kinds for another name."""
+    if kind not in KINDS:
+        raise ValueError(f"unknown terrain kind {kind!r}; allowed kinds: {', '.join(TERRAIN_KINDS)}")
+    return KINDS[kind]
+
+
+def _plain(value: Any) -> Any:
+    return OmegaConf.to_container(value, resolve=True) if isinstance(value, (DictConfig, ListConfig)) else value
+
+
+def _known(block: Any, where: str, schema: type, allowed: Sequence[str]) -> dict[str, Any]:
+    """``block`` as a plain dict; ``ConfigError`` for a key ``allowed`` lacks ("did you mean")."""
+    block = _plain(block)
+    if not isinstance(block, Mapping):
+        raise ConfigError(f"{where}={block!r} must be a mapping of {schema.__name__} keys")
+    for key in block:
+        if key not in allowed:
+            close = difflib.get_close_matches(str(key), allowed, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ConfigError(f"{where}: unknown key {key!r}{hint}; allowed: {', '.join(sorted(allowed)) or 'none'}")
+    return block
+
+
+def _ruled(schema: type, values: dict[str, Any], where: str) -> dict[str, Any]:
+    check_finite(values, where)
+    check_rules(schema, values, where)
+    return values
+
+
+def kind_config(kind: str, block: Mapping | Any | None = None) -> Any:
+    """Terrain ``kind``'s dataclass from its block (missing keys: the schema's defaults), held
+    to its fields' rules; an instance of it is returned as it is."""
+    schema = kind_schema(kind)
+    if isinstance(block, schema):
+        return block
+    where = f"{WHERE}.{kind}"
+    names = [f.name for f in dataclasses.fields(schema)]
+    return schema(**_ruled(schema, _known({} if block is None else block, where, schema, names), where))
+
+
+def settings(cfg: Mapping | TerrainConfig) -> dict[str, Any]:
+    """The arena settings (``max_boxes`` ... ``goal_margin``) a terrain config gives (a
+    ``TerrainConfig`` all of them), held to their fields' rules."""
+    if isinstance(cfg, TerrainConfig):
+        return {key: getattr(cfg, key) for key in _SETTINGS}
+    cfg = _plain(cfg)
+    return _ruled(TerrainConfig, {key: cfg[key] for key in _SETTINGS if key in cfg}, WHERE)
+
+
+def block_of(cfg: Mapping | TerrainConfig, kind: str) -> Any:
+    """Terrain ``kind``'s dataclass in a whole terrain config (a mapping or a ``TerrainConfig``)."""
+    return getattr(cfg, kind) if isinstance(cfg, TerrainConfig) else kind_config(kind, cfg.get(kind))
+
+
+def terrain_config(cfg: Mapping | TerrainConfig) -> TerrainConfig:
+    """A whole terrain config as the schema's dataclasses (unknown keys and values outside
+    their fields' rules refused, naming the key, the value and what is allowed)."""
+    if isinstance(cfg, TerrainConfig):
+        return cfg
+    cfg = _known(cfg, WHERE, TerrainConfig, (*_SETTINGS, *KINDS))
+    return TerrainConfig(**settings(cfg), **{kind: block_of(cfg, kind) for kind in KINDS})
+
+
+def max_boxes_needed(cfg: Mapping | TerrainConfig, kinds: Sequence[str] = TERRAIN_KINDS) -> dict[str, int]:
+    """The worst-case number of boxes per kind for this config."""
+    return {kind: block_of(cfg, kind).worst_case()[0] for kind in kinds}
+
+
+def validate_terrain_config(cfg: Mapping | TerrainConfig) -> TerrainConfig:
+    """A whole terrain config, typed (:func:`terrain_config`: the fields' rules), whose worst
+    case fits ``max_boxes`` and a ground plane reaching :data:`GROUND_CLEARANCE` past the
+    farthest goal and as wide as the boxes; ``ValueError`` naming the key, value and limit."""
+    typed = terrain_config(cfg)
+    ground_x, ground_y = typed.ground_size
+    for kind in KINDS:
+        n_boxes, length = getattr(typed, kind).worst_case()
+        if n_boxes > typed.max_boxes:
+            raise ValueError(
+                f"{WHERE}.{kind}: needs up to {n_boxes} boxes but {WHERE}.max_boxes = "
+                f"{typed.max_boxes}; raise max_boxes to >= {n_boxes} or shrink the course"
+            )
+        reach = span(typed.start_x)[1] + length + typed.goal_margin + GROUND_CLEARANCE
+        if kind != "flat" and reach > ground_x:
+            raise ValueError(
+                f"{WHERE}.ground_size: x half-size {ground_x!r} m is too short for "
+                f"{WHERE}.{kind}, whose farthest goal + {GROUND_CLEARANCE} m reaches x = {reach:.2f} m"
+            )
+    if ground_y < typed.half_width:
+        raise ValueError(
+            f"{WHERE}.ground_size: y half-size {ground_y!r} m is narrower than "
+            f"{WHERE}.half_width = {typed.half_width!r} m"
+        )
+    return typed
