@@ -31,7 +31,9 @@ steps, advanced by ``record_step`` (``measure_tasks`` only reads it).
 
 The step's quantities are ``measurement.py``'s, the contacts that count ``contacts.py``'s,
 the episode draws ``episode.py``'s, the rays and privileged features ``observations.py``'s;
-this class holds one robot's model, episode and step record and answers composer's hooks.
+this class holds one robot's model, episode and step record and answers composer's hooks;
+what it reports of them (measurement inputs, episode quantities) is ``task_readout.py``'s
+``TaskReadout``, its base class.
 
 Termination (a fall, discount 0 so that returns do not bootstrap through it): a contact
 between the terrain and any robot body listed in ``termination.contact_bodies`` (base, hips,
@@ -59,22 +61,23 @@ from dm_control.composer.observation import observable
 from sparsevis.envs import rewards
 from sparsevis.envs.contacts import ContactMasks
 from sparsevis.envs.episode import Episode, EpisodeDraws
-from sparsevis.envs.measurement import MeasureLayout, Reading, StateRow, measure_tasks
+from sparsevis.envs.measurement import MeasureLayout, StateRow, measure_tasks
 from sparsevis.envs.observations import cast_rays, privileged_observation
 from sparsevis.envs.robot import AnymalB
 from sparsevis.envs.sensors import RayFan
-from sparsevis.envs.task_spec import TaskDraw, TaskSampler
-from sparsevis.envs.terrain import TerrainArena, TerrainSpec
+from sparsevis.envs.task_readout import OBSTACLE_HEIGHT_PARAM, TaskReadout
+from sparsevis.envs.task_spec import TaskSampler
+from sparsevis.envs.terrain import TerrainArena
 from sparsevis.envs.terrain_levels import TerrainLevels
 from sparsevis.schema import EnvConfig
 
 PROPRIO_DIM = 37
 REWARD_TERM_NAMES = tuple(rewards.REWARD_TERMS)
-#: The parameter that is an obstacle's height (m) per terrain kind, for logs by height band.
-OBSTACLE_HEIGHT_PARAM = {"step": "height", "stairs": "riser", "alternating_stairs": "riser"}
+
+__all__ = ["PROPRIO_DIM", "REWARD_TERM_NAMES", "OBSTACLE_HEIGHT_PARAM", "LocomotionTask"]
 
 
-class LocomotionTask(composer.Task):
+class LocomotionTask(TaskReadout, composer.Task):
     """ANYmal B walking on a generated terrain, perceiving it through a ray fan.
 
     Args:
@@ -293,137 +296,6 @@ class LocomotionTask(composer.Task):
 
     def get_discount(self, physics):
         return 0.0 if self._fallen else 1.0
-
-    # -- what the measurement and the observations read --------------------------------------
-    @property
-    def layout(self) -> MeasureLayout:
-        return self._layout
-
-    def reading(self) -> Reading:
-        """This task's raw inputs to a measurement of its current state (``measure_tasks``)."""
-        ep, c, d = self._ep, self._contacts, self._d
-        return Reading(
-            self._qpos_v,
-            self._qvel_v,
-            self._base_xmat_v,
-            self._force_v,
-            ep.v_ref,
-            ep.yaw_ref,
-            ep.draw.yaw_lead or 0.0,
-            c.collision_count(d),
-            c.foot_contacts(d),
-            self._air_time,
-            self._last_foot_contact,
-            c.fall_contact(d),
-            ep.max_top,
-        )
-
-    def is_below_min_height(self, pos) -> bool:
-        """Whether the base at ``pos`` is lower than ``min_base_height`` above the lowest terrain
-        under the base and its four hips (as they are in the physics now)."""
-        min_height = self._layout.min_base_height
-        z = pos[2]
-        if z >= min_height + self._ep.max_top:  # above every box: no terrain query needed
-            return False
-        xy = self._d.xpos[self._height_bodies, :2]
-        return bool(z - float(self._ep.terrain.height_at(xy[:, 0], xy[:, 1]).min()) < min_height)
-
-    @property
-    def mj_model(self):  # the raw MjModel and MjData, valid until the next compile
-        return self._m
-
-    @property
-    def mj_data(self):
-        return self._d
-
-    @property
-    def fan(self) -> RayFan:
-        return self._fan
-
-    def ray_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """The ray origin (world, m) and the base's rotation (9,) now: views into the data."""
-        return self._site_xpos_v, self._base_xmat_v
-
-    def foot_positions(self) -> np.ndarray:
-        """The foot spheres' centres (world, m), swing-clock slot order."""
-        return self._d.geom_xpos[self._contacts.foot_ids]
-
-    @property
-    def foot_radius(self) -> float:
-        return self._foot_radius
-
-    # -- quantities -------------------------------------------------------------------------
-    @property
-    def robot(self) -> AnymalB:
-        return self._robot
-
-    @property
-    def fall_penalty(self) -> float:
-        """Reward added on the step that ends in a fall (``env.reward.fall_penalty``)."""
-        return self._fall_penalty
-
-    @property
-    def draw(self) -> TaskDraw:
-        return self._ep.draw
-
-    @property
-    def terrain(self) -> TerrainSpec:
-        return self._ep.terrain
-
-    @property
-    def state(self) -> StateRow | dict:
-        """The quantities (``measurement.py``) of the last measurement kept: the last control
-        step's (``record_step``) or, after ``observe``, the state it observed; ``{}`` after a
-        reset until one of them."""
-        return self._state
-
-    @property
-    def terrain_level(self) -> int:
-        """The terrain level this episode was drawn at; -1 without terrain levels or on a
-        terrain kind that has none (flat ground)."""
-        return self._ep.level
-
-    @property
-    def terrain_levels(self) -> np.ndarray:
-        """This robot's level per terrain kind (``TERRAIN_KINDS`` order; -1: none), as the
-        next episode of each kind will draw it."""
-        return self._episodes.levels_vector()
-
-    @property
-    def obstacle_height(self) -> float:
-        """This episode's riser or step height (m; ``OBSTACLE_HEIGHT_PARAM``); NaN on other
-        terrains."""
-        terrain = self._ep.terrain
-        name = OBSTACLE_HEIGHT_PARAM.get(terrain.kind)
-        return float(terrain.params.get(name, math.nan)) if name else math.nan
-
-    @property
-    def goal_x(self) -> float:
-        """x (m, world) the base must pass for success; -inf on flat ground."""
-        return self._ep.goal_x
-
-    @property
-    def fallen(self) -> bool:
-        return self._fallen
-
-    @property
-    def success(self) -> bool:
-        """True while the robot has not fallen and has passed the goal line."""
-        return self._reached_goal and not self._fallen
-
-    def fall_causes(self) -> tuple[str, ...]:
-        """Which fall tests the current state fails, for diagnosis (empty when none does):
-        ``"tilt"``, ``"height"``, and ``"contact:<body>"`` for each robot body (robot-model
-        name, e.g. ``LH_HIP``) touching the terrain.  Reads the physics state as it is now, so
-        call it on the step that ended in a fall, before the env resets that sub-env."""
-        causes = []
-        if self._base_xmat_v[8] < self._cos_max_tilt:  # rot[2, 2]
-            causes.append("tilt")
-        q0 = self._qpos_adr
-        if self.is_below_min_height(self._qpos_v[q0 : q0 + 3]):
-            causes.append("height")
-        causes.extend(f"contact:{b}" for b in self._contacts.fatal_bodies_touching(self._m, self._d))
-        return tuple(causes)
 
     # -- observables --------------------------------------------------------------------------
     def observe(self, physics=None) -> tuple[np.ndarray, np.ndarray]:
