@@ -36,13 +36,13 @@ hit), ``action`` (12), ``reward`` (1), ``success`` (1, see ``task``), ``diverged
 ``("task", "level")`` (the episode's terrain level, -1: none), ``("task", "levels")``
 (``len(TERRAIN_KINDS)``: the robot's level of every kind, what its next episode of that kind
 draws; -1: none), ``("task", "obstacle_height")`` (riser or step height in m, NaN on other
-terrains) and ``("reward_terms", name)`` for every term of ``rewards.REWARD_TERMS``.
+terrains) and ``("reward_terms", name)`` for every term of ``rewards.REWARD_TERMS``: their
+specs and the TensorDict of them are ``specs.py``'s (the Warp env's too); a sub-environment is
+``composer_env.build_composer_env``'s (both importable from here).
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import time
 from typing import Mapping, Sequence
 
@@ -51,23 +51,22 @@ import numpy as np
 import torch
 from dm_control import composer
 from tensordict import TensorDict, TensorDictBase
-from torchrl.data import Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from sparsevis.envs.measurement import measure_tasks
 from sparsevis.envs.observations import cast_rays, privileged_observation
 from sparsevis.envs.privileged import PRIVILEGED_DIM
 from sparsevis.envs.rewards import step_reward
-from sparsevis.envs.robot import AnymalB
+from sparsevis.envs.composer_env import build_composer_env
 from sparsevis.envs.runaway import is_runaway, runaway_limits
-from sparsevis.envs.sensors import RayFan
+from sparsevis.envs.specs import N_ACTIONS, make_specs, output_tensordict
 from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask
 from sparsevis.envs.task_spec import TaskSampler
-from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainArena
-from sparsevis.envs.terrain_levels import TerrainLevels
+from sparsevis.envs.terrain import TERRAIN_KINDS
 from sparsevis.schema import EnvConfig, typed
 
-N_ACTIONS = 12
+__all__ = ["N_ACTIONS", "LocomotionEnv", "build_composer_env"]
+
 _TERRAIN_INDEX = {kind: k for k, kind in enumerate(TERRAIN_KINDS)}
 _QPOS, _QVEL, _QACC, _CTRL = (
     int(w)
@@ -78,46 +77,6 @@ _QPOS, _QVEL, _QACC, _CTRL = (
         mujoco.mjtWarning.mjWARN_BADCTRL,
     )
 )
-
-
-def build_composer_env(
-    cfg: EnvConfig | Mapping, task_sampler: TaskSampler, seed: int | None, initial_levels: Sequence[int] | None = None
-) -> composer.Environment:
-    """One composer environment of the locomotion task from the env config: an ``EnvConfig``,
-    or a validated mapping (typed here; ``LocomotionEnv`` types it once for all its
-    sub-environments, as a merge over the schema takes tenths of a second); ``initial_levels``: its
-    terrain levels to start from (``TerrainLevels``' ``initial``)."""
-    if not isinstance(cfg, EnvConfig):
-        cfg = typed(EnvConfig, cfg, "env")
-    r, s = cfg.robot, cfg.sensor
-    robot = AnymalB(
-        nominal_pose=r.nominal_pose,
-        kp=r.kp,
-        kd=r.kd,
-        torque_limit=r.torque_limit,
-        action_scale=r.action_scale,
-        action_clip=r.action_clip,
-        source=r.source,
-        foot_condim=r.foot_condim,
-    )
-    arena = TerrainArena.from_config(dataclasses.asdict(cfg.terrain))
-    fan = RayFan(s.n_rays, math.radians(s.fov_deg), s.max_distance)
-    levels = (
-        None
-        if cfg.terrain_levels is None
-        else TerrainLevels(cfg.terrain_levels, episode_length_s=cfg.episode_length_s, initial=initial_levels, seed=seed)
-    )
-    task = LocomotionTask(cfg, robot, arena, fan, task_sampler, terrain_levels=levels)
-    return composer.Environment(
-        # composer compares float physics time: half a step of slack ends a 1.0 s episode after
-        # exactly 100 control steps (400 x 0.0025 s sums to 0.99999999999999), as the batched env does.
-        task,
-        time_limit=cfg.episode_length_s - 0.5 * cfg.physics_dt,
-        random_state=np.random.RandomState(seed),
-        recompile_mjcf_every_episode=False,  # the terrain pool is moved, never recompiled
-        strip_singleton_obs_buffer_dim=True,
-        raise_exception_on_physics_error=True,  # caught per sub-environment in _step
-    )
 
 
 class LocomotionEnv(EnvBase):
@@ -206,37 +165,9 @@ class LocomotionEnv(EnvBase):
         for e in self._envs:
             e.task.set_task_sampler(sampler)
 
-    # -- specs ----------------------------------------------------------------------------
+    # -- specs (specs.py) -------------------------------------------------------------------
     def _make_specs(self, n: int) -> None:
-        b = (n,)
-        terms = Composite({k: Unbounded((*b, 1)) for k in REWARD_TERM_NAMES}, shape=b)
-        self.observation_spec = Composite(
-            proprio=Unbounded((*b, PROPRIO_DIM)),
-            rays=Unbounded((*b, self.n_rays)),
-            base_pos=Unbounded((*b, 3)),
-            success=Categorical(2, (*b, 1), dtype=torch.bool),
-            diverged=Categorical(2, (*b, 1), dtype=torch.bool),
-            task=Composite(
-                terrain=Categorical(len(TERRAIN_KINDS), (*b, 1), dtype=torch.int64),
-                command=Unbounded((*b, 3)),
-                goal_x=Unbounded((*b, 1)),
-                # the episode's terrain level (env.terrain_levels); -1: none
-                level=Unbounded((*b, 1), dtype=torch.int64),
-                levels=Unbounded((*b, len(TERRAIN_KINDS)), dtype=torch.int64),  # per kind; -1: none
-                obstacle_height=Unbounded((*b, 1)),  # m, riser or step height; NaN: none
-                shape=b,
-            ),
-            reward_terms=terms,
-            shape=b,
-        )
-        if self.privileged:  # the asymmetric critic's terrain features (envs/privileged.py)
-            self.observation_spec["privileged"] = Unbounded((*b, PRIVILEGED_DIM))
-        self.action_spec = Unbounded((*b, N_ACTIONS))
-        self.reward_spec = Unbounded((*b, 1))
-        self.done_spec = Composite(
-            {k: Categorical(2, (*b, 1), dtype=torch.bool) for k in ("done", "terminated", "truncated")},
-            shape=b,
-        )
+        make_specs(self, n)
 
     # -- stepping -------------------------------------------------------------------------
     @staticmethod
@@ -267,37 +198,8 @@ class LocomotionEnv(EnvBase):
         buf["diverged"][i, 0] = diverged
 
     def _output(self) -> TensorDict:
-        buf = self._buffers
-        n = self.batch_size
-        td = TensorDict(
-            {
-                "proprio": torch.from_numpy(buf["proprio"].copy()),
-                "rays": torch.from_numpy(buf["rays"].copy()),
-                "base_pos": torch.from_numpy(buf["base_pos"].copy()),
-                "success": torch.from_numpy(buf["success"].copy()),
-                "diverged": torch.from_numpy(buf["diverged"].copy()),
-                "task": TensorDict(
-                    {
-                        "terrain": torch.from_numpy(buf["terrain"].copy()),
-                        "command": torch.from_numpy(buf["command"].copy()),
-                        "goal_x": torch.from_numpy(buf["goal_x"].copy()),
-                        "level": torch.from_numpy(buf["level"].copy()),
-                        "levels": torch.from_numpy(buf["levels"].copy()),
-                        "obstacle_height": torch.from_numpy(buf["obstacle_height"].copy()),
-                    },
-                    batch_size=n,
-                ),
-                "reward_terms": TensorDict(
-                    {k: torch.from_numpy(buf["terms"][:, j : j + 1].copy()) for j, k in enumerate(REWARD_TERM_NAMES)},
-                    batch_size=n,
-                ),
-            },
-            batch_size=n,
-            device=self.device,
-        )
-        if self.privileged:
-            td.set("privileged", torch.from_numpy(buf["privileged"].copy()))
-        return td
+        take = lambda a: torch.from_numpy(a.copy())  # noqa: E731
+        return output_tensordict(self._buffers, take, self.batch_size, self.device, self.privileged)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         mask = None
