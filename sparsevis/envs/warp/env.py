@@ -14,17 +14,18 @@ origin site) and its Task's index arrays and settings are what this env steps, w
   of sub-steps (``step2``, ``step`` x (n_sub - 1), ``step1``) so that the derived quantities
   (kinematics, contacts) belong to the new state, as in the CPU env; on CUDA the sub-steps are
   one captured CUDA graph;
-- measurement, reward, falls, success (``measure.py``), rays (``mujoco_warp.rays`` on the
-  terrain group), time limit: tensors on the device, read zero-copy (``wp.to_torch``).
+- measurement: what it reads of the worlds (``reading.py``), then the reward, falls,
+  success and divergence (``measure.py``), rays (``mujoco_warp.rays`` on the terrain group),
+  time limit: tensors on the device, read zero-copy (``wp.to_torch``); the per-world episode
+  state and output buffers are ``episode_rows.py``'s.
 
-Keys and specs are ``LocomotionEnv``'s (``batched.py``). Divergence: a non-finite state or a
+Keys and specs are ``LocomotionEnv``'s (``specs.py``, shared with ``batched.py``). Divergence: a non-finite state or a
 runaway base (``runaway.py``) ends the episode as ``diverged`` (terminated, reward 0,
 observation zeroed); MJWarp raises no MuJoCo warnings, so non-finite values stand for them.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Mapping
 
@@ -36,9 +37,9 @@ from torchrl.envs import EnvBase
 from sparsevis.envs.terrain import TERRAIN_KINDS
 from sparsevis.envs.warp import measure as M
 from sparsevis.envs.warp.device import BATCHED_GEOM_FIELDS, DeviceWorlds, import_warp
-from sparsevis.envs.warp.episode_rows import write_episodes
+from sparsevis.envs.warp.episode_rows import episode_state, output_buffers, write_episodes
 from sparsevis.envs.warp.episodes import WorldEpisodes
-from sparsevis.envs.warp.terrain import surface_height
+from sparsevis.envs.warp.reading import raw_state
 
 __all__ = ["BATCHED_GEOM_FIELDS", "WarpLocomotionEnv", "make_warp_env"]
 
@@ -72,7 +73,7 @@ class WarpLocomotionEnv(EnvBase):
         njmax: int = 128,
         cuda_graph: bool = True,
     ):
-        from sparsevis.envs.batched import LocomotionEnv, build_composer_env
+        from sparsevis.envs.composer_env import build_composer_env
         from sparsevis.envs.factory import sampler_from_config, upgrade_env_config, validate_env_config
 
         import_warp()  # the optional extra's message before any work
@@ -151,46 +152,18 @@ class WarpLocomotionEnv(EnvBase):
 
         self._runaway = runaway_limits(cfg)
 
-        # -- per-world episode state ---------------------------------------------------------
-        f32 = dict(dtype=torch.float32, device=dev)
-        B = self._max_boxes
-        self._st = {
-            "v_ref": torch.zeros(n, 2, **f32),
-            "yaw_ref": torch.zeros(n, **f32),
-            "yaw_lead": torch.zeros(n, **f32),
-            "goal_x": torch.zeros(n, **f32),
-            "max_top": torch.zeros(n, **f32),
-            "corners": torch.zeros(n, B, 4, 2, **f32),
-            "yc": torch.zeros(n, B, **f32),
-            "hy": torch.zeros(n, B, **f32),
-            "valid": torch.zeros(n, B, dtype=torch.bool, device=dev),
-            "air_time": torch.zeros(n, self._n_feet, **f32),
-            "last_foot_contact": torch.zeros(n, self._n_feet, dtype=torch.bool, device=dev),
-            "reached": torch.zeros(n, dtype=torch.bool, device=dev),
-            "fallen": torch.zeros(n, dtype=torch.bool, device=dev),
-            "steps": torch.zeros(n, dtype=torch.long, device=dev),
-        }
-        self._out = {
-            "proprio": torch.zeros(n, len_proprio(), **f32),
-            "rays": torch.zeros(n, self.n_rays, **f32),
-            "base_pos": torch.zeros(n, 3, **f32),
-            "terrain": torch.zeros(n, 1, dtype=torch.long, device=dev),
-            "command": torch.zeros(n, 3, **f32),
-            "goal_x": torch.zeros(n, 1, **f32),
-            "level": torch.full((n, 1), -1, dtype=torch.long, device=dev),
-            "levels": torch.full((n, len(TERRAIN_KINDS)), -1, dtype=torch.long, device=dev),
-            "obstacle_height": torch.full((n, 1), math.nan, **f32),
-            "success": torch.zeros(n, 1, dtype=torch.bool, device=dev),
-            "diverged": torch.zeros(n, 1, dtype=torch.bool, device=dev),
-            "terms": torch.zeros(n, len(self.reward_term_names), **f32),
-        }
+        # -- per-world episode state and the outputs (episode_rows.py) -----------------------
+        self._st = episode_state(n, self._max_boxes, self._n_feet, dev)
+        self._out = output_buffers(n, self.n_rays, dev)
         if cfg.get("privileged_obs"):
             raise NotImplementedError(
                 "env.privileged_obs (the asymmetric critic's observation) is not implemented on the Warp backend yet"
             )
-        self.privileged = False  # what LocomotionEnv._make_specs reads of it
-        # The specs are LocomotionEnv's, built by its own code.
-        LocomotionEnv._make_specs(self, n)
+        self.privileged = False  # what make_specs reads of it
+        # The specs are LocomotionEnv's, built by the same code (specs.py).
+        from sparsevis.envs.specs import make_specs
+
+        make_specs(self, n)
         #: ``{}`` to accumulate seconds per part of ``_step`` (bench); None records nothing.
         self.step_times: dict[str, float] | None = None
 
@@ -230,46 +203,7 @@ class WarpLocomotionEnv(EnvBase):
 
     # -- measurement ---------------------------------------------------------------------------
     def _raw_state(self) -> dict:
-        v, st = self._v, self._st
-        n = self.batch_size[0]
-        qpos, qvel = v["qpos"], v["qvel"]
-        q0, v0 = self._q0, self._v0
-        nacon = v["nacon"][0]
-        # live entries of the flat list that the solver sees (ContactType.CONSTRAINT, a bit flag)
-        active = (self._con_index < nacon) & ((v["con_type"] & 1) != 0)
-        geom, wid = v["con_geom"], v["con_worldid"]
-        s = {
-            "pos": qpos[:, q0 : q0 + 3],
-            "rot": v["xmat"][:, self._base_id],
-            "v_world": qvel[:, v0 : v0 + 3],
-            "w_body": qvel[:, v0 + 3 : v0 + 6],
-            "q": qpos[:, self._joint_qpos],
-            "qvel": qvel[:, self._joint_qvel],
-            "torque": v["actuator_force"][:, self._act_ids],
-            "v_ref": st["v_ref"],
-            "yaw_ref": st["yaw_ref"],
-            "yaw_lead": st["yaw_lead"],
-            "air_time": st["air_time"],
-            "last_foot_contact": st["last_foot_contact"],
-        }
-        if self._any_penalised:
-            s["collision_count"] = (
-                M.contact_counts(geom, wid, active, self._body_slot, self._is_terrain, n, self._n_bodies)
-                .sum(dim=1)
-                .to(torch.float32)
-            )
-        else:
-            s["collision_count"] = torch.zeros(n, dtype=torch.float32, device=self.device)
-        if self._track_feet:
-            s["foot_contact"] = M.contact_counts(geom, wid, active, self._foot_slot, self._is_terrain, n, self._n_feet)
-        else:
-            s["foot_contact"] = torch.zeros(n, self._n_feet, dtype=torch.bool, device=self.device)
-        s["fatal"] = M.fatal_contacts(geom, wid, active, self._fatal_pair, n)
-        xy = v["xpos"][:, self._height_bodies, :2]
-        s["surface_min"] = surface_height(xy[..., 0], xy[..., 1], st["corners"], st["yc"], st["hy"], st["valid"]).amin(
-            dim=1
-        )
-        return s
+        return raw_state(self)
 
     def _cast_rays(self, pos_site: torch.Tensor, rot: torch.Tensor) -> torch.Tensor:
         dist, geomid = self._dev.cast_rays(pos_site, M.ray_directions(self._dirs_body, rot))
@@ -277,25 +211,9 @@ class WarpLocomotionEnv(EnvBase):
 
     # -- TorchRL API ----------------------------------------------------------------------------
     def _output(self) -> TensorDict:
-        out, n = self._out, self.batch_size
-        return TensorDict(
-            {
-                "proprio": out["proprio"].clone(),
-                "rays": out["rays"].clone(),
-                "base_pos": out["base_pos"].clone(),
-                "success": out["success"].clone(),
-                "diverged": out["diverged"].clone(),
-                "task": TensorDict(
-                    {k: out[k].clone() for k in ("terrain", "command", "goal_x", "level", "levels", "obstacle_height")},
-                    batch_size=n,
-                ),
-                "reward_terms": TensorDict(
-                    {k: out["terms"][:, j : j + 1].clone() for j, k in enumerate(self.reward_term_names)}, batch_size=n
-                ),
-            },
-            batch_size=n,
-            device=self.device,
-        )
+        from sparsevis.envs.specs import output_tensordict
+
+        return output_tensordict(self._out, lambda t: t.clone(), self.batch_size, self.device)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         n = self.batch_size[0]
@@ -350,17 +268,7 @@ class WarpLocomotionEnv(EnvBase):
             if self.step_times is not None and self.device.type == "cuda":
                 torch.cuda.synchronize(self.device)
             t_physics = clock() - t_physics
-            qpos, qvel = self._v["qpos"], self._v["qvel"]
-            lim = self._runaway
-            pos, vel = qpos[:, self._q0 : self._q0 + 3], qvel[:, self._v0 : self._v0 + 3]
-            diverged = ~(torch.isfinite(qpos).all(1) & torch.isfinite(qvel).all(1))
-            diverged |= (
-                ((vel * vel).sum(1) > lim.max_speed**2)
-                | (pos[:, 0].abs() > lim.half_x)
-                | (pos[:, 1].abs() > lim.half_y)
-                | (pos[:, 2] < lim.min_height)
-                | (pos[:, 2] > lim.max_height)
-            )
+            diverged = M.diverged(self._v["qpos"], self._v["qvel"], self._q0, self._v0, self._runaway)
             live = ~diverged
             s, batch, fallen = self._observe(live)
             fallen = fallen & live

@@ -103,3 +103,49 @@ def write_episodes(env, idx: np.ndarray) -> None:
     out["terms"][it] = 0.0
     out["success"][it] = False
     out["diverged"][it] = False
+
+
+def episode_state(n: int, max_boxes: int, n_feet: int, dev) -> dict:
+    """The per-world episode state of ``n`` worlds (zeros): the references and goal a new
+    episode writes, its terrain's surface sections (``max_boxes`` per world), the swing clock
+    of ``n_feet`` feet, the goal, fall and step bookkeeping of ``_step``."""
+    f32 = dict(dtype=torch.float32, device=dev)
+    B = max_boxes
+    return {
+        "v_ref": torch.zeros(n, 2, **f32),
+        "yaw_ref": torch.zeros(n, **f32),
+        "yaw_lead": torch.zeros(n, **f32),
+        "goal_x": torch.zeros(n, **f32),
+        "max_top": torch.zeros(n, **f32),
+        "corners": torch.zeros(n, B, 4, 2, **f32),
+        "yc": torch.zeros(n, B, **f32),
+        "hy": torch.zeros(n, B, **f32),
+        "valid": torch.zeros(n, B, dtype=torch.bool, device=dev),
+        "air_time": torch.zeros(n, n_feet, **f32),
+        "last_foot_contact": torch.zeros(n, n_feet, dtype=torch.bool, device=dev),
+        "reached": torch.zeros(n, dtype=torch.bool, device=dev),
+        "fallen": torch.zeros(n, dtype=torch.bool, device=dev),
+        "steps": torch.zeros(n, dtype=torch.long, device=dev),
+    }
+
+
+def output_buffers(n: int, n_rays: int, dev) -> dict:
+    """The buffers of the observation keys of ``n`` worlds (``specs.output_tensordict`` reads
+    them), as before any episode: no level (-1), no obstacle height (NaN)."""
+    from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES
+
+    f32 = dict(dtype=torch.float32, device=dev)
+    return {
+        "proprio": torch.zeros(n, PROPRIO_DIM, **f32),
+        "rays": torch.zeros(n, n_rays, **f32),
+        "base_pos": torch.zeros(n, 3, **f32),
+        "terrain": torch.zeros(n, 1, dtype=torch.long, device=dev),
+        "command": torch.zeros(n, 3, **f32),
+        "goal_x": torch.zeros(n, 1, **f32),
+        "level": torch.full((n, 1), -1, dtype=torch.long, device=dev),
+        "levels": torch.full((n, len(TERRAIN_KINDS)), -1, dtype=torch.long, device=dev),
+        "obstacle_height": torch.full((n, 1), math.nan, **f32),
+        "success": torch.zeros(n, 1, dtype=torch.bool, device=dev),
+        "diverged": torch.zeros(n, 1, dtype=torch.bool, device=dev),
+        "terms": torch.zeros(n, len(REWARD_TERM_NAMES), **f32),
+    }

@@ -142,3 +142,19 @@ def ray_directions(directions_body: torch.Tensor, rot: torch.Tensor) -> torch.Te
 def ray_readings(dist: torch.Tensor, geomid: torch.Tensor, max_distance: float) -> torch.Tensor:
     """``sensors``' convention: no hit, or a hit beyond ``max_distance``, reads +inf."""
     return torch.where((geomid < 0) | (dist > max_distance), torch.full_like(dist, math.inf), dist)
+
+
+def diverged(qpos: torch.Tensor, qvel: torch.Tensor, q0: int, v0: int, lim) -> torch.Tensor:
+    """Per world: a non-finite state (MJWarp raises no MuJoCo warnings) or a runaway base
+    (``runaway.is_runaway`` on tensors: ``lim`` a ``RunawayLimits``; the free joint's
+    position at ``qpos[:, q0:q0 + 3]``, its linear velocity at ``qvel[:, v0:v0 + 3]``)."""
+    pos, vel = qpos[:, q0 : q0 + 3], qvel[:, v0 : v0 + 3]
+    out = ~(torch.isfinite(qpos).all(1) & torch.isfinite(qvel).all(1))
+    out |= (
+        ((vel * vel).sum(1) > lim.max_speed**2)
+        | (pos[:, 0].abs() > lim.half_x)
+        | (pos[:, 1].abs() > lim.half_y)
+        | (pos[:, 2] < lim.min_height)
+        | (pos[:, 2] > lim.max_height)
+    )
+    return out
