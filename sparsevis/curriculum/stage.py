@@ -19,6 +19,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from sparsevis.envs.task_spec import interval, real
 from sparsevis.envs.terrain import TERRAIN_KINDS
 
 __all__ = ["CommandRange", "FrozenMapping", "Stage", "TERRAIN_KINDS"]
@@ -58,29 +59,6 @@ class FrozenMapping(Mapping):
         return f"FrozenMapping({self._data!r})"
 
 
-def _real(value: Any, what: str) -> float:
-    """``value`` as a finite float, or ValueError naming ``what`` and the value."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{what} must be a real number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{what} must be finite, got {value!r}")
-    return value
-
-
-def _interval(value: Any, what: str) -> tuple[float, float]:
-    """``value`` as a ``(lo, hi)`` float pair with ``lo <= hi``."""
-    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
-        raise ValueError(f"{what} must be a pair [lo, hi] of numbers, got {value!r}")
-    pair = tuple(value)
-    if len(pair) != 2:
-        raise ValueError(f"{what} must be a pair [lo, hi] of numbers, got {value!r}")
-    lo, hi = (_real(v, what) for v in pair)
-    if lo > hi:
-        raise ValueError(f"{what} must satisfy lo <= hi, got lo={lo!r} > hi={hi!r}")
-    return lo, hi
-
-
 @dataclass(frozen=True)
 class CommandRange:
     """How one terrain kind's reference velocity is drawn (body/heading frame, m/s).
@@ -104,9 +82,9 @@ class CommandRange:
     zero_below: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "vx", _interval(self.vx, "CommandRange.vx"))
-        object.__setattr__(self, "vy", _interval(self.vy, "CommandRange.vy"))
-        zero_below = _real(self.zero_below, "CommandRange.zero_below")
+        object.__setattr__(self, "vx", interval(self.vx, "CommandRange.vx"))
+        object.__setattr__(self, "vy", interval(self.vy, "CommandRange.vy"))
+        zero_below = real(self.zero_below, "CommandRange.zero_below")
         if zero_below < 0:
             raise ValueError(f"CommandRange.zero_below must be >= 0, got {zero_below!r}")
         object.__setattr__(self, "zero_below", zero_below)
@@ -159,7 +137,7 @@ class Stage:
         for kind, p in self.terrain_probs.items():
             if kind not in TERRAIN_KINDS:
                 raise ValueError(f"{where}: terrain_probs has unknown terrain {kind!r}; allowed: {allowed}")
-            p = _real(p, f"{where}: terrain_probs[{kind!r}]")
+            p = real(p, f"{where}: terrain_probs[{kind!r}]")
             if p < 0:
                 raise ValueError(f"{where}: terrain_probs[{kind!r}] must be >= 0, got {p!r}")
             probs[kind] = p

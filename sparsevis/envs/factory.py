@@ -10,7 +10,7 @@ from omegaconf import DictConfig
 
 from sparsevis.config import check_finite, compose, to_container
 from sparsevis.envs.runaway import validate_runaway
-from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
+from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler, interval
 from sparsevis.envs.terrain import TERRAIN_KINDS, validate_terrain_config
 from sparsevis.envs.terrain_levels import validate_terrain_levels
 from sparsevis.schema import EnvConfig, checked
@@ -96,17 +96,12 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
     return cfg
 
 
-def _range(value) -> list[float]:
-    """``env.task.vx`` / ``vy`` (a number or a ``[low, high]`` pair: the schema's span rule) as a pair."""
-    return [float(value), float(value)] if isinstance(value, (int, float)) else [float(v) for v in value]
-
-
 def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
     """The env's default task sampler from ``env.task``."""
     return FixedTerrainSampler(
         terrain=task_cfg["terrain"],
-        vx=tuple(_range(task_cfg["vx"])),
-        vy=tuple(_range(task_cfg["vy"])),
+        vx=interval(task_cfg["vx"], "env.task.vx", number=True),
+        vy=interval(task_cfg["vy"], "env.task.vy", number=True),
         zero_below=float(task_cfg["zero_below"]),
         yaw_ref=float(task_cfg["yaw_ref"]),
         yaw_lead=None if task_cfg["yaw_lead"] is None else float(task_cfg["yaw_lead"]),

@@ -3,17 +3,50 @@
 The environment draws a ``TaskDraw`` at every episode start of every sub-environment from a
 *task sampler*: any picklable object with ``sample(rng: np.random.Generator) -> TaskDraw``.
 The curriculum (``sparsevis.curriculum``) provides samplers for its stages; this module
-holds the environment's own default, a fixed terrain with uniform command ranges.
+holds the environment's own default, a fixed terrain with uniform command ranges, and the
+parsers of a command's numbers (``real``, ``interval``) that the curriculum's ranges share.
 Terrain *parameters* (step heights, slopes, ...) are drawn by the environment from its
 terrain config, not by the sampler.
 """
 
 from __future__ import annotations
 
+import math
+import numbers
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Protocol, Sequence
+from typing import Any, Protocol, Sequence
 
 import numpy as np
+
+__all__ = ["TaskDraw", "TaskSampler", "FixedTerrainSampler", "real", "interval"]
+
+
+def real(value: Any, what: str) -> float:
+    """``value`` as a finite float, or ValueError naming ``what`` and the value."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{what} must be a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{what} must be finite, got {value!r}")
+    return value
+
+
+def interval(value: Any, what: str, *, number: bool = False) -> tuple[float, float]:
+    """``value`` as a ``(lo, hi)`` float pair with ``lo <= hi``, or ValueError naming ``what``
+    and the value; with ``number``, one number ``x`` is ``(x, x)`` (``env.task.vx`` / ``vy``:
+    the schema's span rule; a curriculum's command ranges are pairs)."""
+    if number and isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = (value, value)
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise ValueError(f"{what} must be a pair [lo, hi] of numbers, got {value!r}")
+    pair = tuple(value)
+    if len(pair) != 2:
+        raise ValueError(f"{what} must be a pair [lo, hi] of numbers, got {value!r}")
+    lo, hi = (real(v, what) for v in pair)
+    if lo > hi:
+        raise ValueError(f"{what} must satisfy lo <= hi, got lo={lo!r} > hi={hi!r}")
+    return lo, hi
 
 
 @dataclass(frozen=True)
