@@ -16,7 +16,7 @@ import numbers
 from importlib import resources
 from typing import Any, Iterable, Mapping
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import Container, DictConfig, OmegaConf
 
 from sparsevis.schema import register_configs
 
@@ -69,10 +69,12 @@ def check_config_schema(config_name: str, cfg: Any) -> None:
             check_policy(plain["policy"])
 
 
-def to_container(cfg: Any) -> Any:
-    """Plain python containers (dict/list) from a DictConfig or mapping."""
-    if isinstance(cfg, DictConfig):
-        return OmegaConf.to_container(cfg, resolve=True)
+def to_container(cfg: Any, *, throw_on_missing: bool = False) -> Any:
+    """Plain python containers (dict/list) from an OmegaConf node (DictConfig or ListConfig;
+    interpolations resolved; a ``???`` value raises with ``throw_on_missing``), anything else
+    as it is."""
+    if isinstance(cfg, Container):
+        return OmegaConf.to_container(cfg, resolve=True, throw_on_missing=throw_on_missing)
     return cfg
 
 

@@ -18,21 +18,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from sparsevis.config import to_container
 from sparsevis.schema import CommandConfig, CurriculumConfig, StageConfig, checked
 
 from .schedule import Curriculum
 from .stage import CommandRange, Stage
 
 __all__ = ["curriculum_from_config", "stage_from_config"]
-
-
-def _plain(cfg: Any) -> Any:
-    """A DictConfig/ListConfig as plain containers (interpolations resolved; ``???`` raises)."""
-    from omegaconf import Container, OmegaConf
-
-    if isinstance(cfg, Container):
-        return OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
-    return cfg
 
 
 def stage_from_config(cfg: Any, name: str | None = None) -> Stage:
@@ -42,7 +34,7 @@ def stage_from_config(cfg: Any, name: str | None = None) -> Stage:
     terrain). ``name`` is the stage's key when it comes from a curriculum's ``stages``; a
     ``name`` in the node must then agree with it. Without ``name`` the node must have one.
     """
-    node = _plain(cfg)
+    node = to_container(cfg, throw_on_missing=True)
     if not isinstance(node, Mapping):
         raise ValueError(f"a stage config must be a mapping, got {node!r}")
     where = f"stages.{name or node.get('name')}"
@@ -79,7 +71,7 @@ def curriculum_from_config(cfg: Any) -> Curriculum:
     ``order`` must be a key of ``stages``; stages left out of ``order`` are still checked but
     not trained (so ``curriculum.order=[warmup,alpha]`` drops the rest).
     """
-    node = _plain(cfg)
+    node = to_container(cfg, throw_on_missing=True)
     if not isinstance(node, Mapping):
         raise ValueError(f"a curriculum config must be a mapping, got {node!r}")
     node = checked(CurriculumConfig, node, "curriculum")

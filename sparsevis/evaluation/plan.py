@@ -45,13 +45,6 @@ MANIFEST = "evaluation.json"
 POLICY_MODES = ("checkpoint", "scripted")
 
 
-def _plain(cfg: Any) -> Any:
-    """Plain python containers from an OmegaConf node (DictConfig or ListConfig) or as is."""
-    from omegaconf import Container
-
-    return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, Container) else cfg
-
-
 def compose_evaluate(overrides: Sequence[str] = ()):
     """``(cfg, choices)``: ``conf/evaluate.yaml`` composed with command-line style overrides,
     and Hydra's group choices (``choices["scenario"]``, ``choices["study"]``)."""
@@ -88,7 +81,7 @@ def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
         study_from_mapping,
     )
 
-    cfg = _plain(cfg)
+    cfg = to_container(cfg)
     study_cfg, scenario_cfg = cfg.get("study"), cfg.get("scenario")
     if (study_cfg is None) == (scenario_cfg is None):
         raise EvaluationError(
@@ -163,7 +156,7 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
     ``policy=scripted``: the config's ``env`` and ``transforms``. ``policy=checkpoint``: the
     checkpoint's, with the command line's ``env.*`` overrides applied.
     """
-    cfg = _plain(cfg)
+    cfg = to_container(cfg)
     pcfg = cfg.get("policy") or {}
     mode = pcfg.get("kind") if isinstance(pcfg, Mapping) else None
     if mode not in POLICY_MODES:
@@ -306,7 +299,7 @@ def plan_evaluation(
 ) -> Plan:
     """Every decision and check of ``evaluate`` (see the module docstring); raises
     ``EvaluationError`` for bad input. Writes nothing, simulates nothing."""
-    cfg_plain = _plain(cfg)
+    cfg_plain = to_container(cfg)
     try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...
         from sparsevis.config import check_config_schema
 
