@@ -14,6 +14,7 @@ from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler, interval
 from sparsevis.envs.terrain import TERRAIN_KINDS, validate_terrain_config
 from sparsevis.envs.terrain_levels import validate_terrain_levels
 from sparsevis.schema import EnvConfig, checked
+from sparsevis.schema.env import BACKENDS as ENV_BACKENDS
 
 # make_env(**overrides) keywords and where they land in the env config.
 _SHORTCUTS = {
@@ -64,15 +65,13 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
     runaway test can build. ``reference`` is ignored (the schema replaced the YAML defaults as
     the reference of keys; kept for callers).
     """
-    from sparsevis.envs.robot import BODY_NAMES, SOURCES
+    from sparsevis.envs.robot import BODY_NAMES
 
     cfg = upgrade_env_config(cfg)
     ratio = cfg["control_dt"] / cfg["physics_dt"]
     if abs(ratio - round(ratio)) > 1e-6:
         raise ValueError(f"env.control_dt={cfg['control_dt']} must be a multiple of env.physics_dt={cfg['physics_dt']}")
     reward, t = cfg["reward"], cfg["termination"]
-    if cfg["robot"]["source"] not in SOURCES:
-        raise ValueError(f"env.robot.source={cfg['robot']['source']!r}; allowed: {list(SOURCES)}")
     terrain = cfg["task"]["terrain"]
     if terrain not in TERRAIN_KINDS:
         raise ValueError(f"env.task.terrain={terrain!r} is not a terrain; allowed: {list(TERRAIN_KINDS)}")
@@ -108,8 +107,8 @@ def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
     )
 
 
-#: ``env.backend``: what steps the robots (both are the same composer Task, pinned equal by tests).
-BACKENDS = ("mujoco", "warp")
+#: ``env.backend``: what steps the robots (``sparsevis.schema.env.BACKENDS``, its field's choices).
+BACKENDS = ENV_BACKENDS
 
 
 def make_env(

@@ -65,6 +65,10 @@ class LeggedGymLevelsConfig:
 TERRAIN_LEVELS_SCHEMAS = {"progress": ProgressLevelsConfig, "legged_gym": LeggedGymLevelsConfig}
 
 
+#: ``env.backend``: what steps the robots (both are the same composer Task, pinned equal by tests).
+BACKENDS = ("mujoco", "warp")
+
+
 @dataclass
 class TaskConfig:
     terrain: str = MISSING
@@ -112,7 +116,7 @@ class EnvConfig:
     init_noise: InitNoiseConfig = field(default_factory=InitNoiseConfig)
     goal: str = ruled(choices=("end", "first_block"))
     privileged_obs: bool = False  # added after policies were saved: the asymmetric critic's input
-    backend: str = ruled("mujoco", choices=("mujoco", "warp"))  # added after policies were saved
+    backend: str = ruled("mujoco", choices=BACKENDS)  # added after policies were saved
     # null or a mapping whose keys depend on its rule (progress | legged_gym): OmegaConf 2.3
     # has no tagged unions, so envs/terrain_levels.py applies the rule's schema of
     # TERRAIN_LEVELS_SCHEMAS. Any, not

@@ -5,14 +5,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import List
 
-from omegaconf import MISSING
 
 from .rules import ruled
 
 
+#: ``robot.source``: the robot model's origin (``envs/robot.py``).
+SOURCES = ("bundled", "menagerie")
+
+
 @dataclass
 class RobotConfig:
-    source: str = MISSING  # bundled | menagerie (checked by envs/factory.py)
+    source: str = ruled(choices=SOURCES)
     kp: float = ruled(gt=0)
     kd: float = ruled(gt=0)
     torque_limit: float = ruled(gt=0)  # N m
