@@ -20,18 +20,11 @@ from typing import Callable, Iterator, Mapping, Sequence
 
 from tensordict import TensorDictBase
 
-BACKENDS = ("local", "ray")
+from sparsevis.schema.train import COLLECTOR_BACKENDS
 
-
-def validate_collector_backend(collector_cfg: Mapping) -> None:
-    """Raise ``ValueError`` naming a bad ``collector.backend`` / ``collector.ray`` value (types:
-    the schema, ``sparsevis.schema.CollectorConfig``)."""
-    backend = collector_cfg.get("backend", "local")
-    if backend not in BACKENDS:
-        raise ValueError(f"collector.backend={backend!r}; allowed: {', '.join(BACKENDS)}")
-    cpus = (collector_cfg.get("ray") or {}).get("num_cpus_per_worker", 1)
-    if cpus <= 0:
-        raise ValueError(f"collector.ray.num_cpus_per_worker={cpus!r} must be a number > 0")
+#: ``collector.backend`` (and ``collector.ray``'s ranges): the rules of their schema fields,
+#: ``sparsevis.schema.CollectorConfig``.
+BACKENDS = COLLECTOR_BACKENDS
 
 
 def ray_init_config(ray_cfg: Mapping, workers: int) -> dict:

@@ -21,10 +21,14 @@ from .env import EnvConfig
 from .transforms import TransformsConfig
 
 
+#: ``collector.backend``: where the collection runs (``sparsevis/distributed.py``).
+COLLECTOR_BACKENDS = ("local", "ray")
+
+
 @dataclass
 class RayCollectorConfig:
     address: Optional[str] = MISSING
-    num_cpus_per_worker: float = MISSING
+    num_cpus_per_worker: float = ruled(gt=0)
     object_store_memory_mb: Optional[int] = MISSING
 
 
@@ -32,7 +36,7 @@ class RayCollectorConfig:
 class CollectorConfig:
     workers: Any = MISSING
     threads_per_worker: int = ruled(ge=1, integer=True)
-    backend: str = MISSING
+    backend: str = ruled(choices=COLLECTOR_BACKENDS)
     ray: RayCollectorConfig = MISSING
 
 

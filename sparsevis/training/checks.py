@@ -50,9 +50,6 @@ def check_config(cfg: Mapping) -> Curriculum:
     workers = resolve_workers(cfg)
     if cfg["env"]["num_envs"] % workers:
         raise ValueError(f"env.num_envs={cfg['env']['num_envs']} must be divisible by collector.workers={workers}")
-    from sparsevis.distributed import validate_collector_backend
-
-    validate_collector_backend(cfg["collector"])
     from sparsevis.envs.batched import N_ACTIONS
 
     build_actor_critic(cfg["policy"], env_observation_dims(cfg["env"]), N_ACTIONS)

@@ -65,7 +65,7 @@ def test_an_unknown_backend_is_refused_before_anything_runs():
 
     from sparsevis.training.checks import check_config
 
-    with pytest.raises(ValueError, match="collector.backend='spark'; allowed: local, ray"):
+    with pytest.raises(ValueError, match=r"collector\.backend='spark' must be one of \['local', 'ray'\]"):
         check_config(tiny_cfg("collector.backend=spark"))
-    with pytest.raises(ValueError, match=r"num_cpus_per_worker=0\.0 must be a number > 0"):
+    with pytest.raises(ValueError, match=r"collector\.ray\.num_cpus_per_worker=0\.0 must be > 0"):
         check_config(tiny_cfg(*RAY, "collector.ray.num_cpus_per_worker=0"))
