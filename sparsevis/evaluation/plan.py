@@ -306,9 +306,6 @@ def plan_evaluation(
         check_config_schema("evaluate", cfg_plain)
     except ValueError as err:
         raise EvaluationError(str(err)) from None
-    seed = cfg_plain.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
-        raise EvaluationError(f"seed={seed!r} must be an integer in [0, 2^31) (episode j is seeded seed + j)")
     study = resolve_study(cfg_plain, choices)
     policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
     env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
@@ -321,9 +318,7 @@ def plan_evaluation(
         )
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
     check_out(out, bool(cfg_plain.get("overwrite", False)))
-    batch_envs = int(cfg_plain.get("batch_envs", 60))
-    if batch_envs < 1:
-        raise EvaluationError(f"batch_envs={batch_envs} must be >= 1")
+    batch_envs = int(cfg_plain.get("batch_envs", 60))  # >= 1, seed in [0, 2^31): the schema's rules
     configs = _validate_configs(
         study, env_base, transforms_base, command_line_values(cfg_plain, overrides, "transforms"), batch_envs
     )

@@ -49,6 +49,7 @@ from omegaconf import OmegaConf
 
 from sparsevis.config import check_finite, config_dir, to_container
 from sparsevis.schema import ScenarioConfig, StudyConfig, checked
+from sparsevis.schema.scenario import LAYOUTS
 
 __all__ = [
     "SCENARIO_KEYS",
@@ -81,7 +82,6 @@ SCENARIO_KEYS = (
     "episode_length_s",
     "terrain_params",
 )
-LAYOUTS = ("table3", "table4", "table5", "ablation", "turning")
 FIGURE_KINDS = ("velocities", "joints")
 
 
@@ -274,9 +274,7 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
     """Validate a study mapping and expand it (its scenarios are read from ``conf/scenario``)."""
     where = f"study {name!r}"
     data = _checked(StudyConfig, to_container(data), f"study.{name}")
-    layout = data.get("layout")
-    if layout not in LAYOUTS:
-        raise EvaluationError(f"{where}: layout={layout!r}; allowed: {list(LAYOUTS)}")
+    layout = data["layout"]  # one of LAYOUTS: the schema's rule
     bases = [load_scenario(n) for n in data.get("scenarios") or []]
     if not bases:
         raise EvaluationError(f"{where}: lists no scenarios")

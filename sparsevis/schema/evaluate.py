@@ -8,6 +8,7 @@ from typing import Any, Dict, List, Optional
 from omegaconf import MISSING
 
 from .env import EnvConfig, InitNoiseConfig
+from .rules import ruled
 from .scenario import ScenarioConfig, StudyConfig
 from .transforms import TransformsConfig
 
@@ -41,8 +42,8 @@ class EvaluateConfig:
     study: Optional[StudyConfig] = None
     checkpoint: Optional[str] = MISSING
     only: Any = MISSING  # null, a scenario name or a list of them
-    seed: int = MISSING
-    batch_envs: int = MISSING
+    seed: int = ruled(ge=0, lt=2**31, integer=True)  # episode j is seeded seed + j
+    batch_envs: int = ruled(ge=1, integer=True)
     stop_at_goal: bool = MISSING
     init_noise: Optional[InitNoiseConfig] = MISSING
     skip_s: float = MISSING

@@ -32,10 +32,14 @@ class FigureConfig:
     scenarios: List[str] = MISSING
 
 
+#: ``layout``: the table a study fills (``evaluation/tables.py``).
+LAYOUTS = ("table3", "table4", "table5", "ablation", "turning")
+
+
 @dataclass
 class StudyConfig:
     title: str = MISSING
-    layout: str = MISSING
+    layout: str = ruled(choices=LAYOUTS)
     scenarios: List[str] = MISSING
     reference: Optional[str] = None
     grid: Optional[Dict[str, List[Any]]] = None
