@@ -30,6 +30,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from sparsevis.envs.task_spec import real
+from sparsevis.schema import CurriculumConfig, check_rules
+
 from .sampler import StageSampler
 from .stage import Stage
 
@@ -98,14 +101,9 @@ class Curriculum:
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:
             raise ValueError(f"curriculum stage names must be unique, got {dupes} twice in {names}")
-        if isinstance(min_policy_noise, bool) or not isinstance(min_policy_noise, numbers.Real):
-            raise ValueError(f"min_policy_noise must be a positive number, got {min_policy_noise!r}")
-        if not (math.isfinite(min_policy_noise) and min_policy_noise > 0):
-            raise ValueError(f"min_policy_noise must be a positive number, got {min_policy_noise!r}")
-        if isinstance(noise_tol, bool) or not isinstance(noise_tol, numbers.Real):
-            raise ValueError(f"noise_tol must be a number >= 0, got {noise_tol!r}")
-        if not (math.isfinite(noise_tol) and noise_tol >= 0):
-            raise ValueError(f"noise_tol must be a number >= 0, got {noise_tol!r}")
+        # finite numbers, then their schema fields' ranges (> 0, >= 0: CurriculumConfig's rules)
+        min_policy_noise, noise_tol = real(min_policy_noise, "min_policy_noise"), real(noise_tol, "noise_tol")
+        check_rules(CurriculumConfig, {"min_policy_noise": min_policy_noise, "noise_tol": noise_tol}, "curriculum")
 
         self._stages = stages
         self.min_policy_noise = float(min_policy_noise)
@@ -225,10 +223,8 @@ class Curriculum:
             raise RuntimeError("the curriculum is finished; observe() has nothing to observe")
         if self._stage_ended:
             raise RuntimeError(f"stage {self.current_stage.name!r} has already ended; call advance() first")
-        if isinstance(policy_noise, bool) or not isinstance(policy_noise, numbers.Real):
-            raise ValueError(f"policy_noise must be a number >= 0, got {policy_noise!r}")
-        noise = float(policy_noise)
-        if not (math.isfinite(noise) and noise >= 0):
+        noise = real(policy_noise, "policy_noise")
+        if noise < 0:
             raise ValueError(f"policy_noise must be a finite number >= 0, got {policy_noise!r}")
         frames = _count(frames, "frames")
 

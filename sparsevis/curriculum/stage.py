@@ -21,6 +21,7 @@ from typing import Any
 
 from sparsevis.envs.task_spec import interval, real
 from sparsevis.envs.terrain import TERRAIN_KINDS
+from sparsevis.schema import CommandConfig, check_rules
 
 __all__ = ["CommandRange", "FrozenMapping", "Stage", "TERRAIN_KINDS"]
 
@@ -85,8 +86,7 @@ class CommandRange:
         object.__setattr__(self, "vx", interval(self.vx, "CommandRange.vx"))
         object.__setattr__(self, "vy", interval(self.vy, "CommandRange.vy"))
         zero_below = real(self.zero_below, "CommandRange.zero_below")
-        if zero_below < 0:
-            raise ValueError(f"CommandRange.zero_below must be >= 0, got {zero_below!r}")
+        check_rules(CommandConfig, {"zero_below": zero_below}, "CommandRange")  # >= 0: the schema field's rule
         object.__setattr__(self, "zero_below", zero_below)
 
 

@@ -7,12 +7,14 @@ from typing import Any, Dict, List, Optional
 
 from omegaconf import MISSING
 
+from .rules import ruled
+
 
 @dataclass
 class CommandConfig:
     vx: Any = MISSING  # m/s, [low, high] or one number
     vy: Any = MISSING
-    zero_below: float = 0.0
+    zero_below: float = ruled(0.0, ge=0)  # m/s; |vx| below it is 0
 
 
 @dataclass
@@ -31,7 +33,7 @@ class StageConfig:
 class CurriculumConfig:
     stages: Dict[str, StageConfig] = MISSING
     order: List[str] = MISSING
-    min_policy_noise: float = MISSING
-    noise_tol: float = 1.0e-5
+    min_policy_noise: float = ruled(gt=0)
+    noise_tol: float = ruled(1.0e-5, ge=0)
     start: Optional[str] = None
     stop_after: Optional[str] = None

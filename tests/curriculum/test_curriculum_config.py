@@ -153,7 +153,7 @@ def _paper_dict(paper_cfg):
         (lambda d: d["stages"]["beta"]["commands"]["flat"].update(vy=[0, -0.3]), r"lo=0\.0 > hi=-0\.3"),
         (lambda d: d["stages"]["gamma"]["terrain_probs"].update(stair=0.1), r"unknown terrain 'stair'"),
         (lambda d: d.update(start="epsilon"), r"unknown stage 'epsilon'; stages are: warmup, alpha"),
-        (lambda d: d.update(min_policy_noise=0), r"min_policy_noise must be a positive number, got 0"),
+        (lambda d: d.update(min_policy_noise=0), r"curriculum\.min_policy_noise=0\.0 must be > 0"),
     ],
 )
 def test_bad_curriculum_configs_raise_naming_the_value(paper_cfg, edit, match):
