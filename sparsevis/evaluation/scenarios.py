@@ -49,7 +49,7 @@ from omegaconf import OmegaConf
 
 from sparsevis.config import check_finite, config_dir, to_container
 from sparsevis.schema import ScenarioConfig, StudyConfig, checked
-from sparsevis.schema.scenario import LAYOUTS
+from sparsevis.schema.scenario import FIGURE_KINDS, LAYOUTS, FigureConfig  # noqa: F401 - FIGURE_KINDS re-exported
 
 __all__ = [
     "SCENARIO_KEYS",
@@ -82,7 +82,6 @@ SCENARIO_KEYS = (
     "episode_length_s",
     "terrain_params",
 )
-FIGURE_KINDS = ("velocities", "joints")
 
 
 class EvaluationError(ValueError):
@@ -310,9 +309,8 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
         raise EvaluationError(f"{where}: layout table4 needs a reference scenario")
     figures = tuple(data.get("figures") or ())
     names = {s.name for s in scenarios}
-    for fig in figures:
-        if fig.get("kind") not in FIGURE_KINDS:
-            raise EvaluationError(f"{where}: figure kind {fig.get('kind')!r}; allowed: {list(FIGURE_KINDS)}")
+    for i, fig in enumerate(figures):  # kind: one of FIGURE_KINDS, its field's rule (a list's items are not walked)
+        _checked(FigureConfig, fig, f"study.{name}.figures[{i}]")
         missing = [n for n in fig.get("scenarios", []) if n not in names]
         if missing or not fig.get("name") or not fig.get("scenarios"):
             raise EvaluationError(

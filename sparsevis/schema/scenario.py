@@ -25,9 +25,13 @@ class ScenarioConfig:
     terrain_params: Dict[str, Any] = MISSING
 
 
+#: ``figures[].kind``: what a study's figure plots (``evaluation/plots.py``).
+FIGURE_KINDS = ("velocities", "joints")
+
+
 @dataclass
 class FigureConfig:
-    kind: str = MISSING
+    kind: str = ruled(choices=FIGURE_KINDS)
     name: str = MISSING
     scenarios: List[str] = MISSING
 
