@@ -45,13 +45,6 @@ MANIFEST = "evaluation.json"
 POLICY_MODES = ("checkpoint", "scripted")
 
 
-def _plain(cfg: Any) -> Any:
-    """Plain python containers from an OmegaConf node (DictConfig or ListConfig) or as is."""
-    from omegaconf import Container
-
-    return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, Container) else cfg
-
-
 def compose_evaluate(overrides: Sequence[str] = ()):
     """``(cfg, choices)``: ``conf/evaluate.yaml`` composed with command-line style overrides,
     and Hydra's group choices (``choices["scenario"]``, ``choices["study"]``)."""
@@ -88,7 +81,7 @@ def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
         study_from_mapping,
     )
 
-    cfg = _plain(cfg)
+    cfg = to_container(cfg)
     study_cfg, scenario_cfg = cfg.get("study"), cfg.get("scenario")
     if (study_cfg is None) == (scenario_cfg is None):
         raise EvaluationError(
@@ -163,7 +156,7 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
     ``policy=scripted``: the config's ``env`` and ``transforms``. ``policy=checkpoint``: the
     checkpoint's, with the command line's ``env.*`` overrides applied.
     """
-    cfg = _plain(cfg)
+    cfg = to_container(cfg)
     pcfg = cfg.get("policy") or {}
     mode = pcfg.get("kind") if isinstance(pcfg, Mapping) else None
     if mode not in POLICY_MODES:
@@ -306,16 +299,13 @@ def plan_evaluation(
 ) -> Plan:
     """Every decision and check of ``evaluate`` (see the module docstring); raises
     ``EvaluationError`` for bad input. Writes nothing, simulates nothing."""
-    cfg_plain = _plain(cfg)
+    cfg_plain = to_container(cfg)
     try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...
         from sparsevis.config import check_config_schema
 
         check_config_schema("evaluate", cfg_plain)
     except ValueError as err:
         raise EvaluationError(str(err)) from None
-    seed = cfg_plain.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**31:
-        raise EvaluationError(f"seed={seed!r} must be an integer in [0, 2^31) (episode j is seeded seed + j)")
     study = resolve_study(cfg_plain, choices)
     policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
     env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
@@ -328,9 +318,7 @@ def plan_evaluation(
         )
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
     check_out(out, bool(cfg_plain.get("overwrite", False)))
-    batch_envs = int(cfg_plain.get("batch_envs", 60))
-    if batch_envs < 1:
-        raise EvaluationError(f"batch_envs={batch_envs} must be >= 1")
+    batch_envs = int(cfg_plain.get("batch_envs", 60))  # >= 1, seed in [0, 2^31): the schema's rules
     configs = _validate_configs(
         study, env_base, transforms_base, command_line_values(cfg_plain, overrides, "transforms"), batch_envs
     )

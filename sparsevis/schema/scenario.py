@@ -25,17 +25,25 @@ class ScenarioConfig:
     terrain_params: Dict[str, Any] = MISSING
 
 
+#: ``figures[].kind``: what a study's figure plots (``evaluation/plots.py``).
+FIGURE_KINDS = ("velocities", "joints")
+
+
 @dataclass
 class FigureConfig:
-    kind: str = MISSING
+    kind: str = ruled(choices=FIGURE_KINDS)
     name: str = MISSING
     scenarios: List[str] = MISSING
+
+
+#: ``layout``: the table a study fills (``evaluation/tables.py``).
+LAYOUTS = ("table3", "table4", "table5", "ablation", "turning")
 
 
 @dataclass
 class StudyConfig:
     title: str = MISSING
-    layout: str = MISSING
+    layout: str = ruled(choices=LAYOUTS)
     scenarios: List[str] = MISSING
     reference: Optional[str] = None
     grid: Optional[Dict[str, List[Any]]] = None
