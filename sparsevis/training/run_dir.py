@@ -13,14 +13,15 @@ from omegaconf import OmegaConf
 
 from sparsevis.checkpoint import remove_stale_temporaries
 from sparsevis.config import to_container
-from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, resume_conflicts
+from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, override_keys, resume_conflicts
 from sparsevis.training.checks import check_config
 
 
 def resumed_config(run_dir: Path, cfg: Mapping, overrides: Sequence[str] | None = None) -> dict:
     """The config a resumed run continues with: its saved ``config.yaml`` (the task, the
     networks, PPO and the curriculum stay those it was trained with), with the budget and
-    run-time settings of ``RESUME_SETTINGS`` from the new command line. Any other key the
+    run-time settings of ``RESUME_SETTINGS`` from the new command line (the budget always,
+    the others where it names them; ``_takes_new``). Any other key the
     command line changes is refused, naming it (``run_config.resume_conflicts``)."""
     if not run_dir.exists():
         raise FileNotFoundError(f"resume={str(run_dir)!r} does not exist")
@@ -36,7 +37,21 @@ def resumed_config(run_dir: Path, cfg: Mapping, overrides: Sequence[str] | None 
         raise ResumeConflict(describe_conflicts(conflicts, saved, cfg, str(run_dir)))
     # Runs saved before algo.advantage_every_epoch existed recomputed GAE every epoch.
     saved.setdefault("algo", {}).setdefault("advantage_every_epoch", True)
-    return {**saved, **{k: cfg[k] for k in RESUME_SETTINGS if k in cfg}}
+    return {**saved, **{k: cfg[k] for k in RESUME_SETTINGS if k in cfg and _takes_new(k, saved, overrides)}}
+
+
+#: The budget is the command line's (none given: none), so that ``resume=DIR`` alone continues
+#: a run that stopped at its budget; how a run records itself stays the run's own unless named.
+_BUDGET = ("resume", "total_frames", "max_hours")
+
+
+def _takes_new(key: str, saved: Mapping, overrides: Sequence[str] | None) -> bool:
+    """Whether a resume takes ``key`` from the new config: the budget always, a recording
+    setting (``snapshot_every``, ``checkpoint_every``, ``progress``, ...) only where the
+    command line names it or the run saved none (without ``overrides``: always)."""
+    if key in _BUDGET or overrides is None or key not in saved:
+        return True
+    return any(k == key or k.startswith(key + ".") for k in override_keys(overrides))
 
 
 #: What a run writes into its directory; ``overwrite=true`` removes these (and only these).

@@ -359,6 +359,25 @@ def test_a_resume_takes_the_checkpointing_it_is_given(tmp_path, monkeypatch):
     assert saved[:3] == [2, 3, 4]
 
 
+def test_a_resume_keeps_the_runs_recording_settings_unless_the_command_line_names_them(tmp_path):
+    """Before: ``resume=DIR`` alone took train.yaml's defaults for every RESUME_SETTINGS key,
+    so a run's snapshot_every=50 became null (no more snapshots) and its checkpoint_every 20."""
+    from omegaconf import OmegaConf
+
+    from sparsevis.training.run_dir import resumed_config
+
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    saved = {"seed": 0, "snapshot_every": 50, "checkpoint_every": 10, "progress": False, "total_frames": 8}
+    OmegaConf.save(OmegaConf.create(saved), run_dir / "config.yaml")
+    new = {"seed": 0, "snapshot_every": None, "checkpoint_every": 20, "progress": True, "total_frames": None}
+    kept = resumed_config(run_dir, {**new, "resume": str(run_dir)}, [f"resume={run_dir}"])
+    assert (kept["snapshot_every"], kept["checkpoint_every"], kept["progress"]) == (50, 10, False)
+    assert kept["total_frames"] is None  # the budget is the command line's: resume=DIR alone continues
+    named = resumed_config(run_dir, {**new, "snapshot_every": 5}, [f"resume={run_dir}", "snapshot_every=5"])
+    assert (named["snapshot_every"], named["checkpoint_every"]) == (5, 10)
+
+
 def test_training_refuses_env_task_overrides_it_would_ignore(tmp_path, no_env):
     """Before: env.task.terrain=stairs trained on the curriculum's terrains without a word."""
     with pytest.raises(ValueError, match=r"env\.task\.terrain set, but training never reads env\.task"):
