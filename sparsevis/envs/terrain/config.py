@@ -18,9 +18,8 @@ import difflib
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from sparsevis.config import check_finite
+from sparsevis.config import check_finite, to_container
 from sparsevis.schema import ConfigError, check_rules
 from sparsevis.schema.terrain import KINDS, TerrainConfig, span
 
@@ -45,13 +44,9 @@ def kind_schema(kind: str) -> type:
     return KINDS[kind]
 
 
-def _plain(value: Any) -> Any:
-    return OmegaConf.to_container(value, resolve=True) if isinstance(value, (DictConfig, ListConfig)) else value
-
-
 def _known(block: Any, where: str, schema: type, allowed: Sequence[str]) -> dict[str, Any]:
     """``block`` as a plain dict; ``ConfigError`` for a key ``allowed`` lacks ("did you mean")."""
-    block = _plain(block)
+    block = to_container(block)
     if not isinstance(block, Mapping):
         raise ConfigError(f"{where}={block!r} must be a mapping of {schema.__name__} keys")
     for key in block:
@@ -84,7 +79,7 @@ def settings(cfg: Mapping | TerrainConfig) -> dict[str, Any]:
     ``TerrainConfig`` all of them), held to their fields' rules."""
     if isinstance(cfg, TerrainConfig):
         return {key: getattr(cfg, key) for key in _SETTINGS}
-    cfg = _plain(cfg)
+    cfg = to_container(cfg)
     return _ruled(TerrainConfig, {key: cfg[key] for key in _SETTINGS if key in cfg}, WHERE)
 
 
