@@ -55,6 +55,7 @@ from typing import Mapping, NamedTuple, Sequence
 import numpy as np
 
 from sparsevis.envs.terrain import TERRAIN_KINDS
+from sparsevis.schema.env import LEGGED_GYM_PROMOTE_FRACTION
 
 __all__ = [
     "TerrainLevels",
@@ -117,7 +118,7 @@ def next_level_legged_gym(
     episode_length_s: float,
     course_length: float,
     rng: np.random.Generator,
-    promote_fraction: float = 0.5,
+    promote_fraction: float = LEGGED_GYM_PROMOTE_FRACTION,
 ) -> int:
     """Rule ``legged_gym`` (``_update_terrain_curriculum``): one up when ``distance`` (m, from
     the spawn point) exceeds ``promote_fraction`` (legged_gym: half) of the course length, else
@@ -229,7 +230,7 @@ class TerrainLevels:
                 )
             self.promote_distance = math.nan
             self.max_init_level = int(cfg.get("max_init_level", self.n_levels // 2))
-            self.promote_fraction = float(cfg.get("promote_fraction", 0.5))
+            self.promote_fraction = float(cfg.get("promote_fraction", LEGGED_GYM_PROMOTE_FRACTION))
         else:
             self.promote_distance = float(cfg["promote_distance"])
         self.episode_length_s = episode_length_s

@@ -49,6 +49,10 @@ class ProgressLevelsConfig:
     params: Dict[str, Dict[str, List[float]]] = MISSING
 
 
+#: legged_gym's promotion line: past half the course length (``distance > env_length / 2``).
+LEGGED_GYM_PROMOTE_FRACTION = 0.5
+
+
 @dataclass
 class LeggedGymLevelsConfig:
     """``env.terrain_levels`` with rule ``legged_gym``; no ``max_init_level``: ``n_levels // 2``."""
@@ -57,7 +61,7 @@ class LeggedGymLevelsConfig:
     n_levels: int = ruled(ge=1, integer=True)
     max_init_level: Optional[int] = None
     # Promote past this fraction of the course length: legged_gym's 1/2; 1 = past the course's end.
-    promote_fraction: float = ruled(0.5, gt=0, le=1)
+    promote_fraction: float = ruled(LEGGED_GYM_PROMOTE_FRACTION, gt=0, le=1)
     params: Dict[str, Dict[str, List[float]]] = MISSING
 
 
