@@ -2,7 +2,9 @@
 # See sparsevis/evaluate.py and sparsevis/evaluation/runner.py.
 defaults:
   - evaluate_schema
-  - env: paper           # the env for policy=scripted; a checkpoint brings its own env config
+  - env: paper           # policy=scripted's env; a checkpoint brings its own, but its test course
+                         # (terrain, termination, spawn_height, runaway) is always this one's
+                         # (sparsevis/evaluation/plan.py, TEST_COURSE_KEYS)
   - transforms: paper    # the sensor pipeline for policy=scripted; a checkpoint brings its own
   - policy: checkpoint   # checkpoint | scripted (conf/policy/; perceptual and blind are training's)
   - scenario: null       # scenario=NAME: a file of conf/scenario/ (mounted at `scenario`)

@@ -9,6 +9,7 @@ sensor pipeline, and the run options (batch size, video, plots, seed).
 
 from __future__ import annotations
 
+import copy
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,6 +44,15 @@ __all__ = [
 
 MANIFEST = "evaluation.json"
 POLICY_MODES = ("checkpoint", "scripted")
+
+# The test course, taken from the evaluation's own env (conf/env/paper.yaml) and never from a
+# checkpoint: where the obstacles stand and the terrain kinds' ranges (the base of every
+# scenario's terrain_params), the fall test, the spawn and the runaway limits. A checkpoint
+# trained on a closer start (env.terrain.start_x) or under another fall test
+# (+contacts=legged_gym) is then measured on the same course as every other; what it brings is
+# what its policy reads and how it is simulated (robot, sensor, rates, observations).
+# env.* on the command line still wins, e.g. env.terrain.start_x=[0.5,1.0].
+TEST_COURSE_KEYS = ("terrain", "termination", "spawn_height", "runaway")
 
 
 def compose_evaluate(overrides: Sequence[str] = ()):
@@ -154,7 +164,8 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
     """(policy, base env config, base transforms config, policy name, info dict).
 
     ``policy=scripted``: the config's ``env`` and ``transforms``. ``policy=checkpoint``: the
-    checkpoint's, with the command line's ``env.*`` overrides applied.
+    checkpoint's, its test course (``TEST_COURSE_KEYS``) replaced by the config's, with the
+    command line's ``env.*`` overrides applied.
     """
     cfg = to_container(cfg)
     pcfg = cfg.get("policy") or {}
@@ -197,6 +208,7 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
     # Evaluated on the CPU env whatever backend it trained on (the same Task): the records read
     # each robot's MuJoCo state (plan_evaluation refuses env.backend=warp).
     env_cfg["backend"] = "mujoco"
+    env_cfg.update({key: copy.deepcopy(to_container(cfg["env"][key])) for key in TEST_COURSE_KEYS})
     env_update = command_line_values(cfg, overrides, "env")
     if env_update:
         env_cfg = _merge_values(env_cfg, env_update)

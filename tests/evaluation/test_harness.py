@@ -232,6 +232,50 @@ def test_a_policy_file_is_evaluated_deterministically(evaluate_with, tmp_path):
     assert "max_tilt: 1.5" in env_used  # command-line env.* overrides reach the checkpoint's env
 
 
+def _saved_policy(path, edit_env):
+    from sparsevis.config import to_container
+    from sparsevis.envs.batched import N_ACTIONS
+    from sparsevis.envs.task import PROPRIO_DIM
+    from sparsevis.evaluation.plan import compose_evaluate
+    from sparsevis.policy import build_actor_critic, policy_payload
+
+    cfg, _ = compose_evaluate(["policy=scripted"])
+    env_cfg, t_cfg = to_container(cfg.env), to_container(cfg.transforms)
+    edit_env(env_cfg)
+    policy_cfg = {"obs_keys": ["proprio", "rays"], "hidden": [16], "init_std": 1.0, "min_std": 0.2}
+    actor, critic, _ = build_actor_critic(policy_cfg, {"proprio": PROPRIO_DIM, "rays": 11}, N_ACTIONS)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    torch.save(policy_payload(actor, critic, policy_cfg, env_cfg, t_cfg, {"stage": "test"}), path)
+    return path
+
+
+def test_a_checkpoint_is_measured_on_the_papers_course_not_on_its_training_course(tmp_path):
+    """Session 8's reach arm trained with the first riser 0.5-1.0 m away and was evaluated
+    there, while its control met the paper's 1-2 m: the test course (obstacles, fall test,
+    spawn, runaway limits) is the evaluation's; the policy's robot and sensor stay its own."""
+    from sparsevis.evaluation.plan import compose_evaluate, resolve_policy
+
+    def training_course(env):
+        env["terrain"]["start_x"] = [0.5, 1.0]
+        env["terrain"]["stairs"]["riser"] = [0.05, 0.14]
+        env["termination"]["contact_bodies"] = ["base"]
+        env["spawn_height"] = 0.55
+        env["robot"]["kp"] = 60.0
+
+    path = _saved_policy(tmp_path / "run" / "policy.pt", training_course)
+    overrides = [f"checkpoint={path}", "scenario=stairs_v06"]
+    cfg, _ = compose_evaluate(overrides)
+    _, env, *_ = resolve_policy(cfg, overrides)
+    assert env["terrain"]["start_x"] == [1.0, 2.0] and env["terrain"]["stairs"]["riser"] == [0.10, 0.20]
+    assert "LF_THIGH" in env["termination"]["contact_bodies"] and env["spawn_height"] == 0.50
+    assert env["robot"]["kp"] == 60.0  # what the policy was trained to drive
+
+    overrides.append("env.terrain.start_x=[0.5,1.0]")  # the command line still names any course
+    cfg, _ = compose_evaluate(overrides)
+    _, env, *_ = resolve_policy(cfg, overrides)
+    assert env["terrain"]["start_x"] == [0.5, 1.0] and env["terrain"]["stairs"]["riser"] == [0.10, 0.20]
+
+
 def test_default_output_dir_is_named_after_checkpoint_and_study():
     from sparsevis.evaluation.plan import default_out, policy_name_of
     from sparsevis.evaluation.scenarios import load_study
