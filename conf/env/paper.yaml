@@ -69,6 +69,11 @@ reward:
   c_feet_air_time: 0.0
   feet_air_time_threshold: 0.5   # s
   feet_air_time_min_command: 0.1 # m/s
+  # Not in the paper: c_base_height min(h - base_height_target, 0)^2, a cost on a base lower
+  # than base_height_target (m) above the mean ground height under its four hips; 0 leaves the
+  # paper's reward. conf/base_height/sinking.yaml sets it (+base_height=sinking).
+  c_base_height: 0.0
+  base_height_target: 0.45       # m; the nominal pose stands at ~0.44 m, the policies walk higher
 
 # A fall ends the episode with discount 0.
 termination:

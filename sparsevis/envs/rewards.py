@@ -1,9 +1,9 @@
 """Reward terms of the paper (Eq. 2-6, Table I) as pure functions.
 
 Each term takes plain arrays (SI units: N m, rad/s, rad, m/s) and its coefficient, so it can
-be tested without a simulator.  ``collision`` and ``feet_air_time`` are not the paper's (their
-coefficients are 0 by default): legged_gym's penalty on terrain contacts of the legs and its
-reward for long swings. ``REWARD_TERMS`` is the table the Task sums; the coefficients come
+be tested without a simulator.  ``collision``, ``feet_air_time`` and ``base_height`` are not
+the paper's (their coefficients are 0 by default): legged_gym's penalty on terrain contacts of
+the legs, its reward for long swings, and a cost on a sinking base. ``REWARD_TERMS`` is the table the Task sums; the coefficients come
 from ``conf/env/*.yaml`` (``env.reward``).
 """
 
@@ -139,6 +139,20 @@ def feet_air_time_reward(swing, first_contact, v_ref, c_air: float, threshold: f
     return c_air * np.where(first_contact, swing - threshold, 0.0).sum(axis=-1) * moving
 
 
+def base_height_reward(height, c_base_height: float, target: float):
+    """Not in the paper: ``c min(height - target, 0)^2`` with ``c <= 0``, a cost on a base
+    lower than ``target`` (m) above the ground under its hips (``height``, m).
+
+    One-sided, unlike legged_gym's ``base_height`` (a square both ways): it does not pull a
+    gait that walks tall down to a target, it only charges sinking. Session 9 saw why that
+    matters on stairs: stepping its fore feet onto an 18 cm tread, the policy lets its front
+    sag (the soft P = 50 joints fold under the load) and pitches nose-down into the next
+    riser (``contact:RF_HIP``) instead of lifting its body."""
+    if isinstance(height, torch.Tensor):
+        return c_base_height * torch.clamp(height - target, max=0.0) ** 2
+    return c_base_height * np.minimum(np.asarray(height, dtype=np.float64) - target, 0.0) ** 2
+
+
 # name -> term(step quantities, reward coefficients); the Task sums them all.
 REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, float]], np.ndarray]] = {
     "torque": lambda s, c: torque_reward(s["torque"], c["c_tau"]),
@@ -155,6 +169,7 @@ REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, floa
         c["feet_air_time_threshold"],
         c["feet_air_time_min_command"],
     ),
+    "base_height": lambda s, c: base_height_reward(s["base_height"], c["c_base_height"], c["base_height_target"]),
 }
 
 

@@ -51,7 +51,13 @@ class TaskReadout:
             self._last_foot_contact,
             c.fall_contact(d),
             ep.max_top,
+            self._ground_z() if self._layout.coeffs["c_base_height"] else 0.0,
         )
+
+    def _ground_z(self) -> float:
+        """Mean terrain height (m) under the four hips, as they are in the physics now."""
+        xy = self._d.xpos[self._height_bodies[1:], :2]
+        return float(self._ep.terrain.height_at(xy[:, 0], xy[:, 1]).mean())
 
     def is_below_min_height(self, pos) -> bool:
         """Whether the base at ``pos`` is lower than ``min_base_height`` above the lowest terrain

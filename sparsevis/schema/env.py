@@ -98,6 +98,8 @@ class RewardConfig:
     c_feet_air_time: float = ruled(0.0, ge=0)  # a reward for swings longer than the threshold
     feet_air_time_threshold: float = ruled(0.5, gt=0, unit="s")
     feet_air_time_min_command: float = ruled(0.1, ge=0, unit="m/s")
+    c_base_height: float = ruled(0.0, le=0, unit="1/m^2")  # a cost on sinking below the target
+    base_height_target: float = ruled(0.45, gt=0, unit="m")  # above the ground under the hips
 
 
 @dataclass

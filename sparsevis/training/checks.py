@@ -81,6 +81,11 @@ def check_backend(cfg: Mapping) -> None:
             "env.privileged_obs=true (the asymmetric critic, +critic=privileged) is not "
             "implemented on env.backend=warp; allowed there: false"
         )
+    if env["reward"].get("c_base_height"):
+        raise ValueError(
+            f"env.reward.c_base_height={env['reward']['c_base_height']!r} (+base_height=sinking) is not "
+            "implemented on env.backend=warp; allowed there: 0"
+        )
     backend = cfg["collector"].get("backend", "local")
     if backend != "local":
         raise ValueError(

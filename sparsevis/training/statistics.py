@@ -8,7 +8,16 @@ from tensordict import TensorDict
 from sparsevis.band_log import success_by_band
 from sparsevis.envs.terrain import TERRAIN_KINDS, TRAINING_TERRAINS
 
-REWARD_LOG_TERMS = ("torque", "joint_velocity", "orientation", "velocity", "heading", "collision", "feet_air_time")
+REWARD_LOG_TERMS = (
+    "torque",
+    "joint_velocity",
+    "orientation",
+    "velocity",
+    "heading",
+    "collision",
+    "feet_air_time",
+    "base_height",
+)
 
 
 def batch_statistics(batch: TensorDict, control_dt: float) -> dict:

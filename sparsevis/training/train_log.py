@@ -39,6 +39,7 @@ LOG_COLUMNS = (
     "reward_collision",
     *BAND_COLUMNS,
     "reward_feet_air_time",
+    "reward_base_height",
 )
 
 

@@ -219,6 +219,7 @@ def _expected_terms(physics, draw, c) -> dict[str, float]:
         "heading": c["c_psi"] * min(abs(yaw_err / math.pi), c["psi_clip"]),
         "collision": 0.0,  # the paper's config penalises no contact (c_collision 0, no bodies)
         "feet_air_time": 0.0,  # nor rewards a swing (c_feet_air_time 0)
+        "base_height": 0.0,  # nor charges a low base (c_base_height 0)
     }
 
 
@@ -227,7 +228,16 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
     env2.reset()
     rng = np.random.default_rng(0)
     names = set(REWARD_TERM_NAMES)
-    assert names == {"torque", "joint_velocity", "orientation", "velocity", "heading", "collision", "feet_air_time"}
+    assert names == {
+        "torque",
+        "joint_velocity",
+        "orientation",
+        "velocity",
+        "heading",
+        "collision",
+        "feet_air_time",
+        "base_height",
+    }
     nonzero = {n: False for n in names}
     for _ in range(40):
         out = env2.step(actions(2, rng.uniform(-0.4, 0.4, (2, 12))))["next"]
@@ -253,6 +263,9 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                     c["feet_air_time_threshold"],
                     c["feet_air_time_min_command"],
                 ),
+                "base_height": rewards.base_height_reward(
+                    s["base_height"], c["c_base_height"], c["base_height_target"]
+                ),
             }
             physical = _expected_terms(cenv.physics, cenv.task.draw, c)
             for n in names:
@@ -263,7 +276,7 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                 nonzero[n] |= abs(got) > 1e-9
     # every term of the paper was exercised (the opt-in terms are off in its config:
     # test_contacts.py, test_feet_air_time.py)
-    assert all(v for n, v in nonzero.items() if n not in ("collision", "feet_air_time")), nonzero
+    assert all(v for n, v in nonzero.items() if n not in ("collision", "feet_air_time", "base_height")), nonzero
 
 
 def test_fall_penalty_is_added_on_the_falling_step_only(env_cfg):

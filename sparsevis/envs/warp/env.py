@@ -159,6 +159,11 @@ class WarpLocomotionEnv(EnvBase):
             raise NotImplementedError(
                 "env.privileged_obs (the asymmetric critic's observation) is not implemented on the Warp backend yet"
             )
+        if cfg["reward"]["c_base_height"]:
+            raise NotImplementedError(
+                f"env.reward.c_base_height={cfg['reward']['c_base_height']!r} (+base_height=sinking) is not "
+                "implemented on the Warp backend yet (it reads the terrain under the hips); allowed there: 0"
+            )
         self.privileged = False  # what make_specs reads of it
         # The specs are LocomotionEnv's, built by the same code (specs.py).
         from sparsevis.envs.specs import make_specs

@@ -98,6 +98,7 @@ def measure(s: Mapping[str, torch.Tensor], coeffs: Mapping[str, float], control_
         "torque": s["torque"],
         "collision_count": s["collision_count"],
         "foot_contact": s["foot_contact"],
+        "base_height": pos[:, 2],  # above z = 0: env.reward.c_base_height is refused on Warp
     }
     batch["first_contact"], batch["swing"], batch["air_time_next"] = rewards.feet_air_time_step(
         s["air_time"], s["last_foot_contact"], s["foot_contact"], control_dt

@@ -1,0 +1,77 @@
+"""A cost on a sinking base (an A/B candidate, not the paper's): c min(h - target, 0)^2, h the
+base height above the mean ground under the four hips."""
+
+import numpy as np
+import pytest
+import torch
+
+from sparsevis.config import compose, to_container
+from sparsevis.envs import make_env, rewards
+from sparsevis.envs.factory import default_env_config, upgrade_env_config, validate_env_config
+
+
+def test_only_a_base_below_the_target_pays_and_it_pays_the_square_of_the_deficit():
+    h = np.array([0.60, 0.45, 0.40, 0.30])
+    assert rewards.base_height_reward(h, -20.0, 0.45) == pytest.approx([0.0, 0.0, -20 * 0.05**2, -20 * 0.15**2])
+    assert torch.allclose(
+        rewards.base_height_reward(torch.tensor(h), -20.0, 0.45),
+        torch.tensor([0.0, 0.0, -0.05, -0.45], dtype=torch.float64),
+    )
+    assert np.all(rewards.base_height_reward(h, 0.0, 0.45) == 0.0)
+
+
+def test_the_term_is_off_in_the_paper_and_the_conf_group_sets_it():
+    assert default_env_config()["reward"]["c_base_height"] == 0.0
+    env = to_container(compose("train", ["+base_height=sinking"]))["env"]
+    assert env["reward"]["c_base_height"] == -20.0 and env["reward"]["base_height_target"] == 0.45
+    validate_env_config(env)
+    old = default_env_config()
+    for key in ("c_base_height", "base_height_target"):
+        del old["reward"][key]
+    assert upgrade_env_config(old)["reward"]["c_base_height"] == 0.0  # a saved policy keeps its reward
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"c_base_height": 1.0}, "c_base_height=1.0 must be <= 0"),
+        ({"base_height_target": 0.0}, "base_height_target=0.0 must be > 0 m"),
+    ],
+)
+def test_a_bad_base_height_config_is_refused_naming_the_value(change, message):
+    cfg = default_env_config()
+    cfg["reward"] = {**cfg["reward"], **change}
+    with pytest.raises(ValueError, match=message):
+        validate_env_config(cfg)
+
+
+def test_the_ground_is_the_mean_height_under_the_hips_on_a_stairs_course():
+    """First riser 0.15 m ahead of the spawn: the fore hips (x = +0.34 m) stand over the first
+    tread (4 cm), the hind hips over the ground, so the ground under the hips is at 2 cm and a
+    target 0.1 m above the base (out of reach) charges c (h - target)^2 with h = z - 0.02."""
+    cfg = default_env_config()
+    cfg["reward"] = {**cfg["reward"], "c_base_height": -20.0}
+    cfg["terrain"]["start_x"] = 0.15
+    cfg["terrain"]["stairs"] = {**cfg["terrain"]["stairs"], "riser": 0.04}
+    env = make_env(cfg, num_envs=1, seed=0, terrain="stairs", vx=0.0)
+    env.reset()
+    td = env.step(env.reset().set("action", env.action_spec.zero()))["next"]
+    task = env.tasks[0]
+    hips = task._d.xpos[task._height_bodies[1:]]
+    assert np.all(hips[:2, 0] > 0.15) and np.all(hips[2:, 0] < 0.15)  # LF, RF over the tread; LH, RH not
+    z = float(task._d.qpos[2])
+    h = z - 0.02
+    target = cfg["reward"]["base_height_target"]
+    assert z > target - 0.1  # standing, not fallen
+    expected = -20.0 * min(h - target, 0.0) ** 2
+    assert td["reward_terms", "base_height"].item() == pytest.approx(expected, abs=1e-6)
+    env.close()
+
+
+def test_the_warp_backend_refuses_the_term_before_any_work():
+    pytest.importorskip("mujoco_warp")
+    from sparsevis.training.checks import check_backend
+
+    cfg = to_container(compose("train", ["+base_height=sinking", "env.backend=warp", "collector.workers=1"]))
+    with pytest.raises(ValueError, match=r"env.reward.c_base_height=-20.0 .* allowed there: 0"):
+        check_backend(cfg)
