@@ -277,7 +277,7 @@ def test_checked_names_key_value_and_allowed_keys():
     with pytest.raises(
         ConfigError,
         match=r"^env\.reward\.c_taux=1: Key 'c_taux' not in 'RewardConfig' "
-        r"\(did you mean 'c_tau'\?\); allowed: c_collision",
+        r"\(did you mean 'c_tau'\?\); allowed: base_height_target, c_base_height, c_collision",
     ):
         checked(EnvConfig, {"reward": {"c_taux": 1}}, "env")
     assert math.isclose(checked(TransformsConfig, {"noise": {"std": 0.03}})["noise"]["std"], 0.03)
