@@ -11,7 +11,9 @@ is imported (``compose()``, ``train``, ``evaluate`` and ``demo`` import it first
 ``checked(schema, cfg, where)`` applies a schema to a plain mapping (a saved config, a
 ``make_env`` dict): merged over the schema, a plain dict comes back, or a ``ConfigError``
 naming the key, the value and what the schema allows. A field's range or choices are declared
-beside it (``ruled(gt=0)``, ``rules.py``) and checked there too. ``typed`` gives the schema's
+beside it (``ruled(gt=0)``, ``rules.py``) and checked there too, and so are the relations
+between fields a schema declares in its ``RELATIONS`` (``Relation``: the keys it reads, a
+predicate, a message naming them). ``typed`` gives the schema's
 dataclasses instead, for the components that take their typed config (``LocomotionTask``).
 
 One file per group: ``env`` (with ``robot``, ``sensor``, ``terrain``), ``algo``, ``policy``,
@@ -43,7 +45,7 @@ from .env import (
 from .evaluate import EvaluateConfig, MakeEnvConfig, PlotOptions, VideoOptions
 from .policy import CheckpointPolicyConfig, NetworkPolicyConfig, ScriptedPolicyConfig
 from .robot import RobotConfig
-from .rules import Rule, check_rules, ruled
+from .rules import Relation, Rule, check_rules, is_multiple, ruled
 from .scenario import FigureConfig, ScenarioConfig, StudyConfig
 from .sensor import SensorConfig
 from .terrain import TerrainConfig
@@ -59,6 +61,8 @@ __all__ = [
     "SCHEMAS",
     "PRIMARY_SCHEMAS",
     "Rule",
+    "Relation",
+    "is_multiple",
     "ruled",
     "check_rules",
     "check_policy",

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional
 
 from omegaconf import MISSING
@@ -35,7 +35,9 @@ class VideoOptions:
 
 @dataclass
 class EvaluateConfig:
-    env: EnvConfig = MISSING
+    # The base of every scenario's env (a checkpoint's is merged under it): its relations are
+    # checked on each scenario's env (evaluation.plan), not on this base alone.
+    env: EnvConfig = field(default=MISSING, metadata={"relations": False})
     transforms: TransformsConfig = MISSING
     policy: Any = MISSING
     scenario: Optional[ScenarioConfig] = None

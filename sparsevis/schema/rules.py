@@ -4,10 +4,15 @@
 config along its schema (nested dataclasses and ``Dict[str, <dataclass>]`` included) and
 refuses the first value outside its field's rule, naming the key, the value and what is
 allowed. ``checked`` (``sparsevis.schema``) runs it on every config it merges, so one
-declaration serves the command line, saved configs and ``make_env`` dicts alike. What a
-field's rule cannot say (relations between fields: a control step that is a multiple of the
-physics step, ``min_height < max_height``, names of the robot's bodies) stays in the
-validator of the module that owns the relation.
+declaration serves the command line, saved configs and ``make_env`` dicts alike.
+
+Rules between fields are declared the same way, beside the schema they constrain: a class
+attribute ``RELATIONS = (Relation(("control_dt", "physics_dt"), is_multiple, "{control_dt}
+must be a multiple of {physics_dt}"), ...)``. The walker runs them after every field's rule
+of the whole config (so a relation reads values already in their ranges), and the message
+names each key by its dotted path with its value. What needs more than the config's values
+(names of the robot's bodies, files on disk, the machine's devices) stays in the validator
+of the module that owns it.
 """
 
 from __future__ import annotations
@@ -18,11 +23,11 @@ import math
 import numbers
 import typing
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from omegaconf import MISSING
 
-__all__ = ["Rule", "ruled", "check_rules"]
+__all__ = ["Rule", "Relation", "ruled", "check_rules", "is_multiple"]
 
 
 def _is_number(value: Any) -> bool:
@@ -113,6 +118,67 @@ class Rule:
         return self._in_bounds(value)
 
 
+def is_multiple(x: float, step: float, tol: float = 1e-6) -> bool:
+    """``x`` is a whole number of ``step`` (within ``tol`` of one, for float round-off)."""
+    ratio = x / step
+    return abs(ratio - round(ratio)) <= tol
+
+
+@dataclass(frozen=True)
+class Shown:
+    """A value a relation read, as its message shows it: ``{name}`` is ``path=value``,
+    ``{name.key}`` the dotted path alone, ``{name.value}`` the value alone."""
+
+    key: str
+    value: Any
+
+    def __str__(self) -> str:
+        return f"{self.key}={self.value!r}"
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A rule between fields of one schema, declared in its ``RELATIONS``.
+
+    ``holds(*values)`` must be true of the values at ``keys`` (dotted paths relative to the
+    schema: ``"control_dt"``, ``"env.num_envs"``). Otherwise ``message`` is raised, formatted
+    with each key's last part as a :class:`Shown` (``{physics_dt}`` -> ``env.physics_dt=0.0025``)
+    and with the entries of ``facts(*values)`` (what the message reports beyond the values it
+    read, e.g. a product). A config lacking one of the keys is not held to the relation: the
+    partial checks of some fields (``CommandRange``, a terrain kind's block) skip it.
+    """
+
+    keys: tuple[str, ...]
+    holds: Callable[..., bool]
+    message: str
+    facts: Callable[..., Mapping] | None = None
+
+    def __post_init__(self):
+        names = [k.rsplit(".", 1)[-1] for k in self.keys]
+        assert len(set(names)) == len(names), f"a relation's keys need distinct last parts: {self.keys}"
+
+    def refusal(self, cfg: Mapping, where: str) -> str | None:
+        """The message for ``cfg`` (the schema's mapping at dotted path ``where``), or ``None``
+        where the relation holds or a key is absent."""
+        values = [_at(cfg, key) for key in self.keys]
+        if any(v is _ABSENT for v in values) or self.holds(*values):
+            return None
+        shown = {k.rsplit(".", 1)[-1]: Shown(f"{where}.{k}" if where else k, v) for k, v in zip(self.keys, values)}
+        return self.message.format(**shown, **(self.facts(*values) if self.facts else {}))
+
+
+_ABSENT = object()
+
+
+def _at(cfg: Mapping, dotted: str) -> Any:
+    node = cfg
+    for part in dotted.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            return _ABSENT
+        node = node[part]
+    return node
+
+
 def ruled(default: Any = MISSING, *, default_factory: Any = None, **rule: Any) -> Any:
     """A dataclass field holding ``Rule(**rule)`` in its metadata (``default`` as ``field``'s)."""
     meta = {"rule": Rule(**rule)}
@@ -139,30 +205,63 @@ def _dataclass_of(hint: Any) -> tuple[type | None, bool]:
 
 
 @functools.lru_cache(maxsize=None)
-def _fields(schema: type) -> tuple[tuple[str, Rule | None, bool, type | None, bool], ...]:
-    """(name, rule, is ``Optional``, inner dataclass, is a ``Dict`` of it) of each field of
-    ``schema``, worked out once per schema (a terrain config is checked every episode)."""
+def _fields(schema: type) -> tuple[tuple[str, Rule | None, bool, type | None, bool, bool], ...]:
+    """(name, rule, is ``Optional``, inner dataclass, is a ``Dict`` of it, its relations are
+    checked) of each field of ``schema``, worked out once per schema (a terrain config is
+    checked every episode). ``metadata={"relations": False}``: a nested config that is only a
+    base merged into others (evaluation's ``env``), whose relations hold of those."""
     hints = typing.get_type_hints(schema)
     return tuple(
-        (f.name, f.metadata.get("rule"), _optional(hints[f.name]), *_dataclass_of(hints[f.name]))
+        (
+            f.name,
+            f.metadata.get("rule"),
+            _optional(hints[f.name]),
+            *_dataclass_of(hints[f.name]),
+            f.metadata.get("relations", True),
+        )
         for f in dataclasses.fields(schema)
     )
 
 
+def _items(inner: type | None, is_dict: bool, value: Any, path: str) -> list[tuple[Mapping, str]]:
+    """(mapping, dotted path) of a nested schema's value: itself, or each entry of a ``Dict`` of it."""
+    if inner is None or not isinstance(value, Mapping):
+        return []
+    pairs = value.items() if is_dict else [(None, value)]
+    return [(item, path if key is None else f"{path}.{key}") for key, item in pairs if isinstance(item, Mapping)]
+
+
 def check_rules(schema: type, cfg: Any, where: str = "") -> None:
     """``ValueError`` for the first value of ``cfg`` (a plain mapping, merged over ``schema``)
-    that its field's rule refuses: ``<where>.<key>=<value> must be <what the rule allows>``."""
+    that its field's rule refuses: ``<where>.<key>=<value> must be <what the rule allows>``;
+    then for the first relation (``RELATIONS``) of any schema in it that does not hold."""
+    if isinstance(cfg, Mapping):
+        _check_fields(schema, cfg, where)
+        _check_relations(schema, cfg, where)
+
+
+def _check_fields(schema: type, cfg: Mapping, where: str) -> None:
     from sparsevis.schema import ConfigError
 
-    if not isinstance(cfg, Mapping):
-        return
-    for name, rule, optional, inner, is_dict in _fields(schema):
+    for name, rule, optional, inner, is_dict, _ in _fields(schema):
         if name not in cfg:
             continue
         value, path = cfg[name], f"{where}.{name}" if where else name
         if rule is not None and not (value is None and optional) and not rule.allows(value):
             raise ConfigError(f"{path}={value!r} must be {rule.describe()}")
-        if inner is None or not isinstance(value, Mapping):
-            continue
-        for key, item in value.items() if is_dict else [(None, value)]:
-            check_rules(inner, item, path if key is None else f"{path}.{key}")
+        for item, item_path in _items(inner, is_dict, value, path):
+            _check_fields(inner, item, item_path)
+
+
+def _check_relations(schema: type, cfg: Mapping, where: str) -> None:
+    """The nested schemas' relations first (the local rules), then ``schema``'s own."""
+    from sparsevis.schema import ConfigError
+
+    for name, _, _, inner, is_dict, with_relations in _fields(schema):
+        if with_relations and name in cfg:
+            for item, path in _items(inner, is_dict, cfg[name], f"{where}.{name}" if where else name):
+                _check_relations(inner, item, path)
+    for relation in getattr(schema, "RELATIONS", ()):
+        refusal = relation.refusal(cfg, where)
+        if refusal is not None:
+            raise ConfigError(refusal)
