@@ -9,9 +9,8 @@ from typing import Any, Mapping
 from omegaconf import DictConfig
 
 from sparsevis.config import check_finite, compose, to_container
-from sparsevis.envs.runaway import validate_runaway
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler, interval
-from sparsevis.envs.terrain import TERRAIN_KINDS, validate_terrain_config
+from sparsevis.envs.terrain import validate_terrain_config
 from sparsevis.envs.terrain_levels import validate_terrain_levels
 from sparsevis.schema import EnvConfig, checked
 from sparsevis.schema.env import BACKENDS as ENV_BACKENDS
@@ -58,40 +57,28 @@ def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
     """Raise ``ValueError`` naming the first bad key or value of an env config; return it
     checked (merged over the schema, as a plain dict).
 
-    Keys, types, inf and nan, and each field's range or choices are ``upgrade_env_config``'s
-    (the schema with its field rules, ``sparsevis/schema/``, and ``check_finite``); what stays
-    here are the rules between values or against the model: a control step that is a multiple
-    of the physics step, names of bodies and terrains, and what the terrain, its levels and the
-    runaway test can build. ``reference`` is ignored (the schema replaced the YAML defaults as
-    the reference of keys; kept for callers).
+    Keys, types, inf and nan, each field's range or choices and the relations between values
+    (a control step that is a multiple of the physics step, runaway heights in order, a
+    collision cost with bodies to count) are ``upgrade_env_config``'s: the schema with its
+    rules, ``sparsevis/schema/``, and ``check_finite``. What stays here needs more than the
+    values: names of the robot's bodies, and what the terrain and its levels can build.
+    ``reference`` is ignored (the schema replaced the YAML defaults as the reference of keys;
+    kept for callers).
     """
     from sparsevis.envs.robot import BODY_NAMES
 
     cfg = upgrade_env_config(cfg)
-    ratio = cfg["control_dt"] / cfg["physics_dt"]
-    if abs(ratio - round(ratio)) > 1e-6:
-        raise ValueError(f"env.control_dt={cfg['control_dt']} must be a multiple of env.physics_dt={cfg['physics_dt']}")
-    reward, t = cfg["reward"], cfg["termination"]
-    terrain = cfg["task"]["terrain"]
-    if terrain not in TERRAIN_KINDS:
-        raise ValueError(f"env.task.terrain={terrain!r} is not a terrain; allowed: {list(TERRAIN_KINDS)}")
     validate_terrain_config(cfg["terrain"])
     validate_terrain_levels(cfg["terrain_levels"], cfg["terrain"])
-    validate_runaway(cfg["runaway"])
     for path, bodies in (
-        ("reward.collision_bodies", reward["collision_bodies"]),
-        ("termination.contact_bodies", t["contact_bodies"]),
+        ("reward.collision_bodies", cfg["reward"]["collision_bodies"]),
+        ("termination.contact_bodies", cfg["termination"]["contact_bodies"]),
     ):
         unknown = [b for b in bodies if b not in BODY_NAMES]
         if unknown:
             raise ValueError(
                 f"env.{path}={bodies!r} names {unknown}, not bodies of the robot; allowed: {list(BODY_NAMES)}"
             )
-    if reward["c_collision"] != 0 and not reward["collision_bodies"]:
-        raise ValueError(
-            f"env.reward.c_collision={reward['c_collision']!r} with no env.reward.collision_bodies "
-            "counts nothing; list the bodies (e.g. +contacts=legged_gym)"
-        )
     return cfg
 
 

@@ -14,7 +14,7 @@ from typing import Mapping, NamedTuple
 
 import numpy as np
 
-__all__ = ["RunawayLimits", "is_runaway", "runaway_limits", "validate_runaway"]
+__all__ = ["RunawayLimits", "is_runaway", "runaway_limits"]
 
 
 class RunawayLimits(NamedTuple):
@@ -42,12 +42,3 @@ def is_runaway(qpos: np.ndarray, qvel: np.ndarray, limits: RunawayLimits) -> boo
         or abs(y) > limits.half_y
         or not limits.min_height <= z <= limits.max_height
     )
-
-
-def validate_runaway(r: Mapping) -> None:
-    """The domain rules of ``env.runaway`` (keys, types and finiteness: its schema,
-    ``sparsevis.schema.RunawayConfig``, with max_speed > 0, and ``check_finite``)."""
-    if not r["min_height"] < r["max_height"]:
-        raise ValueError(
-            f"env.runaway.min_height={r['min_height']!r} must be below env.runaway.max_height={r['max_height']!r}"
-        )

@@ -152,34 +152,24 @@ def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
     rule = cfg.get("rule", "progress")
     if rule not in RULE_KEYS:
         raise ValueError(f"env.terrain_levels.rule={rule!r}; allowed: {list(RULES)}")
+    # n_levels >= 1, start levels below it, [easiest, hardest] pairs: the schema's rules
     checked_cfg = checked(TERRAIN_LEVELS_SCHEMAS[rule], cfg, "env.terrain_levels")
-    n = checked_cfg["n_levels"]  # >= 1, promote_distance > 0: the schema's field rules
-    for key in ("start_level", "max_init_level"):
-        s = checked_cfg.get(key)
-        if s is not None and not 0 <= s < n:
-            raise ValueError(f"env.terrain_levels.{key}={s!r} must be an integer in [0, {n - 1}]")
-    params = checked_cfg["params"]
-    if not params:
-        raise ValueError(
-            f"env.terrain_levels.params={params!r} must map terrain kinds to {{parameter: [easiest, hardest]}}"
-        )
-    for kind, ranges in params.items():
+    for kind, ranges in checked_cfg["params"].items():
         if kind not in TERRAIN_KINDS or kind == "flat":
             raise ValueError(
                 f"env.terrain_levels.params.{kind}: not an obstacle terrain; allowed: "
                 f"{[k for k in TERRAIN_KINDS if k != 'flat']}"
             )
-        for name, pair in dict(ranges).items():
-            where = f"env.terrain_levels.params.{kind}.{name}"
-            own = dict(terrain_cfg.get(kind) or {})
+        own = dict(terrain_cfg.get(kind) or {})
+        for name in ranges:
             if name not in own:
-                raise ValueError(f"{where}: {kind} has no parameter {name!r}; allowed: {sorted(own)}")
-            if not (len(pair) == 2 and 0 <= pair[0] <= pair[1]):
-                raise ValueError(f"{where}={pair!r} must be an [easiest, hardest] pair with 0 <= easiest <= hardest")
+                raise ValueError(
+                    f"env.terrain_levels.params.{kind}.{name}: {kind} has no parameter {name!r}; allowed: {sorted(own)}"
+                )
     # The easiest and the hardest level must both be terrains the generators can build.
     from sparsevis.envs.terrain import validate_terrain_config
 
-    for level in (0, n - 1):
+    for level in (0, checked_cfg["n_levels"] - 1):
         levels = TerrainLevels(cfg, episode_length_s=1.0, initial=_vector_at(cfg, level))
         for kind in levels.params:
             try:

@@ -14,15 +14,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Mapping, Optional
 
 from omegaconf import MISSING
 
-from .rules import ruled
+from .rules import Relation, is_multiple, ruled
 
 from .robot import RobotConfig
 from .sensor import SensorConfig
-from .terrain import TerrainConfig
+from .terrain import KINDS, TerrainConfig
 
 
 @dataclass
@@ -37,6 +37,33 @@ class RunawayConfig:
     min_height: float = -1.0  # m
     max_height: float = 20.0  # m
 
+    RELATIONS = (
+        Relation(("min_height", "max_height"), lambda low, high: low < high, "{min_height} must be below {max_height}"),
+    )
+
+
+def _bad_level_pair(params: Mapping) -> dict | None:
+    """The first ``params.<kind>.<name>`` that is not an ``[easiest, hardest]`` pair with
+    ``0 <= easiest <= hardest`` (``{"at": "stairs.riser", "pair": [...]}``), else ``None``."""
+    for kind, ranges in params.items():
+        for name, pair in ranges.items():
+            if not (len(pair) == 2 and 0 <= pair[0] <= pair[1]):
+                return {"at": f"{kind}.{name}", "pair": pair}
+    return None
+
+
+# What both rules of env.terrain_levels say of their params (kinds and parameter names are
+# checked against the terrain config by envs/terrain_levels.py).
+_LEVEL_PARAMS = (
+    Relation(("params",), bool, "{params} must map terrain kinds to {{parameter: [easiest, hardest]}}"),
+    Relation(
+        ("params",),
+        lambda params: _bad_level_pair(params) is None,
+        "{params.key}.{at}={pair!r} must be an [easiest, hardest] pair with 0 <= easiest <= hardest",
+        facts=_bad_level_pair,
+    ),
+)
+
 
 @dataclass
 class ProgressLevelsConfig:
@@ -47,6 +74,16 @@ class ProgressLevelsConfig:
     start_level: int = MISSING
     promote_distance: float = ruled(gt=0, unit="m")
     params: Dict[str, Dict[str, List[float]]] = MISSING
+
+    RELATIONS = (
+        Relation(
+            ("start_level", "n_levels"),
+            lambda level, n: 0 <= level < n,
+            "{start_level} must be an integer in [0, {top}]",
+            facts=lambda level, n: {"top": n - 1},
+        ),
+        *_LEVEL_PARAMS,
+    )
 
 
 #: legged_gym's promotion line: past half the course length (``distance > env_length / 2``).
@@ -64,6 +101,16 @@ class LeggedGymLevelsConfig:
     promote_fraction: float = ruled(LEGGED_GYM_PROMOTE_FRACTION, gt=0, le=1)
     params: Dict[str, Dict[str, List[float]]] = MISSING
 
+    RELATIONS = (
+        Relation(
+            ("max_init_level", "n_levels"),
+            lambda level, n: level is None or 0 <= level < n,
+            "{max_init_level} must be an integer in [0, {top}]",
+            facts=lambda level, n: {"top": n - 1},
+        ),
+        *_LEVEL_PARAMS,
+    )
+
 
 #: The schema of each rule of ``env.terrain_levels`` (its keys depend on ``rule``).
 TERRAIN_LEVELS_SCHEMAS = {"progress": ProgressLevelsConfig, "legged_gym": LeggedGymLevelsConfig}
@@ -75,7 +122,7 @@ BACKENDS = ("mujoco", "warp")
 
 @dataclass
 class TaskConfig:
-    terrain: str = MISSING
+    terrain: str = ruled(choices=tuple(KINDS))
     vx: Any = ruled(span=True)  # m/s; a number or a [low, high] pair (OmegaConf 2.3 has no Union of the two)
     vy: Any = ruled(span=True)
     zero_below: float = MISSING
@@ -100,6 +147,14 @@ class RewardConfig:
     feet_air_time_min_command: float = ruled(0.1, ge=0, unit="m/s")
     c_base_height: float = ruled(0.0, le=0, unit="1/m^2")  # a cost on sinking below the target
     base_height_target: float = ruled(0.45, gt=0, unit="m")  # above the ground under the hips
+
+    RELATIONS = (
+        Relation(
+            ("c_collision", "collision_bodies"),
+            lambda cost, bodies: cost == 0 or bool(bodies),
+            "{c_collision} with no {collision_bodies.key} counts nothing; list the bodies (e.g. +contacts=legged_gym)",
+        ),
+    )
 
 
 @dataclass
@@ -133,3 +188,7 @@ class EnvConfig:
     task: TaskConfig = MISSING
     reward: RewardConfig = MISSING
     termination: TerminationConfig = MISSING
+
+    RELATIONS = (
+        Relation(("control_dt", "physics_dt"), is_multiple, "{control_dt} must be a multiple of {physics_dt}"),
+    )

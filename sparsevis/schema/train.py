@@ -13,7 +13,7 @@ from typing import Any, Optional
 
 from omegaconf import MISSING
 
-from .rules import ruled
+from .rules import Relation, ruled
 
 from .algo import PPOConfig
 from .curriculum import CurriculumConfig
@@ -68,3 +68,49 @@ class TrainConfig:
     device: str = "cpu"  # added after runs were saved: cpu | cuda | cuda:N (training.checks.resolve_device)
     collector: CollectorConfig = MISSING
     logger: LoggerConfig = MISSING
+
+    RELATIONS = (
+        Relation(
+            ("env.num_envs", "algo.rollout_steps", "algo.minibatches"),
+            lambda n, steps, minibatches: n * steps % minibatches == 0,
+            "{num_envs.key} * {rollout_steps.key} = {batch} is not divisible by {minibatches}",
+            facts=lambda n, steps, minibatches: {"batch": n * steps},
+        ),
+        # A worker steps an equal share of the robots. "auto" picks a divisor, the Warp env
+        # steps all in one process, and a count that is no integer >= 1 is
+        # training.checks.resolve_workers' to refuse.
+        Relation(
+            ("env.num_envs", "collector.workers", "env.backend"),
+            lambda n, workers, backend: backend == "warp" or not _count(workers) or n % workers == 0,
+            "{num_envs} must be divisible by {workers}",
+        ),
+        # What the Warp env cannot do yet (envs/warp): one process steps every world on its device.
+        Relation(
+            ("env.backend", "collector.workers"),
+            lambda backend, workers: backend != "warp" or workers in ("auto", 1),
+            "{workers} with {backend.key}=warp: the Warp env steps all env.num_envs worlds in one process; "
+            "allowed: 1 or auto (= 1)",
+        ),
+        Relation(
+            ("env.backend", "collector.backend"),
+            lambda env_backend, backend: env_backend != "warp" or backend == "local",
+            "{backend} with {env_backend.key}=warp: the Warp env steps every world in this process on "
+            "its device; allowed: local",
+        ),
+        Relation(
+            ("env.backend", "env.privileged_obs"),
+            lambda backend, privileged: backend != "warp" or not privileged,
+            "env.privileged_obs=true (the asymmetric critic, +critic=privileged) is not implemented on "
+            "env.backend=warp; allowed there: false",
+        ),
+        Relation(
+            ("env.backend", "env.reward.c_base_height"),
+            lambda backend, cost: backend != "warp" or not cost,
+            "{c_base_height} (+base_height=sinking) is not implemented on env.backend=warp; allowed there: 0",
+        ),
+    )
+
+
+def _count(x: Any) -> bool:
+    """An integer >= 1 (not a bool)."""
+    return isinstance(x, int) and not isinstance(x, bool) and x >= 1

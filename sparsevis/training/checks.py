@@ -21,7 +21,8 @@ from sparsevis.transforms import sensor_pipeline
 def check_config(cfg: Mapping) -> Curriculum:
     """Validate every group; return the curriculum positioned at its first stage."""
     # inf/nan anywhere (algo.lr=inf, max_hours=nan, ...) first, then the schema (sparsevis/schema/
-    # train.py: unknown, missing, mistyped keys); what follows are the domain rules.
+    # train.py: unknown, missing, mistyped keys, each field's range, the relations between them:
+    # minibatches that divide the batch, ...); what follows needs more than the config's values.
     from sparsevis.config import check_config_schema
 
     check_config_schema("train", cfg)
@@ -39,17 +40,9 @@ def check_config(cfg: Mapping) -> Curriculum:
             "policy; train one of conf/policy's networks: perceptual, blind"
         )
     sensor_pipeline(cfg["transforms"])  # raises on bad clip/noise/ablation values
-    algo = cfg["algo"]  # each value's range: the schema's field rules (sparsevis/schema/algo.py)
-    batch = cfg["env"]["num_envs"] * algo["rollout_steps"]
-    if batch % algo["minibatches"]:
-        raise ValueError(
-            f"env.num_envs * algo.rollout_steps = {batch} is not divisible by algo.minibatches={algo['minibatches']}"
-        )
     check_backend(cfg)
     resolve_device(cfg)
-    workers = resolve_workers(cfg)
-    if cfg["env"]["num_envs"] % workers:
-        raise ValueError(f"env.num_envs={cfg['env']['num_envs']} must be divisible by collector.workers={workers}")
+    resolve_workers(cfg)  # a count of robots each worker's share divides: TrainConfig's relation
     from sparsevis.envs.batched import N_ACTIONS
 
     build_actor_critic(cfg["policy"], env_observation_dims(cfg["env"]), N_ACTIONS)
@@ -67,30 +60,14 @@ def check_config(cfg: Mapping) -> Curriculum:
 
 
 def check_backend(cfg: Mapping) -> None:
-    """``env.backend=warp``: what the Warp env cannot do yet is refused here, not at its build
-    (which comes after the run directory is written)."""
-    env = cfg["env"]
-    if env["backend"] != "warp":
+    """``env.backend=warp`` needs its optional extra, refused here, not at the env's build
+    (which comes after the run directory is written). What the Warp env cannot do yet
+    (privileged observations, a Ray collector, ...) are TrainConfig's relations."""
+    if cfg["env"]["backend"] != "warp":
         return
     if importlib.util.find_spec("mujoco_warp") is None or importlib.util.find_spec("warp") is None:
         raise ValueError(
             "env.backend=warp needs the optional extra: pip install -e '.[warp]' (mujoco-warp 4.0.x and warp-lang)"
-        )
-    if env.get("privileged_obs"):
-        raise ValueError(
-            "env.privileged_obs=true (the asymmetric critic, +critic=privileged) is not "
-            "implemented on env.backend=warp; allowed there: false"
-        )
-    if env["reward"].get("c_base_height"):
-        raise ValueError(
-            f"env.reward.c_base_height={env['reward']['c_base_height']!r} (+base_height=sinking) is not "
-            "implemented on env.backend=warp; allowed there: 0"
-        )
-    backend = cfg["collector"].get("backend", "local")
-    if backend != "local":
-        raise ValueError(
-            f"collector.backend={backend!r} with env.backend=warp: the Warp env steps every "
-            "world in this process on its device; allowed: local"
         )
 
 
@@ -133,15 +110,12 @@ def resolve_device(cfg: Mapping) -> torch.device:
 
 
 def resolve_workers(cfg: Mapping) -> int:
+    """The collector's worker count of a checked train config (``check_config``: its relations
+    refuse a count that does not divide ``env.num_envs`` or more than one with the Warp env)."""
     workers = cfg["collector"]["workers"]
     if cfg["env"]["backend"] == "warp":
-        # One process steps every world on the device: more workers would split the batch
-        # that the device is there to step at once.
-        if workers not in ("auto", 1):
-            raise ValueError(
-                f"collector.workers={workers!r} with env.backend=warp: the Warp env steps "
-                "all env.num_envs worlds in one process; allowed: 1 or auto (= 1)"
-            )
+        # One process steps every world on the device (1 or auto: TrainConfig's relation): more
+        # workers would split the batch that the device is there to step at once.
         return 1
     if workers == "auto":
         workers = max(1, min(usable_cores(), cfg["env"]["num_envs"]))

@@ -69,9 +69,17 @@ def test_the_ground_is_the_mean_height_under_the_hips_on_a_stairs_course():
 
 
 def test_the_warp_backend_refuses_the_term_before_any_work():
-    pytest.importorskip("mujoco_warp")
-    from sparsevis.training.checks import check_backend
+    """A relation of the train schema: refused at composition, and in a config handed to
+    ``check_config`` (a saved one, edited by hand)."""
+    from sparsevis.training.checks import check_config
 
-    cfg = to_container(compose("train", ["+base_height=sinking", "env.backend=warp", "collector.workers=1"]))
-    with pytest.raises(ValueError, match=r"env.reward.c_base_height=-20.0 .* allowed there: 0"):
-        check_backend(cfg)
+    message = (
+        r"^env\.reward\.c_base_height=-20\.0 \(\+base_height=sinking\) is not implemented on "
+        r"env\.backend=warp; allowed there: 0$"
+    )
+    with pytest.raises(ValueError, match=message):
+        compose("train", ["+base_height=sinking", "env.backend=warp", "collector.workers=1"])
+    cfg = to_container(compose("train", ["env.backend=warp", "collector.workers=1"]))
+    cfg["env"]["reward"]["c_base_height"] = -20.0
+    with pytest.raises(ValueError, match=message):
+        check_config(cfg)

@@ -178,7 +178,7 @@ def test_what_the_warp_backend_cannot_do_is_refused_before_any_work(tmp_path, ov
     need("mujoco_warp")
     from sparsevis.training.loop import train
 
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ValueError, match=message):  # at composition (the train schema's relations) or in train
         train(tiny_cfg(override), tmp_path / "run")
     assert not (tmp_path / "run").exists()
 

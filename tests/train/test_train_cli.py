@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -93,19 +94,46 @@ def test_a_value_outside_its_fields_range_is_refused_at_composition(override, me
     assert str(err.value) == message
 
 
+# Relations between fields (RELATIONS of sparsevis/schema/train.py and env.py): refused when
+# the command line is composed too, naming every key with its value.
+RELATION_ROWS = [
+    ("algo.minibatches", 3, "env.num_envs * algo.rollout_steps = 16 is not divisible by algo.minibatches=3"),
+    ("collector.workers", 3, "env.num_envs=2 must be divisible by collector.workers=3"),  # 2 envs in 3
+    ("env.control_dt", 0.011, "env.control_dt=0.011 must be a multiple of env.physics_dt=0.0025"),
+    ("env.runaway.min_height", 30.0, "env.runaway.min_height=30.0 must be below env.runaway.max_height=20.0"),
+]
+
+
+@pytest.mark.parametrize("key, value, message", RELATION_ROWS, ids=[r[0] for r in RELATION_ROWS])
+def test_a_relation_between_fields_is_refused_at_composition(key, value, message):
+    with pytest.raises(ValueError) as err:
+        tiny_cfg(f"{key}={value}")
+    assert str(err.value) == message
+
+
+def _edited(key: str, value) -> dict:
+    """The tiny config with ``key`` (dotted) set after composition: a saved or hand-made config."""
+    cfg = tiny_cfg()
+    *parents, leaf = key.split(".")
+    node = cfg
+    for part in parents:
+        node = node[part]
+    node[leaf] = value
+    return cfg
+
+
 @pytest.mark.parametrize(
-    "override,match",
+    "cfg,match",
     [
-        ("algo.minibatches=3", r"minibatches=3"),  # 2 x 8 = 16 frames do not split in 3
-        ("env.task.terrain=lava", "lava"),
-        ("collector.workers=3", r"collector\.workers=3"),  # 2 envs do not split in 3
+        *[((key, value), f"^{re.escape(message)}$") for key, value, message in RELATION_ROWS],
+        (("env.task.terrain", "lava"), r"^env\.task\.terrain='lava' must be one of \['flat', "),
         ("curriculum.start=omega", "omega"),
         ("transforms.clip.low=9", "low=9"),  # above high = 8 m
         ("policy=checkpoint", "evaluation policy"),
     ],
 )
-def test_bad_values_are_refused_before_any_env_is_built(override, match, tmp_path, no_env):
-    cfg = tiny_cfg(override)
+def test_bad_values_are_refused_before_any_env_is_built(cfg, match, tmp_path, no_env):
+    cfg = _edited(*cfg) if isinstance(cfg, tuple) else tiny_cfg(cfg)
     with pytest.raises(ValueError, match=match):
         check_config(cfg)
     with pytest.raises(ValueError, match=match):
