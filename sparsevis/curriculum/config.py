@@ -67,22 +67,15 @@ def stage_from_config(cfg: Any, name: str | None = None) -> Stage:
 def curriculum_from_config(cfg: Any) -> Curriculum:
     """Build a :class:`Curriculum` from a curriculum node (``conf/curriculum/*.yaml``).
 
-    Keys and types: the schema (``sparsevis.schema.CurriculumConfig``). Every name in
-    ``order`` must be a key of ``stages``; stages left out of ``order`` are still checked but
+    Keys, types and what ``order`` may name: the schema (``sparsevis.schema.CurriculumConfig``):
+    every name in ``order`` must be a key of ``stages``; stages left out of ``order`` are still checked but
     not trained (so ``curriculum.order=[warmup,alpha]`` drops the rest).
     """
     node = to_container(cfg, throw_on_missing=True)
     if not isinstance(node, Mapping):
         raise ValueError(f"a curriculum config must be a mapping, got {node!r}")
-    node = checked(CurriculumConfig, node, "curriculum")
+    node = checked(CurriculumConfig, node, "curriculum")  # order: names of stages, the schema's rule
     order, stages_node = node["order"], node["stages"]
-    if not order:
-        raise ValueError(f"curriculum config: order must be a non-empty list of names, got {order!r}")
-    missing = [n for n in order if n not in stages_node]
-    if missing:
-        raise ValueError(
-            f"curriculum config: order names stage(s) {missing} that are not in stages {list(stages_node)}"
-        )
     built = {key: stage_from_config(sub, name=key) for key, sub in stages_node.items()}
     return Curriculum(
         [built[n] for n in order],

@@ -193,21 +193,12 @@ def _checked(schema: type, data: Mapping[str, Any], where: str) -> dict:
 
 
 def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
-    """Validate a scenario mapping (all of ``SCENARIO_KEYS``, nothing else: the schema)."""
-    from sparsevis.envs.terrain import TERRAIN_KINDS
-
-    where = f"scenario {name!r}"
+    """Validate a scenario mapping (all of ``SCENARIO_KEYS``, nothing else, each in its range,
+    a goal the terrain has, no ray ablated twice: the schema and its rules)."""
     data = dict(to_container(data))
     if isinstance(data.get("ablate"), int) and not isinstance(data["ablate"], bool):
         data["ablate"] = [data["ablate"]]  # one ray
     data = _checked(ScenarioConfig, data, f"scenario.{name}")
-    if data["terrain"] not in TERRAIN_KINDS:
-        raise EvaluationError(f"{where}: terrain={data['terrain']!r}; allowed: {list(TERRAIN_KINDS)}")
-    if data["goal"] == "first_block" and data["terrain"] != "alternating_stairs":
-        raise EvaluationError(f"{where}: goal 'first_block' exists only on alternating_stairs")
-    ablate = data["ablate"]  # each >= 1, repetitions >= 1, noise_std >= 0 ...: the schema's rules
-    if len(set(ablate)) != len(ablate):
-        raise EvaluationError(f"{where}: ablate={ablate!r} lists a ray twice")
     return Scenario(
         name=name,
         label=str(data["label"]),
@@ -217,7 +208,7 @@ def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
         yaw_lead=data["yaw_lead"],
         goal=data["goal"],
         noise_std=data["noise_std"],
-        ablate=tuple(sorted(ablate)),
+        ablate=tuple(sorted(data["ablate"])),
         repetitions=data["repetitions"],
         episode_length_s=data["episode_length_s"],
         terrain_params=dict(data["terrain_params"]),
@@ -272,18 +263,15 @@ def load_study(name: str) -> Study:
 def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
     """Validate a study mapping and expand it (its scenarios are read from ``conf/scenario``)."""
     where = f"study {name!r}"
+    # a layout of LAYOUTS, scenarios, grid keys that are scenario keys, a reference for (and
+    # only for) table4: the schema's rules
     data = _checked(StudyConfig, to_container(data), f"study.{name}")
-    layout = data["layout"]  # one of LAYOUTS: the schema's rule
-    bases = [load_scenario(n) for n in data.get("scenarios") or []]
-    if not bases:
-        raise EvaluationError(f"{where}: lists no scenarios")
+    layout = data["layout"]
+    bases = [load_scenario(n) for n in data["scenarios"]]
     grid = data.get("grid") or {}
     scenarios: list[Scenario] = []
     if grid:
         keys = list(grid)
-        for key in keys:
-            if key not in SCENARIO_KEYS or key in ("label",):
-                raise EvaluationError(f"{where}: grid key {key!r} is not a scenario key")
         if data.get("include_base", True):
             scenarios += bases
         for base in bases:
@@ -300,13 +288,8 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
         scenarios = bases
     rows = tuple(s.name for s in scenarios)
     reference = data.get("reference")
-    if reference is not None:
-        if layout != "table4":
-            raise EvaluationError(f"{where}: reference is used by layout table4 only")
-        if reference not in rows:
-            scenarios.append(load_scenario(reference))
-    elif layout == "table4":
-        raise EvaluationError(f"{where}: layout table4 needs a reference scenario")
+    if reference is not None and reference not in rows:
+        scenarios.append(load_scenario(reference))
     figures = tuple(data.get("figures") or ())
     names = {s.name for s in scenarios}
     for i, fig in enumerate(figures):  # kind: one of FIGURE_KINDS, its field's rule (a list's items are not walked)

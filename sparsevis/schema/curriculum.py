@@ -7,7 +7,7 @@ from typing import Any, Dict, List, Optional
 
 from omegaconf import MISSING
 
-from .rules import ruled
+from .rules import Relation, ruled
 
 
 @dataclass
@@ -37,3 +37,13 @@ class CurriculumConfig:
     noise_tol: float = ruled(1.0e-5, ge=0)
     start: Optional[str] = None
     stop_after: Optional[str] = None
+
+    RELATIONS = (
+        Relation(("order",), bool, "{order} must be a non-empty list of stage names"),
+        Relation(
+            ("order", "stages"),
+            lambda order, stages: all(name in stages for name in order),
+            "{order} names stage(s) {missing} that are not in {stages.key} {names}",
+            facts=lambda order, stages: {"missing": [n for n in order if n not in stages], "names": list(stages)},
+        ),
+    )

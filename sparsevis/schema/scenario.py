@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, Dict, List, Optional
 
 from omegaconf import MISSING
 
-from .rules import ruled
+from .rules import Relation, ruled
+from .terrain import KINDS
 
 
 @dataclass
 class ScenarioConfig:
     label: str = MISSING
-    terrain: str = MISSING
+    terrain: str = ruled(choices=tuple(KINDS))
     vx: float = MISSING
     vy: float = MISSING
     yaw_lead: Optional[float] = MISSING
@@ -23,6 +24,15 @@ class ScenarioConfig:
     repetitions: int = ruled(ge=1, integer=True)
     episode_length_s: float = ruled(gt=0, unit="s")
     terrain_params: Dict[str, Any] = MISSING
+
+    RELATIONS = (
+        Relation(
+            ("goal", "terrain"),
+            lambda goal, terrain: goal != "first_block" or terrain == "alternating_stairs",
+            "{goal} exists only on terrain alternating_stairs, not {terrain}",
+        ),
+        Relation(("ablate",), lambda rays: len(set(rays)) == len(rays), "{ablate} lists a ray twice"),
+    )
 
 
 #: ``figures[].kind``: what a study's figure plots (``evaluation/plots.py``).
@@ -49,3 +59,27 @@ class StudyConfig:
     grid: Optional[Dict[str, List[Any]]] = None
     include_base: bool = True
     figures: List[FigureConfig] = field(default_factory=list)
+
+    RELATIONS = (
+        Relation(("scenarios",), bool, "{scenarios} must list at least one scenario"),
+        Relation(
+            ("grid",),
+            lambda grid: not set(grid or ()) - set(GRID_KEYS),
+            "{grid} varies {unknown}, not scenario keys; allowed: {allowed}",
+            facts=lambda grid: {"unknown": sorted(set(grid or ()) - set(GRID_KEYS)), "allowed": list(GRID_KEYS)},
+        ),
+        Relation(
+            ("reference", "layout"),
+            lambda reference, layout: reference is None or layout == "table4",
+            "{reference} is used by layout table4 only, not {layout}",
+        ),
+        Relation(
+            ("layout", "reference"),
+            lambda layout, reference: layout != "table4" or reference is not None,
+            "{layout} needs a reference scenario ({reference.key}), the one every row is a ratio to",
+        ),
+    )
+
+
+#: The scenario keys a study's ``grid`` may vary (every one but the row label).
+GRID_KEYS = tuple(f.name for f in fields(ScenarioConfig) if f.name != "label")

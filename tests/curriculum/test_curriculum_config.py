@@ -137,9 +137,12 @@ def _paper_dict(paper_cfg):
         ),
         (lambda d: d.pop("min_policy_noise"), r"curriculum\.min_policy_noise is missing"),
         (lambda d: d.pop("order"), r"curriculum\.order is missing"),
-        (lambda d: d.update(order=["warmup", "zeta"]), r"stage\(s\) \['zeta'\]"),
+        (
+            lambda d: d.update(order=["warmup", "zeta"]),
+            r"^curriculum\.order=\['warmup', 'zeta'\] names stage\(s\) \['zeta'\] that are not in curriculum\.stages",
+        ),
         (lambda d: d.update(order="warmup"), r"curriculum\.order='warmup': .*not a ListConfig, list or tuple"),
-        (lambda d: d.update(order=[]), r"non-empty list.*\[\]"),
+        (lambda d: d.update(order=[]), r"^curriculum\.order=\[\] must be a non-empty list of stage names$"),
         (
             lambda d: d["stages"]["beta"].update(terrain_prob={}),
             r"stages\.beta\.terrain_prob=\{\}: Key 'terrain_prob' not in",
