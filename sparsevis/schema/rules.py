@@ -142,8 +142,8 @@ class Relation:
 
     ``holds(*values)`` must be true of the values at ``keys`` (dotted paths relative to the
     schema: ``"control_dt"``, ``"env.num_envs"``). Otherwise ``message`` is raised, formatted
-    with each key's last part as a :class:`Shown` (``{physics_dt}`` -> ``env.physics_dt=0.0025``)
-    and with the entries of ``facts(*values)`` (what the message reports beyond the values it
+    with each key's last part as a :class:`Shown` (``{physics_dt}`` -> ``env.physics_dt=0.0025``),
+    or with ``names`` where two keys end alike (``env.backend``, ``collector.backend``), and with the entries of ``facts(*values)`` (what the message reports beyond the values it
     read, e.g. a product). A config lacking one of the keys is not held to the relation: the
     partial checks of some fields (``CommandRange``, a terrain kind's block) skip it.
     """
@@ -152,10 +152,17 @@ class Relation:
     holds: Callable[..., bool]
     message: str
     facts: Callable[..., Mapping] | None = None
+    names: tuple[str, ...] | None = None
 
     def __post_init__(self):
-        names = [k.rsplit(".", 1)[-1] for k in self.keys]
-        assert len(set(names)) == len(names), f"a relation's keys need distinct last parts: {self.keys}"
+        names = self.shown_names
+        assert len(names) == len(self.keys), f"a relation names each of its keys once: {self.keys}, {names}"
+        assert len(set(names)) == len(names), f"a relation's keys need distinct names: {self.keys}, {names}"
+
+    @property
+    def shown_names(self) -> tuple[str, ...]:
+        """The names its message formats each key's value under."""
+        return self.names or tuple(k.rsplit(".", 1)[-1] for k in self.keys)
 
     def refusal(self, cfg: Mapping, where: str) -> str | None:
         """The message for ``cfg`` (the schema's mapping at dotted path ``where``), or ``None``
@@ -163,7 +170,9 @@ class Relation:
         values = [_at(cfg, key) for key in self.keys]
         if any(v is _ABSENT for v in values) or self.holds(*values):
             return None
-        shown = {k.rsplit(".", 1)[-1]: Shown(f"{where}.{k}" if where else k, v) for k, v in zip(self.keys, values)}
+        shown = {
+            name: Shown(f"{where}.{k}" if where else k, v) for name, k, v in zip(self.shown_names, self.keys, values)
+        }
         return self.message.format(**shown, **(self.facts(*values) if self.facts else {}))
 
 

@@ -96,6 +96,7 @@ class TrainConfig:
             lambda env_backend, backend: env_backend != "warp" or backend == "local",
             "{backend} with {env_backend.key}=warp: the Warp env steps every world in this process on "
             "its device; allowed: local",
+            names=("env_backend", "backend"),
         ),
         Relation(
             ("env.backend", "env.privileged_obs"),
