@@ -123,11 +123,13 @@ def test_a_new_terrain_per_episode_never_recompiles_the_model():
 # ------------------------------------------------------------------------ fast path
 
 
-# legged_gym's opt-in terms, so the comparison covers the per-foot swing clock the Task carries
+# The opt-in terms (legged_gym's and the sinking-base cost), so the comparison covers the
+# per-foot swing clock the Task carries and its ground query under the hips
 OPT_IN_TERMS = {
     "c_collision": -1.0,
     "collision_bodies": ["LF_SHANK", "RF_SHANK", "LH_SHANK", "RH_SHANK"],
     "c_feet_air_time": 2.0,
+    "c_base_height": -20.0,
 }
 
 
