@@ -74,6 +74,11 @@ reward:
   # paper's reward. conf/base_height/sinking.yaml sets it (+base_height=sinking).
   c_base_height: 0.0
   base_height_target: 0.45       # m; the nominal pose stands at ~0.44 m, the policies walk higher
+  # Not in the paper: c_hip_height sum_i min(h_i - hip_height_target, 0)^2, the same cost on each
+  # hip above the ground under it (h_i, m); 0 leaves the paper's reward.
+  # conf/base_height/hips.yaml sets it (+base_height=hips).
+  c_hip_height: 0.0
+  hip_height_target: 0.45        # m
 
 # A fall ends the episode with discount 0.
 termination:

@@ -80,6 +80,7 @@ class Reading(NamedTuple):
     fall_contact: bool
     max_top: float  # the terrain's highest point (m)
     ground_z: float  # mean terrain height under the hips (m); 0 unless base_height is charged
+    hip_heights: np.ndarray  # (4,) each hip above the ground under it (m); 0 unless hip_height is charged
 
 
 class StateRow(Mapping):
@@ -157,6 +158,7 @@ def measure_tasks(tasks: Sequence["LocomotionTask"]) -> Measurement:
         "torque": torque,
         "collision_count": np.array([r.collision_count for r in readings], dtype=np.float64),
         "base_height": pos[:, 2] - np.array([r.ground_z for r in readings]),
+        "hip_height": np.stack([r.hip_heights for r in readings]),
     }
     # The swing clock as it would be after this step; record_step keeps it.
     contact = np.stack([r.foot_contact for r in readings])

@@ -1,9 +1,10 @@
 """Reward terms of the paper (Eq. 2-6, Table I) as pure functions.
 
 Each term takes plain arrays (SI units: N m, rad/s, rad, m/s) and its coefficient, so it can
-be tested without a simulator.  ``collision``, ``feet_air_time`` and ``base_height`` are not
-the paper's (their coefficients are 0 by default): legged_gym's penalty on terrain contacts of
-the legs, its reward for long swings, and a cost on a sinking base. ``REWARD_TERMS`` is the table the Task sums; the coefficients come
+be tested without a simulator.  ``collision``, ``feet_air_time``, ``base_height`` and
+``hip_height`` are not the paper's (their coefficients are 0 by default): legged_gym's penalty
+on terrain contacts of the legs, its reward for long swings, and costs on a sinking base and
+on sinking hips. ``REWARD_TERMS`` is the table the Task sums; the coefficients come
 from ``conf/env/*.yaml`` (``env.reward``).
 """
 
@@ -153,6 +154,21 @@ def base_height_reward(height, c_base_height: float, target: float):
     return c_base_height * np.minimum(np.asarray(height, dtype=np.float64) - target, 0.0) ** 2
 
 
+def hip_height_reward(heights, c_hip_height: float, target: float):
+    """Not in the paper: ``c sum_i min(heights_i - target, 0)^2`` with ``c <= 0`` over the four
+    hips, each hip's height (m, last axis) above the ground under that hip.
+
+    ``base_height_reward`` watches the base above the *mean* ground under the hips, so a body
+    level with the ground behind it and nose-down at the stairs pays nothing while its mean
+    ground is low. Session 10 saw that on 17-20 cm risers: the base at its flat-ground height,
+    pitched 5-9 degrees nose-down, the fore thigh meeting riser 2's edge. Charging each hip
+    above its own ground asks the fore hips to rise with the treads under them: the body
+    pitches up along a 34-degree flight."""
+    if isinstance(heights, torch.Tensor):
+        return c_hip_height * (torch.clamp(heights - target, max=0.0) ** 2).sum(dim=-1)
+    return c_hip_height * (np.minimum(np.asarray(heights, dtype=np.float64) - target, 0.0) ** 2).sum(axis=-1)
+
+
 # name -> term(step quantities, reward coefficients); the Task sums them all.
 REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, float]], np.ndarray]] = {
     "torque": lambda s, c: torque_reward(s["torque"], c["c_tau"]),
@@ -170,6 +186,7 @@ REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, floa
         c["feet_air_time_min_command"],
     ),
     "base_height": lambda s, c: base_height_reward(s["base_height"], c["c_base_height"], c["base_height_target"]),
+    "hip_height": lambda s, c: hip_height_reward(s["hip_height"], c["c_hip_height"], c["hip_height_target"]),
 }
 
 

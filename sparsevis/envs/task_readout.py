@@ -24,6 +24,7 @@ __all__ = ["OBSTACLE_HEIGHT_PARAM", "TaskReadout"]
 
 #: The parameter that is an obstacle's height (m) per terrain kind, for logs by height band.
 OBSTACLE_HEIGHT_PARAM = {"step": "height", "stairs": "riser", "alternating_stairs": "riser"}
+_NO_HIP_HEIGHTS = np.zeros(4)  # what a reading holds where hip_height is not charged (read-only use)
 
 
 class TaskReadout:
@@ -52,12 +53,18 @@ class TaskReadout:
             c.fall_contact(d),
             ep.max_top,
             self._ground_z() if self._layout.coeffs["c_base_height"] else 0.0,
+            self._hip_heights() if self._layout.coeffs["c_hip_height"] else _NO_HIP_HEIGHTS,
         )
 
     def _ground_z(self) -> float:
         """Mean terrain height (m) under the four hips, as they are in the physics now."""
         xy = self._d.xpos[self._height_bodies[1:], :2]
         return float(self._ep.terrain.height_at(xy[:, 0], xy[:, 1]).mean())
+
+    def _hip_heights(self) -> np.ndarray:
+        """Each hip's height (m) above the terrain under it, as they are in the physics now."""
+        hips = self._d.xpos[self._height_bodies[1:]]
+        return hips[:, 2] - self._ep.terrain.height_at(hips[:, 0], hips[:, 1])
 
     def is_below_min_height(self, pos) -> bool:
         """Whether the base at ``pos`` is lower than ``min_base_height`` above the lowest terrain

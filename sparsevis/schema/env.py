@@ -147,6 +147,8 @@ class RewardConfig:
     feet_air_time_min_command: float = ruled(0.1, ge=0, unit="m/s")
     c_base_height: float = ruled(0.0, le=0, unit="1/m^2")  # a cost on sinking below the target
     base_height_target: float = ruled(0.45, gt=0, unit="m")  # above the ground under the hips
+    c_hip_height: float = ruled(0.0, le=0, unit="1/m^2")  # a cost on each hip sinking below the target
+    hip_height_target: float = ruled(0.45, gt=0, unit="m")  # each hip above the ground under it
 
     RELATIONS = (
         Relation(

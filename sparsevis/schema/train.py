@@ -109,6 +109,11 @@ class TrainConfig:
             lambda backend, cost: backend != "warp" or not cost,
             "{c_base_height} (+base_height=sinking) is not implemented on env.backend=warp; allowed there: 0",
         ),
+        Relation(
+            ("env.backend", "env.reward.c_hip_height"),
+            lambda backend, cost: backend != "warp" or not cost,
+            "{c_hip_height} (+base_height=hips) is not implemented on env.backend=warp; allowed there: 0",
+        ),
     )
 
 

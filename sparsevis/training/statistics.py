@@ -17,6 +17,7 @@ REWARD_LOG_TERMS = (
     "collision",
     "feet_air_time",
     "base_height",
+    "hip_height",
 )
 
 

@@ -40,6 +40,7 @@ LOG_COLUMNS = (
     *BAND_COLUMNS,
     "reward_feet_air_time",
     "reward_base_height",
+    "reward_hip_height",
 )
 
 

@@ -83,3 +83,53 @@ def test_the_warp_backend_refuses_the_term_before_any_work():
     cfg["env"]["reward"]["c_base_height"] = -20.0
     with pytest.raises(ValueError, match=message):
         check_config(cfg)
+
+
+# ----------------------------------------------------------------- each hip (+base_height=hips)
+
+
+def test_each_hip_below_the_target_pays_the_square_of_its_own_deficit():
+    h = np.array([[0.60, 0.45, 0.40, 0.30], [0.50, 0.50, 0.50, 0.50]])
+    expected = [-20 * (0.05**2 + 0.15**2), 0.0]
+    assert rewards.hip_height_reward(h, -20.0, 0.45) == pytest.approx(expected)
+    assert torch.allclose(
+        rewards.hip_height_reward(torch.tensor(h), -20.0, 0.45), torch.tensor(expected, dtype=torch.float64)
+    )
+    assert np.all(rewards.hip_height_reward(h, 0.0, 0.45) == 0.0)
+
+
+def test_the_hips_option_sets_only_the_hip_cost_and_is_checked():
+    assert default_env_config()["reward"]["c_hip_height"] == 0.0
+    env = to_container(compose("train", ["+base_height=hips"]))["env"]
+    assert env["reward"]["c_hip_height"] == -20.0 and env["reward"]["hip_height_target"] == 0.45
+    assert env["reward"]["c_base_height"] == 0.0
+    validate_env_config(env)
+    cfg = default_env_config()
+    cfg["reward"] = {**cfg["reward"], "c_hip_height": 1.0}
+    with pytest.raises(ValueError, match="c_hip_height=1.0 must be <= 0"):
+        validate_env_config(cfg)
+    with pytest.raises(
+        ValueError, match=r"c_hip_height=-20\.0 \(\+base_height=hips\) is not implemented on env\.backend=warp"
+    ):
+        compose("train", ["+base_height=hips", "env.backend=warp", "collector.workers=1"])
+
+
+def test_a_fore_hip_over_a_tread_is_measured_from_the_tread_not_from_the_mean_ground():
+    """First riser 0.15 m ahead: the fore hips stand over the first tread (4 cm), the hind hips
+    over the ground. Each hip's height is its own z less the ground under it, so with a target
+    out of reach the fore hips pay for 4 cm more deficit than the hind ones."""
+    cfg = default_env_config()
+    cfg["reward"] = {**cfg["reward"], "c_hip_height": -20.0, "hip_height_target": 0.9}
+    cfg["terrain"]["start_x"] = 0.15
+    cfg["terrain"]["stairs"] = {**cfg["terrain"]["stairs"], "riser": 0.04}
+    env = make_env(cfg, num_envs=1, seed=0, terrain="stairs", vx=0.0)
+    td = env.step(env.reset().set("action", env.action_spec.zero()))["next"]
+    task = env.tasks[0]
+    hips = task._d.xpos[task._height_bodies[1:]]
+    assert np.all(hips[:2, 0] > 0.15) and np.all(hips[2:, 0] < 0.15)  # LF, RF over the tread; LH, RH not
+    heights = hips[:, 2] - np.array([0.04, 0.04, 0.0, 0.0])
+    assert np.all(heights > 0.3)  # standing, not fallen
+    expected = -20.0 * float(np.sum(np.minimum(heights - 0.9, 0.0) ** 2))
+    assert td["reward_terms", "hip_height"].item() == pytest.approx(expected, abs=1e-6)
+    assert td["reward_terms", "base_height"].item() == 0.0  # the mean-ground cost stays off
+    env.close()

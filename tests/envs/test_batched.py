@@ -130,6 +130,7 @@ OPT_IN_TERMS = {
     "collision_bodies": ["LF_SHANK", "RF_SHANK", "LH_SHANK", "RH_SHANK"],
     "c_feet_air_time": 2.0,
     "c_base_height": -20.0,
+    "c_hip_height": -20.0,
 }
 
 

@@ -220,6 +220,7 @@ def _expected_terms(physics, draw, c) -> dict[str, float]:
         "collision": 0.0,  # the paper's config penalises no contact (c_collision 0, no bodies)
         "feet_air_time": 0.0,  # nor rewards a swing (c_feet_air_time 0)
         "base_height": 0.0,  # nor charges a low base (c_base_height 0)
+        "hip_height": 0.0,  # nor low hips (c_hip_height 0)
     }
 
 
@@ -237,6 +238,7 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
         "collision",
         "feet_air_time",
         "base_height",
+        "hip_height",
     }
     nonzero = {n: False for n in names}
     for _ in range(40):
@@ -266,6 +268,7 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                 "base_height": rewards.base_height_reward(
                     s["base_height"], c["c_base_height"], c["base_height_target"]
                 ),
+                "hip_height": rewards.hip_height_reward(s["hip_height"], c["c_hip_height"], c["hip_height_target"]),
             }
             physical = _expected_terms(cenv.physics, cenv.task.draw, c)
             for n in names:
@@ -275,8 +278,9 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                 assert pure[n] == pytest.approx(physical[n], rel=1e-9, abs=1e-12), n
                 nonzero[n] |= abs(got) > 1e-9
     # every term of the paper was exercised (the opt-in terms are off in its config:
-    # test_contacts.py, test_feet_air_time.py)
-    assert all(v for n, v in nonzero.items() if n not in ("collision", "feet_air_time", "base_height")), nonzero
+    # test_contacts.py, test_feet_air_time.py, test_base_height.py)
+    opt_in = ("collision", "feet_air_time", "base_height", "hip_height")
+    assert all(v for n, v in nonzero.items() if n not in opt_in), nonzero
 
 
 def test_fall_penalty_is_added_on_the_falling_step_only(env_cfg):

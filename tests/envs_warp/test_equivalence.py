@@ -58,6 +58,7 @@ TERM_TOL = {
     "heading": (1e-4, 1e-4),
     "collision": (0.0, 0.0),
     "base_height": (0.0, 0.0),  # 0: refused on Warp (c_base_height must be 0 there)
+    "hip_height": (0.0, 0.0),  # 0: refused on Warp (c_hip_height must be 0 there)
 }
 REWARD_ATOL, REWARD_RTOL = 2e-2, 1e-2
 #: the largest differences seen, per quantity (printed with ``pytest -s``)

@@ -164,6 +164,11 @@ class WarpLocomotionEnv(EnvBase):
                 f"env.reward.c_base_height={cfg['reward']['c_base_height']!r} (+base_height=sinking) is not "
                 "implemented on the Warp backend yet (it reads the terrain under the hips); allowed there: 0"
             )
+        if cfg["reward"]["c_hip_height"]:
+            raise NotImplementedError(
+                f"env.reward.c_hip_height={cfg['reward']['c_hip_height']!r} (+base_height=hips) is not "
+                "implemented on the Warp backend yet (it reads the terrain under the hips); allowed there: 0"
+            )
         self.privileged = False  # what make_specs reads of it
         # The specs are LocomotionEnv's, built by the same code (specs.py).
         from sparsevis.envs.specs import make_specs
