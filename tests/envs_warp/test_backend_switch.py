@@ -33,3 +33,16 @@ def test_make_env_with_the_warp_backend_builds_the_warp_env_with_the_cpu_envs_sp
         assert warp.reset()["task", "command"].tolist() == cpu.reset()["task", "command"].tolist()
     finally:
         cpu.close(), warp.close()
+
+
+@pytest.mark.parametrize("key, option", [("c_base_height", "sinking"), ("c_hip_height", "hips")])
+def test_the_warp_env_refuses_the_costs_that_read_the_ground_under_the_hips_before_any_work(key, option):
+    """Built directly (no schema on the way): the terrain query under the hips has no Warp
+    version yet, so the env refuses the two costs that need it, naming the key and value."""
+    need("mujoco_warp")
+    from sparsevis.envs.warp import WarpLocomotionEnv
+
+    cfg = default_env_config()
+    cfg["reward"][key] = -20.0
+    with pytest.raises(NotImplementedError, match=rf"^env\.reward\.{key}=-20\.0 \(\+base_height={option}\) is not"):
+        WarpLocomotionEnv(cfg, num_envs=1, seed=0, device="cpu")

@@ -81,6 +81,18 @@ class WarpLocomotionEnv(EnvBase):
         if num_envs is not None:
             cfg["num_envs"] = int(num_envs)
         validate_env_config(cfg)
+        # What this env cannot do yet, refused before any work.
+        if cfg.get("privileged_obs"):
+            raise NotImplementedError(
+                "env.privileged_obs (the asymmetric critic's observation) is not implemented on the Warp backend yet"
+            )
+        # The costs that read the terrain under the hips (no terrain query on Warp yet).
+        for key, option in (("c_base_height", "sinking"), ("c_hip_height", "hips")):
+            if cfg["reward"][key]:
+                raise NotImplementedError(
+                    f"env.reward.{key}={cfg['reward'][key]!r} (+base_height={option}) is not implemented "
+                    "on the Warp backend yet (it reads the terrain under the hips); allowed there: 0"
+                )
         n = int(cfg["num_envs"])
         device = torch.device(device)
         super().__init__(device=device, batch_size=torch.Size([n]))
@@ -155,20 +167,6 @@ class WarpLocomotionEnv(EnvBase):
         # -- per-world episode state and the outputs (episode_rows.py) -----------------------
         self._st = episode_state(n, self._max_boxes, self._n_feet, dev)
         self._out = output_buffers(n, self.n_rays, dev)
-        if cfg.get("privileged_obs"):
-            raise NotImplementedError(
-                "env.privileged_obs (the asymmetric critic's observation) is not implemented on the Warp backend yet"
-            )
-        if cfg["reward"]["c_base_height"]:
-            raise NotImplementedError(
-                f"env.reward.c_base_height={cfg['reward']['c_base_height']!r} (+base_height=sinking) is not "
-                "implemented on the Warp backend yet (it reads the terrain under the hips); allowed there: 0"
-            )
-        if cfg["reward"]["c_hip_height"]:
-            raise NotImplementedError(
-                f"env.reward.c_hip_height={cfg['reward']['c_hip_height']!r} (+base_height=hips) is not "
-                "implemented on the Warp backend yet (it reads the terrain under the hips); allowed there: 0"
-            )
         self.privileged = False  # what make_specs reads of it
         # The specs are LocomotionEnv's, built by the same code (specs.py).
         from sparsevis.envs.specs import make_specs
