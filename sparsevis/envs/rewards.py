@@ -164,9 +164,7 @@ def hip_height_reward(heights, c_hip_height: float, target: float):
     pitched 5-9 degrees nose-down, the fore thigh meeting riser 2's edge. Charging each hip
     above its own ground asks the fore hips to rise with the treads under them: the body
     pitches up along a 34-degree flight."""
-    if isinstance(heights, torch.Tensor):
-        return c_hip_height * (torch.clamp(heights - target, max=0.0) ** 2).sum(dim=-1)
-    return c_hip_height * (np.minimum(np.asarray(heights, dtype=np.float64) - target, 0.0) ** 2).sum(axis=-1)
+    return c_hip_height * base_height_reward(heights, 1.0, target).sum(-1)
 
 
 # name -> term(step quantities, reward coefficients); the Task sums them all.

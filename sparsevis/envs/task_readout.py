@@ -52,19 +52,19 @@ class TaskReadout:
             self._last_foot_contact,
             c.fall_contact(d),
             ep.max_top,
-            self._ground_z() if self._layout.coeffs["c_base_height"] else 0.0,
-            self._hip_heights() if self._layout.coeffs["c_hip_height"] else _NO_HIP_HEIGHTS,
+            *self._ground_under_hips(),
         )
 
-    def _ground_z(self) -> float:
-        """Mean terrain height (m) under the four hips, as they are in the physics now."""
-        xy = self._d.xpos[self._height_bodies[1:], :2]
-        return float(self._ep.terrain.height_at(xy[:, 0], xy[:, 1]).mean())
-
-    def _hip_heights(self) -> np.ndarray:
-        """Each hip's height (m) above the terrain under it, as they are in the physics now."""
+    def _ground_under_hips(self) -> tuple[float, np.ndarray]:
+        """(mean terrain height under the four hips, each hip's height above the terrain under
+        it), in m, as they are in the physics now: one terrain query, made only where a cost
+        reads it (0 and zeros otherwise, as each cost's term is then 0)."""
+        c = self._layout.coeffs
+        if not (c["c_base_height"] or c["c_hip_height"]):
+            return 0.0, _NO_HIP_HEIGHTS
         hips = self._d.xpos[self._height_bodies[1:]]
-        return hips[:, 2] - self._ep.terrain.height_at(hips[:, 0], hips[:, 1])
+        ground = self._ep.terrain.height_at(hips[:, 0], hips[:, 1])
+        return float(ground.mean()), (hips[:, 2] - ground if c["c_hip_height"] else _NO_HIP_HEIGHTS)
 
     def is_below_min_height(self, pos) -> bool:
         """Whether the base at ``pos`` is lower than ``min_base_height`` above the lowest terrain

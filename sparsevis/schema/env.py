@@ -130,6 +130,11 @@ class TaskConfig:
     yaw_lead: Optional[float] = MISSING
 
 
+#: The reward coefficients whose terms read the terrain under the hips, each with the
+#: ``conf/base_height`` option that sets it; the Warp env has no terrain query yet.
+HIP_GROUND_COSTS = {"c_base_height": "sinking", "c_hip_height": "hips"}
+
+
 @dataclass
 class RewardConfig:
     c_tau: float = MISSING

@@ -143,8 +143,9 @@ class Relation:
     ``holds(*values)`` must be true of the values at ``keys`` (dotted paths relative to the
     schema: ``"control_dt"``, ``"env.num_envs"``). Otherwise ``message`` is raised, formatted
     with each key's last part as a :class:`Shown` (``{physics_dt}`` -> ``env.physics_dt=0.0025``),
-    or with ``names`` where two keys end alike (``env.backend``, ``collector.backend``), and with the entries of ``facts(*values)`` (what the message reports beyond the values it
-    read, e.g. a product). A config lacking one of the keys is not held to the relation: the
+    or with ``names`` where two keys end alike (``env.backend``, ``collector.backend``), and
+    with the entries of ``facts(*values)`` (what the message reports beyond the values it read,
+    e.g. a product). A config lacking one of the keys is not held to the relation: the
     partial checks of some fields (``CommandRange``, a terrain kind's block) skip it.
     """
 

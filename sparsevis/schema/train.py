@@ -17,7 +17,7 @@ from .rules import Relation, ruled
 
 from .algo import PPOConfig
 from .curriculum import CurriculumConfig
-from .env import EnvConfig
+from .env import HIP_GROUND_COSTS, EnvConfig
 from .transforms import TransformsConfig
 
 
@@ -104,15 +104,13 @@ class TrainConfig:
             "env.privileged_obs=true (the asymmetric critic, +critic=privileged) is not implemented on "
             "env.backend=warp; allowed there: false",
         ),
-        Relation(
-            ("env.backend", "env.reward.c_base_height"),
-            lambda backend, cost: backend != "warp" or not cost,
-            "{c_base_height} (+base_height=sinking) is not implemented on env.backend=warp; allowed there: 0",
-        ),
-        Relation(
-            ("env.backend", "env.reward.c_hip_height"),
-            lambda backend, cost: backend != "warp" or not cost,
-            "{c_hip_height} (+base_height=hips) is not implemented on env.backend=warp; allowed there: 0",
+        *(
+            Relation(
+                ("env.backend", f"env.reward.{key}"),
+                lambda backend, cost: backend != "warp" or not cost,
+                f"{{{key}}} (+base_height={option}) is not implemented on env.backend=warp; allowed there: 0",
+            )
+            for key, option in HIP_GROUND_COSTS.items()
         ),
     )
 

@@ -40,6 +40,7 @@ from sparsevis.envs.warp.device import BATCHED_GEOM_FIELDS, DeviceWorlds, import
 from sparsevis.envs.warp.episode_rows import episode_state, output_buffers, write_episodes
 from sparsevis.envs.warp.episodes import WorldEpisodes
 from sparsevis.envs.warp.reading import raw_state
+from sparsevis.schema.env import HIP_GROUND_COSTS
 
 __all__ = ["BATCHED_GEOM_FIELDS", "WarpLocomotionEnv", "make_warp_env"]
 
@@ -86,8 +87,7 @@ class WarpLocomotionEnv(EnvBase):
             raise NotImplementedError(
                 "env.privileged_obs (the asymmetric critic's observation) is not implemented on the Warp backend yet"
             )
-        # The costs that read the terrain under the hips (no terrain query on Warp yet).
-        for key, option in (("c_base_height", "sinking"), ("c_hip_height", "hips")):
+        for key, option in HIP_GROUND_COSTS.items():
             if cfg["reward"][key]:
                 raise NotImplementedError(
                     f"env.reward.{key}={cfg['reward'][key]!r} (+base_height={option}) is not implemented "
