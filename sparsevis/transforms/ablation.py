@@ -12,94 +12,99 @@ from tensordict.utils import NestedKey
 from torchrl.data import Bounded, TensorSpec
 from torchrl.envs.transforms import Transform
 
+from sparsevis.schema.rules import Relation, Rule
 from sparsevis.torchrl_compat import _apply_to_composite, _set_missing_tolerance
 from sparsevis.transforms._utils import (
     DEFAULT_LOW,
-    _as_real,
+    FINITE,
+    GENERATOR,
+    REAL,
+    Arg,
     _check_float_spec,
-    _check_generator,
     _in_out_keys,
     _num_rays,
+    _float,
+    check_args,
 )
 from sparsevis.transforms._utils import _random as _draw_random
 
 __all__ = ["RayAblation"]
 
-_RESAMPLE = ("episode", "step")
+#: What each way of choosing rays takes.
+_TAKES = {"rays": "1-based ray numbers", "mask": "booleans (True = ablated)"}
+#: Two ways of choosing the same rays, read apart by their types (``rays=[0, 1]`` is not a mask).
+_ONE_SELECTION = Relation(
+    ("rays", "mask"),
+    lambda rays, mask: rays is None or mask is None,
+    "pass either rays= (1-based ray numbers) or mask= (booleans), not both; got {rays} and {mask}",
+)
+_ARGS = {
+    "rays": Arg(),  # parsed by _ray_numbers
+    "mask": Arg(),  # parsed by _mask_values
+    "fill": FINITE,
+    "p": Arg(REAL, Rule(ge=0, le=1), keep=_float),
+    "resample": Arg(rule=Rule(choices=("episode", "step"))),
+    "generator": GENERATOR,
+}
 
 
 def _is_bool(x: Any) -> bool:
     return isinstance(x, bool) or type(x).__name__ == "bool_"  # numpy.bool_
 
 
-def _ray_numbers(rays: Any) -> list[int]:
-    """Validates 1-based ray numbers and returns them as a list of ints."""
-    if rays is None:
-        return []
-    if isinstance(rays, torch.Tensor):
-        if rays.dtype == torch.bool:
-            raise TypeError(
-                "RayAblation: rays= takes 1-based ray numbers, got a boolean tensor; "
-                "pass a boolean mask as mask= instead."
+def _shown(selection: Any) -> str:
+    """A ray selection as messages quote it: a tensor with its dtype."""
+    if isinstance(selection, torch.Tensor):
+        return f"{selection.tolist()} (a {selection.dtype} tensor)"
+    return repr(selection)
+
+
+def _entries(name: str, selection: Any, *, one: bool) -> list:
+    """The entries of a ray selection, flat: a 1-D tensor's or a sequence's; where ``one`` entry
+    alone selects rays (``rays=8``), also a 0-D tensor's or a single number's."""
+    if isinstance(selection, torch.Tensor):
+        if selection.ndim > 1 or (selection.ndim == 0 and not one):
+            raise ValueError(
+                f"RayAblation: {name} must be 1-D (one entry per ray), got shape {tuple(selection.shape)}."
             )
-        if rays.dtype.is_floating_point or rays.dtype.is_complex:
-            raise TypeError(f"RayAblation: ray numbers must be integers, got a {rays.dtype} tensor {rays.tolist()}.")
-        if rays.ndim > 1:
-            raise ValueError(f"RayAblation: rays must be a flat list of ray numbers, got shape {tuple(rays.shape)}.")
-        rays = rays.reshape(-1).tolist()
-    elif _is_bool(rays):
-        raise TypeError(
-            f"RayAblation: rays= takes 1-based ray numbers, got the boolean {rays!r}; "
-            "pass a boolean mask as mask= instead."
-        )
-    elif isinstance(rays, numbers.Integral):
-        rays = [rays]
-    elif isinstance(rays, (str, bytes)) or not isinstance(rays, Sequence):
-        raise TypeError(f"RayAblation: rays must be a sequence of 1-based ray numbers, got {rays!r}.")
-    rays = list(rays)
-    if rays and all(_is_bool(r) for r in rays):
-        raise TypeError(
-            f"RayAblation: rays= takes 1-based ray numbers, got booleans {rays!r}; "
-            "pass a boolean mask as mask= instead."
-        )
-    out = []
-    for r in rays:
+        return selection.reshape(-1).tolist()
+    if one and (isinstance(selection, numbers.Integral) or _is_bool(selection)):
+        return [selection]
+    if isinstance(selection, (str, bytes)) or not isinstance(selection, Sequence):
+        raise TypeError(f"RayAblation: {name} must be a sequence or a tensor of {_TAKES[name]}, got {selection!r}.")
+    return list(selection)
+
+
+def _ray_numbers(rays: Any) -> list[int]:
+    """1-based ray numbers (one, a sequence or a tensor of them) as a list of distinct ints."""
+    entries = [] if rays is None else _entries("rays", rays, one=True)
+    for i, r in enumerate(entries):
         if _is_bool(r) or not isinstance(r, numbers.Integral):
-            raise TypeError(f"RayAblation: ray numbers must be integers (1-based), got {r!r} in rays={rays!r}.")
-        r = int(r)
+            mistaken = "; pass a boolean mask as mask= instead" if _is_bool(r) else ""  # rays=[True, False]
+            raise TypeError(
+                f"RayAblation: ray numbers must be integers (1-based), got {r!r} in rays={_shown(rays)}{mistaken}."
+            )
         if r < 1:
             raise ValueError(
-                f"RayAblation: ray numbers are 1-based (ray 1 points straight down), got {r} in rays={rays!r}."
+                f"RayAblation: ray numbers are 1-based (ray 1 points straight down), got {r} in rays={_shown(rays)}."
             )
-        if r in out:
-            raise ValueError(f"RayAblation: ray number {r} is listed twice in rays={rays!r}.")
-        out.append(r)
-    return out
+        if r in entries[:i]:
+            raise ValueError(f"RayAblation: ray number {r} is listed twice in rays={_shown(rays)}.")
+    return [int(r) for r in entries]
 
 
 def _mask_values(mask: Any) -> list[bool]:
-    """Validates a boolean mask (True = ablated) and returns it as a list of bools."""
-    if isinstance(mask, torch.Tensor):
-        if mask.dtype != torch.bool:
-            raise TypeError(
-                f"RayAblation: mask= must be boolean (True = ablated), got a {mask.dtype} tensor; "
-                "pass 1-based ray numbers as rays= instead."
-            )
-        if mask.ndim != 1:
-            raise ValueError(f"RayAblation: mask must be 1-D (one entry per ray), got shape {tuple(mask.shape)}.")
-        return mask.tolist()
-    if isinstance(mask, (str, bytes)) or not isinstance(mask, Sequence):
-        raise TypeError(f"RayAblation: mask must be a sequence of booleans (one per ray), got {mask!r}.")
-    mask = list(mask)
-    if not mask:
+    """A boolean mask (True = ablated; a sequence or a 1-D tensor) as a list of bools."""
+    entries = _entries("mask", mask, one=False)
+    if not entries:
         raise ValueError("RayAblation: mask must have one entry per ray, got an empty mask.")
-    for m in mask:
+    for m in entries:
         if not _is_bool(m):
             raise TypeError(
-                f"RayAblation: mask= must contain booleans (True = ablated), got {m!r} in mask={mask!r}; "
+                f"RayAblation: mask= takes {_TAKES['mask']}, got {m!r} in mask={_shown(mask)}; "
                 "pass 1-based ray numbers as rays= instead."
             )
-    return [bool(m) for m in mask]
+    return [bool(m) for m in entries]
 
 
 class RayAblation(Transform):
@@ -183,11 +188,7 @@ class RayAblation(Transform):
     ) -> None:
         in_keys, out_keys = _in_out_keys(in_keys, out_keys, "RayAblation")
         super().__init__(in_keys=in_keys, out_keys=out_keys)
-        if rays is not None and mask is not None:
-            raise ValueError(
-                f"RayAblation: pass either rays= (1-based ray numbers) or mask= (booleans), not both; "
-                f"got rays={rays!r} and mask={mask!r}."
-            )
+        check_args("RayAblation", _ARGS, dict(rays=rays, mask=mask), (_ONE_SELECTION,))
         if mask is not None:
             mask_list = _mask_values(mask)
             index = [i for i, m in enumerate(mask_list) if m]
@@ -197,17 +198,12 @@ class RayAblation(Transform):
             index = [r - 1 for r in _ray_numbers(rays)]
             self._mask_len = None
             self._max_ray = max(index) + 1 if index else None
-        fill = _as_real("RayAblation fill", fill)
-        p_val = _as_real("RayAblation p", p)
-        if not 0.0 <= p_val <= 1.0:
-            raise ValueError(f"RayAblation: p must be a probability in [0, 1], got p={p!r}.")
-        if resample not in _RESAMPLE:
-            raise ValueError(f"RayAblation: resample must be 'episode' or 'step', got resample={resample!r}.")
+        args = check_args("RayAblation", _ARGS, dict(fill=fill, p=p, resample=resample, generator=generator))
         self.register_buffer("ray_index", torch.tensor(sorted(index), dtype=torch.long))
-        self.register_buffer("fill", torch.tensor(fill))
-        self.register_buffer("p", torch.tensor(p_val))
+        self.register_buffer("fill", torch.tensor(args["fill"]))
+        self.register_buffer("p", torch.tensor(args["p"]))
         self.resample = resample
-        self.generator = _check_generator(generator)
+        self.generator = args["generator"]
         # Per-key random masks of the running episodes (resample="episode").
         self._episode_masks: dict = {}
 
@@ -216,13 +212,9 @@ class RayAblation(Transform):
         """The fixed ablated rays as sorted 1-based ray numbers."""
         return [i + 1 for i in self.ray_index.tolist()]
 
-    # -- validation against the number of rays ------------------------------------
-    def _check_num_rays(self, n: int) -> None:
-        if self._mask_len is not None and self._mask_len != n:
-            raise ValueError(
-                f"RayAblation: mask has length {self._mask_len} but the ray observation has {n} rays "
-                "(its last dimension)."
-            )
+    # -- the selection against the number of rays, known from the spec or the first tensor --
+    def _check_num_rays(self, shape: Sequence[int]) -> None:
+        n = _num_rays("RayAblation", shape, mask=self._mask_len)
         if self._max_ray is not None and self._max_ray > n:
             raise ValueError(
                 f"RayAblation: ray number {self._max_ray} is outside 1..{n} (the ray observation has {n} rays)."
@@ -238,9 +230,7 @@ class RayAblation(Transform):
         return u < self.p.to(obs.device)
 
     def _ablate(self, obs: torch.Tensor, random_mask: torch.Tensor | None) -> torch.Tensor:
-        if obs.ndim == 0:
-            raise ValueError("RayAblation: the ray observation must have at least one dimension (the rays).")
-        self._check_num_rays(obs.shape[-1])
+        self._check_num_rays(obs.shape)
         fill = self.fill.to(device=obs.device, dtype=obs.dtype)
         index = self.ray_index.to(obs.device)
         if random_mask is None:
@@ -328,7 +318,7 @@ class RayAblation(Transform):
     @_apply_to_composite
     def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
         _check_float_spec(observation_spec, "RayAblation")
-        self._check_num_rays(_num_rays(observation_spec, "RayAblation"))
+        self._check_num_rays(observation_spec.shape)
         if isinstance(observation_spec, Bounded) and (self.ray_index.numel() or self._random):
             fill = self.fill.to(observation_spec.dtype)
             low = torch.minimum(observation_spec.space.low, fill.to(observation_spec.space.low.device))

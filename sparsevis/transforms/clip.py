@@ -14,9 +14,9 @@ from sparsevis.transforms._utils import (
     DEFAULT_HIGH,
     DEFAULT_LOW,
     _check_float_spec,
-    _check_range,
     _clip_distances,
     _in_out_keys,
+    _sensor_range,
 )
 
 __all__ = ["RayClip"]
@@ -72,7 +72,7 @@ class RayClip(ClipTransform):
         in_keys: Sequence[NestedKey] | NestedKey | None = None,
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
-        low, high = _check_range(low, high, what="RayClip")
+        low, high = _sensor_range("RayClip", low, high)
         in_keys, out_keys = _in_out_keys(in_keys, out_keys, "RayClip")
         super().__init__(in_keys=in_keys, out_keys=out_keys, low=low, high=high)
 

@@ -14,40 +14,65 @@ from torchrl.envs.transforms import Transform
 
 from sparsevis.torchrl_compat import _apply_to_composite, _set_missing_tolerance
 from sparsevis.transforms._utils import (
+    BOOL,
+    GENERATOR,
+    OPTIONAL_BOOL,
+    Arg,
+    Predicate,
     _check_float_spec,
-    _check_generator,
-    _check_range,
     _clip_distances,
     _in_out_keys,
     _num_rays,
     _random,
+    _sensor_range,
+    check_args,
 )
 
 __all__ = ["RayNoise", "set_ray_noise"]
 
 
-def _as_std(std: Any) -> torch.Tensor:
-    """Validates ``std`` (a scalar or one value per ray) and returns it as a float tensor."""
+def _float64(std: Any) -> torch.Tensor | None:
+    """``std`` as a float64 tensor (so that messages quote it as given), ``None`` if it is not numbers."""
     if isinstance(std, bool) or (isinstance(std, torch.Tensor) and std.dtype == torch.bool):
-        raise TypeError(f"RayNoise: std must be a number or a sequence of numbers, got {std!r}.")
+        return None
     try:
-        # float64 for the checks, so that messages quote the value as given
-        t = torch.as_tensor(std, dtype=torch.float64).detach().clone()
-    except (TypeError, ValueError, RuntimeError) as err:
-        raise TypeError(f"RayNoise: std must be a number or a sequence of numbers, got {std!r}.") from err
-    if t.ndim > 1:
-        raise ValueError(f"RayNoise: std must be a scalar or one value per ray (1-D), got shape {tuple(t.shape)}.")
-    if t.ndim == 1 and t.numel() == 0:
-        raise ValueError("RayNoise: std must be a scalar or one value per ray, got an empty sequence.")
-    bad = ~torch.isfinite(t) | (t < 0)
-    if bad.any():
-        if t.ndim == 0:
-            where = f"std={t.item()!r}"
-        else:
-            i = int(bad.nonzero()[0, 0])
-            where = f"std[{i}]={t[i].item()!r} (ray {i + 1})"
+        return torch.as_tensor(std, dtype=torch.float64).detach().clone()
+    except (TypeError, ValueError, RuntimeError):
+        return None
+
+
+def _is_pair(clip: Any) -> bool:
+    return isinstance(clip, Sequence) and not isinstance(clip, (str, bytes)) and len(clip) == 2
+
+
+_ARGS = {
+    "std": Arg(
+        Predicate("a number or a sequence of numbers", lambda std: _float64(std) is not None),
+        Predicate(
+            "a number or a non-empty 1-D sequence (one per ray)", lambda t: t.ndim == 0 or (t.ndim == 1 and len(t) > 0)
+        ),
+        keep=_float64,
+    ),
+    "clip": Arg(rule=Predicate("a (low, high) pair", _is_pair), optional=True),
+    "enabled": BOOL,
+    "generator": GENERATOR,
+}
+
+
+def _as_std(std: Any) -> torch.Tensor:
+    """``std`` (a number, or one per ray) as a float tensor, refused unless finite and >= 0."""
+    t = check_args("RayNoise", _ARGS, {"std": std})["std"]
+    bad = (~torch.isfinite(t) | (t < 0)).reshape(-1).nonzero()
+    if len(bad):  # the first bad entry, with its ray (a per-ray list is long)
+        i = int(bad[0, 0])
+        where = f"std={t.item()!r}" if t.ndim == 0 else f"std[{i}]={t[i].item()!r} (ray {i + 1})"
         raise ValueError(f"RayNoise: std must be finite and >= 0 (metres), got {where}.")
     return t.to(torch.get_default_dtype())
+
+
+def _per_ray(std: torch.Tensor) -> int | None:
+    """How many rays a per-ray ``std`` has values for (``None``: one ``std`` for all)."""
+    return std.numel() if std.ndim == 1 else None
 
 
 class RayNoise(Transform):
@@ -133,33 +158,23 @@ class RayNoise(Transform):
     ) -> None:
         in_keys, out_keys = _in_out_keys(in_keys, out_keys, "RayNoise")
         super().__init__(in_keys=in_keys, out_keys=out_keys)
-        self._num_rays: int | None = None
-        self.std = std  # validated in __setattr__
-        if clip is not None:
-            if isinstance(clip, (str, bytes)) or not isinstance(clip, Sequence) or len(clip) != 2:
-                raise ValueError(f"RayNoise: clip must be None or a (low, high) pair, got clip={clip!r}.")
-            low, high = _check_range(*clip, what="RayNoise clip")
-            self.register_buffer("clip_low", torch.tensor(low))
-            self.register_buffer("clip_high", torch.tensor(high))
-        else:
-            self.register_buffer("clip_low", None)
-            self.register_buffer("clip_high", None)
-        if not isinstance(enabled, bool):
-            raise TypeError(f"RayNoise: enabled must be a bool, got {enabled!r}.")
+        self._ray_shape: tuple[int, ...] | None = None  # the observation's, once the spec is known
+        self.std = std  # checked in __setattr__
+        args = check_args("RayNoise", _ARGS, dict(clip=clip, enabled=enabled, generator=generator))
+        low, high = (None, None) if clip is None else _sensor_range("RayNoise clip", *clip)
+        self.register_buffer("clip_low", None if low is None else torch.tensor(low))
+        self.register_buffer("clip_high", None if high is None else torch.tensor(high))
         self.enabled = enabled
-        self.generator = _check_generator(generator)
+        self.generator = args["generator"]
 
     # ``std`` is a buffer (saved in the state dict) that can be reassigned with any
     # valid value: ``noise.std = 0.05`` or ``noise.std = [0.01] * 11``.
     def __setattr__(self, name: str, value: Any) -> None:
         if name == "std":
             value = _as_std(value)
-            n = self.__dict__.get("_num_rays")
-            if value.ndim == 1 and n is not None and value.numel() != n:
-                raise ValueError(
-                    f"RayNoise: std has {value.numel()} values but the ray observation has {n} rays "
-                    "(its last dimension)."
-                )
+            shape = self.__dict__.get("_ray_shape")
+            if shape is not None:
+                _num_rays("RayNoise", shape, std=_per_ray(value))
             old = self._buffers.get("std") if "_buffers" in self.__dict__ else None
             if old is not None:
                 value = value.to(old.device)
@@ -178,11 +193,8 @@ class RayNoise(Transform):
 
     def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
         std = self.std
-        if std.ndim == 1 and (obs.ndim == 0 or obs.shape[-1] != std.shape[0]):
-            raise ValueError(
-                f"RayNoise: std has {std.shape[0]} values but the ray observation has shape "
-                f"{tuple(obs.shape)} (expected {std.shape[0]} rays in the last dimension)."
-            )
+        if std.ndim == 1:  # a scalar std also noises a scalar observation
+            _num_rays("RayNoise", obs.shape, std=_per_ray(std))
         if self.enabled and bool((std > 0).any()):
             noise = _random(torch.randn, obs.shape, self.generator, obs.device, obs.dtype)
             obs = obs + noise * std.to(device=obs.device, dtype=obs.dtype)
@@ -198,13 +210,8 @@ class RayNoise(Transform):
     @_apply_to_composite
     def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
         _check_float_spec(observation_spec, "RayNoise")
-        n = _num_rays(observation_spec, "RayNoise")
-        if self.std.ndim == 1 and self.std.numel() != n:
-            raise ValueError(
-                f"RayNoise: std has {self.std.numel()} values but the ray observation has {n} rays "
-                f"(its last dimension, spec shape {tuple(observation_spec.shape)})."
-            )
-        self.__dict__["_num_rays"] = n
+        _num_rays("RayNoise", observation_spec.shape, std=_per_ray(self.std))
+        self.__dict__["_ray_shape"] = tuple(observation_spec.shape)
         kwargs = dict(shape=observation_spec.shape, dtype=observation_spec.dtype, device=observation_spec.device)
         if self.clip_low is not None:
             return Bounded(
@@ -245,8 +252,7 @@ class set_ray_noise:  # noqa: N801 - used like a function
     def __init__(self, *, std: float | Sequence[float] | None = None, enabled: bool | None = None) -> None:
         if std is not None:
             _as_std(std)
-        if enabled is not None and not isinstance(enabled, bool):
-            raise TypeError(f"set_ray_noise: enabled must be a bool or None, got {enabled!r}.")
+        check_args("set_ray_noise", {"enabled": OPTIONAL_BOOL}, {"enabled": enabled})
         self.std = std
         self.enabled = enabled
 

@@ -240,14 +240,24 @@ class TestRayAblation:
         "args, kwargs, error, match",
         [
             ((), dict(rays=[8], mask=[True] * 11), ValueError, r"not both"),
-            (([True, False, True],), {}, TypeError, r"booleans \[True, False, True\].*mask="),
-            ((torch.tensor([True, False]),), {}, TypeError, r"boolean tensor.*mask="),
-            ((True,), {}, TypeError, r"boolean True"),
+            (
+                ([True, False, True],),
+                {},
+                TypeError,
+                r"got True in rays=\[True, False, True\]; pass a boolean mask as mask=",
+            ),
+            (
+                (torch.tensor([True, False]),),
+                {},
+                TypeError,
+                r"got True in rays=\[True, False\] \(a torch.bool tensor\); pass a boolean mask as mask=",
+            ),
+            ((True,), {}, TypeError, r"got True in rays=True; pass a boolean mask as mask="),
             (([0, 8],), {}, ValueError, r"1-based .* got 0"),
             (([-1],), {}, ValueError, r"got -1"),
             (([8, 8],), {}, ValueError, r"ray number 8 is listed twice"),
             (([8.0],), {}, TypeError, r"integers .* got 8\.0"),
-            ((torch.tensor([8.0]),), {}, TypeError, r"torch.float32 tensor \[8\.0\]"),
+            ((torch.tensor([8.0]),), {}, TypeError, r"got 8\.0 in rays=\[8\.0\] \(a torch.float32 tensor\)"),
             (("8",), {}, TypeError, r"got '8'"),
             ((), dict(mask=[0, 1, 1]), TypeError, r"got 0 in mask=\[0, 1, 1\].*rays="),
             ((), dict(mask=torch.tensor([0, 1])), TypeError, r"torch.int64 tensor"),
@@ -255,8 +265,8 @@ class TestRayAblation:
             ((), dict(p=-0.1), ValueError, r"p=-0\.1"),
             ((), dict(p=1.5), ValueError, r"p=1\.5"),
             ((), dict(resample="episodes"), ValueError, r"resample='episodes'"),
-            ((), dict(fill=float("nan")), ValueError, r"fill must be finite, got nan"),
-            ((), dict(fill="low"), TypeError, r"got 'low'"),
+            ((), dict(fill=float("nan")), ValueError, r"fill=nan must be finite"),
+            ((), dict(fill="low"), TypeError, r"fill='low' must be a real number"),
         ],
     )
     def test_bad_input(self, args, kwargs, error, match):
@@ -272,7 +282,7 @@ class TestRayAblation:
 
     def test_mask_length_checked_against_spec(self):
         env = TransformedEnv(RayMockEnv(), RayAblation(mask=[True] * 9))
-        with pytest.raises(ValueError, match=r"mask has length 9 but the ray observation has 11 rays"):
+        with pytest.raises(ValueError, match=r"mask has 9 values but the ray observation has 11 rays"):
             env.observation_spec
-        with pytest.raises(ValueError, match=r"mask has length 12 but the ray observation has 11 rays"):
+        with pytest.raises(ValueError, match=r"mask has 12 values but the ray observation has 11 rays"):
             RayAblation(mask=[False] * 12)(rays_td((2,)))

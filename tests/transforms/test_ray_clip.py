@@ -167,10 +167,10 @@ class TestRayClip:
         [
             (dict(low=8.0, high=0.1), ValueError, r"low=8\.0 and high=0\.1"),
             (dict(low=1.0, high=1.0), ValueError, r"low=1\.0 and high=1\.0"),
-            (dict(low=0.1, high=float("inf")), ValueError, r"high must be finite, got inf"),
-            (dict(low=float("nan")), ValueError, r"low must be finite, got nan"),
-            (dict(low="0.1"), TypeError, r"low must be a real number, got '0\.1'"),
-            (dict(high=True), TypeError, r"high must be a real number, got True"),
+            (dict(low=0.1, high=float("inf")), ValueError, r"RayClip: high=inf must be finite"),
+            (dict(low=float("nan")), ValueError, r"RayClip: low=nan must be finite"),
+            (dict(low="0.1"), TypeError, r"RayClip: low='0\.1' must be a real number"),
+            (dict(high=True), TypeError, r"RayClip: high=True must be a real number"),
             (dict(in_keys=["a", "b"], out_keys=["c"]), ValueError, r"same length"),
         ],
     )

@@ -260,14 +260,14 @@ class TestRayNoise:
             ((-0.1,), {}, ValueError, r"std=-0\.1"),
             ((float("nan"),), {}, ValueError, r"std=nan"),
             (([0.05, -0.02],), {}, ValueError, r"std\[1\]=-0\.02 \(ray 2\)"),
-            (([[0.1]],), {}, ValueError, r"shape \(1, 1\)"),
+            (([[0.1]],), {}, ValueError, r"std=\[\[0\.1\]\] must be a number or a non-empty 1-D sequence"),
             (([],), {}, ValueError, r"empty"),
-            ((True,), {}, TypeError, r"got True"),
-            (("0.1",), {}, TypeError, r"got '0\.1'"),
+            ((True,), {}, TypeError, r"std=True must be a number"),
+            (("0.1",), {}, TypeError, r"std='0\.1' must be a number"),
             ((0.1,), dict(clip=(8.0, 0.1)), ValueError, r"low=8\.0 and high=0\.1"),
             ((0.1,), dict(clip=(0.1,)), ValueError, r"clip=\(0\.1,\)"),
             ((0.1,), dict(enabled="yes"), TypeError, r"'yes'"),
-            ((0.1,), dict(generator=3), TypeError, r"got 3"),
+            ((0.1,), dict(generator=3), TypeError, r"generator=3 must be a torch.Generator"),
         ],
     )
     def test_bad_input(self, args, kwargs, error, match):

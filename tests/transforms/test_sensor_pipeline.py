@@ -158,7 +158,7 @@ def test_p_out_of_range_raises_even_without_selected_rays():
 
 def test_pipeline_ablation_mask_length_checked_in_env():
     env = TransformedEnv(RayMockEnv(), sensor_pipeline(ablation={"mask": [True] * 5}))
-    with pytest.raises(ValueError, match=r"mask has length 5 but the ray observation has 11 rays"):
+    with pytest.raises(ValueError, match=r"mask has 5 values but the ray observation has 11 rays"):
         env.observation_spec
 
 
