@@ -267,6 +267,13 @@ class TestRayAblation:
             ((), dict(resample="episodes"), ValueError, r"resample='episodes'"),
             ((), dict(fill=float("nan")), ValueError, r"fill=nan must be finite"),
             ((), dict(fill="low"), TypeError, r"fill='low' must be a real number"),
+            # the forms each selection takes: a flat tensor, a sequence (and for rays one number)
+            ((torch.tensor([[8]]),), {}, ValueError, r"rays must be 1-D .* shape \(1, 1\)"),
+            ((), dict(mask=torch.tensor(True)), ValueError, r"mask must be 1-D .* shape \(\)"),
+            ((), dict(mask=True), TypeError, r"mask must be a sequence or a tensor of booleans .* got True"),
+            ((), dict(mask=torch.tensor([], dtype=torch.bool)), ValueError, r"empty mask"),
+            ((), dict(p="0.5"), TypeError, r"p='0\.5' must be a real number"),
+            ((), dict(generator=[]), TypeError, r"generator=\[\] must be a torch.Generator"),
         ],
     )
     def test_bad_input(self, args, kwargs, error, match):
@@ -279,6 +286,8 @@ class TestRayAblation:
             env.observation_spec
         with pytest.raises(ValueError, match=r"ray number 12 is outside 1\.\.11"):
             RayAblation([12])(rays_td())
+        with pytest.raises(ValueError, match=r"at least one dimension \(the rays\), got shape \(\)"):
+            RayAblation([1])(TensorDict(rays=torch.tensor(1.0)))
 
     def test_mask_length_checked_against_spec(self):
         env = TransformedEnv(RayMockEnv(), RayAblation(mask=[True] * 9))

@@ -196,6 +196,8 @@ class TestRayNoise:
         assert pipe[1].enabled is False and pipe[1].std.item() == pytest.approx(0.07)
         with pytest.raises(ValueError, match=r"std=-1\.0"):
             set_ray_noise(std=-1.0)
+        with pytest.raises(TypeError, match=r"set_ray_noise: enabled=1 must be a bool or None"):
+            set_ray_noise(enabled=1)
 
     # -- contract without env ----------------------------------------------------------------
     @pytest.mark.parametrize("batch_size", BATCH_SHAPES)
@@ -266,6 +268,7 @@ class TestRayNoise:
             (("0.1",), {}, TypeError, r"std='0\.1' must be a number"),
             ((0.1,), dict(clip=(8.0, 0.1)), ValueError, r"low=8\.0 and high=0\.1"),
             ((0.1,), dict(clip=(0.1,)), ValueError, r"clip=\(0\.1,\)"),
+            ((0.1,), dict(clip=(0.1, "8")), TypeError, r"RayNoise clip: high='8' must be a real number"),
             ((0.1,), dict(enabled="yes"), TypeError, r"'yes'"),
             ((0.1,), dict(generator=3), TypeError, r"generator=3 must be a torch.Generator"),
         ],
