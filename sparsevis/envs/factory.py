@@ -10,8 +10,6 @@ from omegaconf import DictConfig
 
 from sparsevis.config import check_finite, compose, to_container
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler, interval
-from sparsevis.envs.terrain import validate_terrain_config
-from sparsevis.envs.terrain_levels import validate_terrain_levels
 from sparsevis.schema import EnvConfig, checked
 from sparsevis.schema.env import BACKENDS as ENV_BACKENDS
 
@@ -55,31 +53,11 @@ def upgrade_env_config(cfg: Mapping) -> dict:
 
 def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
     """Raise ``ValueError`` naming the first bad key or value of an env config; return it
-    checked (merged over the schema, as a plain dict).
-
-    Keys, types, inf and nan, each field's range or choices and the relations between values
-    (a control step that is a multiple of the physics step, runaway heights in order, a
-    collision cost with bodies to count) are ``upgrade_env_config``'s: the schema with its
-    rules, ``sparsevis/schema/``, and ``check_finite``. What stays here needs more than the
-    values: names of the robot's bodies, and what the terrain and its levels can build.
-    ``reference`` is ignored (the schema replaced the YAML defaults as the reference of keys;
-    kept for callers).
-    """
-    from sparsevis.envs.robot import BODY_NAMES
-
-    cfg = upgrade_env_config(cfg)
-    validate_terrain_config(cfg["terrain"])
-    validate_terrain_levels(cfg["terrain_levels"], cfg["terrain"])
-    for path, bodies in (
-        ("reward.collision_bodies", cfg["reward"]["collision_bodies"]),
-        ("termination.contact_bodies", cfg["termination"]["contact_bodies"]),
-    ):
-        unknown = [b for b in bodies if b not in BODY_NAMES]
-        if unknown:
-            raise ValueError(
-                f"env.{path}={bodies!r} names {unknown}, not bodies of the robot; allowed: {list(BODY_NAMES)}"
-            )
-    return cfg
+    checked (merged over the schema, as a plain dict): ``upgrade_env_config``'s schema with
+    its rules and relations (``sparsevis/schema/``: ranges, a control step that is a multiple
+    of the physics step, bodies of the robot, courses that fit the arena, terrain levels that
+    build) and ``check_finite``. ``reference`` is ignored (kept for callers)."""
+    return upgrade_env_config(cfg)
 
 
 def sampler_from_config(task_cfg: Mapping) -> TaskSampler:

@@ -29,13 +29,13 @@ from typing import Sequence
 import numpy as np
 from dm_control import composer, mjcf
 
+from sparsevis.schema.robot import BODY_NAMES  # noqa: F401 - re-exported: the contact lists may name these
 from sparsevis.schema.robot import SOURCES as ROBOT_SOURCES
 
 LEGS = ("LF", "RF", "LH", "RH")
 JOINT_KINDS = ("HAA", "HFE", "KFE")
 JOINT_NAMES = tuple(f"{leg}_{kind}" for leg in LEGS for kind in JOINT_KINDS)
 FOOT_BODIES = tuple(f"{leg}_SHANK" for leg in LEGS)  # the foot sphere hangs off the shank
-BODY_NAMES = ("base", *(f"{leg}_{part}" for leg in LEGS for part in ("HIP", "THIGH", "SHANK")))
 SOURCES = ROBOT_SOURCES  # robot.source, a rule of its schema field
 
 

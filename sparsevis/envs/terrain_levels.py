@@ -55,7 +55,7 @@ from typing import Mapping, NamedTuple, Sequence
 import numpy as np
 
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.schema.env import LEGGED_GYM_PROMOTE_FRACTION
+from sparsevis.schema.env import LEGGED_GYM_PROMOTE_FRACTION, level_range
 
 __all__ = [
     "TerrainLevels",
@@ -90,12 +90,6 @@ class EpisodeEnd(NamedTuple):
     distance: float  # m: planar distance of the final base position from the spawn point
     command_speed: float  # m/s: |(vx, vy)| of the episode's command
     course_length: float  # m: x of the course's end (the spawn is at x = 0)
-
-
-def level_range(easiest: float, hardest: float, level: int, n_levels: int) -> list[float]:
-    """The ``[low, high]`` slice of ``[easiest, hardest]`` that ``level`` draws from."""
-    width = (hardest - easiest) / n_levels
-    return [easiest + width * level, easiest + width * (level + 1)]
 
 
 def next_level(level: int, n_levels: int, *, fell: bool, progress: float, promote_distance: float) -> int:
@@ -141,45 +135,12 @@ def initial_level_legged_gym(max_init_level: int, rng: np.random.Generator) -> i
 
 
 def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
-    """Raise ``ValueError`` naming the first bad key or value of ``env.terrain_levels``: keys
-    and types are its rule's schema's (``sparsevis.schema.TERRAIN_LEVELS_SCHEMAS``)."""
-    from sparsevis.schema import TERRAIN_LEVELS_SCHEMAS, checked
+    """Raise ``ValueError`` naming the first bad key or value of ``env.terrain_levels``: the env
+    schema's rules (``EnvConfig.terrain_levels``: its rule's schema of
+    ``sparsevis.schema.TERRAIN_LEVELS_SCHEMAS``, and both end levels buildable terrains)."""
+    from sparsevis.schema import EnvConfig, check_rules
 
-    if cfg is None:
-        return
-    if not isinstance(cfg, Mapping):
-        raise ValueError(f"env.terrain_levels={cfg!r} must be null or a mapping with keys {list(LEVEL_KEYS)}")
-    rule = cfg.get("rule", "progress")
-    if rule not in RULE_KEYS:
-        raise ValueError(f"env.terrain_levels.rule={rule!r}; allowed: {list(RULES)}")
-    # n_levels >= 1, start levels below it, [easiest, hardest] pairs: the schema's rules
-    checked_cfg = checked(TERRAIN_LEVELS_SCHEMAS[rule], cfg, "env.terrain_levels")
-    for kind, ranges in checked_cfg["params"].items():
-        if kind not in TERRAIN_KINDS or kind == "flat":
-            raise ValueError(
-                f"env.terrain_levels.params.{kind}: not an obstacle terrain; allowed: "
-                f"{[k for k in TERRAIN_KINDS if k != 'flat']}"
-            )
-        own = dict(terrain_cfg.get(kind) or {})
-        for name in ranges:
-            if name not in own:
-                raise ValueError(
-                    f"env.terrain_levels.params.{kind}.{name}: {kind} has no parameter {name!r}; allowed: {sorted(own)}"
-                )
-    # The easiest and the hardest level must both be terrains the generators can build.
-    from sparsevis.envs.terrain import validate_terrain_config
-
-    for level in (0, checked_cfg["n_levels"] - 1):
-        levels = TerrainLevels(cfg, episode_length_s=1.0, initial=_vector_at(cfg, level))
-        for kind in levels.params:
-            try:
-                validate_terrain_config(levels.terrain_config(kind, terrain_cfg))
-            except ValueError as err:
-                raise ValueError(f"env.terrain_levels: level {level} of {kind} is not a valid terrain: {err}") from None
-
-
-def _vector_at(cfg: Mapping, level: int) -> list[int]:
-    return [level if k in cfg["params"] else -1 for k in TERRAIN_KINDS]
+    check_rules(EnvConfig, {"terrain": terrain_cfg, "terrain_levels": cfg}, "env")
 
 
 class TerrainLevels:

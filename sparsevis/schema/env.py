@@ -12,15 +12,16 @@ over this schema fills them with the values that reproduce how it behaved
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional
 
 from omegaconf import MISSING
 
-from .rules import Relation, is_multiple, ruled
+from .rules import Relation, check_rules, is_multiple, ruled, tagged
 
-from .robot import RobotConfig
+from .robot import BODY_NAMES, RobotConfig
 from .sensor import SensorConfig
 from .terrain import KINDS, TerrainConfig
 
@@ -52,8 +53,20 @@ def _bad_level_pair(params: Mapping) -> dict | None:
     return None
 
 
-# What both rules of env.terrain_levels say of their params (kinds and parameter names are
-# checked against the terrain config by envs/terrain_levels.py).
+def _unknown_level_param(params: Mapping) -> dict | None:
+    """The first ``params.<kind>`` that is no obstacle terrain (``{"at": "flat"}``) or
+    ``params.<kind>.<name>`` that is no parameter of its kind, else ``None``."""
+    for kind, ranges in params.items():
+        if kind not in KINDS or kind == "flat":
+            return {"at": kind, "why": "not an obstacle terrain", "allowed": [k for k in KINDS if k != "flat"]}
+        names = sorted(f.name for f in dataclasses.fields(KINDS[kind]))
+        for name in ranges:
+            if name not in names:
+                return {"at": f"{kind}.{name}", "why": f"{kind} has no parameter {name!r}", "allowed": names}
+    return None
+
+
+# What both rules of env.terrain_levels say of their params.
 _LEVEL_PARAMS = (
     Relation(("params",), bool, "{params} must map terrain kinds to {{parameter: [easiest, hardest]}}"),
     Relation(
@@ -61,6 +74,12 @@ _LEVEL_PARAMS = (
         lambda params: _bad_level_pair(params) is None,
         "{params.key}.{at}={pair!r} must be an [easiest, hardest] pair with 0 <= easiest <= hardest",
         facts=_bad_level_pair,
+    ),
+    Relation(
+        ("params",),
+        lambda params: _unknown_level_param(params) is None,
+        "{params.key}.{at}: {why}; allowed: {allowed}",
+        facts=_unknown_level_param,
     ),
 )
 
@@ -116,6 +135,30 @@ class LeggedGymLevelsConfig:
 TERRAIN_LEVELS_SCHEMAS = {"progress": ProgressLevelsConfig, "legged_gym": LeggedGymLevelsConfig}
 
 
+def level_range(easiest: float, hardest: float, level: int, n_levels: int) -> list[float]:
+    """The ``[low, high]`` slice of ``[easiest, hardest]`` that ``level`` draws from."""
+    width = (hardest - easiest) / n_levels
+    return [easiest + width * level, easiest + width * (level + 1)]
+
+
+def _unbuildable_level(levels: Mapping | None, terrain: Mapping) -> dict | None:
+    """The first of the easiest and the hardest level whose narrowed terrain config breaks a
+    rule of ``TerrainConfig`` (``{"level", "kind", "error"}``), else ``None``."""
+    from sparsevis.schema import ConfigError
+
+    if levels is None:
+        return None
+    n_levels, params = levels["n_levels"], levels["params"]
+    for level in (0, n_levels - 1):
+        for kind, ranges in params.items():
+            narrowed = {p: level_range(float(a), float(b), level, n_levels) for p, (a, b) in ranges.items()}
+            try:
+                check_rules(TerrainConfig, {**terrain, kind: {**terrain[kind], **narrowed}}, "env.terrain")
+            except ConfigError as err:
+                return {"level": level, "kind": kind, "error": err}
+    return None
+
+
 #: ``env.backend``: what steps the robots (both are the same composer Task, pinned equal by tests).
 BACKENDS = ("mujoco", "warp")
 
@@ -133,6 +176,16 @@ class TaskConfig:
 #: The reward coefficients whose terms read the terrain under the hips, each with the
 #: ``conf/base_height`` option that sets it; the Warp env has no terrain query yet.
 HIP_GROUND_COSTS = {"c_base_height": "sinking", "c_hip_height": "hips"}
+
+
+def _bodies_of_the_robot(key: str) -> Relation:
+    """``key`` (a list of body names) names bodies of the robot only."""
+    return Relation(
+        (key,),
+        lambda bodies: set(bodies) <= set(BODY_NAMES),
+        f"{{{key}}} names {{unknown}}, not bodies of the robot; allowed: {list(BODY_NAMES)}",
+        facts=lambda bodies: {"unknown": [b for b in bodies if b not in BODY_NAMES]},
+    )
 
 
 @dataclass
@@ -161,6 +214,7 @@ class RewardConfig:
             lambda cost, bodies: cost == 0 or bool(bodies),
             "{c_collision} with no {collision_bodies.key} counts nothing; list the bodies (e.g. +contacts=legged_gym)",
         ),
+        _bodies_of_the_robot("collision_bodies"),
     )
 
 
@@ -169,6 +223,8 @@ class TerminationConfig:
     min_base_height: float = ruled(gt=0, unit="m")
     max_tilt: float = ruled(gt=0, le=math.pi, unit="rad")
     contact_bodies: List[str] = MISSING
+
+    RELATIONS = (_bodies_of_the_robot("contact_bodies"),)
 
 
 @dataclass
@@ -185,12 +241,11 @@ class EnvConfig:
     goal: str = ruled(choices=("end", "first_block"))
     privileged_obs: bool = False  # added after policies were saved: the asymmetric critic's input
     backend: str = ruled("mujoco", choices=BACKENDS)  # added after policies were saved
-    # null or a mapping whose keys depend on its rule (progress | legged_gym): OmegaConf 2.3
-    # has no tagged unions, so envs/terrain_levels.py applies the rule's schema of
-    # TERRAIN_LEVELS_SCHEMAS. Any, not
-    # Optional[Dict[str, Any]]: OmegaConf 2.3 cannot merge a mapping into a null typed dict
+    # null or a mapping whose keys depend on its rule (progress | legged_gym), held to that
+    # rule's schema of TERRAIN_LEVELS_SCHEMAS (rules.Tagged). Any, not Optional[Dict[str, Any]]:
+    # OmegaConf 2.3 cannot merge a mapping into a null typed dict
     # (env.terrain_levels={n_levels: 10, ...} on the command line fails with AttributeError).
-    terrain_levels: Any = None
+    terrain_levels: Any = tagged("rule", TERRAIN_LEVELS_SCHEMAS, default="progress")
     runaway: RunawayConfig = field(default_factory=RunawayConfig)
     task: TaskConfig = MISSING
     reward: RewardConfig = MISSING
@@ -198,4 +253,11 @@ class EnvConfig:
 
     RELATIONS = (
         Relation(("control_dt", "physics_dt"), is_multiple, "{control_dt} must be a multiple of {physics_dt}"),
+        # The easiest and the hardest level must both be terrains the generators can build.
+        Relation(
+            ("terrain_levels", "terrain"),
+            lambda levels, terrain: _unbuildable_level(levels, terrain) is None,
+            "{terrain_levels.key}: level {level} of {kind} is not a valid terrain: {error}",
+            facts=_unbuildable_level,
+        ),
     )

@@ -12,6 +12,10 @@ from .rules import ruled
 #: ``robot.source``: the robot model's origin (``envs/robot.py``).
 SOURCES = ("bundled", "menagerie")
 
+#: The bodies of ANYmal B (either source): what the contact lists of ``env.reward`` and
+#: ``env.termination`` may name (``sparsevis.envs.robot.BODY_NAMES``).
+BODY_NAMES = ("base", *(f"{leg}_{part}" for leg in ("LF", "RF", "LH", "RH") for part in ("HIP", "THIGH", "SHANK")))
+
 
 @dataclass
 class RobotConfig:

@@ -10,9 +10,10 @@ Rules between fields are declared the same way, beside the schema they constrain
 attribute ``RELATIONS = (Relation(("control_dt", "physics_dt"), is_multiple, "{control_dt}
 must be a multiple of {physics_dt}"), ...)``. The walker runs them after every field's rule
 of the whole config (so a relation reads values already in their ranges), and the message
-names each key by its dotted path with its value. What needs more than the config's values
-(names of the robot's bodies, files on disk, the machine's devices) stays in the validator
-of the module that owns it.
+names each key by its dotted path with its value. A field whose schema depends on one of its
+keys (``env.terrain_levels``' ``rule``) is declared with ``tagged(...)``. What needs more
+than the config's values (files on disk, the machine's devices, installed packages) stays in
+the validator of the module that owns it.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from typing import Any, Callable, Mapping
 
 from omegaconf import MISSING
 
-__all__ = ["Rule", "Relation", "ruled", "check_rules", "is_multiple"]
+__all__ = ["Rule", "Relation", "Tagged", "ruled", "tagged", "check_rules", "is_multiple"]
 
 
 def _is_number(value: Any) -> bool:
@@ -189,6 +190,33 @@ def _at(cfg: Mapping, dotted: str) -> Any:
     return node
 
 
+@dataclass(frozen=True)
+class Tagged:
+    """A field holding null or a mapping whose schema its ``tag`` key names (``rule: progress``
+    picks ``ProgressLevelsConfig``; ``default`` where the key is left out). OmegaConf 2.3 has
+    no tagged unions, so the field is ``Any`` and the walker merges the value over the schema
+    its tag picks (``sparsevis.schema.checked``: unknown keys, types, rules, relations)."""
+
+    tag: str
+    schemas: Mapping[str, type]
+    default: str
+
+    def check(self, value: Any, path: str) -> None:
+        from sparsevis.schema import ConfigError, checked
+
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{path}={value!r} must be null or a mapping (its keys: those of its {self.tag})")
+        kind = value.get(self.tag, self.default)
+        if kind not in self.schemas:
+            raise ConfigError(f"{path}.{self.tag}={kind!r} must be {Rule(choices=tuple(self.schemas)).describe()}")
+        checked(self.schemas[kind], value, path)
+
+
+def tagged(tag: str, schemas: Mapping[str, type], default: str) -> Any:
+    """A dataclass field, null by default, holding :class:`Tagged` in its metadata."""
+    return field(default=None, metadata={"tagged": Tagged(tag, schemas, default)})
+
+
 def ruled(default: Any = MISSING, *, default_factory: Any = None, **rule: Any) -> Any:
     """A dataclass field holding ``Rule(**rule)`` in its metadata (``default`` as ``field``'s)."""
     meta = {"rule": Rule(**rule)}
@@ -215,16 +243,16 @@ def _dataclass_of(hint: Any) -> tuple[type | None, bool]:
 
 
 @functools.lru_cache(maxsize=None)
-def _fields(schema: type) -> tuple[tuple[str, Rule | None, bool, type | None, bool, bool], ...]:
-    """(name, rule, is ``Optional``, inner dataclass, is a ``Dict`` of it, its relations are
-    checked) of each field of ``schema``, worked out once per schema (a terrain config is
+def _fields(schema: type) -> tuple[tuple[str, Rule | Tagged | None, bool, type | None, bool, bool], ...]:
+    """(name, rule or :class:`Tagged`, is ``Optional``, inner dataclass, is a ``Dict`` of it, its
+    relations are checked) of each field of ``schema``, worked out once per schema (a terrain config is
     checked every episode). ``metadata={"relations": False}``: a nested config that is only a
     base merged into others (evaluation's ``env``), whose relations hold of those."""
     hints = typing.get_type_hints(schema)
     return tuple(
         (
             f.name,
-            f.metadata.get("rule"),
+            f.metadata.get("rule") or f.metadata.get("tagged"),
             _optional(hints[f.name]),
             *_dataclass_of(hints[f.name]),
             f.metadata.get("relations", True),
@@ -257,7 +285,10 @@ def _check_fields(schema: type, cfg: Mapping, where: str) -> None:
         if name not in cfg:
             continue
         value, path = cfg[name], f"{where}.{name}" if where else name
-        if rule is not None and not (value is None and optional) and not rule.allows(value):
+        if isinstance(rule, Tagged):
+            if value is not None:
+                rule.check(value, path)
+        elif rule is not None and not (value is None and optional) and not rule.allows(value):
             raise ConfigError(f"{path}={value!r} must be {rule.describe()}")
         for item, item_path in _items(inner, is_dict, value, path):
             _check_fields(inner, item, item_path)

@@ -5,8 +5,8 @@ Each kind's dataclass owns its parameters (units and bounds declared beside each
 ``ruled``), how an episode draws its values from them (``sample``) and its worst case
 (``worst_case``: boxes and course length, for the geom pool and the ground plane); the
 geometry built from the drawn values is ``sparsevis.envs.terrain.generators``'. Rules
-between fields (a course that fits the pool and the ground plane) are
-``sparsevis.envs.terrain.config.validate_terrain_config``'s.
+between fields (every kind's worst case fits the geom pool and the ground plane) are
+``TerrainConfig.RELATIONS``.
 
 A ``[low, high]`` range may also be written as one number (that value fixed): OmegaConf 2.3
 types cannot say "a float or a list of two floats", so those fields are ``Any`` with a
@@ -21,13 +21,18 @@ import numbers
 from dataclasses import dataclass, field
 from typing import Any, List
 
-from .rules import ruled
+from .rules import Relation, ruled
 
 MAX_HEIGHT = 0.5
 """Largest single step, riser, platform or barrier height (m) the generators build.
 
 ANYmal B's leg is ~0.4 m long; the paper's hardest riser is 0.2 m ("50% leg length").
 """
+
+
+GROUND_CLEARANCE = 3.0
+"""Plane (m) required beyond the farthest goal, so forward depth rays still hit ground (a
+MuJoCo ray cast ignores a plane outside its rendered half-size)."""
 
 
 def span(value: Any) -> tuple[float, float]:
@@ -175,6 +180,39 @@ KINDS: dict[str, type] = {
 }
 
 
+# The rules between fields: every kind's worst case fits the geom pool and the ground plane.
+def _worst_case(kind: str, block: dict) -> tuple[int, float]:
+    return KINDS[kind](**block).worst_case()
+
+
+def _reach(kind: str, block: dict, start_x: Any, goal_margin: float) -> float:
+    """x (m) the ground plane must reach for ``kind``: its farthest goal + GROUND_CLEARANCE."""
+    return span(start_x)[1] + _worst_case(kind, block)[1] + goal_margin + GROUND_CLEARANCE
+
+
+def _pool_relation(kind: str) -> Relation:
+    return Relation(
+        (kind, "max_boxes"),
+        lambda block, max_boxes: _worst_case(kind, block)[0] <= max_boxes,
+        f"{{{kind}.key}}: needs up to {{n_boxes}} boxes but {{max_boxes.key}} = {{max_boxes.value}}; "
+        "raise max_boxes to >= {n_boxes} or shrink the course",
+        facts=lambda block, max_boxes: {"n_boxes": _worst_case(kind, block)[0]},
+    )
+
+
+def _ground_relation(kind: str) -> Relation:
+    return Relation(
+        (kind, "start_x", "goal_margin", "ground_size"),
+        lambda block, start_x, margin, ground: kind == "flat" or _reach(kind, block, start_x, margin) <= ground[0],
+        f"{{ground_size.key}}: x half-size {{ground_x!r}} m is too short for {{{kind}.key}}, whose farthest "
+        f"goal + {GROUND_CLEARANCE} m reaches x = {{reach:.2f}} m",
+        facts=lambda block, start_x, margin, ground: {
+            "ground_x": ground[0],
+            "reach": _reach(kind, block, start_x, margin),
+        },
+    )
+
+
 @dataclass
 class TerrainConfig:
     """``env.terrain``: the arena settings, then one block per kind of :data:`KINDS`."""
@@ -192,3 +230,15 @@ class TerrainConfig:
     barriers: BarriersTerrain = field(default_factory=BarriersTerrain)
     ditches: DitchesTerrain = field(default_factory=DitchesTerrain)
     alternating_stairs: AlternatingStairsTerrain = field(default_factory=AlternatingStairsTerrain)
+
+    # Per kind (in KINDS order) its boxes, then its ground (flat ground needs none); then the
+    # plane's width.
+    RELATIONS = (
+        *(r for kind in KINDS for r in (_pool_relation(kind), _ground_relation(kind))),
+        Relation(
+            ("ground_size", "half_width"),
+            lambda ground, half_width: ground[1] >= half_width,
+            "{ground_size.key}: y half-size {ground_y!r} m is narrower than {half_width.key} = {half_width.value!r} m",
+            facts=lambda ground, half_width: {"ground_y": ground[1]},
+        ),
+    )

@@ -71,7 +71,7 @@ def test_only_the_listed_parameters_of_the_drawn_kind_are_narrowed():
         ({"start_level": 4}, "start_level=4 must be an integer in [0, 3]"),
         ({"promote_distance": -1}, "promote_distance=-1"),
         ({"n_level": 4}, "env.terrain_levels.n_level=4: Key 'n_level' not in 'ProgressLevelsConfig'"),
-        ({"rule": "games"}, "rule='games'; allowed: ['progress', 'legged_gym']"),
+        ({"rule": "games"}, "env.terrain_levels.rule='games' must be one of ['progress', 'legged_gym']"),
         ({"rule": "legged_gym"}, "env.terrain_levels.start_level=3: Key 'start_level' not in 'LeggedGymLevelsConfig'"),
     ],
 )

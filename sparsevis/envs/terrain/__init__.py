@@ -28,9 +28,10 @@ walk off the side.
 """
 
 from .arena import TerrainArena, _quat_to_mat, _refit_body_bvh  # noqa: F401 - the two private ones for tests
+from sparsevis.schema.terrain import GROUND_CLEARANCE
+
 from .config import (
     DEFAULT_CONFIG,
-    GROUND_CLEARANCE,
     kind_config,
     max_boxes_needed,
     terrain_config,

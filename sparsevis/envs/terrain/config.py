@@ -6,9 +6,9 @@ its worst case) are the Hydra schema too, so a composed config is checked there
 (``checked(EnvConfig, ...)``); :func:`terrain_config` and :func:`kind_config` give the same
 dataclasses, held to the same rules, from a plain mapping (a ``make_env`` dict, a config of
 terrain levels, a test's dict) without OmegaConf, as every episode's draw goes through them.
-:func:`validate_terrain_config` adds the cross-field rules: a worst case that fits the geom
-pool, and a ground plane that reaches past the farthest goal by :data:`GROUND_CLEARANCE`
-(a MuJoCo ray cast ignores a plane outside its rendered half-size).
+:func:`validate_terrain_config` adds the schema's rules between fields
+(``TerrainConfig.RELATIONS``): a worst case that fits the geom pool, and a ground plane that
+reaches past the farthest goal by ``GROUND_CLEARANCE``.
 """
 
 from __future__ import annotations
@@ -21,15 +21,12 @@ from typing import Any
 
 from sparsevis.config import check_finite, to_container
 from sparsevis.schema import ConfigError, check_rules
-from sparsevis.schema.terrain import KINDS, TerrainConfig, span
+from sparsevis.schema.terrain import KINDS, TerrainConfig
 
 from .spec import TERRAIN_KINDS
 
 WHERE = "env.terrain"
 """Where the terrain config is mounted: the prefix of every key a message names."""
-
-GROUND_CLEARANCE = 3.0
-"""Plane (m) required beyond the farthest goal, so forward depth rays still hit ground."""
 
 # The fallback of every missing key: the schema's defaults, equal to conf/terrain/paper.yaml
 # (a test pins this).
@@ -103,27 +100,10 @@ def max_boxes_needed(cfg: Mapping | TerrainConfig, kinds: Sequence[str] = TERRAI
 
 
 def validate_terrain_config(cfg: Mapping | TerrainConfig) -> TerrainConfig:
-    """A whole terrain config, typed (:func:`terrain_config`: the fields' rules), whose worst
-    case fits ``max_boxes`` and a ground plane reaching :data:`GROUND_CLEARANCE` past the
-    farthest goal and as wide as the boxes; ``ValueError`` naming the key, value and limit."""
+    """A whole terrain config, typed (:func:`terrain_config`: the fields' rules), held to the
+    rules between its fields too (``TerrainConfig.RELATIONS``: a worst case that fits
+    ``max_boxes`` and a ground plane reaching ``GROUND_CLEARANCE`` past the farthest goal
+    and as wide as the boxes); ``ValueError`` naming the key, value and limit."""
     typed = terrain_config(cfg)
-    ground_x, ground_y = typed.ground_size
-    for kind in KINDS:
-        n_boxes, length = getattr(typed, kind).worst_case()
-        if n_boxes > typed.max_boxes:
-            raise ValueError(
-                f"{WHERE}.{kind}: needs up to {n_boxes} boxes but {WHERE}.max_boxes = "
-                f"{typed.max_boxes}; raise max_boxes to >= {n_boxes} or shrink the course"
-            )
-        reach = span(typed.start_x)[1] + length + typed.goal_margin + GROUND_CLEARANCE
-        if kind != "flat" and reach > ground_x:
-            raise ValueError(
-                f"{WHERE}.ground_size: x half-size {ground_x!r} m is too short for "
-                f"{WHERE}.{kind}, whose farthest goal + {GROUND_CLEARANCE} m reaches x = {reach:.2f} m"
-            )
-    if ground_y < typed.half_width:
-        raise ValueError(
-            f"{WHERE}.ground_size: y half-size {ground_y!r} m is narrower than "
-            f"{WHERE}.half_width = {typed.half_width!r} m"
-        )
+    check_rules(TerrainConfig, dataclasses.asdict(typed), WHERE)
     return typed
