@@ -43,7 +43,6 @@ __all__ = [
 ]
 
 MANIFEST = "evaluation.json"
-POLICY_MODES = ("checkpoint", "scripted")
 
 # The test course, taken from the evaluation's own env (conf/env/paper.yaml) and never from a
 # checkpoint: where the obstacles stand and the terrain kinds' ranges (the base of every
@@ -165,18 +164,12 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
 
     ``policy=scripted``: the config's ``env`` and ``transforms``. ``policy=checkpoint``: the
     checkpoint's, its test course (``TEST_COURSE_KEYS``) replaced by the config's, with the
-    command line's ``env.*`` overrides applied.
+    command line's ``env.*`` overrides applied. ``cfg`` is checked (``EvaluateConfig``'s
+    relations: an evaluation policy).
     """
     cfg = to_container(cfg)
-    pcfg = cfg.get("policy") or {}
-    mode = pcfg.get("kind") if isinstance(pcfg, Mapping) else None
-    if mode not in POLICY_MODES:
-        raise EvaluationError(
-            f"policy={pcfg.get('name', pcfg) if isinstance(pcfg, Mapping) else pcfg!r} "
-            f"is not an evaluation policy; allowed: policy=checkpoint (with "
-            f"checkpoint=PATH) or policy=scripted"
-        )
-    if mode == "scripted":
+    pcfg = cfg["policy"]
+    if pcfg["kind"] == "scripted":
         from sparsevis.evaluation.scripted import ScriptedPolicy
 
         env_cfg = to_container(cfg["env"])
@@ -192,7 +185,7 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
             {"policy": policy.name, "checkpoint": None},
         )
     ckpt = cfg.get("checkpoint")
-    if not ckpt:
+    if not ckpt:  # conf/evaluate.yaml's default (policy=checkpoint, checkpoint=null) composes
         raise EvaluationError(
             "policy=checkpoint needs checkpoint=PATH (a policy file or run directory); or run policy=scripted"
         )
@@ -234,25 +227,29 @@ def check_out(out: str, overwrite: bool) -> None:
         return
     if not os.path.isdir(out):
         raise EvaluationError(f"out={out!r} exists and is not a directory")
-    if not os.listdir(out):
-        return
-    if not overwrite:
+    if os.listdir(out) and not overwrite:
         raise EvaluationError(
             f"out={out!r} already holds a result; pass overwrite=true to replace it or choose another out="
         )
+    _clear_earlier_result(out)
+
+
+def _clear_earlier_result(out: str) -> None:
+    """Remove the files an earlier evaluation's manifest lists in ``out``, and its emptied
+    scenario folders (anything else in ``out`` stays)."""
     manifest = os.path.join(out, MANIFEST)
-    if os.path.exists(manifest):
-        old = rec_mod.read_json(manifest)
-        for rel in old.get("files", []):
-            path = os.path.join(out, rel)
-            if os.path.isfile(path):
-                os.remove(path)
-        scen = os.path.join(out, "scenarios")
-        if os.path.isdir(scen):
-            for d in os.listdir(scen):
-                full = os.path.join(scen, d)
-                if os.path.isdir(full) and not os.listdir(full):
-                    os.rmdir(full)
+    if not os.path.exists(manifest):
+        return
+    for rel in rec_mod.read_json(manifest).get("files", []):
+        path = os.path.join(out, rel)
+        if os.path.isfile(path):
+            os.remove(path)
+    scen = os.path.join(out, "scenarios")
+    if os.path.isdir(scen):
+        for d in os.listdir(scen):
+            full = os.path.join(scen, d)
+            if os.path.isdir(full) and not os.listdir(full):
+                os.rmdir(full)
 
 
 def _validate_configs(
@@ -312,7 +309,9 @@ def plan_evaluation(
     """Every decision and check of ``evaluate`` (see the module docstring); raises
     ``EvaluationError`` for bad input. Writes nothing, simulates nothing."""
     cfg_plain = to_container(cfg)
-    try:  # inf/nan anywhere: env.*, scenario overrides (episode_length_s=inf), skip_s, ...
+    # inf/nan anywhere (env.*, scenario overrides, skip_s, ...), then the schema: its relations
+    # refuse a training policy and env.backend=warp.
+    try:
         from sparsevis.config import check_config_schema
 
         check_config_schema("evaluate", cfg_plain)
@@ -321,13 +320,6 @@ def plan_evaluation(
     study = resolve_study(cfg_plain, choices)
     policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
     env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
-    if env_base.get("backend", "mujoco") != "mujoco":
-        raise EvaluationError(
-            f"env.backend={env_base['backend']!r}: evaluation runs on the CPU env only (its "
-            "records read each robot's MuJoCo state: fall causes, fore-foot positions, "
-            "video); allowed: mujoco. A policy trained with env.backend=warp is evaluated "
-            "there by default (the same task)"
-        )
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
     check_out(out, bool(cfg_plain.get("overwrite", False)))
     batch_envs = int(cfg_plain.get("batch_envs", 60))  # >= 1, seed in [0, 2^31): the schema's rules

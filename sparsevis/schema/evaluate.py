@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Mapping, Optional
 
 from omegaconf import MISSING
 
 from .env import EnvConfig, InitNoiseConfig
-from .rules import ruled
+from .rules import Relation, ruled
 from .scenario import ScenarioConfig, StudyConfig
 from .transforms import TransformsConfig
 
@@ -31,6 +31,14 @@ class VideoOptions:
     distance: float = MISSING
     azimuth: float = MISSING
     elevation: float = MISSING
+
+
+#: ``policy.kind`` of evaluation's policy sources (``conf/policy/checkpoint.yaml``, ``scripted.yaml``).
+POLICY_MODES = ("checkpoint", "scripted")
+
+
+def _kind(policy: Any) -> Any:
+    return policy.get("kind") if isinstance(policy, Mapping) else None
 
 
 @dataclass
@@ -65,6 +73,25 @@ class EvaluateConfig:
     save_trajectories: bool = MISSING
     video: bool = MISSING
     video_opts: VideoOptions = MISSING
+
+    RELATIONS = (
+        Relation(
+            ("policy",),
+            lambda policy: _kind(policy) in POLICY_MODES,
+            "policy={name!r} is not an evaluation policy; allowed: policy=checkpoint (with checkpoint=PATH) "
+            "or policy=scripted",
+            facts=lambda policy: {"name": policy.get("name", policy) if isinstance(policy, Mapping) else policy},
+        ),
+        # A checkpoint's env is evaluated with backend mujoco whatever it trained on (the same
+        # Task); only env.backend on the command line or a scripted policy's env can ask for warp.
+        Relation(
+            ("env.backend",),
+            lambda backend: backend == "mujoco",
+            "{backend}: evaluation runs on the CPU env only (its records read each robot's MuJoCo state: "
+            "fall causes, fore-foot positions, video); allowed: mujoco. A policy trained with "
+            "env.backend=warp is evaluated there by default (the same task)",
+        ),
+    )
 
 
 @dataclass

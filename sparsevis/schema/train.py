@@ -1,15 +1,16 @@
 """Schema of the ``train`` primary config (``conf/train.yaml``): its groups and top-level keys.
 
 ``policy`` is ``Any``: each option of ``conf/policy/`` names its own schema (training's
-networks and evaluation's sources have different keys; ``check_config`` refuses the latter
-by name). ``collector.workers`` is ``auto`` or an integer: no Union of str and int in
-OmegaConf 2.3, so it is ``Any`` and ``train.resolve_workers`` checks it.
+networks and evaluation's sources have different keys; a relation refuses the latter by
+name). ``collector.workers`` is ``auto`` or an integer: no Union of str and int in
+OmegaConf 2.3, so it is ``Any`` with a relation.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any, Mapping, Optional
 
 from omegaconf import MISSING
 
@@ -20,6 +21,9 @@ from .curriculum import CurriculumConfig
 from .env import HIP_GROUND_COSTS, EnvConfig
 from .transforms import TransformsConfig
 
+
+#: ``device``: the learner's (policy, GAE, loss) and, with ``env.backend=warp``, the worlds'.
+DEVICE = re.compile(r"cpu|cuda(:\d+)?")
 
 #: ``collector.backend``: where the collection runs (``sparsevis/distributed.py``).
 COLLECTOR_BACKENDS = ("local", "ray")
@@ -38,6 +42,14 @@ class CollectorConfig:
     threads_per_worker: int = ruled(ge=1, integer=True)
     backend: str = ruled(choices=COLLECTOR_BACKENDS)
     ray: RayCollectorConfig = MISSING
+
+    RELATIONS = (
+        Relation(
+            ("workers",),
+            lambda workers: workers == "auto" or _count(workers),
+            "{workers} must be 'auto' or an integer >= 1",
+        ),
+    )
 
 
 @dataclass
@@ -65,11 +77,22 @@ class TrainConfig:
     checkpoint_every: int = ruled(ge=1, integer=True)
     snapshot_every: Optional[int] = ruled(ge=1, integer=True)
     progress: bool = MISSING
-    device: str = "cpu"  # added after runs were saved: cpu | cuda | cuda:N (training.checks.resolve_device)
+    device: str = "cpu"  # added after runs were saved; what this machine runs: training.checks.resolve_device
     collector: CollectorConfig = MISSING
     logger: LoggerConfig = MISSING
 
     RELATIONS = (
+        Relation(
+            ("policy",),
+            lambda policy: isinstance(policy, Mapping) and "obs_keys" in policy,
+            "policy={kind!r} is an evaluation policy; train one of conf/policy's networks: perceptual, blind",
+            facts=lambda policy: {"kind": policy.get("kind", policy) if isinstance(policy, Mapping) else policy},
+        ),
+        Relation(
+            ("device",),
+            lambda device: isinstance(device, str) and DEVICE.fullmatch(device) is not None,
+            "{device}; allowed: cpu, cuda, cuda:N",
+        ),
         Relation(
             ("env.num_envs", "algo.rollout_steps", "algo.minibatches"),
             lambda n, steps, minibatches: n * steps % minibatches == 0,
@@ -77,8 +100,8 @@ class TrainConfig:
             facts=lambda n, steps, minibatches: {"batch": n * steps},
         ),
         # A worker steps an equal share of the robots. "auto" picks a divisor, the Warp env
-        # steps all in one process, and a count that is no integer >= 1 is
-        # training.checks.resolve_workers' to refuse.
+        # steps all in one process, and a count that is no integer >= 1 is CollectorConfig's
+        # to refuse.
         Relation(
             ("env.num_envs", "collector.workers", "env.backend"),
             lambda n, workers, backend: backend == "warp" or not _count(workers) or n % workers == 0,

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import importlib.util
 import os
-import re
 from typing import Mapping
 
 import torch  # noqa: F401  - before dm_control (see the notes on an EGL import-order crash)
@@ -22,7 +21,8 @@ def check_config(cfg: Mapping) -> Curriculum:
     """Validate every group; return the curriculum positioned at its first stage."""
     # inf/nan anywhere (algo.lr=inf, max_hours=nan, ...) first, then the schema (sparsevis/schema/
     # train.py: unknown, missing, mistyped keys, each field's range, the relations between them:
-    # minibatches that divide the batch, ...); what follows needs more than the config's values.
+    # minibatches that divide the batch, a network policy, the device's name, ...); what follows
+    # needs more than the config's values.
     from sparsevis.config import check_config_schema
 
     check_config_schema("train", cfg)
@@ -33,11 +33,6 @@ def check_config(cfg: Mapping) -> Curriculum:
             f"{', '.join(ignored)} set, but training never reads env.task: the curriculum draws "
             "every episode's terrain and command (curriculum.stages.<stage>.terrain_probs and "
             "its command ranges); drop the override or set the curriculum's"
-        )
-    if "obs_keys" not in cfg["policy"]:
-        raise ValueError(
-            f"policy={cfg['policy'].get('kind', cfg['policy'])!r} is an evaluation "
-            "policy; train one of conf/policy's networks: perceptual, blind"
         )
     sensor_pipeline(cfg["transforms"])  # raises on bad clip/noise/ablation values
     check_backend(cfg)
@@ -71,16 +66,11 @@ def check_backend(cfg: Mapping) -> None:
         )
 
 
-#: ``device``: the learner's (policy, GAE, loss) and, with ``env.backend=warp``, the worlds'.
-_DEVICE = re.compile(r"cpu|cuda(:\d+)?")
-
-
 def resolve_device(cfg: Mapping) -> torch.device:
-    """``device`` as a torch device; raises before any work where this machine or the env
-    backend cannot run it (``cuda`` on a CPU build of torch, ``cuda`` with the C MuJoCo env)."""
+    """``device`` (cpu, cuda or cuda:N: the schema's relation) as a torch device; raises before
+    any work where this machine or the env backend cannot run it (``cuda`` on a CPU build of
+    torch, ``cuda`` with the C MuJoCo env: after the machine, so a CPU build says so first)."""
     value = cfg.get("device", "cpu")
-    if not (isinstance(value, str) and _DEVICE.fullmatch(value)):
-        raise ValueError(f"device={value!r}; allowed: cpu, cuda, cuda:N")
     device = torch.device(value)
     if device.type == "cpu":
         return device
@@ -110,8 +100,9 @@ def resolve_device(cfg: Mapping) -> torch.device:
 
 
 def resolve_workers(cfg: Mapping) -> int:
-    """The collector's worker count of a checked train config (``check_config``: its relations
-    refuse a count that does not divide ``env.num_envs`` or more than one with the Warp env)."""
+    """The collector's worker count of a checked train config (its relations refuse a count
+    that is no integer >= 1, does not divide ``env.num_envs`` or is more than one with the Warp
+    env)."""
     workers = cfg["collector"]["workers"]
     if cfg["env"]["backend"] == "warp":
         # One process steps every world on the device (1 or auto: TrainConfig's relation): more
@@ -121,8 +112,6 @@ def resolve_workers(cfg: Mapping) -> int:
         workers = max(1, min(usable_cores(), cfg["env"]["num_envs"]))
         while cfg["env"]["num_envs"] % workers:
             workers -= 1
-    if not (isinstance(workers, int) and workers >= 1):
-        raise ValueError(f"collector.workers={workers!r} must be 'auto' or an integer >= 1")
     return workers
 
 

@@ -82,3 +82,30 @@ def test_the_schema_refuses_it_in_a_make_env_dict_and_a_saved_config(entry, key,
     with pytest.raises(ValueError) as err:
         entry(cfg)
     assert str(err.value) == message
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (
+            ["policy=scripted", "scenario=flat_vx05", "env.backend=warp"],
+            "env.backend='warp': evaluation runs on the CPU env only (its records read each robot's MuJoCo "
+            "state: fall causes, fore-foot positions, video); allowed: mujoco. A policy trained with "
+            "env.backend=warp is evaluated there by default (the same task)",
+        ),
+        (
+            ["policy=perceptual", "scenario=flat_vx05"],
+            "policy='perceptual' is not an evaluation policy; allowed: policy=checkpoint (with "
+            "checkpoint=PATH) or policy=scripted",
+        ),
+    ],
+)
+def test_the_evaluate_schema_refuses_it_before_the_plan_resolves_anything(overrides, message, tmp_path):
+    from sparsevis.evaluation.plan import compose_evaluate, plan_evaluation
+    from sparsevis.evaluation.scenarios import EvaluationError
+
+    cfg, choices = compose_evaluate(overrides)
+    with pytest.raises(EvaluationError) as err:
+        plan_evaluation(cfg, choices, overrides, out=str(tmp_path / "out"))
+    assert str(err.value) == message
+    assert not (tmp_path / "out").exists()

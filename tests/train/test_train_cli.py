@@ -101,7 +101,13 @@ RELATION_ROWS = [
     ("collector.workers", 3, "env.num_envs=2 must be divisible by collector.workers=3"),  # 2 envs in 3
     ("env.control_dt", 0.011, "env.control_dt=0.011 must be a multiple of env.physics_dt=0.0025"),
     ("env.runaway.min_height", 30.0, "env.runaway.min_height=30.0 must be below env.runaway.max_height=20.0"),
+    ("collector.workers", 0, "collector.workers=0 must be 'auto' or an integer >= 1"),
+    ("device", "gpu", "device='gpu'; allowed: cpu, cuda, cuda:N"),
 ]
+
+EVALUATION_POLICY = (
+    "policy='checkpoint' is an evaluation policy; train one of conf/policy's networks: perceptual, blind"
+)
 
 
 @pytest.mark.parametrize("key, value, message", RELATION_ROWS, ids=[r[0] for r in RELATION_ROWS])
@@ -129,7 +135,7 @@ def _edited(key: str, value) -> dict:
         (("env.task.terrain", "lava"), r"^env\.task\.terrain='lava' must be one of \['flat', "),
         ("curriculum.start=omega", "omega"),
         ("transforms.clip.low=9", "low=9"),  # above high = 8 m
-        ("policy=checkpoint", "evaluation policy"),
+        (("policy", {"kind": "checkpoint"}), f"^{re.escape(EVALUATION_POLICY)}$"),
     ],
 )
 def test_bad_values_are_refused_before_any_env_is_built(cfg, match, tmp_path, no_env):
@@ -198,6 +204,12 @@ def test_an_unknown_stage_is_refused_naming_it(tmp_path, no_env):
     with pytest.raises(ValueError, match="omega"):
         train(cfg, tmp_path / "run")
     assert not (tmp_path / "run").exists()
+
+
+def test_an_evaluation_policy_is_refused_at_composition():
+    with pytest.raises(ValueError) as err:
+        tiny_cfg("policy=checkpoint")
+    assert str(err.value) == EVALUATION_POLICY
 
 
 def test_bad_policy_values_are_refused_by_check_config(tmp_path, no_env):
