@@ -24,17 +24,14 @@ Typical use in a training loop::
 
 from __future__ import annotations
 
-import math
-import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
-from typing import Any
 
 from sparsevis.envs.task_spec import real
 from sparsevis.schema import CurriculumConfig, check_rules
 
 from .sampler import StageSampler
-from .stage import Stage
+from .stage import Stage, whole
 
 __all__ = ["Curriculum", "NOISE_TOL", "StageRecord"]
 
@@ -60,14 +57,6 @@ class StageRecord:
     total_frames: int
     noise: float | None
     reason: str
-
-
-def _count(value: Any, what: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{what} must be a non-negative integer, got {value!r}")
-    if not math.isfinite(value) or value != int(value) or value < 0:
-        raise ValueError(f"{what} must be a non-negative integer, got {value!r}")
-    return int(value)
 
 
 class Curriculum:
@@ -226,7 +215,7 @@ class Curriculum:
         noise = real(policy_noise, "policy_noise")
         if noise < 0:
             raise ValueError(f"policy_noise must be a finite number >= 0, got {policy_noise!r}")
-        frames = _count(frames, "frames")
+        frames = whole(frames, "frames")
 
         stage = self.current_stage
         self._frames_in_stage += frames
@@ -310,7 +299,7 @@ class Curriculum:
                 f"curriculum state is for stages {list(state['stage_names'])}, this curriculum "
                 f"has {list(self.stage_names)}"
             )
-        index = _count(state["index"], "state['index']")
+        index = whole(state["index"], "state['index']")
         if index >= len(self._stages) or self.stage_names[index] != state["stage"]:
             raise ValueError(
                 f"curriculum state has index {state['index']!r} and stage {state['stage']!r}, which do not agree"
@@ -325,8 +314,8 @@ class Curriculum:
 
         self._index = index
         self._stop = stop
-        self._frames_in_stage = _count(state["frames_in_stage"], "state['frames_in_stage']")
-        self._total_frames = _count(state["total_frames"], "state['total_frames']")
+        self._frames_in_stage = whole(state["frames_in_stage"], "state['frames_in_stage']")
+        self._total_frames = whole(state["total_frames"], "state['total_frames']")
         self._last_noise = None if last_noise is None else float(last_noise)
         self._stage_ended = bool(state["stage_ended"])
         self._finished = bool(state["finished"])

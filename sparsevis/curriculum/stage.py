@@ -23,7 +23,21 @@ from sparsevis.envs.task_spec import interval, real
 from sparsevis.envs.terrain import TERRAIN_KINDS
 from sparsevis.schema import CommandConfig, check_rules
 
+
 __all__ = ["CommandRange", "FrozenMapping", "Stage", "TERRAIN_KINDS"]
+
+
+def whole(value: Any, what: str, minimum: int = 0, allowed: str | None = None) -> int:
+    """``value`` as an int >= ``minimum`` (an integral float such as ``1e6`` too, no bool):
+    the one count check of stages and of the schedule's frames and saved state."""
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, numbers.Real)
+        or not (math.isfinite(value) and value == int(value) and value >= minimum)
+    ):
+        words = allowed or f"a {'non-negative' if minimum == 0 else 'positive'} integer"
+        raise ValueError(f"{what} must be {words}, got {value!r}")
+    return int(value)
 
 
 class FrozenMapping(Mapping):
@@ -179,11 +193,7 @@ class Stage:
 
         max_frames = self.max_frames
         if max_frames is not None:
-            if isinstance(max_frames, bool) or not isinstance(max_frames, numbers.Real):
-                raise ValueError(f"{where}: max_frames must be a positive integer or None, got {max_frames!r}")
-            if not math.isfinite(max_frames) or max_frames != int(max_frames) or max_frames <= 0:
-                raise ValueError(f"{where}: max_frames must be a positive integer or None, got {max_frames!r}")
-            max_frames = int(max_frames)
+            max_frames = whole(max_frames, f"{where}: max_frames", minimum=1, allowed="a positive integer or None")
         if not isinstance(self.end_on_noise, bool):
             raise ValueError(f"{where}: end_on_noise must be a bool, got {self.end_on_noise!r}")
         if not self.end_on_noise and max_frames is None:
