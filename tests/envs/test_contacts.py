@@ -56,7 +56,7 @@ def test_a_bad_collision_config_is_refused_naming_the_value(change, message):
         validate_env_config(cfg)
 
 
-def _sinking_robot(termination_bodies):
+def _sinking_robot(termination_bodies, collision_bodies=LEG_BODIES):
     """A robot on flat ground with PD gains too soft to carry it (kp 3): it sinks onto its
     knees (the thighs' knee drives) in about 0.35 s, feet still on the ground."""
     cfg = default_env_config()
@@ -68,7 +68,7 @@ def _sinking_robot(termination_bodies):
         "min_base_height": 0.01,
         "max_tilt": 3.0,
     }
-    cfg["reward"] = {**cfg["reward"], "c_collision": -1.0, "collision_bodies": LEG_BODIES}
+    cfg["reward"] = {**cfg["reward"], "c_collision": -1.0, "collision_bodies": collision_bodies}
     return make_env(cfg, seed=0)
 
 
@@ -93,3 +93,22 @@ def test_a_kneeling_robot_pays_per_knee_under_legged_gym_and_falls_under_the_pap
     env.close()
     assert td["terminated"].item() and step < 79
     assert all(c.endswith("_THIGH") for c in causes if c.startswith("contact:"))
+
+
+HIPS = ["LF_HIP", "RF_HIP", "LH_HIP", "RH_HIP"]
+THIGHS = ["LF_THIGH", "RF_THIGH", "LH_THIGH", "RH_THIGH"]
+
+
+def test_the_thighs_option_keeps_base_and_hips_fatal_and_costs_each_thigh():
+    env_cfg = to_container(compose("train", ["+contacts=thighs"]))["env"]
+    assert env_cfg["termination"]["contact_bodies"] == ["base", *HIPS]
+    assert env_cfg["reward"]["c_collision"] == -1.0 and env_cfg["reward"]["collision_bodies"] == THIGHS
+    validate_env_config(env_cfg)
+    # kneeling on four thighs is a cost of 1 per thigh and step, not a fall
+    env = _sinking_robot(env_cfg["termination"]["contact_bodies"], THIGHS)
+    td = env.reset()
+    for _ in range(80):
+        td = env.step(td.set("action", env.action_spec.zero()))["next"]
+        assert not td["done"].any()
+    assert td["reward_terms", "collision"].item() == -4.0
+    env.close()
