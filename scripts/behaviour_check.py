@@ -11,7 +11,8 @@ Each commit is checked out into a temporary worktree and runs, from there:
   ``episodes.csv`` must be byte-identical.
 
     python scripts/behaviour_check.py OLD [--new HEAD] [--study table3] [--repetitions 3] \\
-        [--policy anymal_b_delta ...] [--only stairs_v06 flat_vx05 ...] --out DIR
+        [--policy anymal_b_delta ...] [--only stairs_v06 flat_vx05 ...] \\
+        [--train-overrides +terrain_levels=legged_gym ...] --out DIR
 
 Prints one line per comparison and exits 1 on any difference.  DIR must not exist yet
 (nothing earlier is overwritten); the worktrees are removed at the end.
@@ -90,6 +91,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--policy", nargs="+", default=["anymal_b_delta"])
     parser.add_argument("--only", nargs="*", default=None, help="scenarios of the study to run (default all)")
     parser.add_argument("--frames", type=int, default=20000, help="frames of the fixed-seed training")
+    parser.add_argument(
+        "--train-overrides",
+        nargs="*",
+        default=[],
+        help="more overrides of the training (e.g. +terrain_levels=legged_gym)",
+    )
     parser.add_argument("--out", required=True, type=pathlib.Path)
     args = parser.parse_args(argv)
     if args.repetitions < 1 or args.frames < 1:
@@ -105,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
                 trees[tag] = tree = _worktree(ref, pathlib.Path(tmp))
                 print(f"{tag}: {ref}", flush=True)
                 _run(tree, ["sparsevis.train", "env.num_envs=8", "collector.workers=1", f"total_frames={args.frames}",
-                            "progress=false", "seed=0", f"run_dir={out / tag / 'train'}"])  # fmt: skip
+                            "progress=false", "seed=0", f"run_dir={out / tag / 'train'}", *args.train_overrides])  # fmt: skip
                 for policy in args.policy:
                     only = [f"only=[{','.join(args.only)}]"] if args.only else []
                     _run(tree, ["sparsevis.evaluate", f"checkpoint={policy}", f"study={args.study}",
