@@ -44,7 +44,10 @@ def check_config(cfg: Mapping) -> Curriculum:
     curriculum = curriculum_from_config(cfg["curriculum"])
     if cfg.get("stage") is not None:
         curriculum.start_at(cfg["stage"], alone=True)
-    if cfg.get("init_from") is not None:
+    resuming_from_last = cfg.get("resume") is not None and os.path.exists(
+        os.path.join(cfg["resume"], "checkpoints", "last.pt")
+    )
+    if cfg.get("init_from") is not None and not resuming_from_last:  # last.pt holds a resumed run's weights
         try:  # a path or a shipped policy's name, resolved as make_learner will load it
             load_policy(cfg["init_from"])
         except FileNotFoundError as err:

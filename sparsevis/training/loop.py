@@ -53,14 +53,17 @@ def on_cpu(obj):
 
 def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest) -> dict:
     seed_everything(cfg["seed"])
-    actor, critic, norm, loss, gae, optim = make_learner(cfg, cfg.get("init_from"))
+    last = run_dir / "checkpoints" / "last.pt"
+    # A resumed run's weights are last.pt's: its init_from is not read again (it may be gone,
+    # or recorded as a path on another machine).
+    init_from = None if resuming and last.exists() else cfg.get("init_from")
+    actor, critic, norm, loss, gae, optim = make_learner(cfg, init_from)
     extra_norm, extra_keys = critic_extra_norm(critic), critic_obs_keys(cfg["policy"])[len(cfg["policy"]["obs_keys"]) :]
     counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
     # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
     # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
     # config's start levels (a new run, or levels off).
     levels = None
-    last = run_dir / "checkpoints" / "last.pt"
     if resuming and last.exists():
         ckpt = load_checked(last)
         actor.load_state_dict(ckpt["policy"]["actor"])

@@ -269,6 +269,25 @@ def test_resume_continues_the_run_named_by_resume(smoke_run, copy_run, tmp_path)
     assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
 
 
+def test_a_resumed_run_does_not_read_its_init_from_again(stage_run, tmp_path):
+    # a run started from a policy file, continued after that file is gone (or where its recorded
+    # path does not exist: a clone elsewhere): last.pt holds the weights
+    init = tmp_path / "init.pt"
+    init.write_bytes((stage_run[0] / "checkpoints" / "stage_warmup.pt").read_bytes())
+    run_dir = tmp_path / "run"
+    train(tiny_cfg(f"init_from={init}", f"total_frames={FRAMES_PER_ITER}"), run_dir)
+    saved = load_ckpt(run_dir / "checkpoints" / "last.pt")
+    init.unlink()
+    train(tiny_cfg(f"init_from={init}", f"total_frames={2 * FRAMES_PER_ITER}", f"resume={run_dir}"), run_dir)
+    _, rows = read_log(run_dir)
+    assert [int(r["iteration"]) for r in rows] == [1, 2]
+    assert load_ckpt(run_dir / "checkpoints" / "last.pt")["counters"]["iteration"] == 2
+    assert saved["counters"]["iteration"] == 1
+    # a new run from the missing file is still refused before any work
+    with pytest.raises(FileNotFoundError, match="init_from"):
+        train(tiny_cfg(f"init_from={init}"), tmp_path / "new")
+
+
 def test_resume_needs_a_run_directory(tmp_path, no_env):
     (tmp_path / "empty").mkdir()
     with pytest.raises(FileNotFoundError, match="holds no config.yaml: not a training run directory"):
