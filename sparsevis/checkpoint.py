@@ -36,6 +36,7 @@ __all__ = [
     "SAFE_GLOBALS",
     "IntegrityError",
     "atomic_save",
+    "last_checkpoint",
     "load_checked",
     "payload_checksum",
     "remove_stale_temporaries",
@@ -44,6 +45,13 @@ __all__ = [
 ]
 
 CHECKSUM_KEY = "checksum"
+
+
+def last_checkpoint(run_dir: str | os.PathLike) -> Path:
+    """Where a training run keeps everything it needs to continue: ``<run_dir>/checkpoints/last.pt``."""
+    return Path(run_dir) / "checkpoints" / "last.pt"
+
+
 #: Types a file may hold beyond tensors and plain containers (torch's weights-only default):
 #: numpy arrays, which checkpoints written before this module held (numpy's RNG state; torch's
 #: documented allow-list for them). New files hold tensors and plain containers only.

@@ -57,6 +57,7 @@ import torchrl.collectors  # noqa: E402,F401
 import torchrl.envs  # noqa: E402,F401
 import torchrl.objectives.value  # noqa: E402,F401
 
+from sparsevis.checkpoint import last_checkpoint  # noqa: E402
 from sparsevis.config import to_container  # noqa: E402
 from sparsevis.interrupt import StopRequest  # noqa: E402
 from sparsevis.training.loop import _train, train  # noqa: E402,F401  - train: the Python entry point, as before the split
@@ -92,7 +93,7 @@ def main() -> None:
             try:
                 counters = _train(cfg_r, run_dir, curriculum, resuming, stop_request)
             except KeyboardInterrupt:  # a second signal: the iteration in flight is abandoned
-                kept = run_dir / "checkpoints" / "last.pt"
+                kept = last_checkpoint(run_dir)
                 print(
                     "stopped, the iteration in flight abandoned; "
                     + (

@@ -10,6 +10,7 @@ from typing import Mapping
 
 import torch  # noqa: F401  - before dm_control (see the notes on an EGL import-order crash)
 
+from sparsevis.checkpoint import last_checkpoint
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config, validate_env_config
 from sparsevis.policy import build_actor_critic, env_observation_dims, load_policy
@@ -44,9 +45,7 @@ def check_config(cfg: Mapping) -> Curriculum:
     curriculum = curriculum_from_config(cfg["curriculum"])
     if cfg.get("stage") is not None:
         curriculum.start_at(cfg["stage"], alone=True)
-    resuming_from_last = cfg.get("resume") is not None and os.path.exists(
-        os.path.join(cfg["resume"], "checkpoints", "last.pt")
-    )
+    resuming_from_last = cfg.get("resume") is not None and last_checkpoint(cfg["resume"]).exists()
     if cfg.get("init_from") is not None and not resuming_from_last:  # last.pt holds a resumed run's weights
         try:  # a path or a shipped policy's name, resolved as make_learner will load it
             load_policy(cfg["init_from"])

@@ -11,7 +11,7 @@ from typing import Mapping, Sequence
 
 import torch
 
-from sparsevis.checkpoint import load_checked, save_checked, with_checksum
+from sparsevis.checkpoint import last_checkpoint, load_checked, save_checked, with_checksum
 from sparsevis.curriculum import Curriculum
 from sparsevis.envs.terrain_levels import levels_checkpoint, levels_from_checkpoint
 from sparsevis.interrupt import StopRequest
@@ -53,7 +53,7 @@ def on_cpu(obj):
 
 def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest) -> dict:
     seed_everything(cfg["seed"])
-    last = run_dir / "checkpoints" / "last.pt"
+    last = last_checkpoint(run_dir)
     # A resumed run's weights are last.pt's: its init_from is not read again (it may be gone,
     # or recorded as a path on another machine).
     init_from = None if resuming and last.exists() else cfg.get("init_from")
