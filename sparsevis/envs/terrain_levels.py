@@ -55,7 +55,7 @@ from typing import Mapping, NamedTuple, Sequence
 import numpy as np
 
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.schema.env import LEGGED_GYM_PROMOTE_FRACTION, level_range
+from sparsevis.schema.env import LEGGED_GYM_PROMOTE_FRACTION, level_range, terrain_at_level
 
 __all__ = [
     "TerrainLevels",
@@ -241,10 +241,7 @@ class TerrainLevels:
         """``base`` (``env.terrain``) with ``kind``'s listed parameters narrowed to its level."""
         if kind not in self.params:
             return base
-        level = self._levels[kind]
-        own = dict(base.get(kind) or {})
-        own.update({p: level_range(a, b, level, self.n_levels) for p, (a, b) in self.params[kind].items()})
-        return {**base, kind: own}
+        return terrain_at_level(base, kind, self.params[kind], self._levels[kind], self.n_levels)
 
 
 # -- training's side: every robot's levels in a checkpoint ----------------------------------

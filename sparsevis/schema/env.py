@@ -141,6 +141,13 @@ def level_range(easiest: float, hardest: float, level: int, n_levels: int) -> li
     return [easiest + width * level, easiest + width * (level + 1)]
 
 
+def terrain_at_level(base: Mapping, kind: str, ranges: Mapping, level: int, n_levels: int) -> dict:
+    """``base`` (``env.terrain``) with ``kind``'s parameters of ``ranges`` (``{name: [easiest,
+    hardest]}``) narrowed to ``level``'s slice."""
+    narrowed = {p: level_range(a, b, level, n_levels) for p, (a, b) in ranges.items()}
+    return {**base, kind: {**(base.get(kind) or {}), **narrowed}}
+
+
 def _unbuildable_level(levels: Mapping | None, terrain: Mapping) -> dict | None:
     """The first of the easiest and the hardest level whose narrowed terrain config breaks a
     rule of ``TerrainConfig`` (``{"level", "kind", "error"}``), else ``None``."""
@@ -151,9 +158,8 @@ def _unbuildable_level(levels: Mapping | None, terrain: Mapping) -> dict | None:
     n_levels, params = levels["n_levels"], levels["params"]
     for level in (0, n_levels - 1):
         for kind, ranges in params.items():
-            narrowed = {p: level_range(float(a), float(b), level, n_levels) for p, (a, b) in ranges.items()}
             try:
-                check_rules(TerrainConfig, {**terrain, kind: {**terrain[kind], **narrowed}}, "env.terrain")
+                check_rules(TerrainConfig, terrain_at_level(terrain, kind, ranges, level, n_levels), "env.terrain")
             except ConfigError as err:
                 return {"level": level, "kind": kind, "error": err}
     return None
