@@ -1,7 +1,7 @@
 """Lines of hand-written validation in a package (issue 15's measure), per file and in all.
 
 Counts every ``if`` whose body raises (its test, message and raise) and every function whose
-name says it checks, validates or upgrades. Compare trees formatted alike (``ruff format``)::
+name says it checks, validates or upgrades (a checkpoint or a checksum is not a check). Compare trees formatted alike (``ruff format``)::
 
     python scripts/validation_lines.py sparsevis
 """
@@ -13,7 +13,7 @@ import sys
 
 root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "sparsevis")
 NAME = re.compile(
-    r"(^|_)(check|validate|valid|upgrade|checked|require|ensure|_real|_interval|_finite|_count|_number|_pair|_range)",
+    r"(^|_)(check(?!point|sum)|validate|valid|upgrade|checked|require|ensure|_real|_interval|_finite|_count|_number|_pair|_range)",
     re.I,
 )
 total = 0
