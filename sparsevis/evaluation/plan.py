@@ -173,10 +173,7 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
         from sparsevis.evaluation.scripted import ScriptedPolicy
 
         env_cfg = to_container(cfg["env"])
-        try:
-            policy = ScriptedPolicy.from_config(pcfg, env_cfg)
-        except (ValueError, KeyError) as err:
-            raise EvaluationError(f"policy=scripted: {err}") from err
+        policy = ScriptedPolicy.from_config(pcfg, env_cfg)  # its gait, gains and step: the schemas' rules
         return (
             policy,
             env_cfg,

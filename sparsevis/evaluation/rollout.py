@@ -282,8 +282,7 @@ def run_scenario(
     from sparsevis.evaluation.video import VideoRecorder
     from sparsevis.transforms import sensor_pipeline
 
-    if batch_envs < 1:
-        raise ValueError(f"batch_envs={batch_envs} must be >= 1")
+    # batch_envs >= 1: its rule in the evaluate schema (run.py passes the plan's)
     control_dt = float(env_cfg["control_dt"])
     max_steps = int(math.ceil(float(env_cfg["episode_length_s"]) / control_dt)) + 2
     batches, recorder = [], None

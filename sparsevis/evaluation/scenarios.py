@@ -120,9 +120,7 @@ class Scenario:
             return self
         merged = self.as_dict()
         name = merged.pop("name")
-        for key, value in overrides.items():
-            if key not in SCENARIO_KEYS:
-                raise EvaluationError(f"unknown scenario key {key!r}; allowed: {list(SCENARIO_KEYS)}")
+        for key, value in overrides.items():  # a key not of SCENARIO_KEYS: the schema's refusal
             if key == "terrain_params":
                 value = {**merged["terrain_params"], **to_container(value)}
             merged[key] = value

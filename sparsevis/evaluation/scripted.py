@@ -22,9 +22,10 @@ from typing import Mapping
 import torch
 from tensordict import TensorDictBase
 
+from sparsevis.schema.policy import GAITS
+
 __all__ = ["ScriptedPolicy", "GAITS"]
 
-GAITS = ("stand", "trot")
 # Joint order of sparsevis.envs.robot.JOINT_NAMES: (HAA, HFE, KFE) x (LF, RF, LH, RH).
 _PHASE = (0.0, math.pi, math.pi, 0.0)  # LF, RF, LH, RH: diagonal pairs in anti-phase
 _KNEE_SIGN = (-1.0, -1.0, 1.0, 1.0)  # flexion direction of KFE (fore -, hind +)
@@ -44,10 +45,8 @@ class ScriptedPolicy:
         knee_amplitude: float = 0.3,
         n_actions: int = 12,
     ):
-        if gait not in GAITS:
-            raise ValueError(f"scripted gait {gait!r}; allowed: {list(GAITS)}")
-        if action_scale <= 0 or control_dt <= 0:
-            raise ValueError("scripted policy: action_scale and control_dt must be > 0")
+        # gait one of GAITS, action_scale and control_dt > 0: the schemas' rules (policy.gait,
+        # env.robot.action_scale, env.control_dt) on its one path, plan.resolve_policy.
         self.gait = gait
         self.control_dt = float(control_dt)
         self.action_scale = float(action_scale)

@@ -46,8 +46,7 @@ class TrackingCamera:
             raise ValueError(
                 f"video size {width}x{height} exceeds the model's offscreen buffer {vis.offwidth}x{vis.offheight}"
             )
-        if width % 2 or height % 2:
-            raise ValueError(f"video size {width}x{height}: H.264 (yuv420p) needs even sizes")
+        # even sizes (H.264, yuv420p): the schema's relation (VideoOptions), before any rollout
         self._mujoco = mujoco
         self._physics = physics
         self._renderer = mujoco.Renderer(model, height, width)
@@ -83,8 +82,7 @@ class VideoRecorder:
     """Collects the frames of one sub-environment's first episode during a rollout."""
 
     def __init__(self, *, env_index: int = 0, frame_every: int = 4, **camera_kwargs):
-        if frame_every < 1:
-            raise ValueError(f"video frame_every={frame_every} must be >= 1")
+        # frame_every >= 1: its rule in the schema (VideoOptions), checked before any rollout
         self.env_index = int(env_index)
         self.frame_every = int(frame_every)
         self._camera_kwargs = camera_kwargs

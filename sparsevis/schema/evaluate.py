@@ -24,13 +24,21 @@ class PlotOptions:
 class VideoOptions:
     scenarios: Optional[List[str]] = MISSING
     env_index: int = MISSING
-    frame_every: int = MISSING
+    frame_every: int = ruled(ge=1, integer=True)  # control steps per frame
     fps: Optional[float] = MISSING
-    width: int = MISSING
+    width: int = MISSING  # px; the model's offscreen buffer bounds it (video.TrackingCamera)
     height: int = MISSING
     distance: float = MISSING
     azimuth: float = MISSING
     elevation: float = MISSING
+
+    RELATIONS = (
+        Relation(
+            ("width", "height"),
+            lambda width, height: width % 2 == 0 and height % 2 == 0,
+            "{width}, {height}: H.264 (yuv420p) needs even sizes",
+        ),
+    )
 
 
 #: ``policy.kind`` of evaluation's policy sources (``conf/policy/checkpoint.yaml``, ``scripted.yaml``).

@@ -10,6 +10,8 @@ from typing import List, Optional
 
 from omegaconf import MISSING
 
+from .rules import ruled
+
 
 @dataclass
 class NetworkPolicyConfig:
@@ -26,10 +28,14 @@ class CheckpointPolicyConfig:
     kind: str = MISSING
 
 
+#: ``gait`` of ``policy=scripted`` (``sparsevis.evaluation.scripted``).
+GAITS = ("stand", "trot")
+
+
 @dataclass
 class ScriptedPolicyConfig:
     kind: str = MISSING
-    gait: str = MISSING
+    gait: str = ruled(choices=GAITS)
     frequency: float = MISSING
     hip_amplitude: float = MISSING
     knee_amplitude: float = MISSING

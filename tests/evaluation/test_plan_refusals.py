@@ -1,0 +1,44 @@
+"""What the evaluation's schemas refuse in the plan, before anything is loaded, written or
+simulated (sparsevis/schema/evaluate.py: EvaluateConfig, VideoOptions; schema/policy.py: the
+scripted gait), each message naming the key and the value."""
+
+from __future__ import annotations
+
+import pytest
+
+from sparsevis.evaluation.plan import compose_evaluate, plan_evaluation
+from sparsevis.evaluation.scenarios import EvaluationError, load_scenario
+
+SCRIPTED = ("policy=scripted", "scenario=flat_vx05")
+
+
+def _refusal(tmp_path, *overrides: str) -> str:
+    cfg, choices = compose_evaluate(list(overrides))
+    with pytest.raises(EvaluationError) as err:
+        plan_evaluation(cfg, choices, list(overrides), out=str(tmp_path / "out"))
+    assert not (tmp_path / "out").exists()
+    return str(err.value)
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (("policy.gait=hop",), "policy.gait='hop' must be one of ['stand', 'trot']"),
+        (("env.robot.action_scale=0",), "env.robot.action_scale=0.0 must be > 0"),
+        (("env.control_dt=0",), "env.control_dt=0.0 must be > 0 s"),
+        (("video_opts.frame_every=0",), "video_opts.frame_every=0 must be an integer >= 1"),
+        (
+            ("video_opts.width=321",),
+            "video_opts.width=321, video_opts.height=240: H.264 (yuv420p) needs even sizes",
+        ),
+        (("batch_envs=0",), "batch_envs=0 must be an integer >= 1"),
+    ],
+)
+def test_a_bad_value_is_refused_by_the_plan(overrides, message, tmp_path):
+    assert _refusal(tmp_path, *SCRIPTED, *overrides) == message
+
+
+def test_an_unknown_scenario_override_is_refused_naming_the_allowed_keys():
+    with pytest.raises(EvaluationError) as err:
+        load_scenario("stairs_v06").with_overrides(foo=1)
+    assert str(err.value).startswith("scenario.stairs_v06.foo=1: Key 'foo' not in 'ScenarioConfig'; allowed: ablate,")
