@@ -80,23 +80,13 @@ def compose_evaluate(overrides: Sequence[str] = ()):
 def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
     """The study to run: the ``study`` or ``scenario`` group chosen (names in ``choices``),
     with the top-level scenario overrides (``repetitions=``, ``noise_std=`` ...) applied and
-    ``only=`` filtered."""
+    ``only=`` filtered. ``cfg`` is checked (``plan_evaluation``: ``EvaluateConfig``)."""
     from dataclasses import replace
 
-    from sparsevis.evaluation.scenarios import (
-        available_scenarios,
-        available_studies,
-        scenario_from_mapping,
-        study_from_mapping,
-    )
+    from sparsevis.evaluation.scenarios import scenario_from_mapping, study_from_mapping
 
     cfg = to_container(cfg)
-    study_cfg, scenario_cfg = cfg.get("study"), cfg.get("scenario")
-    if (study_cfg is None) == (scenario_cfg is None):
-        raise EvaluationError(
-            "give exactly one of study=NAME or scenario=NAME; studies: "
-            f"{', '.join(available_studies())}; scenarios: {', '.join(available_scenarios())}"
-        )
+    study_cfg, scenario_cfg = cfg.get("study"), cfg.get("scenario")  # exactly one: EvaluateConfig's relation
     if study_cfg is not None:
         study = study_from_mapping(str(choices.get("study") or "study"), study_cfg)
     else:

@@ -49,6 +49,13 @@ def _kind(policy: Any) -> Any:
     return policy.get("kind") if isinstance(policy, Mapping) else None
 
 
+def _named_groups() -> dict:
+    """What ``study=`` and ``scenario=`` may name (read from ``conf/`` when a message needs it)."""
+    from sparsevis.evaluation.scenarios import available_scenarios, available_studies
+
+    return {"studies": ", ".join(available_studies()), "scenarios": ", ".join(available_scenarios())}
+
+
 @dataclass
 class EvaluateConfig:
     # The base of every scenario's env (a checkpoint's is merged under it): its relations are
@@ -98,6 +105,13 @@ class EvaluateConfig:
             "{backend}: evaluation runs on the CPU env only (its records read each robot's MuJoCo state: "
             "fall causes, fore-foot positions, video); allowed: mujoco. A policy trained with "
             "env.backend=warp is evaluated there by default (the same task)",
+        ),
+        Relation(
+            ("study", "scenario"),
+            lambda study, scenario: (study is None) != (scenario is None),
+            "give exactly one of study=NAME or scenario=NAME ({study.key} and {scenario.key} are {given}); "
+            "studies: {studies}; scenarios: {scenarios}",
+            facts=lambda study, scenario: {"given": "both null" if study is None else "both set", **_named_groups()},
         ),
     )
 

@@ -38,6 +38,18 @@ def test_a_bad_value_is_refused_by_the_plan(overrides, message, tmp_path):
     assert _refusal(tmp_path, *SCRIPTED, *overrides) == message
 
 
+@pytest.mark.parametrize(
+    "overrides, given",
+    [(("policy=scripted",), "both null"), (("policy=scripted", "study=table3", "scenario=stairs_v06"), "both set")],
+)
+def test_exactly_one_of_study_and_scenario_is_given(overrides, given, tmp_path):
+    message = _refusal(tmp_path, *overrides)
+    assert message.startswith(
+        f"give exactly one of study=NAME or scenario=NAME (study and scenario are {given}); studies: "
+    )
+    assert "table3" in message and "stairs_v06" in message  # what may be named
+
+
 def test_an_unknown_scenario_override_is_refused_naming_the_allowed_keys():
     with pytest.raises(EvaluationError) as err:
         load_scenario("stairs_v06").with_overrides(foo=1)

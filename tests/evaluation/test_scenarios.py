@@ -142,9 +142,7 @@ def test_unknown_names_are_refused_with_the_allowed_ones():
         compose_evaluate(["scenario=stairs_v99"])
     with pytest.raises(MissingConfigException, match="table3"):
         compose_evaluate(["study=table9"])
-    cfg, choices = compose_evaluate(["policy=scripted"])
-    with pytest.raises(EvaluationError, match="exactly one of study=NAME or scenario=NAME"):
-        resolve_study(cfg, choices)
+    # neither study= nor scenario=: EvaluateConfig's relation (tests/evaluation/test_plan_refusals.py)
     cfg, choices = compose_evaluate(["study=table3", "only=[stairs_v07]"])
     with pytest.raises(EvaluationError, match="stairs_v07"):
         resolve_study(cfg, choices)
