@@ -17,7 +17,7 @@ from typing import Any, Mapping, Sequence
 
 from omegaconf import OmegaConf
 
-from sparsevis.config import to_container
+from sparsevis.config import check_finite, to_container
 from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
 from sparsevis.evaluation.scenarios import (
@@ -28,6 +28,8 @@ from sparsevis.evaluation.scenarios import (
     single_study,
     transforms_config,
 )
+from sparsevis.schema import checked
+from sparsevis.schema.evaluate import ScenarioRunConfig
 
 __all__ = [
     "compose_evaluate",
@@ -239,31 +241,30 @@ def _clear_earlier_result(out: str) -> None:
                 os.rmdir(full)
 
 
-def _validate_configs(
-    study: Study, env_base: Mapping, transforms_base, transforms_overrides, batch_envs: int
-) -> dict[str, tuple[dict, dict]]:
-    from sparsevis.envs import validate_env_config
+def _check_scenario(name: str, env_cfg: dict, transforms_cfg: dict) -> None:
+    """A scenario's configs as it runs: ``ScenarioRunConfig`` (the env's rules and relations,
+    ablated rays the sensor has), with every env number finite, and its sensor pipeline built."""
     from sparsevis.transforms import sensor_pipeline
 
+    try:
+        check_finite(env_cfg, "env")
+        checked(ScenarioRunConfig, {"env": env_cfg, "transforms": transforms_cfg})
+        sensor_pipeline(transforms_cfg)
+    except (ValueError, TypeError) as err:
+        raise EvaluationError(f"scenario {name!r}: {err}") from err
+
+
+def _scenario_configs(
+    study: Study, env_base: Mapping, transforms_base, transforms_overrides, batch_envs: int
+) -> dict[str, tuple[dict, dict]]:
+    """Scenario name -> (env config, transforms config) of each scenario of ``study``, checked."""
     out = {}
     for s in study.scenarios:
-        ecfg = env_config(s, env_base, min(batch_envs, s.repetitions))
-        tcfg = transforms_config(s, transforms_base, transforms_overrides)
-        try:
-            validate_env_config(ecfg)
-        except ValueError as err:
-            raise EvaluationError(f"scenario {s.name!r}: bad env config: {err}") from err
-        n_rays = int(ecfg["sensor"]["n_rays"])
-        bad = [r for r in s.ablate if r > n_rays]
-        if bad:
-            raise EvaluationError(
-                f"scenario {s.name!r}: ablate={list(s.ablate)} names rays {bad} beyond the sensor's {n_rays}"
-            )
-        try:
-            sensor_pipeline(tcfg)
-        except (ValueError, TypeError) as err:
-            raise EvaluationError(f"scenario {s.name!r}: bad sensor pipeline: {err}") from err
-        out[s.name] = (ecfg, tcfg)
+        out[s.name] = (
+            env_config(s, env_base, min(batch_envs, s.repetitions)),
+            transforms_config(s, transforms_base, transforms_overrides),
+        )
+        _check_scenario(s.name, *out[s.name])
     return out
 
 
@@ -310,7 +311,7 @@ def plan_evaluation(
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
     check_out(out, bool(cfg_plain.get("overwrite", False)))
     batch_envs = int(cfg_plain.get("batch_envs", 60))  # >= 1, seed in [0, 2^31): the schema's rules
-    configs = _validate_configs(
+    configs = _scenario_configs(
         study, env_base, transforms_base, command_line_values(cfg_plain, overrides, "transforms"), batch_envs
     )
     video_on = bool(cfg_plain.get("video", False))

@@ -59,7 +59,7 @@ def _named_groups() -> dict:
 @dataclass
 class EvaluateConfig:
     # The base of every scenario's env (a checkpoint's is merged under it): its relations are
-    # checked on each scenario's env (evaluation.plan), not on this base alone.
+    # checked on each scenario's env (ScenarioRunConfig, in evaluation.plan), not on this base alone.
     env: EnvConfig = field(default=MISSING, metadata={"relations": False})
     transforms: TransformsConfig = MISSING
     policy: Any = MISSING
@@ -112,6 +112,26 @@ class EvaluateConfig:
             "give exactly one of study=NAME or scenario=NAME ({study.key} and {scenario.key} are {given}); "
             "studies: {studies}; scenarios: {scenarios}",
             facts=lambda study, scenario: {"given": "both null" if study is None else "both set", **_named_groups()},
+        ),
+    )
+
+
+@dataclass
+class ScenarioRunConfig:
+    """What one scenario of an evaluation runs with (``evaluation.plan`` checks each): its env
+    (the checkpoint's or the config's, with the scenario's overrides; its relations are checked
+    here) and its sensor pipeline."""
+
+    env: EnvConfig = MISSING
+    transforms: TransformsConfig = MISSING
+
+    RELATIONS = (
+        Relation(
+            ("transforms.ablation.rays", "env.sensor.n_rays"),
+            lambda rays, n_rays: all(r <= n_rays for r in rays),
+            "{rays} (the scenario's ablate, unless the command line set it) names rays {beyond} "
+            "beyond the sensor's {n_rays}",
+            facts=lambda rays, n_rays: {"beyond": [r for r in rays if r > n_rays]},
         ),
     )
 

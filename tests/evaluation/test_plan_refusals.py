@@ -1,6 +1,6 @@
 """What the evaluation's schemas refuse in the plan, before anything is loaded, written or
-simulated (sparsevis/schema/evaluate.py: EvaluateConfig, VideoOptions; schema/policy.py: the
-scripted gait), each message naming the key and the value."""
+simulated (sparsevis/schema/evaluate.py: EvaluateConfig, VideoOptions, ScenarioRunConfig;
+schema/policy.py: the scripted gait), each message naming the key and the value."""
 
 from __future__ import annotations
 
@@ -23,6 +23,21 @@ def _refusal(tmp_path, *overrides: str) -> str:
 @pytest.mark.parametrize(
     "overrides, message",
     [
+        (
+            ("ablate=[3,12]",),
+            "scenario 'flat_vx05': transforms.ablation.rays=[3, 12] (the scenario's ablate, unless the command "
+            "line set it) names rays [12] beyond the sensor's env.sensor.n_rays=11",
+        ),
+        (
+            ("transforms.ablation.rays=[14]",),
+            "scenario 'flat_vx05': transforms.ablation.rays=[14] (the scenario's ablate, unless the command "
+            "line set it) names rays [14] beyond the sensor's env.sensor.n_rays=11",
+        ),
+        # the base env's relations are checked on each scenario's env (EvaluateConfig.env)
+        (
+            ("env.control_dt=0.013",),
+            "scenario 'flat_vx05': env.control_dt=0.013 must be a multiple of env.physics_dt=0.0025",
+        ),
         (("policy.gait=hop",), "policy.gait='hop' must be one of ['stand', 'trot']"),
         (("env.robot.action_scale=0",), "env.robot.action_scale=0.0 must be > 0"),
         (("env.control_dt=0",), "env.control_dt=0.0 must be > 0 s"),
@@ -36,6 +51,11 @@ def _refusal(tmp_path, *overrides: str) -> str:
 )
 def test_a_bad_value_is_refused_by_the_plan(overrides, message, tmp_path):
     assert _refusal(tmp_path, *SCRIPTED, *overrides) == message
+
+
+def test_a_bad_sensor_pipeline_is_refused_naming_its_scenario(tmp_path):
+    message = _refusal(tmp_path, *SCRIPTED, "transforms.noise.std=-1")
+    assert "flat_vx05" in message and "std" in message and "-1" in message
 
 
 @pytest.mark.parametrize(
