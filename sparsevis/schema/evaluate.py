@@ -24,13 +24,21 @@ class PlotOptions:
 class VideoOptions:
     scenarios: Optional[List[str]] = MISSING
     env_index: int = MISSING
-    frame_every: int = MISSING
+    frame_every: int = ruled(ge=1, integer=True)  # control steps per frame
     fps: Optional[float] = MISSING
-    width: int = MISSING
+    width: int = MISSING  # px; the model's offscreen buffer bounds it (video.TrackingCamera)
     height: int = MISSING
     distance: float = MISSING
     azimuth: float = MISSING
     elevation: float = MISSING
+
+    RELATIONS = (
+        Relation(
+            ("width", "height"),
+            lambda width, height: width % 2 == 0 and height % 2 == 0,
+            "{width}, {height}: H.264 (yuv420p) needs even sizes",
+        ),
+    )
 
 
 #: ``policy.kind`` of evaluation's policy sources (``conf/policy/checkpoint.yaml``, ``scripted.yaml``).
@@ -41,10 +49,17 @@ def _kind(policy: Any) -> Any:
     return policy.get("kind") if isinstance(policy, Mapping) else None
 
 
+def _named_groups() -> dict:
+    """What ``study=`` and ``scenario=`` may name (read from ``conf/`` when a message needs it)."""
+    from sparsevis.evaluation.scenarios import available_scenarios, available_studies
+
+    return {"studies": ", ".join(available_studies()), "scenarios": ", ".join(available_scenarios())}
+
+
 @dataclass
 class EvaluateConfig:
     # The base of every scenario's env (a checkpoint's is merged under it): its relations are
-    # checked on each scenario's env (evaluation.plan), not on this base alone.
+    # checked on each scenario's env (ScenarioRunConfig, in evaluation.plan), not on this base alone.
     env: EnvConfig = field(default=MISSING, metadata={"relations": False})
     transforms: TransformsConfig = MISSING
     policy: Any = MISSING
@@ -90,6 +105,33 @@ class EvaluateConfig:
             "{backend}: evaluation runs on the CPU env only (its records read each robot's MuJoCo state: "
             "fall causes, fore-foot positions, video); allowed: mujoco. A policy trained with "
             "env.backend=warp is evaluated there by default (the same task)",
+        ),
+        Relation(
+            ("study", "scenario"),
+            lambda study, scenario: (study is None) != (scenario is None),
+            "give exactly one of study=NAME or scenario=NAME ({study.key} and {scenario.key} are {given}); "
+            "studies: {studies}; scenarios: {scenarios}",
+            facts=lambda study, scenario: {"given": "both null" if study is None else "both set", **_named_groups()},
+        ),
+    )
+
+
+@dataclass
+class ScenarioRunConfig:
+    """What one scenario of an evaluation runs with (``evaluation.plan`` checks each): its env
+    (the checkpoint's or the config's, with the scenario's overrides; its relations are checked
+    here) and its sensor pipeline."""
+
+    env: EnvConfig = MISSING
+    transforms: TransformsConfig = MISSING
+
+    RELATIONS = (
+        Relation(
+            ("transforms.ablation.rays", "env.sensor.n_rays"),
+            lambda rays, n_rays: all(r <= n_rays for r in rays),
+            "{rays} (the scenario's ablate, unless the command line set it) names rays {beyond} "
+            "beyond the sensor's {n_rays}",
+            facts=lambda rays, n_rays: {"beyond": [r for r in rays if r > n_rays]},
         ),
     )
 
