@@ -9,9 +9,10 @@ from typing import Any, Mapping
 from omegaconf import DictConfig
 
 from sparsevis.config import check_finite, compose, to_container
-from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler, interval
+from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
 from sparsevis.schema import EnvConfig, checked
 from sparsevis.schema.env import BACKENDS as ENV_BACKENDS
+from sparsevis.schema.terrain import span
 
 # make_env(**overrides) keywords and where they land in the env config.
 _SHORTCUTS = {
@@ -64,8 +65,8 @@ def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
     """The env's default task sampler from ``env.task``."""
     return FixedTerrainSampler(
         terrain=task_cfg["terrain"],
-        vx=interval(task_cfg["vx"], "env.task.vx", number=True),
-        vy=interval(task_cfg["vy"], "env.task.vy", number=True),
+        vx=span(task_cfg["vx"]),  # a number or a [low, high] pair (the schema's span rule)
+        vy=span(task_cfg["vy"]),
         zero_below=float(task_cfg["zero_below"]),
         yaw_ref=float(task_cfg["yaw_ref"]),
         yaw_lead=None if task_cfg["yaw_lead"] is None else float(task_cfg["yaw_lead"]),

@@ -31,6 +31,8 @@ from dm_control import composer, mjcf
 
 from sparsevis.schema.robot import BODY_NAMES  # noqa: F401 - re-exported: the contact lists may name these
 from sparsevis.schema.robot import SOURCES as ROBOT_SOURCES
+from sparsevis.schema.robot import RobotConfig
+from sparsevis.schema.rules import check_rules
 
 LEGS = ("LF", "RF", "LH", "RH")
 JOINT_KINDS = ("HAA", "HFE", "KFE")
@@ -93,23 +95,13 @@ class AnymalB(composer.Entity):
         foot_condim: int = 3,
         name: str = "anymal_b",
     ):
-        if source not in SOURCES:
-            raise ValueError(f"robot.source={source!r} is not one of {SOURCES}")
-        if len(nominal_pose) != len(JOINT_NAMES):
-            raise ValueError(
-                f"robot.nominal_pose has {len(nominal_pose)} values, expected {len(JOINT_NAMES)} (order {JOINT_NAMES})"
-            )
-        for key, value in (
-            ("kp", kp),
-            ("kd", kd),
-            ("torque_limit", torque_limit),
-            ("action_scale", action_scale),
-            ("action_clip", action_clip),
-        ):
-            if not value > 0:
-                raise ValueError(f"robot.{key}={value} must be > 0")
-        if foot_condim not in (1, 3, 4, 6):
-            raise ValueError(f"robot.foot_condim={foot_condim} is not a MuJoCo condim (1, 3, 4, 6)")
+        # The arguments are the fields of env.robot: its schema's rules, as on the config path.
+        args = dict(kp=kp, kd=kd, torque_limit=torque_limit, action_scale=action_scale, action_clip=action_clip)
+        check_rules(
+            RobotConfig,
+            {"source": source, "nominal_pose": list(nominal_pose), **args, "foot_condim": foot_condim},
+            "robot",
+        )
         root = mjcf.from_path(bundled_model_path()) if source == "bundled" else _load_menagerie_root()
         foot_default = root.find("default", "foot")
         if foot_default is not None:

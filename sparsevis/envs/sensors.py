@@ -23,13 +23,16 @@ import math
 import mujoco
 import numpy as np
 
+from sparsevis.schema.rules import check_rules
+from sparsevis.schema.sensor import SensorConfig
+
 NO_HIT = float("inf")
 
 
 def fan_angles(n_rays: int, fov: float) -> np.ndarray:
     """Angles (rad) of the rays from the downward vertical: ``linspace(0, fov, n_rays)``."""
-    if n_rays < 2:
-        raise ValueError(f"n_rays={n_rays} must be >= 2 to span a field of view")
+    check_rules(SensorConfig, {"n_rays": n_rays}, "sensor")  # >= 2 rays span a field of view
+    # In rad here; SensorConfig's fov_deg declares the same range in degrees.
     if not 0.0 < fov < math.pi / 2:
         raise ValueError(f"fov={fov} rad must lie in (0, pi/2) for rays that reach the ground")
     return np.linspace(0.0, fov, n_rays)
@@ -76,8 +79,7 @@ class RayFan:
     """
 
     def __init__(self, n_rays: int, fov: float, max_distance: float = 20.0, terrain_group: int = 0):
-        if max_distance <= 0:
-            raise ValueError(f"sensor.max_distance={max_distance} must be > 0")
+        check_rules(SensorConfig, {"max_distance": max_distance}, "sensor")
         if not 0 <= terrain_group < 6:
             raise ValueError(f"terrain_group={terrain_group} must be a MuJoCo geom group 0..5")
         self.angles = fan_angles(n_rays, fov)

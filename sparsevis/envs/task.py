@@ -69,7 +69,7 @@ from sparsevis.envs.task_readout import OBSTACLE_HEIGHT_PARAM, TaskReadout
 from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TerrainArena
 from sparsevis.envs.terrain_levels import TerrainLevels
-from sparsevis.schema import EnvConfig
+from sparsevis.schema import EnvConfig, check_rules
 
 PROPRIO_DIM = 37
 REWARD_TERM_NAMES = tuple(rewards.REWARD_TERMS)
@@ -111,6 +111,13 @@ class LocomotionTask(TaskReadout, composer.Task):
             )
         if terrain_levels is not None and not isinstance(terrain_levels, TerrainLevels):
             raise TypeError(f"terrain_levels is a TerrainLevels or None, not a {type(terrain_levels).__name__}")
+        # The contact lists name bodies of the robot: the schema's relations, for an EnvConfig
+        # built or edited by hand (typed() has checked one made of a mapping).
+        lists = {
+            "reward": {"collision_bodies": list(cfg.reward.collision_bodies)},
+            "termination": {"contact_bodies": list(cfg.termination.contact_bodies)},
+        }
+        check_rules(EnvConfig, lists, "env")
         self._robot = robot
         self._arena = arena
         self._fan = fan
@@ -133,14 +140,8 @@ class LocomotionTask(TaskReadout, composer.Task):
         self.set_timesteps(control_timestep=control_dt, physics_timestep=physics_dt)
         self._site = robot.base.add("site", name="ray_origin", pos=tuple(cfg.sensor.position), size=(0.01,), group=4)
         contact_names = list(cfg.termination.contact_bodies)
-        bodies = [robot.mjcf_model.find("body", n) for n in contact_names]
-        if any(b is None for b in bodies):
-            raise ValueError(f"termination.contact_bodies={contact_names} names a body the robot does not have")
-        self._fatal_bodies = bodies
-        penalised = [robot.mjcf_model.find("body", n) for n in collision_names]
-        if any(b is None for b in penalised):
-            raise ValueError(f"reward.collision_bodies={collision_names} names a body the robot does not have")
-        self._penalised_bodies = penalised
+        self._fatal_bodies = [robot.mjcf_model.find("body", n) for n in contact_names]
+        self._penalised_bodies = [robot.mjcf_model.find("body", n) for n in collision_names]
         # The foot spheres hang off the shanks: their contacts are steps, not collisions.
         self._foot_geoms = [
             g for g in robot.mjcf_model.find_all("geom") if g.dclass is not None and g.dclass.dclass == "foot"

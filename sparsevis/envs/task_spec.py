@@ -19,6 +19,9 @@ from typing import Any, Protocol, Sequence
 
 import numpy as np
 
+from sparsevis.schema.env import TaskConfig
+from sparsevis.schema.rules import check_rules
+
 __all__ = ["TaskDraw", "TaskSampler", "FixedTerrainSampler", "real", "interval"]
 
 
@@ -32,12 +35,9 @@ def real(value: Any, what: str) -> float:
     return value
 
 
-def interval(value: Any, what: str, *, number: bool = False) -> tuple[float, float]:
+def interval(value: Any, what: str) -> tuple[float, float]:
     """``value`` as a ``(lo, hi)`` float pair with ``lo <= hi``, or ValueError naming ``what``
-    and the value; with ``number``, one number ``x`` is ``(x, x)`` (``env.task.vx`` / ``vy``:
-    the schema's span rule; a curriculum's command ranges are pairs)."""
-    if number and isinstance(value, (int, float)) and not isinstance(value, bool):
-        value = (value, value)
+    and the value (a curriculum's command ranges; ``env.task``'s are its schema's span rule)."""
     if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
         raise ValueError(f"{what} must be a pair [lo, hi] of numbers, got {value!r}")
     pair = tuple(value)
@@ -92,12 +92,9 @@ class FixedTerrainSampler:
     yaw_lead: float | None = None
 
     def __post_init__(self):
-        for name in ("vx", "vy"):
-            lo, hi = getattr(self, name)
-            if lo > hi:
-                raise ValueError(f"task.{name}=[{lo}, {hi}]: the lower bound exceeds the upper")
-        if self.zero_below < 0:
-            raise ValueError(f"task.zero_below={self.zero_below} must be >= 0")
+        # The ranges of env.task (TaskConfig's rules), whichever way the sampler is made.
+        command = {"vx": list(self.vx), "vy": list(self.vy), "zero_below": self.zero_below}
+        check_rules(TaskConfig, command, "task")
 
     def sample(self, rng: np.random.Generator) -> TaskDraw:
         vx = float(rng.uniform(*self.vx)) if self.vx[0] < self.vx[1] else float(self.vx[0])

@@ -174,7 +174,7 @@ class TaskConfig:
     terrain: str = ruled(choices=tuple(KINDS))
     vx: Any = ruled(span=True)  # m/s; a number or a [low, high] pair (OmegaConf 2.3 has no Union of the two)
     vy: Any = ruled(span=True)
-    zero_below: float = MISSING
+    zero_below: float = ruled(ge=0, unit="m/s")  # |vx| below it is 0
     yaw_ref: float = MISSING
     yaw_lead: Optional[float] = MISSING
 
