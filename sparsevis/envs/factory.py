@@ -52,13 +52,11 @@ def upgrade_env_config(cfg: Mapping) -> dict:
     return checked(EnvConfig, cfg, "env")
 
 
-def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
-    """Raise ``ValueError`` naming the first bad key or value of an env config; return it
-    checked (merged over the schema, as a plain dict): ``upgrade_env_config``'s schema with
-    its rules and relations (``sparsevis/schema/``: ranges, a control step that is a multiple
-    of the physics step, bodies of the robot, courses that fit the arena, terrain levels that
-    build) and ``check_finite``. ``reference`` is ignored (kept for callers)."""
-    return upgrade_env_config(cfg)
+#: The same check under the name its callers use: the schema's rules and relations
+#: (``sparsevis/schema/``: ranges, a control step that is a multiple of the physics step, bodies
+#: of the robot, courses that fit the arena, terrain levels that build, what the Warp backend
+#: cannot do) and ``check_finite``, on a config merged over the schema.
+validate_env_config = upgrade_env_config
 
 
 def sampler_from_config(task_cfg: Mapping) -> TaskSampler:

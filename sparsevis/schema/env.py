@@ -266,4 +266,19 @@ class EnvConfig:
             "{terrain_levels.key}: level {level} of {kind} is not a valid terrain: {error}",
             facts=_unbuildable_level,
         ),
+        # What the Warp env cannot do yet (envs/warp), refused wherever an env config is checked.
+        Relation(
+            ("backend", "privileged_obs"),
+            lambda backend, privileged: backend != "warp" or not privileged,
+            "{privileged_obs.key}=true (the asymmetric critic, +critic=privileged) is not implemented on "
+            "{backend.key}=warp; allowed there: false",
+        ),
+        *(
+            Relation(
+                ("backend", f"reward.{key}"),
+                lambda backend, cost: backend != "warp" or not cost,
+                f"{{{key}}} (+base_height={option}) is not implemented on {{backend.key}}=warp; allowed there: 0",
+            )
+            for key, option in HIP_GROUND_COSTS.items()
+        ),
     )

@@ -37,12 +37,31 @@ def test_make_env_with_the_warp_backend_builds_the_warp_env_with_the_cpu_envs_sp
 
 @pytest.mark.parametrize("key, option", [("c_base_height", "sinking"), ("c_hip_height", "hips")])
 def test_the_warp_env_refuses_the_costs_that_read_the_ground_under_the_hips_before_any_work(key, option):
-    """Built directly (no schema on the way): the terrain query under the hips has no Warp
-    version yet, so the env refuses the two costs that need it, naming the key and value."""
+    """Built directly from a config of backend mujoco: the terrain query under the hips has no
+    Warp version yet, so the env (its config set to backend=warp, held to EnvConfig's
+    relations) refuses the two costs that need it, naming the key and value."""
     need("mujoco_warp")
     from sparsevis.envs.warp import WarpLocomotionEnv
 
     cfg = default_env_config()
     cfg["reward"][key] = -20.0
-    with pytest.raises(NotImplementedError, match=rf"^env\.reward\.{key}=-20\.0 \(\+base_height={option}\) is not"):
+    with pytest.raises(ValueError, match=rf"^env\.reward\.{key}=-20\.0 \(\+base_height={option}\) is not"):
         WarpLocomotionEnv(cfg, num_envs=1, seed=0, device="cpu")
+
+
+def test_the_warp_env_refuses_the_privileged_observation_before_any_work():
+    """The same relation of EnvConfig on both ways in: a config of backend=warp, and the Warp
+    env built directly from a config of backend mujoco."""
+    cfg = {**default_env_config(), "backend": "warp", "privileged_obs": True}
+    message = (
+        r"^env\.privileged_obs=true \(the asymmetric critic, \+critic=privileged\) is not implemented on "
+        r"env\.backend=warp; allowed there: false$"
+    )
+    with pytest.raises(ValueError, match=message):
+        validate_env_config(cfg)
+    validate_env_config({**cfg, "backend": "mujoco"})  # the CPU env has it
+    need("mujoco_warp")
+    from sparsevis.envs.warp import WarpLocomotionEnv
+
+    with pytest.raises(ValueError, match=message):
+        WarpLocomotionEnv({**cfg, "backend": "mujoco"}, num_envs=1, seed=0, device="cpu")

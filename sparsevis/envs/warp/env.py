@@ -40,7 +40,6 @@ from sparsevis.envs.warp.device import BATCHED_GEOM_FIELDS, DeviceWorlds, import
 from sparsevis.envs.warp.episode_rows import episode_state, output_buffers, write_episodes
 from sparsevis.envs.warp.episodes import WorldEpisodes
 from sparsevis.envs.warp.reading import raw_state
-from sparsevis.schema.env import HIP_GROUND_COSTS
 
 __all__ = ["BATCHED_GEOM_FIELDS", "WarpLocomotionEnv", "make_warp_env"]
 
@@ -75,24 +74,14 @@ class WarpLocomotionEnv(EnvBase):
         cuda_graph: bool = True,
     ):
         from sparsevis.envs.composer_env import build_composer_env
-        from sparsevis.envs.factory import sampler_from_config, upgrade_env_config, validate_env_config
+        from sparsevis.config import to_container
+        from sparsevis.envs.factory import sampler_from_config, upgrade_env_config
 
         import_warp()  # the optional extra's message before any work
-        cfg = upgrade_env_config(env_cfg)
-        if num_envs is not None:
-            cfg["num_envs"] = int(num_envs)
-        validate_env_config(cfg)
-        # What this env cannot do yet, refused before any work.
-        if cfg.get("privileged_obs"):
-            raise NotImplementedError(
-                "env.privileged_obs (the asymmetric critic's observation) is not implemented on the Warp backend yet"
-            )
-        for key, option in HIP_GROUND_COSTS.items():
-            if cfg["reward"][key]:
-                raise NotImplementedError(
-                    f"env.reward.{key}={cfg['reward'][key]!r} (+base_height={option}) is not implemented "
-                    "on the Warp backend yet (it reads the terrain under the hips); allowed there: 0"
-                )
+        # This env's config says backend=warp, so EnvConfig's relations refuse what it cannot
+        # do yet (the privileged observation, the costs that read the ground under the hips).
+        worlds = {} if num_envs is None else {"num_envs": int(num_envs)}
+        cfg = upgrade_env_config({**to_container(env_cfg), "backend": "warp", **worlds})
         n = int(cfg["num_envs"])
         device = torch.device(device)
         super().__init__(device=device, batch_size=torch.Size([n]))
