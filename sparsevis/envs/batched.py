@@ -63,7 +63,8 @@ from sparsevis.envs.specs import N_ACTIONS, make_specs, output_tensordict
 from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask
 from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.schema import EnvConfig, typed
+from sparsevis.schema import EnvConfig, check_rules, typed
+from sparsevis.schema.env import StartLevels
 
 __all__ = ["N_ACTIONS", "LocomotionEnv", "build_composer_env"]
 
@@ -95,11 +96,7 @@ class LocomotionEnv(EnvBase):
         n = int(cfg["num_envs"])
         super().__init__(device=device, batch_size=torch.Size([n]))
         self._cfg = cfg
-        if initial_levels is not None and np.shape(initial_levels) != (n, len(TERRAIN_KINDS)):
-            raise ValueError(
-                f"initial_levels of shape {list(np.shape(initial_levels))} must be "
-                f"[num_envs={n}, {len(TERRAIN_KINDS)} terrain kinds]"
-            )
+        check_rules(StartLevels, {"env": cfg, "initial_levels": initial_levels})
         typed_cfg = typed(EnvConfig, cfg, "env")
         self._envs = [
             build_composer_env(typed_cfg, task_sampler, seed + i, None if initial_levels is None else initial_levels[i])

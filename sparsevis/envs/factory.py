@@ -120,8 +120,6 @@ def make_env(
         node[leaf] = value
     cfg = validate_env_config(cfg)
     sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
-    if initial_levels is not None and cfg["terrain_levels"] is None:
-        raise ValueError("make_env got initial_levels but env.terrain_levels is null")
     if cfg["backend"] == "warp":
         from sparsevis.envs.warp import WarpLocomotionEnv
 

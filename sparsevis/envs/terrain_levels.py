@@ -55,7 +55,8 @@ from typing import Mapping, NamedTuple, Sequence
 import numpy as np
 
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.schema.env import LEGGED_GYM_PROMOTE_FRACTION, level_range, terrain_at_level
+from sparsevis.schema.env import LEGGED_GYM_PROMOTE_FRACTION, StartLevels, level_range, terrain_at_level
+from sparsevis.schema.rules import check_rules
 
 __all__ = [
     "TerrainLevels",
@@ -64,7 +65,6 @@ __all__ = [
     "next_level",
     "next_level_legged_gym",
     "initial_level_legged_gym",
-    "validate_terrain_levels",
     "RULES",
     "RULE_KEYS",
     "levels_checkpoint",
@@ -134,23 +134,15 @@ def initial_level_legged_gym(max_init_level: int, rng: np.random.Generator) -> i
     return int(rng.integers(max_init_level + 1))
 
 
-def validate_terrain_levels(cfg: Mapping | None, terrain_cfg: Mapping) -> None:
-    """Raise ``ValueError`` naming the first bad key or value of ``env.terrain_levels``: the env
-    schema's rules (``EnvConfig.terrain_levels``: its rule's schema of
-    ``sparsevis.schema.TERRAIN_LEVELS_SCHEMAS``, and both end levels buildable terrains)."""
-    from sparsevis.schema import EnvConfig, check_rules
-
-    check_rules(EnvConfig, {"terrain": terrain_cfg, "terrain_levels": cfg}, "env")
-
-
 class TerrainLevels:
     """One sub-environment's level per terrain kind (the state of the terrain curriculum).
 
     Args:
-        cfg: ``env.terrain_levels`` (validated by ``validate_terrain_levels``).
+        cfg: ``env.terrain_levels`` (checked with the env config: ``EnvConfig.terrain_levels``).
         episode_length_s: the time limit (s); rule ``legged_gym`` needs it.
         initial: start levels, one per ``TERRAIN_KINDS`` (a ``levels_vector`` saved earlier;
             entries of kinds without levels are ignored); by default the rule's start levels.
+            It and ``episode_length_s`` are held to ``cfg`` by ``schema.env.StartLevels``.
         seed: seeds the draws of rule ``legged_gym`` (start levels, after the top level),
             from a generator of its own, so that levels leave the episodes' draws unchanged.
 
@@ -173,39 +165,22 @@ class TerrainLevels:
             k: {p: (float(a), float(b)) for p, (a, b) in dict(v).items()} for k, v in dict(cfg["params"]).items()
         }
         self._rng = np.random.default_rng(None if seed is None else [int(seed), 0x1E7E1])
+        row = None if initial is None else np.reshape(initial, (1, -1))  # one robot's row
+        env = {"terrain_levels": cfg, "episode_length_s": episode_length_s}
+        check_rules(StartLevels, {"env": env, "initial_levels": row})
         if self.rule == "legged_gym":
-            if episode_length_s is None or not episode_length_s > 0:
-                raise ValueError(
-                    f"terrain levels of rule legged_gym need the episode length "
-                    f"(s, > 0), got episode_length_s={episode_length_s!r}"
-                )
             self.promote_distance = math.nan
             self.max_init_level = int(cfg.get("max_init_level", self.n_levels // 2))
             self.promote_fraction = float(cfg.get("promote_fraction", LEGGED_GYM_PROMOTE_FRACTION))
         else:
             self.promote_distance = float(cfg["promote_distance"])
         self.episode_length_s = episode_length_s
-        if initial is not None:
-            self._levels = self._checked_initial(initial)
+        if row is not None:
+            self._levels = {k: int(v) for k, v in zip(TERRAIN_KINDS, row[0].tolist()) if k in self.params}
         elif self.rule == "legged_gym":
             self._levels = {k: initial_level_legged_gym(self.max_init_level, self._rng) for k in self.params}
         else:
             self._levels = {k: int(cfg["start_level"]) for k in self.params}
-
-    def _checked_initial(self, initial: Sequence[int]) -> dict[str, int]:
-        values = [int(v) for v in np.asarray(initial).reshape(-1)]
-        if len(values) != len(TERRAIN_KINDS):
-            raise ValueError(
-                f"initial terrain levels {values} must hold one level per terrain kind {list(TERRAIN_KINDS)}"
-            )
-        levels = dict(zip(TERRAIN_KINDS, values))
-        for kind in self.params:
-            if not 0 <= levels[kind] < self.n_levels:
-                raise ValueError(
-                    f"initial terrain level of {kind}={levels[kind]} must lie in "
-                    f"[0, {self.n_levels - 1}] (env.terrain_levels.n_levels={self.n_levels})"
-                )
-        return {k: levels[k] for k in self.params}
 
     def level(self, kind: str) -> int:
         return self._levels.get(kind, -1)
@@ -258,12 +233,8 @@ def levels_from_checkpoint(entry: Mapping | None, num_envs: int) -> np.ndarray |
     (columns matched by kind name, -1 for a kind it lacks); ``None`` for none."""
     if entry is None:
         return None
+    check_rules(StartLevels, {"env": {"num_envs": num_envs}, "checkpoint_levels": entry})
     saved = np.asarray(entry["levels"], dtype=np.int64)
-    if saved.ndim != 2 or saved.shape[0] != num_envs or saved.shape[1] != len(entry["kinds"]):
-        raise ValueError(
-            f"checkpoint terrain levels of shape {list(saved.shape)} do not hold one row "
-            f"per robot (env.num_envs={num_envs}) and one column per kind {entry['kinds']}"
-        )
     out = np.full((num_envs, len(TERRAIN_KINDS)), -1, dtype=np.int64)
     for j, kind in enumerate(entry["kinds"]):
         if kind in TERRAIN_KINDS:

@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional
 
+import numpy as np
 from omegaconf import MISSING
 
 from .rules import Relation, check_rules, is_multiple, ruled, tagged
@@ -133,6 +134,79 @@ class LeggedGymLevelsConfig:
 
 #: The schema of each rule of ``env.terrain_levels`` (its keys depend on ``rule``).
 TERRAIN_LEVELS_SCHEMAS = {"progress": ProgressLevelsConfig, "legged_gym": LeggedGymLevelsConfig}
+
+
+def _level_outside(rows: Any, levels: Mapping) -> dict | None:
+    """The first start level (``{"robot", "kind", "level", "top"}``) of a kind with levels
+    (``params``) outside ``[0, n_levels - 1]``, else ``None``."""
+    top = levels["n_levels"] - 1
+    for robot, row in enumerate(np.asarray(rows).tolist()):
+        for kind, level in zip(KINDS, row):
+            if kind in levels["params"] and not 0 <= level <= top:
+                return {"robot": robot, "kind": kind, "level": level, "top": top}
+    return None
+
+
+def _saved_shape_holds(entry: Mapping, n: int) -> bool:
+    shape = np.shape(entry["levels"])
+    return len(shape) == 2 and shape[0] == n and shape[1] == len(entry["kinds"])
+
+
+@dataclass
+class StartLevels:
+    """The robots' terrain levels given beside the env config, held to its ``terrain_levels``
+    before any robot is built: ``make_env(initial_levels=...)`` (``[num_envs, len(KINDS)]``, -1
+    for a kind without levels), one robot's row (``TerrainLevels(initial=...)``, as ``[1,
+    len(KINDS)]``) or a ``last.pt``'s ``checkpoint_levels`` (``{"kinds", "levels"}``, one row
+    per robot). Not a config group: its keys are the arguments' names, and ``env`` the env
+    config's keys they are read against (``num_envs``, ``terrain_levels``, ``episode_length_s``);
+    a relation whose key is left out is not checked."""
+
+    env: Any = None
+    initial_levels: Any = None
+    checkpoint_levels: Any = None
+
+    RELATIONS = (
+        Relation(
+            ("initial_levels", "env.terrain_levels"),
+            lambda rows, levels: rows is None or levels is not None,
+            "{initial_levels.key} given but {terrain_levels} (no terrain levels to start from)",
+        ),
+        Relation(
+            ("initial_levels",),
+            lambda rows: rows is None or (np.ndim(rows) == 2 and np.shape(rows)[1] == len(KINDS)),
+            "{initial_levels.key} of shape {shape} must hold one level per terrain kind {kinds}",
+            facts=lambda rows: {"shape": list(np.shape(rows)), "kinds": list(KINDS)},
+        ),
+        Relation(
+            ("initial_levels", "env.num_envs"),
+            lambda rows, n: rows is None or len(rows) == n,
+            "{initial_levels.key} of shape {shape} must be [{num_envs}, {kinds} terrain kinds]",
+            facts=lambda rows, n: {"shape": list(np.shape(rows)), "kinds": len(KINDS)},
+        ),
+        Relation(
+            ("initial_levels", "env.terrain_levels"),
+            lambda rows, levels: rows is None or _level_outside(rows, levels) is None,
+            "{initial_levels.key}: robot {robot}'s level of {kind}={level} must lie in [0, {top}] "
+            "({terrain_levels.key}.n_levels={n_levels})",
+            facts=lambda rows, levels: {**_level_outside(rows, levels), "n_levels": levels["n_levels"]},
+        ),
+        # Rule legged_gym demotes a robot that walked less than half the commanded distance.
+        Relation(
+            ("env.terrain_levels", "env.episode_length_s"),
+            lambda levels, length: (
+                levels is None or levels.get("rule", "progress") != "legged_gym" or (length is not None and length > 0)
+            ),
+            "{episode_length_s}: rule legged_gym of {terrain_levels.key} needs the episode length (s, > 0)",
+        ),
+        Relation(
+            ("checkpoint_levels", "env.num_envs"),
+            lambda entry, n: entry is None or _saved_shape_holds(entry, n),
+            "{checkpoint_levels.key} of shape {shape} must hold one row per robot ({num_envs}) and one "
+            "column per kind {kinds}",
+            facts=lambda entry, n: {"shape": list(np.shape(entry["levels"])), "kinds": entry["kinds"]},
+        ),
+    )
 
 
 def level_range(easiest: float, hardest: float, level: int, n_levels: int) -> list[float]:

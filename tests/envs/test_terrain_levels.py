@@ -15,8 +15,8 @@ from sparsevis.envs.terrain_levels import (
     levels_from_checkpoint,
     next_level,
     next_level_legged_gym,
-    validate_terrain_levels,
 )
+from sparsevis.schema import EnvConfig, check_rules
 
 LEVELS = {"n_levels": 4, "start_level": 3, "promote_distance": 1.0, "params": {"stairs": {"riser": [0.02, 0.18]}}}
 LEGGED_GYM = {
@@ -26,6 +26,11 @@ LEGGED_GYM = {
     "params": {"stairs": {"riser": [0.02, 0.20]}, "step": {"height": [0.02, 0.20]}},
 }
 STAIRS, STEP = TERRAIN_KINDS.index("stairs"), TERRAIN_KINDS.index("step")
+
+
+def validate_terrain_levels(levels, terrain) -> None:
+    """``env.terrain_levels`` held to the env schema (with the terrain its levels narrow)."""
+    check_rules(EnvConfig, {"terrain": terrain, "terrain_levels": levels}, "env")
 
 
 def _end(**kw) -> EpisodeEnd:
@@ -179,8 +184,10 @@ def test_legged_gym_start_levels_are_uniform_up_to_max_init_level():
         TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=3).levels_vector().tolist()
         == TerrainLevels(LEGGED_GYM, episode_length_s=8.0, seed=3).levels_vector().tolist()
     )  # seeded
-    with pytest.raises(ValueError, match="episode length"):
+    with pytest.raises(ValueError, match=r"^env\.episode_length_s=None: rule legged_gym .* needs the episode length"):
         TerrainLevels(LEGGED_GYM)
+    with pytest.raises(ValueError, match=r"^env\.episode_length_s=0\.0: rule legged_gym"):
+        TerrainLevels(LEGGED_GYM, episode_length_s=0.0)
     assert (
         TerrainLevels(
             {k: v for k, v in LEGGED_GYM.items() if k != "max_init_level"}, episode_length_s=8.0
@@ -195,9 +202,10 @@ def test_initial_levels_replace_the_start_levels_and_are_checked():
     assert levels.levels_vector().tolist() == vector
     assert levels.update("stairs", _end(distance=0.0, command_speed=0.6, course_length=5.0)) == 1
     assert levels.level("step") == 7  # one kind's episode moves that kind alone
-    with pytest.raises(ValueError, match="initial terrain level of step=10 must lie in"):
+    message = r"^initial_levels: robot 0's level of step=10 must lie in \[0, 9\] \(env.terrain_levels.n_levels=10\)$"
+    with pytest.raises(ValueError, match=message):
         TerrainLevels(LEGGED_GYM, episode_length_s=8.0, initial=[-1, 10, -1, 2, -1, -1, -1])
-    with pytest.raises(ValueError, match="one level per terrain kind"):
+    with pytest.raises(ValueError, match=r"^initial_levels of shape \[1, 2\] must hold one level per terrain kind"):
         TerrainLevels(LEGGED_GYM, episode_length_s=8.0, initial=[1, 2])
 
 
@@ -209,7 +217,9 @@ def test_checkpoint_levels_come_back_row_for_row_matched_by_kind():
     back = levels_from_checkpoint(reordered, 3)
     assert np.array_equal(back[:, [STAIRS, STEP]], levels[:, [STAIRS, STEP]]) and back[0, 0] == -1
     assert levels_checkpoint(None) is None and levels_from_checkpoint(None, 3) is None
-    with pytest.raises(ValueError, match="env.num_envs=4"):
+    with pytest.raises(
+        ValueError, match=r"^checkpoint_levels of shape \[3, 7\] must hold one row per robot \(env.num_envs=4\)"
+    ):
         levels_from_checkpoint(entry, 4)
 
 
@@ -240,5 +250,13 @@ def test_steps_follow_legged_gyms_levels_end_to_end_from_given_initial_levels():
         td = env.reset(td["next"].set("_reset", td["next", "done"].clone()))
     env.close()
     assert seen == [[4, 2], [3, 1], [2, 0], [1, 0]]
-    with pytest.raises(ValueError, match="initial_levels of shape"):
+    with pytest.raises(
+        ValueError, match=r"^initial_levels of shape \[1, 7\] must be \[env.num_envs=2, 7 terrain kinds\]"
+    ):
         make_env(cfg, initial_levels=initial[:1])
+    bad = initial.copy()
+    bad[1, STEP] = 10
+    with pytest.raises(ValueError, match=r"^initial_levels: robot 1's level of step=10 must lie in \[0, 9\]"):
+        make_env(cfg, initial_levels=bad)
+    with pytest.raises(ValueError, match=r"^initial_levels given but env.terrain_levels=None"):
+        make_env({**cfg, "terrain_levels": None}, initial_levels=initial)

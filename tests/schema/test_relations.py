@@ -151,10 +151,10 @@ LEGGED_GYM = {"rule": "legged_gym", "n_levels": 4, "params": {"stairs": {"riser"
     ],
 )
 def test_a_terrain_levels_relation_is_refused(env_cfg, levels, message):
-    from sparsevis.envs.terrain_levels import validate_terrain_levels
+    from sparsevis.schema import EnvConfig, check_rules
 
     with pytest.raises(ValueError) as err:
-        validate_terrain_levels(levels, env_cfg["terrain"])
+        check_rules(EnvConfig, {"terrain": env_cfg["terrain"], "terrain_levels": levels}, "env")
     assert str(err.value) == message
 
 

@@ -34,12 +34,13 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.envs import EnvBase
 
-from sparsevis.envs.terrain import TERRAIN_KINDS
 from sparsevis.envs.warp import measure as M
 from sparsevis.envs.warp.device import BATCHED_GEOM_FIELDS, DeviceWorlds, import_warp
 from sparsevis.envs.warp.episode_rows import episode_state, output_buffers, write_episodes
 from sparsevis.envs.warp.episodes import WorldEpisodes
 from sparsevis.envs.warp.reading import raw_state
+from sparsevis.schema import check_rules
+from sparsevis.schema.env import StartLevels
 
 __all__ = ["BATCHED_GEOM_FIELDS", "WarpLocomotionEnv", "make_warp_env"]
 
@@ -82,16 +83,12 @@ class WarpLocomotionEnv(EnvBase):
         # do yet (the privileged observation, the costs that read the ground under the hips).
         worlds = {} if num_envs is None else {"num_envs": int(num_envs)}
         cfg = upgrade_env_config({**to_container(env_cfg), "backend": "warp", **worlds})
+        check_rules(StartLevels, {"env": cfg, "initial_levels": initial_levels})
         n = int(cfg["num_envs"])
         device = torch.device(device)
         super().__init__(device=device, batch_size=torch.Size([n]))
         self._cfg = cfg
         sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
-        if initial_levels is not None and np.shape(initial_levels) != (n, len(TERRAIN_KINDS)):
-            raise ValueError(
-                f"initial_levels of shape {list(np.shape(initial_levels))} must be "
-                f"[num_envs={n}, {len(TERRAIN_KINDS)} terrain kinds]"
-            )
         # The task's definition: one composer env (its model, its Task's layout and settings).
         self._composer = build_composer_env(cfg, sampler, seed)
         task = self._composer.task
