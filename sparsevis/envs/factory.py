@@ -9,9 +9,10 @@ from typing import Any, Mapping
 from omegaconf import DictConfig
 
 from sparsevis.config import check_finite, compose, to_container
-from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler, interval
+from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
 from sparsevis.schema import EnvConfig, checked
 from sparsevis.schema.env import BACKENDS as ENV_BACKENDS
+from sparsevis.schema.terrain import span
 
 # make_env(**overrides) keywords and where they land in the env config.
 _SHORTCUTS = {
@@ -51,21 +52,19 @@ def upgrade_env_config(cfg: Mapping) -> dict:
     return checked(EnvConfig, cfg, "env")
 
 
-def validate_env_config(cfg: Mapping, reference: Mapping | None = None) -> dict:
-    """Raise ``ValueError`` naming the first bad key or value of an env config; return it
-    checked (merged over the schema, as a plain dict): ``upgrade_env_config``'s schema with
-    its rules and relations (``sparsevis/schema/``: ranges, a control step that is a multiple
-    of the physics step, bodies of the robot, courses that fit the arena, terrain levels that
-    build) and ``check_finite``. ``reference`` is ignored (kept for callers)."""
-    return upgrade_env_config(cfg)
+#: The same check under the name its callers use: the schema's rules and relations
+#: (``sparsevis/schema/``: ranges, a control step that is a multiple of the physics step, bodies
+#: of the robot, courses that fit the arena, terrain levels that build, what the Warp backend
+#: cannot do) and ``check_finite``, on a config merged over the schema.
+validate_env_config = upgrade_env_config
 
 
 def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
     """The env's default task sampler from ``env.task``."""
     return FixedTerrainSampler(
         terrain=task_cfg["terrain"],
-        vx=interval(task_cfg["vx"], "env.task.vx", number=True),
-        vy=interval(task_cfg["vy"], "env.task.vy", number=True),
+        vx=span(task_cfg["vx"]),  # a number or a [low, high] pair (the schema's span rule)
+        vy=span(task_cfg["vy"]),
         zero_below=float(task_cfg["zero_below"]),
         yaw_ref=float(task_cfg["yaw_ref"]),
         yaw_lead=None if task_cfg["yaw_lead"] is None else float(task_cfg["yaw_lead"]),
@@ -121,8 +120,6 @@ def make_env(
         node[leaf] = value
     cfg = validate_env_config(cfg)
     sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
-    if initial_levels is not None and cfg["terrain_levels"] is None:
-        raise ValueError("make_env got initial_levels but env.terrain_levels is null")
     if cfg["backend"] == "warp":
         from sparsevis.envs.warp import WarpLocomotionEnv
 
