@@ -26,7 +26,7 @@ from __future__ import annotations
 import difflib
 from typing import Any, Mapping
 
-from omegaconf import OmegaConf
+from omegaconf import Container, OmegaConf
 from omegaconf.errors import ConfigKeyError, OmegaConfBaseException
 
 from .algo import PPOConfig
@@ -45,7 +45,7 @@ from .env import (
 from .evaluate import EvaluateConfig, MakeEnvConfig, PlotOptions, VideoOptions
 from .policy import CheckpointPolicyConfig, NetworkPolicyConfig, ScriptedPolicyConfig
 from .robot import RobotConfig
-from .rules import Relation, Rule, check_rules, is_multiple, ruled
+from .rules import Relation, Rule, check_finite, check_rules, is_multiple, ruled
 from .scenario import FigureConfig, ScenarioConfig, StudyConfig
 from .sensor import SensorConfig
 from .terrain import TerrainConfig
@@ -65,6 +65,7 @@ __all__ = [
     "is_multiple",
     "ruled",
     "check_rules",
+    "check_finite",
     "check_policy",
     "policy_schema",
     "TERRAIN_LEVELS_SCHEMAS",
@@ -176,9 +177,12 @@ def _describe(err: OmegaConfBaseException, cfg: Any, where: str) -> str:
 
 def structured(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping):
     """``cfg`` (then each of ``more``) merged over ``schema`` as an OmegaConf node; ``ConfigError``
-    naming the key (``where`` + its dotted path), its value and what the schema allows."""
+    naming the key (``where`` + its dotted path), its value and what the schema allows. An inf or
+    nan is refused as given (``check_finite``), before a typed field converts it (a ``str`` key's
+    to ``"inf"``) or refuses it for its type."""
     node = OmegaConf.structured(schema)
     for layer in (cfg, *more):
+        check_finite(OmegaConf.to_container(layer) if isinstance(layer, Container) else layer, where)
         try:
             node = OmegaConf.merge(node, layer if layer is not None else {})
         except OmegaConfBaseException as err:

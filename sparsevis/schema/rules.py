@@ -11,7 +11,8 @@ attribute ``RELATIONS = (Relation(("control_dt", "physics_dt"), is_multiple, "{c
 must be a multiple of {physics_dt}"), ...)``. The walker runs them after every field's rule
 of the whole config (so a relation reads values already in their ranges), and the message
 names each key by its dotted path with its value. A field whose schema depends on one of its
-keys (``env.terrain_levels``' ``rule``) is declared with ``tagged(...)``. What needs more
+keys (``env.terrain_levels``' ``rule``) is declared with ``tagged(...)``. No key takes an inf
+or nan: :func:`check_finite` refuses one anywhere in a config the walker is given. What needs more
 than the config's values (files on disk, the machine's devices, installed packages) stays in
 the validator of the module that owns it.
 """
@@ -28,7 +29,7 @@ from typing import Any, Callable, Mapping
 
 from omegaconf import MISSING
 
-__all__ = ["Rule", "Relation", "Tagged", "ruled", "tagged", "check_rules", "is_multiple"]
+__all__ = ["Rule", "Relation", "Tagged", "ruled", "tagged", "check_rules", "check_finite", "is_multiple"]
 
 
 def _is_number(value: Any) -> bool:
@@ -269,11 +270,34 @@ def _items(inner: type | None, is_dict: bool, value: Any, path: str) -> list[tup
     return [(item, path if key is None else f"{path}.{key}") for key, item in pairs if isinstance(item, Mapping)]
 
 
-def check_rules(schema: type, cfg: Any, where: str = "") -> None:
-    """``ValueError`` for the first value of ``cfg`` (a plain mapping, merged over ``schema``)
-    that its field's rule refuses: ``<where>.<key>=<value> must be <what the rule allows>``;
-    then for the first relation (``RELATIONS``) of any schema in it that does not hold."""
+#: What :func:`check_finite` says of an inf or nan.
+NOT_FINITE = "must be a finite number (no config key takes inf or nan)"
+
+
+def check_finite(cfg: Any, where: str = "") -> None:
+    """``ConfigError`` naming the first inf or nan of ``cfg`` (nested mappings and lists, list
+    elements as ``key[i]``), whatever its field's type or rule: a nan passes every bound (``nan
+    < 0`` is false) and an inf every lower one; either ends in NaN losses, a run that never
+    stops or diverged physics. Every "no limit" of ``conf/`` is null."""
+    from sparsevis.schema import ConfigError
+
     if isinstance(cfg, Mapping):
+        for key, value in cfg.items():
+            check_finite(value, f"{where}.{key}" if where else str(key))
+    elif isinstance(cfg, (list, tuple)):
+        for i, value in enumerate(cfg):
+            check_finite(value, f"{where}[{i}]")
+    elif _is_number(cfg) and not math.isfinite(cfg):
+        raise ConfigError(f"{where}={cfg!r} {NOT_FINITE}")
+
+
+def check_rules(schema: type, cfg: Any, where: str = "") -> None:
+    """``ValueError`` for the first inf or nan of ``cfg`` (a plain mapping, merged over
+    ``schema``; :func:`check_finite`), then for the first value that its field's rule refuses:
+    ``<where>.<key>=<value> must be <what the rule allows>``; then for the first relation
+    (``RELATIONS``) of any schema in it that does not hold."""
+    if isinstance(cfg, Mapping):
+        check_finite(cfg, where)
         _check_fields(schema, cfg, where)
         _check_relations(schema, cfg, where)
 

@@ -12,7 +12,7 @@ import torch  # noqa: F401  - before dm_control (see the notes on an EGL import-
 
 from sparsevis.checkpoint import last_checkpoint
 from sparsevis.curriculum import Curriculum, curriculum_from_config
-from sparsevis.envs.factory import default_env_config, validate_env_config
+from sparsevis.envs.factory import default_env_config
 from sparsevis.policy import build_actor_critic, env_observation_dims, load_policy
 from sparsevis.run_config import ignored_in_training
 from sparsevis.transforms import sensor_pipeline
@@ -20,14 +20,13 @@ from sparsevis.transforms import sensor_pipeline
 
 def check_config(cfg: Mapping) -> Curriculum:
     """Validate every group; return the curriculum positioned at its first stage."""
-    # inf/nan anywhere (algo.lr=inf, max_hours=nan, ...) first, then the schema (sparsevis/schema/
-    # train.py: unknown, missing, mistyped keys, each field's range, the relations between them:
-    # minibatches that divide the batch, a network policy, the device's name, ...); what follows
-    # needs more than the config's values.
+    # The schema (sparsevis/schema/train.py, env included: unknown, missing, mistyped keys, an
+    # inf or nan anywhere, each field's range, the relations between them: minibatches that
+    # divide the batch, a network policy, the device's name, ...); what follows needs more than
+    # the config's values.
     from sparsevis.config import check_config_schema
 
     check_config_schema("train", cfg)
-    validate_env_config(cfg["env"])
     ignored = ignored_in_training(cfg, default_env_config())
     if ignored:
         raise ValueError(

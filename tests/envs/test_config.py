@@ -105,7 +105,7 @@ def test_unknown_make_env_keyword(no_build):
 
 
 # Issue 15's env rows and make_env's shortcut: each was accepted and ended in NaN rewards or
-# diverged physics. One rule refuses them (sparsevis.config.check_finite).
+# diverged physics. One rule refuses them (sparsevis.schema.check_finite, the walker's).
 @pytest.mark.parametrize(
     "kwargs, key",
     [
@@ -131,16 +131,6 @@ def test_every_number_of_the_env_config_refuses_inf_and_nan(no_build, env_cfg, b
     assert {"physics_dt", "robot.kp", "sensor.position[2]", "terrain.ramp.slope_deg[1]"} <= set(paths)
     for path in paths:
         assert fails([], with_leaf(env_cfg, path, bad)) == f"env.{path}={bad!r} {FINITE}"
-
-
-def test_the_finite_rule_checks_only_numbers_and_exempts_only_listed_keys():
-    from sparsevis.config import NON_FINITE_ALLOWED, check_finite
-
-    assert NON_FINITE_ALLOWED == frozenset()  # no key of conf/ takes inf or nan today
-    check_finite({"a": None, "b": "inf", "c": True, "d": [1, 2.5], "e": {"f": -3}})
-    check_finite({"a": {"b": [0.0, math.inf]}}, allowed={"a.b"})  # list indices: the key's
-    with pytest.raises(ValueError, match=r"^x\.a\.c=nan must be a finite number"):
-        check_finite({"a": {"b": math.inf, "c": math.nan}}, "x", allowed={"x.a.b"})
 
 
 @pytest.mark.parametrize(

@@ -104,3 +104,30 @@ def test_a_saved_env_dict_is_held_to_the_same_rules():
     env["robot"]["kp"] = -5.0
     with pytest.raises(ConfigError, match=r"^env\.robot\.kp=-5\.0 must be > 0$"):
         checked(EnvConfig, env, "env")
+
+
+@dataclass
+class _Typed:
+    name: str = "x"
+    count: int = 1
+    gain: float = 1.0
+    extra: Any = None
+
+
+def test_the_finite_rule_checks_only_numbers_anywhere_in_a_config():
+    """check_finite, which the walker runs first (check_rules) and checked() on each raw layer."""
+    from sparsevis.schema import check_finite
+
+    check_finite({"a": None, "b": "inf", "c": True, "d": [1, 2.5], "e": {"f": -3}})
+    with pytest.raises(ConfigError, match=r"^x\.a\[1\]=inf must be a finite number"):
+        check_finite({"a": [0.0, math.inf], "c": math.nan}, "x")
+    with pytest.raises(ConfigError, match=r"^x\.extra\.deep\[0\]=nan must be a finite number"):
+        check_rules(_Typed, {"extra": {"deep": [math.nan]}}, "x")  # an Any field: no rule, still finite
+
+
+@pytest.mark.parametrize("key", ["name", "count", "gain", "extra"])
+def test_checked_refuses_an_inf_as_given_whatever_its_fields_type(key):
+    # before the merge: a str key would take it as "inf", an int key refuse it as no integer
+    with pytest.raises(ConfigError) as err:
+        checked(_Typed, {key: math.inf}, "x")
+    assert str(err.value) == f"x.{key}=inf must be a finite number (no config key takes inf or nan)"

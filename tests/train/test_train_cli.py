@@ -148,7 +148,7 @@ def test_bad_values_are_refused_before_any_env_is_built(cfg, match, tmp_path, no
 
 
 # Issue 15's list: each was accepted and ended in NaN losses, a run that never stops, diverged
-# physics with exit 0, or NaN rewards. One rule refuses them (sparsevis.config.check_finite).
+# physics with exit 0, or NaN rewards. One rule refuses them (sparsevis.schema.check_finite).
 @pytest.mark.parametrize(
     "override",
     [
@@ -212,10 +212,15 @@ def test_an_evaluation_policy_is_refused_at_composition():
     assert str(err.value) == EVALUATION_POLICY
 
 
-def test_bad_policy_values_are_refused_by_check_config(tmp_path, no_env):
-    cfg = tiny_cfg("policy.min_std=2.0")
-    with pytest.raises(ValueError, match="min_std"):
-        check_config(cfg)
+def test_bad_policy_values_are_refused_at_composition_and_by_check_config(no_env):
+    # NetworkPolicyConfig's relation (sparsevis/schema/policy.py), at compose and in a plain config
+    message = "policy.min_std=2.0 must be <= policy.init_std=1.0"
+    with pytest.raises(ValueError) as err:
+        tiny_cfg("policy.min_std=2.0")
+    assert str(err.value) == message
+    with pytest.raises(ValueError) as err:
+        check_config(with_leaf(tiny_cfg(), "policy.min_std", 2.0))
+    assert str(err.value) == message
 
 
 def test_bad_policy_values_are_refused_before_any_env_is_built(tmp_path, no_env):
