@@ -32,6 +32,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import IndependentNormal, ProbabilisticActor, ValueOperator
 
 from sparsevis.checkpoint import IntegrityError, atomic_save, load_checked, save_checked  # noqa: F401 - re-exported
+from sparsevis.schema import NetworkPolicyConfig, check_rules
 
 POLICY_FORMAT = "sparsevis-policy/1"
 
@@ -138,16 +139,10 @@ def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actio
             raise ValueError(
                 f"policy.{name}={names} names {missing}, not among the env's observations {sorted(obs_dims)}{hint}"
             )
-    if value_keys[: len(keys)] != keys or len(set(value_keys)) != len(value_keys):
-        raise ValueError(
-            f"policy.critic_obs_keys={value_keys} must start with policy.obs_keys={keys} "
-            "(the inputs the two networks share) and name each key once"
-        )
+    check_rules(NetworkPolicyConfig, policy_cfg, "policy")  # a policy file's config too: 0 < min_std <= init_std, ...
     in_dim = sum(obs_dims[k] for k in keys)
     hidden = list(policy_cfg["hidden"])
     min_std, init_std = float(policy_cfg["min_std"]), float(policy_cfg["init_std"])
-    if not 0 < min_std <= init_std:
-        raise ValueError(f"policy.min_std={min_std} and policy.init_std={init_std} need 0 < min_std <= init_std")
     norm = RunningObsNorm(in_dim)
     loc_net = TensorDictModule(NormalisedMLP(norm, in_dim, hidden, n_actions, 0.01), in_keys=keys, out_keys=["loc"])
     scale = TensorDictModule(

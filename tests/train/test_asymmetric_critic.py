@@ -70,6 +70,11 @@ def test_a_widened_critic_starts_at_the_plain_critics_values_and_keeps_the_share
         ),
         ({**PLAIN, "critic_obs_keys": ["rays", "proprio"]}, True, "must start with policy.obs_keys"),
         ({**PLAIN, "critic_obs_keys": ["proprio", "rays", "rays"]}, True, "name each key once"),
+        (
+            {**PLAIN, "obs_keys": ["proprio", "proprio"]},
+            True,
+            r"^policy\.obs_keys=\['proprio', 'proprio'\] must name each",
+        ),
     ],
 )
 def test_bad_critic_inputs_are_refused_naming_them(policy, env_privileged, message):

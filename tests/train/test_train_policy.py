@@ -121,11 +121,21 @@ def test_obs_keys_unknown_to_the_env_are_refused():
         build_actor_critic(cfg, DIMS, 12)
 
 
-@pytest.mark.parametrize("init_std,min_std", [(1.0, 0.0), (0.1, 0.2), (1.0, -0.2)])
-def test_std_bounds_are_checked(init_std, min_std):
+@pytest.mark.parametrize(
+    "init_std,min_std,message",
+    [
+        (1.0, 0.0, "policy.min_std=0.0 must be > 0"),
+        (0.1, 0.2, "policy.min_std=0.2 must be <= policy.init_std=0.1"),
+        (1.0, -0.2, "policy.min_std=-0.2 must be > 0"),
+        (1.0, math.nan, "policy.min_std=nan must be a finite number (no config key takes inf or nan)"),
+    ],
+)
+def test_std_bounds_are_checked(init_std, min_std, message):
+    """NetworkPolicyConfig's rules, which build_actor_critic holds a policy file's config to."""
     cfg = dict(_policy_cfg("perceptual"), init_std=init_std, min_std=min_std)
-    with pytest.raises(ValueError, match="min_std"):
+    with pytest.raises(ValueError) as err:
         build_actor_critic(cfg, DIMS, 12)
+    assert str(err.value) == message
 
 
 def test_policy_noise_is_the_mean_std_with_the_floor():
