@@ -8,7 +8,7 @@ from typing import Any, Mapping
 
 from omegaconf import DictConfig
 
-from sparsevis.config import check_finite, compose, to_container
+from sparsevis.config import compose, to_container
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
 from sparsevis.schema import EnvConfig, checked
 from sparsevis.schema.env import BACKENDS as ENV_BACKENDS
@@ -44,12 +44,11 @@ def upgrade_env_config(cfg: Mapping) -> dict:
     existed gets the schema's default for it (``init_noise``, ``terrain_levels``, ``runaway``,
     the opt-in reward terms: the values that reproduce how it behaved, identical to the YAML).
     An unknown key, a missing one or a wrong type raises ``ConfigError`` (a ``ValueError``)
-    naming the key and the value; an inf or nan anywhere ``check_finite``'s ``ValueError``
-    (first, so that one in an integer key is named as such).
+    naming the key and the value; an inf or nan anywhere first (``check_finite``), so that one in
+    an integer key is named as such.
     """
-    cfg = to_container(cfg)
-    check_finite(cfg, "env")  # every group, terrain and shortcuts (make_env(vx=nan)) included
-    return checked(EnvConfig, cfg, "env")
+    # checked refuses an inf or nan anywhere (every group, terrain and shortcuts: make_env(vx=nan))
+    return checked(EnvConfig, to_container(cfg), "env")
 
 
 #: The same check under the name its callers use: the schema's rules and relations

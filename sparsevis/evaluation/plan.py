@@ -17,7 +17,7 @@ from typing import Any, Mapping, Sequence
 
 from omegaconf import OmegaConf
 
-from sparsevis.config import check_finite, to_container
+from sparsevis.config import to_container
 from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
 from sparsevis.evaluation.scenarios import (
@@ -247,7 +247,6 @@ def _check_scenario(name: str, env_cfg: dict, transforms_cfg: dict) -> None:
     from sparsevis.transforms import sensor_pipeline
 
     try:
-        check_finite(env_cfg, "env")
         checked(ScenarioRunConfig, {"env": env_cfg, "transforms": transforms_cfg})
         sensor_pipeline(transforms_cfg)
     except (ValueError, TypeError) as err:

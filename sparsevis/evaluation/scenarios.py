@@ -47,7 +47,7 @@ from typing import Any, Mapping, Sequence
 
 from omegaconf import OmegaConf
 
-from sparsevis.config import check_finite, config_dir, to_container
+from sparsevis.config import config_dir, to_container
 from sparsevis.schema import ScenarioConfig, StudyConfig, checked
 from sparsevis.schema.scenario import FIGURE_KINDS, LAYOUTS, FigureConfig  # noqa: F401 - FIGURE_KINDS re-exported
 
@@ -184,8 +184,7 @@ def _checked(schema: type, data: Mapping[str, Any], where: str) -> dict:
     """``data`` over its schema (``sparsevis.schema.ScenarioConfig`` / ``StudyConfig``: unknown,
     missing and mistyped keys) with every number finite, or ``EvaluationError`` naming the key."""
     try:
-        check_finite(data, where)
-        return checked(schema, data, where)
+        return checked(schema, data, where)  # an inf or nan first (check_finite)
     except ValueError as err:
         raise EvaluationError(str(err)) from None
 

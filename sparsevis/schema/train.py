@@ -18,7 +18,7 @@ from .rules import Relation, ruled
 
 from .algo import PPOConfig
 from .curriculum import CurriculumConfig
-from .env import HIP_GROUND_COSTS, EnvConfig
+from .env import EnvConfig
 from .transforms import TransformsConfig
 
 
@@ -121,20 +121,7 @@ class TrainConfig:
             "its device; allowed: local",
             names=("env_backend", "backend"),
         ),
-        Relation(
-            ("env.backend", "env.privileged_obs"),
-            lambda backend, privileged: backend != "warp" or not privileged,
-            "env.privileged_obs=true (the asymmetric critic, +critic=privileged) is not implemented on "
-            "env.backend=warp; allowed there: false",
-        ),
-        *(
-            Relation(
-                ("env.backend", f"env.reward.{key}"),
-                lambda backend, cost: backend != "warp" or not cost,
-                f"{{{key}}} (+base_height={option}) is not implemented on env.backend=warp; allowed there: 0",
-            )
-            for key, option in HIP_GROUND_COSTS.items()
-        ),
+        # privileged_obs and the hip-ground costs on warp: EnvConfig's relations (the env's own walk).
     )
 
 

@@ -19,7 +19,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 
-from sparsevis.config import check_finite, to_container
+from sparsevis.config import to_container
 from sparsevis.schema import ConfigError, check_rules
 from sparsevis.schema.terrain import KINDS, TerrainConfig
 
@@ -55,8 +55,7 @@ def _known(block: Any, where: str, schema: type, allowed: Sequence[str]) -> dict
 
 
 def _ruled(schema: type, values: dict[str, Any], where: str) -> dict[str, Any]:
-    check_finite(values, where)
-    check_rules(schema, values, where)
+    check_rules(schema, values, where)  # an inf or nan first (check_finite)
     return values
 
 
