@@ -22,7 +22,8 @@ from typing import Mapping
 import torch
 from tensordict import TensorDictBase
 
-from sparsevis.schema.policy import GAITS
+from sparsevis.schema import EnvConfig, RobotConfig, check_rules
+from sparsevis.schema.policy import GAITS, ScriptedPolicyConfig
 
 __all__ = ["ScriptedPolicy", "GAITS"]
 
@@ -45,8 +46,11 @@ class ScriptedPolicy:
         knee_amplitude: float = 0.3,
         n_actions: int = 12,
     ):
-        # gait one of GAITS, action_scale and control_dt > 0: the schemas' rules (policy.gait,
-        # env.robot.action_scale, env.control_dt) on its one path, plan.resolve_policy.
+        # gait one of GAITS, action_scale and control_dt > 0: the schemas' own rules, for direct
+        # callers as for plan.resolve_policy's config
+        check_rules(ScriptedPolicyConfig, {"gait": gait}, "ScriptedPolicy")
+        check_rules(EnvConfig, {"control_dt": control_dt}, "ScriptedPolicy")
+        check_rules(RobotConfig, {"action_scale": action_scale}, "ScriptedPolicy")
         self.gait = gait
         self.control_dt = float(control_dt)
         self.action_scale = float(action_scale)
