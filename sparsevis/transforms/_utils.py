@@ -1,11 +1,12 @@
-"""Shared helpers of the ray transforms (private): their arguments declared, and checked by one walker.
+"""Shared helpers of the ray transforms (private): their arguments declared as schemas, checked by one walker.
 
-A transform declares each constructor argument once, as an :class:`Arg` (its kind, then its rule:
-``sparsevis.schema``'s :class:`~sparsevis.schema.rules.Rule` where one fits), and
-:func:`check_args` refuses the first value outside its declaration, worded alike for every
-transform: ``<who>: <name>=<value> must be <what is allowed>``, a ``TypeError`` for a value of
-the wrong kind and a ``ValueError`` for one its rule refuses. What needs the observation (the
-number of rays) is refused by :func:`_num_rays` once that is known.
+A transform declares its constructor arguments once, as the fields of a small dataclass whose
+metadata holds each one's rule (``sparsevis.schema``'s :class:`~sparsevis.schema.rules.Rule`, or
+a :class:`Predicate` where no bound or choice fits) and whose ``RELATIONS`` are the rules between
+them: ``sparsevis.schema.rules.check_rules`` refuses the first value outside its declaration, as
+for a config, worded alike for every transform: ``<who>.<name>=<value> must be <what is allowed>``
+(a ``ConfigError``, a ``ValueError``). What needs the observation (its dtype, its number of rays)
+is declared the same way, in :class:`RayObservation`, and checked once the transform sees it.
 """
 
 from __future__ import annotations
@@ -13,15 +14,14 @@ from __future__ import annotations
 import math
 import numbers
 import operator
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import torch
 from tensordict.utils import NestedKey
-from torchrl.data import TensorSpec
 
-from sparsevis.schema.rules import Relation, Rule
+from sparsevis.schema.rules import Relation, check_rules
 
 #: The sensor range of the paper (Sec. II-B): 0.1 m to 8 m, as for an Intel RealSense D435.
 DEFAULT_LOW = 0.1
@@ -31,7 +31,8 @@ DEFAULT_RAY_KEY = "rays"
 
 @dataclass(frozen=True)
 class Predicate:
-    """A rule given as a test and its words, with :class:`Rule`'s ``allows`` and ``describe``."""
+    """A rule given as a test and its words, with :class:`Rule`'s ``allows`` and ``describe``
+    (what the walker reads of a field's rule)."""
 
     text: str
     allows: Callable[[Any], bool]
@@ -40,49 +41,15 @@ class Predicate:
         return self.text
 
 
-def _same(value: Any) -> Any:
-    return value
-
-
-@dataclass(frozen=True)
-class Arg:
-    """One argument of a transform: a value of ``kind`` (else ``TypeError``), kept as ``keep(value)``,
-    which ``rule`` allows (else ``ValueError``); ``None`` is kept as is where ``optional``."""
-
-    kind: Predicate | None = None
-    rule: Rule | Predicate | None = None
-    keep: Callable[[Any], Any] = _same
-    optional: bool = False
-
-
-def check_args(who: str, declared: Mapping[str, Arg], values: Mapping[str, Any], relations=()) -> dict[str, Any]:
-    """``values`` as their ``declared`` arguments keep them, then the ``relations`` between them
-    (``Relation``, on the kept values); the first value or relation refused raises."""
-    kept = {}
-    for name, value in values.items():
-        arg = declared[name]
-        allowed = " or None" if arg.optional else ""
-        if value is None and arg.optional:
-            kept[name] = None
-            continue
-        if arg.kind is not None and not arg.kind.allows(value):
-            raise TypeError(f"{who}: {name}={value!r} must be {arg.kind.describe()}{allowed}.")
-        kept[name] = arg.keep(value)
-        if arg.rule is not None and not arg.rule.allows(kept[name]):
-            raise ValueError(f"{who}: {name}={value!r} must be {arg.rule.describe()}{allowed}.")
-    for relation in relations:
-        if (refusal := relation.refusal(kept, "")) is not None:
-            raise ValueError(f"{who}: {refusal}.")
-    return kept
+def arg(rule: Any = None) -> Any:
+    """A field of an argument schema whose ``rule`` (a ``Rule`` or a :class:`Predicate`) the walker checks;
+    an ``Optional`` field also takes ``None``. The schemas are never built: no default is needed."""
+    return field(metadata={"rule": rule} if rule is not None else {})
 
 
 def _scalar(value: Any) -> Any:
     """A one-element tensor's number (``fill=torch.tensor(0.1)``); any other value as is."""
     return value.item() if isinstance(value, torch.Tensor) and value.numel() == 1 else value
-
-
-def _float(value: Any) -> float:
-    return float(_scalar(value))
 
 
 def _is_real(value: Any) -> bool:
@@ -95,27 +62,53 @@ def _is_generators(value: Any) -> bool:
     return isinstance(value, torch.Generator)
 
 
-REAL = Predicate("a real number", lambda v: _is_real(_scalar(v)))
-#: A finite number, kept as a Python float.
-FINITE = Arg(REAL, Predicate("finite", math.isfinite), keep=_float)
-BOOL = Arg(Predicate("a bool", lambda v: isinstance(v, bool)))
-#: A private RNG: one generator, or one per batch row (see :func:`_random`).
-GENERATOR = Arg(
-    Predicate("a torch.Generator, a non-empty sequence of them (one per batch row)", _is_generators),
-    keep=lambda g: list(g) if isinstance(g, (list, tuple)) else g,
-    optional=True,
-)
-OPTIONAL_BOOL = replace(BOOL, optional=True)
+def _generators(value: Any) -> Any:
+    """A private RNG as the transforms keep it: one generator, a list of them (one per batch row), or None."""
+    return list(value) if isinstance(value, (list, tuple)) else value
 
-#: A sensor range (RayClip's ``low``/``high``, RayNoise's ``clip``): two finite numbers, low < high.
-SENSOR_RANGE = {"low": FINITE, "high": FINITE}
+
+#: A finite number (a one-element tensor is given as its number, see :func:`_scalar`).
+FINITE = Predicate("a finite number", lambda v: _is_real(v) and math.isfinite(v))
+BOOL = Predicate("a bool", lambda v: isinstance(v, bool))
+#: A private RNG: one generator, or one per batch row (see :func:`_random`).
+GENERATORS = Predicate("a torch.Generator or a non-empty sequence of them (one per batch row)", _is_generators)
+
+
+@dataclass(frozen=True)
+class KeyArgs:
+    """The keys every transform takes: each in_key is written to its out_key."""
+
+    in_keys: Any = arg()
+    out_keys: Any = arg()
+
+    RELATIONS = (
+        Relation(
+            ("in_keys", "out_keys"),
+            lambda ins, outs: len(ins) == len(outs),
+            "in_keys and out_keys must have the same length, got {in_keys} and {out_keys}",
+        ),
+    )
+
+
+#: A sensor range (RayClip's ``low``/``high``, RayNoise's ``clip``): low < high.
 LOW_BELOW_HIGH = Relation(("low", "high"), operator.lt, "low must be strictly lower than high, got {low} and {high}")
+
+
+@dataclass(frozen=True)
+class ClipArgs(KeyArgs):
+    """RayClip's arguments; ``low`` and ``high`` alone: RayNoise's ``clip`` range."""
+
+    low: float = arg(FINITE)
+    high: float = arg(FINITE)
+
+    RELATIONS = (*KeyArgs.RELATIONS, LOW_BELOW_HIGH)
 
 
 def _sensor_range(who: str, low: Any, high: Any) -> tuple[float, float]:
     """``(low, high)`` as floats, refused unless finite with ``low < high``."""
-    kept = check_args(who, SENSOR_RANGE, {"low": low, "high": high}, (LOW_BELOW_HIGH,))
-    return kept["low"], kept["high"]
+    low, high = _scalar(low), _scalar(high)
+    check_rules(ClipArgs, {"low": low, "high": high}, who)
+    return float(low), float(high)
 
 
 def _norm_keys(keys: NestedKey | Sequence[NestedKey] | None, default: list) -> list:
@@ -126,43 +119,55 @@ def _norm_keys(keys: NestedKey | Sequence[NestedKey] | None, default: list) -> l
     return list(keys)
 
 
-#: Each in_key is written to its out_key.
-_KEYS = {"in_keys": Arg(), "out_keys": Arg()}
-_KEY_PAIRS = Relation(
-    ("in_keys", "out_keys"),
-    lambda ins, outs: len(ins) == len(outs),
-    "in_keys and out_keys must have the same length, got {in_keys} and {out_keys}",
-)
-
-
-def _in_out_keys(in_keys, out_keys, who: str) -> tuple[list, list]:
-    """``in_keys`` default to ``["rays"]``, ``out_keys`` to ``in_keys``; lengths must match."""
+def _in_out_keys(in_keys, out_keys) -> dict[str, list]:
+    """``in_keys`` default to ``["rays"]``, ``out_keys`` to ``in_keys`` (their lengths: ``KeyArgs``)."""
     in_keys = _norm_keys(in_keys, [DEFAULT_RAY_KEY])
-    keys = {"in_keys": in_keys, "out_keys": _norm_keys(out_keys, in_keys)}
-    check_args(who, _KEYS, keys, (_KEY_PAIRS,))
-    return keys["in_keys"], keys["out_keys"]
+    return {"in_keys": in_keys, "out_keys": _norm_keys(out_keys, in_keys)}
 
 
-def _num_rays(who: str, shape: Sequence[int], **per_ray: int | None) -> int:
-    """The number of rays of a ray observation (or spec) of ``shape``: its last dimension.
-
-    Refuses a shape without one, and each per-ray argument (``name=its length``; ``None``: not
-    given per ray) of another length: known only once the transform sees its observation."""
-    if len(shape) == 0:
-        raise ValueError(f"{who}: the ray observation must have at least one dimension (the rays), got shape ().")
-    n = int(shape[-1])
-    for name, length in per_ray.items():
-        if length not in (None, n):
-            raise ValueError(
-                f"{who}: {name} has {length} values but the ray observation has {n} rays "
-                f"(the last dimension of its shape {tuple(shape)})."
-            )
-    return n
+def _agrees(name: str) -> Relation:
+    """A per-ray argument of ``name``'s length agrees with the observation's number of rays."""
+    return Relation(
+        ("shape", name),
+        lambda shape, length: length == shape[-1],
+        f"{name} has {{{name}.value}} values but the ray observation has {{rays}} rays "
+        "(the last dimension of {shape})",
+        facts=lambda shape, length: {"rays": shape[-1]},
+    )
 
 
-def _check_float_spec(spec: TensorSpec, who: str) -> None:
-    if spec.dtype is None or not spec.dtype.is_floating_point:
-        raise TypeError(f"{who} acts on floating-point distances, got a spec of dtype {spec.dtype}.")
+@dataclass(frozen=True)
+class RayObservation:
+    """A ray observation (or its spec) as a transform meets it, and what must agree with its number
+    of rays (its last dimension): the lengths of the per-ray arguments and the highest ray number,
+    each given only where the transform has one (an absent key is not held to its relation)."""
+
+    dtype: Any = arg(Predicate("a floating-point dtype (distances)", lambda d: d is not None and d.is_floating_point))
+    shape: Any = arg(Predicate("a shape with at least one dimension (the rays)", lambda shape: len(shape) > 0))
+    mask: int = arg()
+    std: int = arg()
+    ray: int = arg()
+
+    RELATIONS = (
+        _agrees("mask"),
+        _agrees("std"),
+        Relation(
+            ("shape", "ray"),
+            lambda shape, ray: ray <= shape[-1],
+            "ray number {ray.value} is outside 1..{rays} (the ray observation has {rays} rays: "
+            "the last dimension of {shape})",
+            facts=lambda shape, ray: {"rays": shape[-1]},
+        ),
+    )
+
+
+def _num_rays(who: str, shape: Sequence[int], **observed: Any) -> int:
+    """The number of rays of a ray observation (or spec) of ``shape``: its last dimension, once
+    :class:`RayObservation` holds of it and of what else is ``observed`` (``dtype=``, a per-ray
+    argument's length ``mask=``/``std=``, ``ray=`` the highest ray number; ``None``: not given)."""
+    given = {name: value for name, value in observed.items() if value is not None}
+    check_rules(RayObservation, {"shape": tuple(shape), **given}, f"{who} observation")
+    return int(shape[-1])
 
 
 def _clip_distances(value: torch.Tensor, low: torch.Tensor, high: torch.Tensor) -> torch.Tensor:

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Optional
 
 import torch
 from tensordict import TensorDictBase
@@ -12,99 +13,87 @@ from tensordict.utils import NestedKey
 from torchrl.data import Bounded, TensorSpec
 from torchrl.envs.transforms import Transform
 
-from sparsevis.schema.rules import Relation, Rule
+from sparsevis.schema.rules import Relation, Rule, check_rules
 from sparsevis.torchrl_compat import _apply_to_composite, _set_missing_tolerance
 from sparsevis.transforms._utils import (
     DEFAULT_LOW,
     FINITE,
-    GENERATOR,
-    REAL,
-    Arg,
-    _check_float_spec,
+    GENERATORS,
+    KeyArgs,
+    Predicate,
+    arg,
+    _generators,
     _in_out_keys,
     _num_rays,
-    _float,
-    check_args,
+    _scalar,
 )
 from sparsevis.transforms._utils import _random as _draw_random
 
 __all__ = ["RayAblation"]
-
-#: What each way of choosing rays takes.
-_TAKES = {"rays": "1-based ray numbers", "mask": "booleans (True = ablated)"}
-#: Two ways of choosing the same rays, read apart by their types (``rays=[0, 1]`` is not a mask).
-_ONE_SELECTION = Relation(
-    ("rays", "mask"),
-    lambda rays, mask: rays is None or mask is None,
-    "pass either rays= (1-based ray numbers) or mask= (booleans), not both; got {rays} and {mask}",
-)
-_ARGS = {
-    "rays": Arg(),  # parsed by _ray_numbers
-    "mask": Arg(),  # parsed by _mask_values
-    "fill": FINITE,
-    "p": Arg(REAL, Rule(ge=0, le=1), keep=_float),
-    "resample": Arg(rule=Rule(choices=("episode", "step"))),
-    "generator": GENERATOR,
-}
 
 
 def _is_bool(x: Any) -> bool:
     return isinstance(x, bool) or type(x).__name__ == "bool_"  # numpy.bool_
 
 
-def _shown(selection: Any) -> str:
-    """A ray selection as messages quote it: a tensor with its dtype."""
-    if isinstance(selection, torch.Tensor):
-        return f"{selection.tolist()} (a {selection.dtype} tensor)"
-    return repr(selection)
-
-
-def _entries(name: str, selection: Any, *, one: bool) -> list:
+def _entries(selection: Any, *, one: bool) -> list | None:
     """The entries of a ray selection, flat: a 1-D tensor's or a sequence's; where ``one`` entry
-    alone selects rays (``rays=8``), also a 0-D tensor's or a single number's."""
+    alone selects rays (``rays=8``), also a 0-D tensor's or a single value's. ``None``: no selection."""
     if isinstance(selection, torch.Tensor):
-        if selection.ndim > 1 or (selection.ndim == 0 and not one):
-            raise ValueError(
-                f"RayAblation: {name} must be 1-D (one entry per ray), got shape {tuple(selection.shape)}."
-            )
-        return selection.reshape(-1).tolist()
-    if one and (isinstance(selection, numbers.Integral) or _is_bool(selection)):
-        return [selection]
-    if isinstance(selection, (str, bytes)) or not isinstance(selection, Sequence):
-        raise TypeError(f"RayAblation: {name} must be a sequence or a tensor of {_TAKES[name]}, got {selection!r}.")
-    return list(selection)
+        return selection.reshape(-1).tolist() if selection.ndim == 1 or (one and selection.ndim == 0) else None
+    if isinstance(selection, (str, bytes)):
+        return None
+    if isinstance(selection, Sequence):
+        return list(selection)
+    return [selection] if one else None
 
 
-def _ray_numbers(rays: Any) -> list[int]:
-    """1-based ray numbers (one, a sequence or a tensor of them) as a list of distinct ints."""
-    entries = [] if rays is None else _entries("rays", rays, one=True)
-    for i, r in enumerate(entries):
-        if _is_bool(r) or not isinstance(r, numbers.Integral):
-            mistaken = "; pass a boolean mask as mask= instead" if _is_bool(r) else ""  # rays=[True, False]
-            raise TypeError(
-                f"RayAblation: ray numbers must be integers (1-based), got {r!r} in rays={_shown(rays)}{mistaken}."
-            )
-        if r < 1:
-            raise ValueError(
-                f"RayAblation: ray numbers are 1-based (ray 1 points straight down), got {r} in rays={_shown(rays)}."
-            )
-        if r in entries[:i]:
-            raise ValueError(f"RayAblation: ray number {r} is listed twice in rays={_shown(rays)}.")
-    return [int(r) for r in entries]
+def _is_ray_numbers(rays: Any) -> bool:
+    entries = _entries(rays, one=True)
+    return (
+        entries is not None
+        and all(isinstance(r, numbers.Integral) and not _is_bool(r) and r >= 1 for r in entries)
+        and len(set(entries)) == len(entries)
+    )
 
 
-def _mask_values(mask: Any) -> list[bool]:
-    """A boolean mask (True = ablated; a sequence or a 1-D tensor) as a list of bools."""
-    entries = _entries("mask", mask, one=False)
-    if not entries:
-        raise ValueError("RayAblation: mask must have one entry per ray, got an empty mask.")
-    for m in entries:
-        if not _is_bool(m):
-            raise TypeError(
-                f"RayAblation: mask= takes {_TAKES['mask']}, got {m!r} in mask={_shown(mask)}; "
-                "pass 1-based ray numbers as rays= instead."
-            )
-    return [bool(m) for m in entries]
+def _is_mask(mask: Any) -> bool:
+    entries = _entries(mask, one=False)
+    return bool(entries) and all(map(_is_bool, entries))
+
+
+@dataclass(frozen=True)
+class AblationArgs(KeyArgs):
+    """RayAblation's arguments. Two ways of choosing rays, read apart by their types (``rays=[0, 1]``
+    is not a mask); what the number of rays decides: ``RayObservation``."""
+
+    rays: Optional[Any] = arg(
+        Predicate(
+            "1-based ray numbers (ray 1 points straight down): one integer >= 1, or distinct ones "
+            "in a sequence or a 1-D tensor (a boolean mask is passed as mask=)",
+            _is_ray_numbers,
+        )
+    )
+    mask: Optional[Any] = arg(
+        Predicate(
+            "booleans (True = ablated), one per ray, in a non-empty sequence or a 1-D tensor "
+            "(1-based ray numbers are passed as rays=)",
+            _is_mask,
+        )
+    )
+    fill: float = arg(FINITE)
+    p: float = arg(Rule(ge=0, le=1))
+    resample: str = arg(Rule(choices=("episode", "step")))
+    generator: Optional[Any] = arg(GENERATORS)
+
+    RELATIONS = (
+        *KeyArgs.RELATIONS,
+        Relation(
+            ("rays", "mask"),
+            lambda rays, mask: rays is None or mask is None,
+            "pass either rays= (1-based ray numbers) or mask= (booleans), not both; got {rays} and {mask}",
+        ),
+    )
 
 
 class RayAblation(Transform):
@@ -156,10 +145,11 @@ class RayAblation(Transform):
         out_keys (list of NestedKeys): where to write the result. Defaults to ``in_keys``.
 
     Raises:
-        TypeError: for booleans in ``rays``, non-booleans in ``mask``, or non-numbers.
-        ValueError: if both ``rays`` and ``mask`` are given, for a ray number below 1 or
-            above ``N``, a mask of the wrong length, ``p`` outside ``[0, 1]``, a
-            non-finite ``fill`` or an unknown ``resample``.
+        ValueError: (``sparsevis.schema.ConfigError``) for ``rays`` that are not distinct
+            integers >= 1 (booleans included), a ``mask`` that is not booleans, both given,
+            ``p`` outside ``[0, 1]``, a ``fill`` that is not a finite number or an unknown
+            ``resample``; once ``N`` is known, for a ray number above ``N`` or a mask of
+            another length.
 
     Examples:
         >>> import torch
@@ -186,24 +176,24 @@ class RayAblation(Transform):
         in_keys: Sequence[NestedKey] | NestedKey | None = None,
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
-        in_keys, out_keys = _in_out_keys(in_keys, out_keys, "RayAblation")
-        super().__init__(in_keys=in_keys, out_keys=out_keys)
-        check_args("RayAblation", _ARGS, dict(rays=rays, mask=mask), (_ONE_SELECTION,))
+        keys = _in_out_keys(in_keys, out_keys)
+        args = dict(rays=rays, mask=mask, fill=_scalar(fill), p=_scalar(p), resample=resample, generator=generator)
+        check_rules(AblationArgs, {**args, **keys}, "RayAblation")
+        super().__init__(**keys)
         if mask is not None:
-            mask_list = _mask_values(mask)
+            mask_list = [bool(m) for m in _entries(mask, one=False)]
             index = [i for i, m in enumerate(mask_list) if m]
             self._mask_len: int | None = len(mask_list)
             self._max_ray: int | None = None
         else:
-            index = [r - 1 for r in _ray_numbers(rays)]
+            index = [int(r) - 1 for r in ([] if rays is None else _entries(rays, one=True))]
             self._mask_len = None
             self._max_ray = max(index) + 1 if index else None
-        args = check_args("RayAblation", _ARGS, dict(fill=fill, p=p, resample=resample, generator=generator))
         self.register_buffer("ray_index", torch.tensor(sorted(index), dtype=torch.long))
-        self.register_buffer("fill", torch.tensor(args["fill"]))
-        self.register_buffer("p", torch.tensor(args["p"]))
+        self.register_buffer("fill", torch.tensor(float(args["fill"])))
+        self.register_buffer("p", torch.tensor(float(args["p"])))
         self.resample = resample
-        self.generator = args["generator"]
+        self.generator = _generators(generator)
         # Per-key random masks of the running episodes (resample="episode").
         self._episode_masks: dict = {}
 
@@ -211,14 +201,6 @@ class RayAblation(Transform):
     def ray_numbers(self) -> list[int]:
         """The fixed ablated rays as sorted 1-based ray numbers."""
         return [i + 1 for i in self.ray_index.tolist()]
-
-    # -- the selection against the number of rays, known from the spec or the first tensor --
-    def _check_num_rays(self, shape: Sequence[int]) -> None:
-        n = _num_rays("RayAblation", shape, mask=self._mask_len)
-        if self._max_ray is not None and self._max_ray > n:
-            raise ValueError(
-                f"RayAblation: ray number {self._max_ray} is outside 1..{n} (the ray observation has {n} rays)."
-            )
 
     # -- core op ----------------------------------------------------------------
     @property
@@ -230,7 +212,7 @@ class RayAblation(Transform):
         return u < self.p.to(obs.device)
 
     def _ablate(self, obs: torch.Tensor, random_mask: torch.Tensor | None) -> torch.Tensor:
-        self._check_num_rays(obs.shape)
+        _num_rays("RayAblation", obs.shape, mask=self._mask_len, ray=self._max_ray)
         fill = self.fill.to(device=obs.device, dtype=obs.dtype)
         index = self.ray_index.to(obs.device)
         if random_mask is None:
@@ -317,8 +299,9 @@ class RayAblation(Transform):
 
     @_apply_to_composite
     def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
-        _check_float_spec(observation_spec, "RayAblation")
-        self._check_num_rays(observation_spec.shape)
+        _num_rays(
+            "RayAblation", observation_spec.shape, dtype=observation_spec.dtype, mask=self._mask_len, ray=self._max_ray
+        )
         if isinstance(observation_spec, Bounded) and (self.ray_index.numel() or self._random):
             fill = self.fill.to(observation_spec.dtype)
             low = torch.minimum(observation_spec.space.low, fill.to(observation_spec.space.low.device))

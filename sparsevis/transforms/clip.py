@@ -9,14 +9,16 @@ from tensordict.utils import NestedKey
 from torchrl.data import Bounded, TensorSpec
 from torchrl.envs.transforms import ClipTransform
 
+from sparsevis.schema.rules import check_rules
 from sparsevis.torchrl_compat import _apply_to_composite
 from sparsevis.transforms._utils import (
     DEFAULT_HIGH,
     DEFAULT_LOW,
-    _check_float_spec,
+    ClipArgs,
+    RayObservation,
     _clip_distances,
     _in_out_keys,
-    _sensor_range,
+    _scalar,
 )
 
 __all__ = ["RayClip"]
@@ -51,8 +53,9 @@ class RayClip(ClipTransform):
         out_keys (list of NestedKeys): where to write the result. Defaults to ``in_keys``.
 
     Raises:
-        TypeError: if ``low`` or ``high`` is not a real number.
-        ValueError: if ``low`` or ``high`` is not finite, or ``low >= high``.
+        ValueError: (``sparsevis.schema.ConfigError``) if ``low`` or ``high`` is not a finite
+            number, ``low >= high``, or ``in_keys`` and ``out_keys`` differ in length; (when the
+            transform meets its parent env) for a spec of another dtype than floating point.
 
     Examples:
         >>> import torch
@@ -72,16 +75,16 @@ class RayClip(ClipTransform):
         in_keys: Sequence[NestedKey] | NestedKey | None = None,
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
-        low, high = _sensor_range("RayClip", low, high)
-        in_keys, out_keys = _in_out_keys(in_keys, out_keys, "RayClip")
-        super().__init__(in_keys=in_keys, out_keys=out_keys, low=low, high=high)
+        keys, low, high = _in_out_keys(in_keys, out_keys), _scalar(low), _scalar(high)
+        check_rules(ClipArgs, {"low": low, "high": high, **keys}, "RayClip")
+        super().__init__(**keys, low=float(low), high=float(high))
 
     def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
         return _clip_distances(obs, self.low, self.high)
 
     @_apply_to_composite
     def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
-        _check_float_spec(observation_spec, "RayClip")
+        check_rules(RayObservation, {"dtype": observation_spec.dtype}, "RayClip observation")
         return Bounded(
             low=self.low.to(observation_spec.dtype),
             high=self.high.to(observation_spec.dtype),

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Optional
 
 import torch
 from tensordict import TensorDictBase
@@ -12,20 +13,20 @@ from torch import nn
 from torchrl.data import Bounded, TensorSpec, Unbounded
 from torchrl.envs.transforms import Transform
 
+from sparsevis.schema.rules import check_rules
 from sparsevis.torchrl_compat import _apply_to_composite, _set_missing_tolerance
 from sparsevis.transforms._utils import (
     BOOL,
-    GENERATOR,
-    OPTIONAL_BOOL,
-    Arg,
+    GENERATORS,
+    KeyArgs,
     Predicate,
-    _check_float_spec,
+    arg,
     _clip_distances,
+    _generators,
     _in_out_keys,
     _num_rays,
     _random,
     _sensor_range,
-    check_args,
 )
 
 __all__ = ["RayNoise", "set_ray_noise"]
@@ -41,33 +42,45 @@ def _float64(std: Any) -> torch.Tensor | None:
         return None
 
 
+def _is_std(std: Any) -> bool:
+    t = _float64(std)
+    return (
+        t is not None
+        and (t.ndim == 0 or (t.ndim == 1 and len(t) > 0))
+        and bool(torch.isfinite(t).all() and (t >= 0).all())
+    )
+
+
 def _is_pair(clip: Any) -> bool:
     return isinstance(clip, Sequence) and not isinstance(clip, (str, bytes)) and len(clip) == 2
 
 
-_ARGS = {
-    "std": Arg(
-        Predicate("a number or a sequence of numbers", lambda std: _float64(std) is not None),
-        Predicate(
-            "a number or a non-empty 1-D sequence (one per ray)", lambda t: t.ndim == 0 or (t.ndim == 1 and len(t) > 0)
-        ),
-        keep=_float64,
-    ),
-    "clip": Arg(rule=Predicate("a (low, high) pair", _is_pair), optional=True),
-    "enabled": BOOL,
-    "generator": GENERATOR,
-}
+#: A noise level: finite, >= 0, one for all rays or one per ray.
+STD = Predicate("a finite number >= 0 (metres) or a non-empty 1-D sequence of them (one per ray)", _is_std)
+
+
+@dataclass(frozen=True)
+class NoiseArgs(KeyArgs):
+    """RayNoise's arguments (``clip``'s range: ``ClipArgs``)."""
+
+    std: Any = arg(STD)
+    clip: Optional[Any] = arg(Predicate("a (low, high) pair", _is_pair))
+    enabled: bool = arg(BOOL)
+    generator: Optional[Any] = arg(GENERATORS)
+
+
+@dataclass(frozen=True)
+class SetNoiseArgs:
+    """set_ray_noise's arguments: ``None`` leaves a value unchanged."""
+
+    std: Optional[Any] = arg(STD)
+    enabled: Optional[bool] = arg(BOOL)
 
 
 def _as_std(std: Any) -> torch.Tensor:
     """``std`` (a number, or one per ray) as a float tensor, refused unless finite and >= 0."""
-    t = check_args("RayNoise", _ARGS, {"std": std})["std"]
-    bad = (~torch.isfinite(t) | (t < 0)).reshape(-1).nonzero()
-    if len(bad):  # the first bad entry, with its ray (a per-ray list is long)
-        i = int(bad[0, 0])
-        where = f"std={t.item()!r}" if t.ndim == 0 else f"std[{i}]={t[i].item()!r} (ray {i + 1})"
-        raise ValueError(f"RayNoise: std must be finite and >= 0 (metres), got {where}.")
-    return t.to(torch.get_default_dtype())
+    check_rules(NoiseArgs, {"std": std}, "RayNoise")
+    return _float64(std).to(torch.get_default_dtype())
 
 
 def _per_ray(std: torch.Tensor) -> int | None:
@@ -126,10 +139,9 @@ class RayNoise(Transform):
         out_keys (list of NestedKeys): where to write the result. Defaults to ``in_keys``.
 
     Raises:
-        TypeError: if ``std`` is not numeric.
-        ValueError: if ``std`` is negative or not finite, if ``clip`` is not a valid
-            range, or (when the transform meets its parent env) if a per-ray ``std``
-            does not have one value per ray.
+        ValueError: (``sparsevis.schema.ConfigError``) if ``std`` is not numbers, is negative or
+            not finite, if ``clip`` is not a valid range, ``enabled`` not a bool, or (when the
+            transform meets its parent env) if a per-ray ``std`` does not have one value per ray.
 
     Examples:
         >>> import torch
@@ -156,16 +168,16 @@ class RayNoise(Transform):
         in_keys: Sequence[NestedKey] | NestedKey | None = None,
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
-        in_keys, out_keys = _in_out_keys(in_keys, out_keys, "RayNoise")
-        super().__init__(in_keys=in_keys, out_keys=out_keys)
+        keys = _in_out_keys(in_keys, out_keys)
+        check_rules(NoiseArgs, dict(std=std, clip=clip, enabled=enabled, generator=generator, **keys), "RayNoise")
+        low, high = (None, None) if clip is None else _sensor_range("RayNoise.clip", *clip)
+        super().__init__(**keys)
         self._ray_shape: tuple[int, ...] | None = None  # the observation's, once the spec is known
-        self.std = std  # checked in __setattr__
-        args = check_args("RayNoise", _ARGS, dict(clip=clip, enabled=enabled, generator=generator))
-        low, high = (None, None) if clip is None else _sensor_range("RayNoise clip", *clip)
+        self.std = std  # kept (and checked anew on reassignment) by __setattr__
         self.register_buffer("clip_low", None if low is None else torch.tensor(low))
         self.register_buffer("clip_high", None if high is None else torch.tensor(high))
         self.enabled = enabled
-        self.generator = args["generator"]
+        self.generator = _generators(generator)
 
     # ``std`` is a buffer (saved in the state dict) that can be reassigned with any
     # valid value: ``noise.std = 0.05`` or ``noise.std = [0.01] * 11``.
@@ -209,8 +221,7 @@ class RayNoise(Transform):
 
     @_apply_to_composite
     def transform_observation_spec(self, observation_spec: TensorSpec) -> TensorSpec:
-        _check_float_spec(observation_spec, "RayNoise")
-        _num_rays("RayNoise", observation_spec.shape, std=_per_ray(self.std))
+        _num_rays("RayNoise", observation_spec.shape, dtype=observation_spec.dtype, std=_per_ray(self.std))
         self.__dict__["_ray_shape"] = tuple(observation_spec.shape)
         kwargs = dict(shape=observation_spec.shape, dtype=observation_spec.dtype, device=observation_spec.device)
         if self.clip_low is not None:
@@ -250,9 +261,7 @@ class set_ray_noise:  # noqa: N801 - used like a function
     """
 
     def __init__(self, *, std: float | Sequence[float] | None = None, enabled: bool | None = None) -> None:
-        if std is not None:
-            _as_std(std)
-        check_args("set_ray_noise", {"enabled": OPTIONAL_BOOL}, {"enabled": enabled})
+        check_rules(SetNoiseArgs, {"std": std, "enabled": enabled}, "set_ray_noise")
         self.std = std
         self.enabled = enabled
 

@@ -33,6 +33,11 @@ def ablated(rays: torch.Tensor, fill=0.1) -> torch.Tensor:
     return rays == torch.tensor(fill, dtype=rays.dtype)
 
 
+#: What a refused ray selection is told it must be.
+RAYS = r" must be 1-based ray numbers .* \(a boolean mask is passed as mask=\)"
+MASK = r" must be booleans \(True = ablated\), one per ray, .* \(1-based ray numbers are passed as rays=\)"
+
+
 class TestRayAblation:
     # -- env checks -------------------------------------------------------------------
     @pytest.mark.parametrize("batch_size", BATCH_SHAPES)
@@ -239,41 +244,47 @@ class TestRayAblation:
     @pytest.mark.parametrize(
         "args, kwargs, error, match",
         [
-            ((), dict(rays=[8], mask=[True] * 11), ValueError, r"not both"),
             (
-                ([True, False, True],),
-                {},
-                TypeError,
-                r"got True in rays=\[True, False, True\]; pass a boolean mask as mask=",
+                (),
+                dict(rays=[8], mask=[True] * 11),
+                ValueError,
+                r"not both; got RayAblation\.rays=\[8\] and RayAblation\.mask=",
             ),
+            (([True, False, True],), {}, ValueError, r"RayAblation\.rays=\[True, False, True\]" + RAYS),
+            ((torch.tensor([True, False]),), {}, ValueError, r"RayAblation\.rays=tensor\(\[ True, False\]\)" + RAYS),
+            ((True,), {}, ValueError, r"RayAblation\.rays=True" + RAYS),
+            (([0, 8],), {}, ValueError, r"RayAblation\.rays=\[0, 8\] must be 1-based ray numbers .* integer >= 1"),
+            (([-1],), {}, ValueError, r"RayAblation\.rays=\[-1\]" + RAYS),
+            (([8, 8],), {}, ValueError, r"RayAblation\.rays=\[8, 8\] must be 1-based ray numbers .* distinct"),
+            (([8.0],), {}, ValueError, r"RayAblation\.rays=\[8\.0\]" + RAYS),
+            ((torch.tensor([8.0]),), {}, ValueError, r"RayAblation\.rays=tensor\(\[8\.\]\)" + RAYS),
+            (("8",), {}, ValueError, r"RayAblation\.rays='8'" + RAYS),
+            ((), dict(mask=[0, 1, 1]), ValueError, r"RayAblation\.mask=\[0, 1, 1\]" + MASK),
+            ((), dict(mask=torch.tensor([0, 1])), ValueError, r"RayAblation\.mask=tensor\(\[0, 1\]\)" + MASK),
+            ((), dict(mask=[]), ValueError, r"RayAblation\.mask=\[\] must be booleans .* non-empty"),
+            ((), dict(p=-0.1), ValueError, r"RayAblation\.p=-0\.1 must be in \[0, 1\]"),
+            ((), dict(p=1.5), ValueError, r"RayAblation\.p=1\.5 must be in \[0, 1\]"),
             (
-                (torch.tensor([True, False]),),
-                {},
-                TypeError,
-                r"got True in rays=\[True, False\] \(a torch.bool tensor\); pass a boolean mask as mask=",
+                (),
+                dict(resample="episodes"),
+                ValueError,
+                r"RayAblation\.resample='episodes' must be one of \['episode', 'step'\]",
             ),
-            ((True,), {}, TypeError, r"got True in rays=True; pass a boolean mask as mask="),
-            (([0, 8],), {}, ValueError, r"1-based .* got 0"),
-            (([-1],), {}, ValueError, r"got -1"),
-            (([8, 8],), {}, ValueError, r"ray number 8 is listed twice"),
-            (([8.0],), {}, TypeError, r"integers .* got 8\.0"),
-            ((torch.tensor([8.0]),), {}, TypeError, r"got 8\.0 in rays=\[8\.0\] \(a torch.float32 tensor\)"),
-            (("8",), {}, TypeError, r"got '8'"),
-            ((), dict(mask=[0, 1, 1]), TypeError, r"got 0 in mask=\[0, 1, 1\].*rays="),
-            ((), dict(mask=torch.tensor([0, 1])), TypeError, r"torch.int64 tensor"),
-            ((), dict(mask=[]), ValueError, r"empty mask"),
-            ((), dict(p=-0.1), ValueError, r"p=-0\.1"),
-            ((), dict(p=1.5), ValueError, r"p=1\.5"),
-            ((), dict(resample="episodes"), ValueError, r"resample='episodes'"),
-            ((), dict(fill=float("nan")), ValueError, r"fill=nan must be finite"),
-            ((), dict(fill="low"), TypeError, r"fill='low' must be a real number"),
+            ((), dict(fill=float("nan")), ValueError, r"RayAblation\.fill=nan must be a finite number"),
+            ((), dict(fill="low"), ValueError, r"RayAblation\.fill='low' must be a finite number"),
             # the forms each selection takes: a flat tensor, a sequence (and for rays one number)
-            ((torch.tensor([[8]]),), {}, ValueError, r"rays must be 1-D .* shape \(1, 1\)"),
-            ((), dict(mask=torch.tensor(True)), ValueError, r"mask must be 1-D .* shape \(\)"),
-            ((), dict(mask=True), TypeError, r"mask must be a sequence or a tensor of booleans .* got True"),
-            ((), dict(mask=torch.tensor([], dtype=torch.bool)), ValueError, r"empty mask"),
-            ((), dict(p="0.5"), TypeError, r"p='0\.5' must be a real number"),
-            ((), dict(generator=[]), TypeError, r"generator=\[\] must be a torch.Generator"),
+            ((torch.tensor([[8]]),), {}, ValueError, r"RayAblation\.rays=tensor\(\[\[8\]\]\)" + RAYS),
+            ((), dict(mask=torch.tensor(True)), ValueError, r"RayAblation\.mask=tensor\(True\)" + MASK),
+            ((), dict(mask=True), ValueError, r"RayAblation\.mask=True" + MASK),
+            (
+                (),
+                dict(mask=torch.tensor([], dtype=torch.bool)),
+                ValueError,
+                r"RayAblation\.mask=tensor\(\[\], dtype=torch\.bool\)" + MASK,
+            ),
+            ((), dict(p="0.5"), ValueError, r"RayAblation\.p='0\.5' must be in \[0, 1\]"),
+            ((), dict(generator=[]), ValueError, r"RayAblation\.generator=\[\] must be a torch.Generator"),
+            ((), dict(in_keys=["a", "b"], out_keys=["c"]), ValueError, r"same length, got RayAblation\.in_keys="),
         ],
     )
     def test_bad_input(self, args, kwargs, error, match):
@@ -286,7 +297,9 @@ class TestRayAblation:
             env.observation_spec
         with pytest.raises(ValueError, match=r"ray number 12 is outside 1\.\.11"):
             RayAblation([12])(rays_td())
-        with pytest.raises(ValueError, match=r"at least one dimension \(the rays\), got shape \(\)"):
+        with pytest.raises(ValueError, match=r"the last dimension of RayAblation observation\.shape=\(11,\)"):
+            RayAblation([12])(rays_td())
+        with pytest.raises(ValueError, match=r"RayAblation observation\.shape=\(\) must be a shape with at least one"):
             RayAblation([1])(TensorDict(rays=torch.tensor(1.0)))
 
     def test_mask_length_checked_against_spec(self):
@@ -294,4 +307,6 @@ class TestRayAblation:
         with pytest.raises(ValueError, match=r"mask has 9 values but the ray observation has 11 rays"):
             env.observation_spec
         with pytest.raises(ValueError, match=r"mask has 12 values but the ray observation has 11 rays"):
+            RayAblation(mask=[False] * 12)(rays_td((2,)))
+        with pytest.raises(ValueError, match=r"the last dimension of RayAblation observation\.shape=\(2, 11\)"):
             RayAblation(mask=[False] * 12)(rays_td((2,)))

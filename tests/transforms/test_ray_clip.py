@@ -165,13 +165,22 @@ class TestRayClip:
     @pytest.mark.parametrize(
         "kwargs, error, match",
         [
-            (dict(low=8.0, high=0.1), ValueError, r"low=8\.0 and high=0\.1"),
-            (dict(low=1.0, high=1.0), ValueError, r"low=1\.0 and high=1\.0"),
-            (dict(low=0.1, high=float("inf")), ValueError, r"RayClip: high=inf must be finite"),
-            (dict(low=float("nan")), ValueError, r"RayClip: low=nan must be finite"),
-            (dict(low="0.1"), TypeError, r"RayClip: low='0\.1' must be a real number"),
-            (dict(high=True), TypeError, r"RayClip: high=True must be a real number"),
-            (dict(in_keys=["a", "b"], out_keys=["c"]), ValueError, r"same length"),
+            (
+                dict(low=8.0, high=0.1),
+                ValueError,
+                r"strictly lower than high, got RayClip\.low=8\.0 and RayClip\.high=0\.1",
+            ),
+            (dict(low=1.0, high=1.0), ValueError, r"RayClip\.low=1\.0 and RayClip\.high=1\.0"),
+            (dict(low=0.1, high=float("inf")), ValueError, r"RayClip\.high=inf must be a finite number"),
+            (dict(low=float("nan")), ValueError, r"RayClip\.low=nan must be a finite number"),
+            (dict(low="0.1"), ValueError, r"RayClip\.low='0\.1' must be a finite number"),
+            (dict(high=True), ValueError, r"RayClip\.high=True must be a finite number"),
+            (dict(high=torch.tensor(float("nan"))), ValueError, r"RayClip\.high=nan must be a finite number"),
+            (
+                dict(in_keys=["a", "b"], out_keys=["c"]),
+                ValueError,
+                r"same length, got RayClip\.in_keys=\['a', 'b'\] and RayClip\.out_keys=\['c'\]",
+            ),
         ],
     )
     def test_bad_input(self, kwargs, error, match):
@@ -180,5 +189,5 @@ class TestRayClip:
 
     def test_integer_spec_refused(self):
         spec = Composite(rays=Unbounded((NUM_RAYS,), dtype=torch.int64))
-        with pytest.raises(TypeError, match="torch.int64"):
+        with pytest.raises(ValueError, match=r"RayClip observation\.dtype=torch\.int64 must be a floating-point dtype"):
             RayClip().transform_observation_spec(spec)

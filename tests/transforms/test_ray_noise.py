@@ -18,6 +18,8 @@ from sparsevis.transforms import RayAblation, RayClip, RayNoise, set_ray_noise
 
 BATCH_SHAPES = [(), (4,), (4, 3)]
 FINITE = slice(1, 9)  # rays 2-9: inside the sensor range, away from the bounds
+#: What a refused ``std`` is told it must be.
+STD = r" must be a finite number >= 0 \(metres\) or a non-empty 1-D sequence of them \(one per ray\)"
 
 
 def const_td(batch_size, value=4.0) -> TensorDict:
@@ -194,9 +196,9 @@ class TestRayNoise:
         pipe = Compose(RayClip(), RayNoise(0.05), RayAblation([1]))
         pipe.apply(set_ray_noise(std=0.07, enabled=False))
         assert pipe[1].enabled is False and pipe[1].std.item() == pytest.approx(0.07)
-        with pytest.raises(ValueError, match=r"std=-1\.0"):
+        with pytest.raises(ValueError, match=r"set_ray_noise\.std=-1\.0 must be a finite number >= 0"):
             set_ray_noise(std=-1.0)
-        with pytest.raises(TypeError, match=r"set_ray_noise: enabled=1 must be a bool or None"):
+        with pytest.raises(ValueError, match=r"set_ray_noise\.enabled=1 must be a bool"):
             set_ray_noise(enabled=1)
 
     # -- contract without env ----------------------------------------------------------------
@@ -259,18 +261,25 @@ class TestRayNoise:
     @pytest.mark.parametrize(
         "args, kwargs, error, match",
         [
-            ((-0.1,), {}, ValueError, r"std=-0\.1"),
-            ((float("nan"),), {}, ValueError, r"std=nan"),
-            (([0.05, -0.02],), {}, ValueError, r"std\[1\]=-0\.02 \(ray 2\)"),
-            (([[0.1]],), {}, ValueError, r"std=\[\[0\.1\]\] must be a number or a non-empty 1-D sequence"),
-            (([],), {}, ValueError, r"empty"),
-            ((True,), {}, TypeError, r"std=True must be a number"),
-            (("0.1",), {}, TypeError, r"std='0\.1' must be a number"),
-            ((0.1,), dict(clip=(8.0, 0.1)), ValueError, r"low=8\.0 and high=0\.1"),
-            ((0.1,), dict(clip=(0.1,)), ValueError, r"clip=\(0\.1,\)"),
-            ((0.1,), dict(clip=(0.1, "8")), TypeError, r"RayNoise clip: high='8' must be a real number"),
-            ((0.1,), dict(enabled="yes"), TypeError, r"'yes'"),
-            ((0.1,), dict(generator=3), TypeError, r"generator=3 must be a torch.Generator"),
+            ((-0.1,), {}, ValueError, r"RayNoise\.std=-0\.1" + STD),
+            ((float("nan"),), {}, ValueError, r"RayNoise\.std=nan" + STD),
+            (([0.05, -0.02],), {}, ValueError, r"RayNoise\.std=\[0\.05, -0\.02\]" + STD),
+            (
+                (torch.tensor([0.05, float("inf")]),),
+                {},
+                ValueError,
+                r"RayNoise\.std=tensor\(\[0\.0500,    inf\]\)" + STD,
+            ),
+            (([[0.1]],), {}, ValueError, r"RayNoise\.std=\[\[0\.1\]\]" + STD),
+            (([],), {}, ValueError, r"RayNoise\.std=\[\]" + STD),
+            ((True,), {}, ValueError, r"RayNoise\.std=True" + STD),
+            (("0.1",), {}, ValueError, r"RayNoise\.std='0\.1'" + STD),
+            ((0.1,), dict(clip=(8.0, 0.1)), ValueError, r"got RayNoise\.clip\.low=8\.0 and RayNoise\.clip\.high=0\.1"),
+            ((0.1,), dict(clip=(0.1,)), ValueError, r"RayNoise\.clip=\(0\.1,\) must be a \(low, high\) pair"),
+            ((0.1,), dict(clip=(0.1, "8")), ValueError, r"RayNoise\.clip\.high='8' must be a finite number"),
+            ((0.1,), dict(enabled="yes"), ValueError, r"RayNoise\.enabled='yes' must be a bool"),
+            ((0.1,), dict(generator=3), ValueError, r"RayNoise\.generator=3 must be a torch.Generator"),
+            ((0.1,), dict(in_keys=["a", "b"], out_keys=["c"]), ValueError, r"same length, got RayNoise\.in_keys="),
         ],
     )
     def test_bad_input(self, args, kwargs, error, match):
@@ -279,7 +288,7 @@ class TestRayNoise:
 
     def test_bad_std_assignment(self):
         t = RayNoise(0.05)
-        with pytest.raises(ValueError, match=r"std=-2\.0"):
+        with pytest.raises(ValueError, match=r"RayNoise\.std=-2\.0" + STD):
             t.std = -2.0
         assert t.std.item() == pytest.approx(0.05)  # unchanged after a refused assignment
 
@@ -291,5 +300,5 @@ class TestRayNoise:
         TransformedEnv(RayMockEnv(), t).observation_spec
         with pytest.raises(ValueError, match=r"std has 2 values but the ray observation has 11 rays"):
             t.std = [0.1, 0.2]
-        with pytest.raises(ValueError, match=r"std has 3 values .* shape \(2, 11\)"):
+        with pytest.raises(ValueError, match=r"std has 3 values .* RayNoise observation\.shape=\(2, 11\)"):
             RayNoise([0.1, 0.2, 0.3])(const_td((2,)))

@@ -131,12 +131,12 @@ def test_unknown_kwarg():
 @pytest.mark.parametrize(
     "cfg, error, match",
     [
-        ({"noise": {"std": -0.05}}, ValueError, r"std=-0\.05"),
-        ({"clip": {"low": 8.0, "high": 0.1}}, ValueError, r"low=8\.0 and high=0\.1"),
-        ({"ablation": {"p": 1.2}}, ValueError, r"p=1\.2"),
-        ({"ablation": {"rays": [0]}}, ValueError, r"1-based .* got 0"),
+        ({"noise": {"std": -0.05}}, ValueError, r"RayNoise\.std=-0\.05 must be a finite number >= 0"),
+        ({"clip": {"low": 8.0, "high": 0.1}}, ValueError, r"RayClip\.low=8\.0 and RayClip\.high=0\.1"),
+        ({"ablation": {"p": 1.2}}, ValueError, r"RayAblation\.p=1\.2 must be in \[0, 1\]"),
+        ({"ablation": {"rays": [0]}}, ValueError, r"RayAblation\.rays=\[0\] must be 1-based ray numbers"),
         ({"ablation": {"rays": [8], "mask": [True] * 11}}, ValueError, r"not both"),
-        ({"ablation": {"resample": "never"}}, ValueError, r"resample='never'"),
+        ({"ablation": {"resample": "never"}}, ValueError, r"RayAblation\.resample='never' must be one of"),
         # the schema's (sparsevis/schema/transforms.py) type errors; OmegaConf reads 'yes' as true
         (
             {"noise": {"std": 0.1, "reclip": "maybe"}},
@@ -158,7 +158,9 @@ def test_p_out_of_range_raises_even_without_selected_rays():
 
 def test_pipeline_ablation_mask_length_checked_in_env():
     env = TransformedEnv(RayMockEnv(), sensor_pipeline(ablation={"mask": [True] * 5}))
-    with pytest.raises(ValueError, match=r"mask has 5 values but the ray observation has 11 rays"):
+    with pytest.raises(
+        ValueError, match=r"mask has 5 values but the ray observation has 11 rays .* RayAblation observation\.shape="
+    ):
         env.observation_spec
 
 
