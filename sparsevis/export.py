@@ -25,17 +25,28 @@ import argparse
 import json
 import os
 import sys
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import torch
 from torch import nn
 
 from sparsevis.policy import LoadedPolicy, NormalisedMLP, load_policy
+from sparsevis.schema.rules import check_rules, ruled
 
 FORMATS = ("onnx", "torchscript")
 DEPLOYED_FORMAT = "sparsevis-deployed-policy/1"
 METADATA_KEY = "sparsevis"  # ONNX metadata_props key; TorchScript extra file METADATA_KEY + ".json"
+
+
+@dataclass(frozen=True)
+class Exportable:
+    """What :func:`export` takes (checked by the schema's walker): a format it writes, and a policy
+    whose graph it can build (the proprioception, then the rays or nothing)."""
+
+    fmt: str = ruled("onnx", choices=FORMATS)
+    obs_keys: Any = ruled(None, choices=(["proprio", "rays"], ["proprio"]))
 
 
 def _proprio_fields() -> tuple[str, ...]:
@@ -100,8 +111,7 @@ def _ray_clip(policy: LoadedPolicy) -> tuple[float, float]:
 def deployed_module(policy: LoadedPolicy) -> DeployedPolicy:
     """The ``obs -> action`` module of a loaded policy (eval mode, no gradients)."""
     keys = policy.obs_keys
-    if keys not in (["proprio", "rays"], ["proprio"]):
-        raise ValueError(f"policy {policy.path!r} reads {keys}; exportable: ['proprio', 'rays'] or ['proprio']")
+    check_rules(Exportable, {"obs_keys": keys}, f"policy {policy.path!r}")
     low, high = _ray_clip(policy)
     module = DeployedPolicy(_mean_net(policy), len(PROPRIO_FIELDS) if "rays" in keys else None, low, high)
     return module.eval().requires_grad_(False)
@@ -197,8 +207,7 @@ def export_torchscript(module: DeployedPolicy, example: torch.Tensor, metadata: 
 def export(policy: str | os.PathLike, fmt: str, out: str | os.PathLike, *, overwrite: bool = False) -> Path:
     """Export ``policy`` (a shipped name, policy file, checkpoint or run directory) as ``fmt``
     (``onnx`` | ``torchscript``) to the file ``out``; returns its path."""
-    if fmt not in FORMATS:
-        raise ValueError(f"format {fmt!r} is not supported; allowed: {', '.join(FORMATS)}")
+    check_rules(Exportable, {"fmt": fmt}, "export")
     out = Path(out)
     if out.exists() and not overwrite:
         raise FileExistsError(f"{str(out)!r} exists; choose another --out or pass --overwrite")

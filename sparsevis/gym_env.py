@@ -30,6 +30,7 @@ sensor noise and ablation (the global torch RNG is left alone).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 import gymnasium
@@ -42,10 +43,20 @@ from torchrl.data import Bounded
 from torchrl.envs import Transform, TransformedEnv
 
 from sparsevis import GYM_ENV_ID as ENV_ID  # noqa: F401 - registered by ``import sparsevis``; the public id
+from sparsevis.schema.rules import check_rules, ruled
 
 OBS_KEYS = ("proprio", "rays")
 INFO_KEYS = ("base_pos", "command", "success")
 AUTORESET_MODES = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+
+
+@dataclass(frozen=True)
+class GymOptions:
+    """The keywords of the Gymnasium envs beyond :func:`make_torchrl_env`'s (checked by the
+    schema's walker): they render nothing, and the vector env autoresets as ``AUTORESET_MODES``."""
+
+    render_mode: Any = ruled(None, choices=(None,))
+    autoreset_mode: str = ruled(AutoresetMode.NEXT_STEP.value, choices=tuple(m.value for m in AUTORESET_MODES))
 
 
 def make_torchrl_env(
@@ -133,8 +144,7 @@ class AnymalBEnv(gymnasium.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, *, render_mode: str | None = None, seed: int = 0, **kwargs: Any):
-        if render_mode is not None:
-            raise ValueError(f"render_mode={render_mode!r}: this env renders nothing (render_modes: [])")
+        check_rules(GymOptions, {"render_mode": render_mode}, "AnymalBEnv")
         self._robots = _Robots(make_torchrl_env(1, seed=seed, **kwargs))
         self.observation_space, self.action_space = single_spaces(self._robots.env)
         self._td: TensorDictBase | None = None
@@ -184,10 +194,7 @@ class AnymalBVectorEnv(VectorEnv):
         **kwargs: Any,
     ):
         mode = AutoresetMode(autoreset_mode)
-        if mode not in AUTORESET_MODES:
-            raise ValueError(f"autoreset_mode={mode.value!r}; allowed: {[m.value for m in AUTORESET_MODES]}")
-        if render_mode is not None:
-            raise ValueError(f"render_mode={render_mode!r}: this env renders nothing")
+        check_rules(GymOptions, {"render_mode": render_mode, "autoreset_mode": mode.value}, "AnymalBVectorEnv")
         self.metadata = {"render_modes": [], "autoreset_mode": mode}
         self.render_mode = None
         self._robots = _Robots(make_torchrl_env(num_envs, seed=seed, **kwargs))

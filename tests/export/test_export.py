@@ -169,3 +169,15 @@ def test_cli_writes_the_file_and_refuses_bad_input(tmp_path):
         timeout=300,
     )
     assert bad.returncode == 2 and "no_such_policy" in bad.stderr and "anymal_b_delta" in bad.stderr
+
+
+def test_a_format_or_a_policy_it_cannot_export_is_refused(tmp_path):
+    from types import SimpleNamespace
+
+    from sparsevis.export import deployed_module
+
+    with pytest.raises(ValueError, match=r"export\.fmt='tflite' must be one of \['onnx', 'torchscript'\]"):
+        export(POLICY, "tflite", tmp_path / "p.tflite")  # refused before the policy is loaded
+    blind_to_proprio = SimpleNamespace(path="p.pt", obs_keys=["rays"])
+    with pytest.raises(ValueError, match=r"policy 'p\.pt'\.obs_keys=\['rays'\] must be one of \[\['proprio', 'rays'\]"):
+        deployed_module(blind_to_proprio)

@@ -15,7 +15,7 @@ gymnasium = need("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from gymnasium.vector import AutoresetMode  # noqa: E402
 
-from sparsevis.gym_env import make_torchrl_env  # noqa: E402
+from sparsevis.gym_env import AnymalBEnv, AnymalBVectorEnv, make_torchrl_env  # noqa: E402
 
 ID = sparsevis.GYM_ENV_ID
 STEPS = 5  # episode_length_s=0.05: the time limit truncates after 5 control steps
@@ -112,5 +112,13 @@ def test_vector_env_same_step_autoreset_and_episode_statistics():
 
 
 def test_bad_autoreset_mode_is_refused():
-    with pytest.raises(ValueError, match="autoreset_mode='Disabled'; allowed"):
+    with pytest.raises(
+        ValueError, match=r"AnymalBVectorEnv\.autoreset_mode='Disabled' must be one of \['NextStep', 'SameStep'\]"
+    ):
         gymnasium.make_vec(ID, num_envs=2, autoreset_mode=AutoresetMode.DISABLED)
+
+
+@pytest.mark.parametrize("cls", [AnymalBEnv, AnymalBVectorEnv])
+def test_a_render_mode_is_refused(cls):
+    with pytest.raises(ValueError, match=rf"{cls.__name__}\.render_mode='rgb_array' must be one of \[None\]"):
+        cls(render_mode="rgb_array")
