@@ -74,3 +74,22 @@ def test_an_unknown_scenario_override_is_refused_naming_the_allowed_keys():
     with pytest.raises(EvaluationError) as err:
         load_scenario("stairs_v06").with_overrides(foo=1)
     assert str(err.value).startswith("scenario.stairs_v06.foo=1: Key 'foo' not in 'ScenarioConfig'; allowed: ablate,")
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"gait": "hop"}, "ScriptedPolicy.gait='hop' must be one of ['stand', 'trot']"),
+        ({"control_dt": 0.0}, "ScriptedPolicy.control_dt=0.0 must be > 0 s"),
+        ({"action_scale": -0.3}, "ScriptedPolicy.action_scale=-0.3 must be > 0"),
+        ({"control_dt": float("nan")}, "ScriptedPolicy.control_dt=nan must be a finite number"),
+    ],
+)
+def test_scripted_policy_built_directly_holds_its_arguments_to_the_schemas(kwargs, message):
+    # the same rules as policy.gait, env.control_dt and env.robot.action_scale on the config path
+    from sparsevis.evaluation.scripted import ScriptedPolicy
+
+    with pytest.raises(ValueError) as err:
+        ScriptedPolicy(**{"gait": "trot", **kwargs})
+    assert str(err.value).startswith(message)
+    assert ScriptedPolicy("trot").gait == "trot"
