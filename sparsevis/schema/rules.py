@@ -46,7 +46,8 @@ class Rule:
     """Bounds (``gt``, ``ge``, ``lt``, ``le``), ``choices``, a list ``length`` (or at least
     ``min_length`` elements); ``each``: the bounds hold for every element of a list; ``span``:
     one number or a ``[low, high]`` pair with ``low <= high``, the bounds holding for both ends;
-    ``integer``: an integer (not a bool). ``unit`` only words the message."""
+    ``integer``: an integer (not a bool); ``integral``: an integer or a float of integral value
+    (a count written ``1e9``; not a bool, nor inf). ``unit`` only words the message."""
 
     gt: float | None = None
     ge: float | None = None
@@ -58,6 +59,7 @@ class Rule:
     each: bool = False
     span: bool = False
     integer: bool = False
+    integral: bool = False
     unit: str = ""
 
     def _bounds_text(self) -> str:
@@ -87,10 +89,12 @@ class Rule:
             return f"a list of numbers{at_least}, each {bounds}"
         if self.min_length:
             return f"a list{at_least}"
-        return f"an integer {bounds}" if self.integer else bounds
+        return f"an integer {bounds}" if self.integer or self.integral else bounds
 
     def _in_bounds(self, x: Any) -> bool:
         if not _is_number(x) or (self.integer and not isinstance(x, numbers.Integral)):
+            return False
+        if self.integral and not isinstance(x, numbers.Integral) and not float(x).is_integer():
             return False
         return (
             (self.gt is None or x > self.gt)

@@ -18,6 +18,7 @@ from sparsevis.schema import ConfigError, EnvConfig, Rule, check_rules, checked,
     [
         (Rule(gt=0), [1e-9, 3.0], [0.0, -1.0, "a", True], "> 0"),
         (Rule(ge=1, integer=True), [1, 7], [0, -3, 2.5, True], "an integer >= 1"),
+        (Rule(ge=1, integral=True), [1, 7, 1e9, 2.0], [0, 2.5, True, math.inf, math.nan, "3"], "an integer >= 1"),
         (Rule(gt=0, le=1), [1.0, 0.5], [0.0, 1.0001], "in (0, 1]"),
         (Rule(gt=0, le=math.pi, unit="rad"), [math.pi], [3.2], "in (0, pi] rad"),
         (Rule(choices=("end", "first_block")), ["end"], ["End", None], "one of ['end', 'first_block']"),
