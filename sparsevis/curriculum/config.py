@@ -22,7 +22,7 @@ from sparsevis.config import to_container
 from sparsevis.schema import CommandConfig, CurriculumConfig, StageConfig, checked
 
 from .schedule import Curriculum
-from .stage import CommandRange, Stage
+from .stage import Stage
 
 __all__ = ["curriculum_from_config", "stage_from_config"]
 
@@ -32,7 +32,8 @@ def stage_from_config(cfg: Any, name: str | None = None) -> Stage:
 
     Keys and types: the schema (``sparsevis.schema.StageConfig``, ``CommandConfig`` per
     terrain). ``name`` is the stage's key when it comes from a curriculum's ``stages``; a
-    ``name`` in the node must then agree with it. Without ``name`` the node must have one.
+    ``name`` in the node must then agree with it. Without ``name`` the node must have one
+    (``Stage`` refuses none).
     """
     node = to_container(cfg, throw_on_missing=True)
     if not isinstance(node, Mapping):
@@ -45,20 +46,13 @@ def stage_from_config(cfg: Any, name: str | None = None) -> Stage:
             f"stage config under key {name!r} has name {cfg_name!r}; make them agree "
             f"(e.g. override stages.{name}.name={name})"
         )
-    stage_name = name if name is not None else cfg_name
-    if stage_name is None:
-        raise ValueError("a stage config needs a name (key 'name'), got none")
-    ranges = {}
-    for kind, rng in node["commands"].items():
-        rng = checked(CommandConfig, rng, f"{where}.commands.{kind}")
-        try:
-            ranges[kind] = CommandRange(**rng)
-        except ValueError as err:
-            raise ValueError(f"stage config {stage_name!r}: commands[{kind!r}]: {err}") from None
+    # commands: each entry against CommandConfig (missing vx, vy); Stage holds the rest, a
+    # missing name included, to the same schema
+    commands = {kind: checked(CommandConfig, rng, f"{where}.commands.{kind}") for kind, rng in node["commands"].items()}
     return Stage(
-        name=stage_name,
+        name=name if name is not None else cfg_name,
         terrain_probs=node["terrain_probs"],
-        commands=ranges,
+        commands=commands,
         max_frames=node["max_frames"],
         end_on_noise=node["end_on_noise"],
     )

@@ -28,18 +28,17 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 
 from sparsevis.envs.task_spec import real
-from sparsevis.schema import CurriculumConfig, check_rules
+from sparsevis.schema import CurriculumConfig, check_rules, checked
+from sparsevis.schema.curriculum import STATE_VERSION, CurriculumStateConfig, StageRecordConfig
 
 from .sampler import StageSampler
-from .stage import Stage, whole
+from .stage import Stage
 
 __all__ = ["Curriculum", "NOISE_TOL", "StageRecord"]
 
 #: Absolute tolerance on reaching the minimum policy noise (float32 round-off of a mean of
 #: clamped stds is ~1e-7 at worst; 1e-5 is far below any meaningful change of the noise).
 NOISE_TOL = 1e-5
-
-_STATE_VERSION = 1
 
 
 @dataclass(frozen=True)
@@ -81,18 +80,14 @@ class Curriculum:
         stop_after: str | None = None,
     ):
         stages = tuple(stages)
-        if not stages:
-            raise ValueError("a Curriculum needs at least one stage, got none")
         for s in stages:
             if not isinstance(s, Stage):
                 raise ValueError(f"curriculum stages must be Stage objects, got {s!r}")
-        names = [s.name for s in stages]
-        dupes = sorted({n for n in names if names.count(n) > 1})
-        if dupes:
-            raise ValueError(f"curriculum stage names must be unique, got {dupes} twice in {names}")
-        # finite numbers, then their schema fields' ranges (> 0, >= 0: CurriculumConfig's rules)
+        # finite numbers, then CurriculumConfig's rules (> 0, >= 0) and relations of its order
+        # (the stages' names: at least one, each once)
         min_policy_noise, noise_tol = real(min_policy_noise, "min_policy_noise"), real(noise_tol, "noise_tol")
-        check_rules(CurriculumConfig, {"min_policy_noise": min_policy_noise, "noise_tol": noise_tol}, "curriculum")
+        args = {"order": [s.name for s in stages], "min_policy_noise": min_policy_noise, "noise_tol": noise_tol}
+        check_rules(CurriculumConfig, args, "curriculum")
 
         self._stages = stages
         self.min_policy_noise = float(min_policy_noise)
@@ -215,7 +210,8 @@ class Curriculum:
         noise = real(policy_noise, "policy_noise")
         if noise < 0:
             raise ValueError(f"policy_noise must be a finite number >= 0, got {policy_noise!r}")
-        frames = whole(frames, "frames")
+        check_rules(StageRecordConfig, {"frames": frames}, "observe")  # a count >= 0, as a record's
+        frames = int(frames)
 
         stage = self.current_stage
         self._frames_in_stage += frames
@@ -268,7 +264,7 @@ class Curriculum:
         (checked on load).
         """
         return {
-            "version": _STATE_VERSION,
+            "version": STATE_VERSION,
             "stage_names": list(self.stage_names),
             "stage": self.stage_names[self._index],
             "index": self._index,
@@ -285,37 +281,24 @@ class Curriculum:
         """Restore the progress saved by :meth:`state_dict` (same stage names required)."""
         if not isinstance(state, Mapping):
             raise ValueError(f"a curriculum state must be a mapping, got {type(state).__name__}")
-        expected = set(self.state_dict())
-        missing = sorted(expected - set(state))
-        unknown = sorted(set(state) - expected)
-        if missing or unknown:
-            raise ValueError(f"curriculum state has missing keys {missing} and unknown keys {unknown}")
-        if state["version"] != _STATE_VERSION:
-            raise ValueError(
-                f"curriculum state version {state['version']!r} is not supported (expected {_STATE_VERSION})"
-            )
+        # keys, version, counts and the index's stage: the schema (the values as saved, a count
+        # may be an integral float); that its stages are this curriculum's needs more
+        state = checked(CurriculumStateConfig, state, "state")
         if list(state["stage_names"]) != list(self.stage_names):
             raise ValueError(
                 f"curriculum state is for stages {list(state['stage_names'])}, this curriculum "
                 f"has {list(self.stage_names)}"
             )
-        index = whole(state["index"], "state['index']")
-        if index >= len(self._stages) or self.stage_names[index] != state["stage"]:
-            raise ValueError(
-                f"curriculum state has index {state['index']!r} and stage {state['stage']!r}, which do not agree"
-            )
-        stop = self._index_of(state["stop_after"])
+        index, stop = int(state["index"]), self._index_of(state["stop_after"])
+        for i, rec in enumerate(state["history"]):  # the walker does not walk lists
+            check_rules(StageRecordConfig, rec, f"state.history[{i}]")
         last_noise = state["last_noise"]
-        history = []
-        for rec in state["history"]:
-            if not isinstance(rec, Mapping) or set(rec) != {"stage", "frames", "total_frames", "noise", "reason"}:
-                raise ValueError(f"bad curriculum history record {rec!r}")
-            history.append(StageRecord(**rec))
+        history = [StageRecord(**rec) for rec in state["history"]]
 
         self._index = index
         self._stop = stop
-        self._frames_in_stage = whole(state["frames_in_stage"], "state['frames_in_stage']")
-        self._total_frames = whole(state["total_frames"], "state['total_frames']")
+        self._frames_in_stage = int(state["frames_in_stage"])
+        self._total_frames = int(state["total_frames"])
         self._last_noise = None if last_noise is None else float(last_noise)
         self._stage_ended = bool(state["stage_ended"])
         self._finished = bool(state["finished"])

@@ -8,36 +8,22 @@ velocity is drawn on that terrain (``commands``).  Terrain *parameters* (step he
 ramp angles, ...) are not part of a stage; the environment samples them from its terrain
 config.
 
-The numbers live in ``conf/curriculum/stage/*.yaml``; this module only checks them.
+The numbers live in ``conf/curriculum/stage/*.yaml``; their rules in ``sparsevis.schema.curriculum``
+(``StageConfig``), which this module holds its arguments to.
 """
 
 from __future__ import annotations
 
-import math
-import numbers
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 from sparsevis.envs.task_spec import interval, real
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.schema import CommandConfig, check_rules
+from sparsevis.schema import CommandConfig, StageConfig, check_rules
 
 
 __all__ = ["CommandRange", "FrozenMapping", "Stage", "TERRAIN_KINDS"]
-
-
-def whole(value: Any, what: str, minimum: int = 0, allowed: str | None = None) -> int:
-    """``value`` as an int >= ``minimum`` (an integral float such as ``1e6`` too, no bool):
-    the one count check of stages and of the schedule's frames and saved state."""
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, numbers.Real)
-        or not (math.isfinite(value) and value == int(value) and value >= minimum)
-    ):
-        words = allowed or f"a {'non-negative' if minimum == 0 else 'positive'} integer"
-        raise ValueError(f"{what} must be {words}, got {value!r}")
-    return int(value)
 
 
 class FrozenMapping(Mapping):
@@ -104,10 +90,6 @@ class CommandRange:
         object.__setattr__(self, "zero_below", zero_below)
 
 
-#: Tolerance on sum(p(T)) == 1.
-PROB_SUM_TOL = 1e-6
-
-
 @dataclass(frozen=True)
 class Stage:
     """One stage of the curriculum.
@@ -115,8 +97,8 @@ class Stage:
     Args:
         name: the stage's name (``"warmup"``, ``"alpha"``, ...).
         terrain_probs: terrain kind -> probability of an episode on it, p(T).  Every key is
-            one of :data:`TERRAIN_KINDS`; values are >= 0 and sum to 1 (within 1e-6).
-            Kinds left out have probability 0.
+            one of :data:`TERRAIN_KINDS`; values are >= 0 and sum to 1 (within 1e-6, the
+            schema's ``PROB_SUM_TOL``).  Kinds left out have probability 0.
         commands: terrain kind -> :class:`CommandRange` (or a mapping with its fields).
             Every kind with a positive probability needs an entry; entries for kinds of
             probability 0 are allowed (and unused).
@@ -139,70 +121,32 @@ class Stage:
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"Stage.name must be a non-empty string, got {self.name!r}")
-        where = f"stage {self.name!r}"
-        allowed = ", ".join(TERRAIN_KINDS)
-
-        if not isinstance(self.terrain_probs, Mapping) or not self.terrain_probs:
-            raise ValueError(
-                f"{where}: terrain_probs must be a non-empty mapping terrain -> probability, got {self.terrain_probs!r}"
-            )
-        probs: dict[str, float] = {}
-        for kind, p in self.terrain_probs.items():
-            if kind not in TERRAIN_KINDS:
-                raise ValueError(f"{where}: terrain_probs has unknown terrain {kind!r}; allowed: {allowed}")
-            p = real(p, f"{where}: terrain_probs[{kind!r}]")
-            if p < 0:
-                raise ValueError(f"{where}: terrain_probs[{kind!r}] must be >= 0, got {p!r}")
-            probs[kind] = p
-        total = math.fsum(probs.values())
-        if abs(total - 1.0) > PROB_SUM_TOL:
-            raise ValueError(
-                f"{where}: terrain_probs must sum to 1, got sum {total!r} for {probs}; "
-                "when overriding one probability adjust another one too"
-            )
-
-        if not isinstance(self.commands, Mapping):
-            raise ValueError(f"{where}: commands must be a mapping terrain -> CommandRange, got {self.commands!r}")
-        commands: dict[str, CommandRange] = {}
-        for kind, rng in self.commands.items():
-            if kind not in TERRAIN_KINDS:
-                raise ValueError(f"{where}: commands has unknown terrain {kind!r}; allowed: {allowed}")
-            if isinstance(rng, Mapping):
-                unknown = sorted(set(rng) - {"vx", "vy", "zero_below"})
-                if unknown:
-                    raise ValueError(
-                        f"{where}: commands[{kind!r}] has unknown keys {unknown}; allowed: vx, vy, zero_below"
-                    )
-                try:
-                    rng = CommandRange(**rng)
-                except ValueError as err:
-                    raise ValueError(f"{where}: commands[{kind!r}]: {err}") from None
-            elif not isinstance(rng, CommandRange):
-                raise ValueError(
-                    f"{where}: commands[{kind!r}] must be a CommandRange or a mapping with "
-                    f"vx, vy, zero_below, got {rng!r}"
-                )
-            commands[kind] = rng
-        missing = [k for k, p in probs.items() if p > 0 and k not in commands]
-        if missing:
-            raise ValueError(
-                f"{where}: no command range for terrain(s) {missing} that have a positive "
-                f"probability; commands has {sorted(commands)}"
-            )
-
-        max_frames = self.max_frames
-        if max_frames is not None:
-            max_frames = whole(max_frames, f"{where}: max_frames", minimum=1, allowed="a positive integer or None")
-        if not isinstance(self.end_on_noise, bool):
-            raise ValueError(f"{where}: end_on_noise must be a bool, got {self.end_on_noise!r}")
-        if not self.end_on_noise and max_frames is None:
-            raise ValueError(f"{where}: end_on_noise=False needs max_frames, otherwise the stage never ends")
+            raise ValueError(f"Stage.name={self.name!r} must be a non-empty string (a stage config's name or its key)")
+        where = f"stages.{self.name}"
+        # The arguments as they are (a CommandRange as its fields: the schema's mapping of one)
+        # to the stage config's rules and relations; converted below, once they all hold.
+        commands = self.commands
+        if isinstance(commands, Mapping):
+            commands = {k: asdict(r) if isinstance(r, CommandRange) else r for k, r in commands.items()}
+        args = dict(
+            terrain_probs=self.terrain_probs,
+            commands=commands,
+            max_frames=self.max_frames,
+            end_on_noise=self.end_on_noise,
+        )
+        check_rules(StageConfig, args, where)
+        ranges = {}
+        for kind, rng in commands.items():
+            try:
+                ranges[kind] = CommandRange(**rng)
+            except ValueError as err:
+                raise ValueError(f"{where}.commands.{kind}: {err}") from None
 
         order = {k: i for i, k in enumerate(TERRAIN_KINDS)}
+        probs = {k: float(p) for k, p in self.terrain_probs.items()}
         object.__setattr__(self, "terrain_probs", FrozenMapping(sorted(probs.items(), key=lambda kv: order[kv[0]])))
-        object.__setattr__(self, "commands", FrozenMapping(sorted(commands.items(), key=lambda kv: order[kv[0]])))
-        object.__setattr__(self, "max_frames", max_frames)
+        object.__setattr__(self, "commands", FrozenMapping(sorted(ranges.items(), key=lambda kv: order[kv[0]])))
+        object.__setattr__(self, "max_frames", None if self.max_frames is None else int(self.max_frames))
 
     @property
     def terrains(self) -> tuple[str, ...]:

@@ -81,7 +81,9 @@ def test_command_line_overrides_reach_one_stage(compose_cfg, paper_cfg):
 
 def test_single_probability_override_is_rejected_with_its_sum(compose_cfg):
     root = compose_cfg("paper", ["curriculum.stages.alpha.terrain_probs.stairs=0.4"])
-    with pytest.raises(ValueError, match=r"stage 'alpha'.*sum 0\.9"):
+    with pytest.raises(
+        ValueError, match=r"^curriculum\.stages\.alpha\.terrain_probs=\{.*\} must sum to 1, got sum 0\.9"
+    ):
         curriculum_from_config(root.curriculum)
 
 
@@ -149,12 +151,31 @@ def _paper_dict(paper_cfg):
         ),
         (
             lambda d: d["stages"]["beta"]["commands"]["flat"].update(vz=[0, 1]),
-            r"stages\.beta\.commands\.flat\.vz=\[0, 1\]: Key 'vz' not in .*allowed: vx, vy, zero_below",
+            r"^curriculum\.stages\.beta\.commands\.flat=\{.*\} has unknown key\(s\) \['vz'\]; allowed: vx, vy, zero_below",
+        ),
+        (
+            lambda d: d["stages"]["beta"]["commands"]["flat"].pop("vy"),
+            r"^config key stages\.beta\.commands\.flat\.vy is missing",
+        ),
+        (
+            lambda d: d.update(order=["warmup", "alpha", "warmup"]),
+            r"^curriculum\.order=\['warmup', 'alpha', 'warmup'\] must name each stage once, got \['warmup'\]",
+        ),
+        (
+            lambda d: d["stages"]["beta"].update(end_on_noise=False),
+            r"^curriculum\.stages\.beta\.end_on_noise=False needs max_frames .*curriculum\.stages\.beta\.max_frames=None",
+        ),
+        (
+            lambda d: d["stages"]["beta"].update(max_frames=0),
+            r"^curriculum\.stages\.beta\.max_frames=0 must be an integer >= 1$",
         ),
         (lambda d: d["stages"]["beta"].update(name="b"), r"under key 'beta' has name 'b'"),
         (lambda d: d["stages"]["beta"].pop("commands"), r"stages\.beta\.commands is missing"),
         (lambda d: d["stages"]["beta"]["commands"]["flat"].update(vy=[0, -0.3]), r"lo=0\.0 > hi=-0\.3"),
-        (lambda d: d["stages"]["gamma"]["terrain_probs"].update(stair=0.1), r"unknown terrain 'stair'"),
+        (
+            lambda d: d["stages"]["gamma"]["terrain_probs"].update(stair=0.1),
+            r"^curriculum\.stages\.gamma\.terrain_probs=\{.*\} has unknown terrain\(s\) \['stair'\]",
+        ),
         (lambda d: d.update(start="epsilon"), r"unknown stage 'epsilon'; stages are: warmup, alpha"),
         (lambda d: d.update(min_policy_noise=0), r"curriculum\.min_policy_noise=0\.0 must be > 0"),
     ],
@@ -171,7 +192,7 @@ def test_bad_curriculum_configs_raise_naming_the_value(paper_cfg, edit, match):
 def test_stage_config_needs_a_name():
     node = OmegaConf.load(CONF_DIR / "curriculum" / "stage" / "alpha.yaml")
     del node["name"]
-    with pytest.raises(ValueError, match="needs a name"):
+    with pytest.raises(ValueError, match=r"^Stage\.name=None must be a non-empty string"):
         stage_from_config(node)
     assert stage_from_config(node, name="alpha2").name == "alpha2"
 

@@ -158,8 +158,8 @@ def test_constructor_start_and_stop_after():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        (dict(stages=[]), "at least one stage"),
-        (dict(stages=[flat_stage("a"), flat_stage("a")]), r"unique, got \['a'\]"),
+        (dict(stages=[]), r"^curriculum\.order=\[\] must be a non-empty list of stage names$"),
+        (dict(stages=[flat_stage("a"), flat_stage("a")]), r"^curriculum\.order=\['a', 'a'\] must name each stage once"),
         (dict(stages=[{"name": "a"}]), r"Stage objects, got \{'name': 'a'\}"),
         (dict(min_policy_noise=-0.2), r"min_policy_noise.*-0\.2"),
         (dict(min_policy_noise=float("nan")), r"min_policy_noise.*nan"),
@@ -179,9 +179,9 @@ def test_bad_curriculum_arguments(kwargs, match):
         (float("nan"), 1, r"policy_noise.*nan"),
         (-0.1, 1, r"policy_noise.*-0\.1"),
         ("0.2", 1, r"policy_noise.*'0\.2'"),
-        (0.3, -5, r"frames.*-5"),
-        (0.3, 2.5, r"frames.*2\.5"),
-        (0.3, True, r"frames.*True"),
+        (0.3, -5, r"^observe\.frames=-5 must be an integer >= 0$"),
+        (0.3, 2.5, r"^observe\.frames=2\.5 must be an integer >= 0$"),
+        (0.3, True, r"^observe\.frames=True must be an integer >= 0$"),
     ],
 )
 def test_bad_observations_raise_naming_the_value(paper_curriculum, noise, frames, match):
@@ -265,16 +265,56 @@ def test_load_state_dict_rejects_another_curriculum(paper_curriculum):
         paper_curriculum().load_state_dict(other.state_dict())
     state = paper_curriculum().state_dict()
     del state["history"]
-    with pytest.raises(ValueError, match=r"missing keys \['history'\]"):
+    with pytest.raises(ValueError, match=r"^config key state\.history is missing"):
         paper_curriculum().load_state_dict(state)
     state = paper_curriculum().state_dict()
     state["stage"] = "delta"
-    with pytest.raises(ValueError, match="do not agree"):
+    with pytest.raises(ValueError, match=r"^state\.index=0 and state\.stage='delta' do not agree"):
         paper_curriculum().load_state_dict(state)
     state = paper_curriculum().state_dict()
     state["version"] = 99
-    with pytest.raises(ValueError, match="version 99"):
+    with pytest.raises(ValueError, match=r"^state\.version=99 must be one of \[1\]$"):
         paper_curriculum().load_state_dict(state)
+
+
+@pytest.mark.parametrize(
+    "edit, match",
+    [
+        (
+            lambda s: s.update(extra=1),
+            r"^state\.extra=1: Key 'extra' not in 'CurriculumStateConfig'; allowed: finished",
+        ),
+        (lambda s: s.update(index="1"), r"^state\.index='1' must be an integer >= 0$"),
+        (lambda s: s.update(index=7), r"^state\.index=7 and state\.stage='alpha' do not agree"),
+        (lambda s: s.update(frames_in_stage=-1), r"^state\.frames_in_stage=-1 must be an integer >= 0$"),
+        (lambda s: s.update(total_frames=1.5), r"^state\.total_frames=1\.5 must be an integer >= 0$"),
+        (lambda s: s.update(stop_after="zeta"), r"unknown stage 'zeta'"),
+        (lambda s: s["history"][0].pop("noise"), r"^config key state\.history\[0\]\.noise is missing"),
+        (lambda s: s["history"][0].update(x=1), r"Key 'x' not in 'StageRecordConfig'; allowed: frames, noise"),
+        (lambda s: s["history"].append("abc"), r"^state\.history\[1\]: Invalid type"),
+        (lambda s: s["history"][0].update(frames=-3), r"^state\.history\[0\]\.frames=-3 must be an integer >= 0$"),
+        (lambda s: s["history"][0].update(reason="why"), r"^state\.history\[0\]\.reason='why' must be one of"),
+    ],
+)
+def test_load_state_dict_refuses_bad_values_naming_them(paper_curriculum, edit, match):
+    cur = paper_curriculum()
+    cur.observe(0.2, 100)
+    cur.advance()
+    state = cur.state_dict()
+    edit(state)
+    with pytest.raises(ValueError, match=match):
+        paper_curriculum().load_state_dict(state)
+    with pytest.raises(ValueError, match=r"^a curriculum state must be a mapping, got list$"):
+        paper_curriculum().load_state_dict([state])
+
+
+def test_load_state_dict_takes_integral_float_counts(paper_curriculum):
+    cur = paper_curriculum()
+    cur.observe(0.5, 70)
+    state = {**cur.state_dict(), "index": 0.0, "frames_in_stage": 70.0, "total_frames": 7e1}
+    resumed = paper_curriculum()
+    resumed.load_state_dict(state)
+    assert resumed.state_dict() == cur.state_dict() and type(resumed.frames_in_stage) is int
 
 
 def test_curriculum_pickles_with_its_progress(paper_curriculum):
