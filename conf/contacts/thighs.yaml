@@ -6,6 +6,8 @@
 # session 6's legged_gym arm, which made the hips non-fatal too, learned to rest a hip on
 # the edge, so the hips stay fatal here.  Evaluation keeps the paper's fall test (a thigh
 # contact is a fall), so this only changes what training learns from.
+# Rejected by session 12's A/B (results/REPORT.md): at +6M frames it climbed 8-14 cm risers
+# far less often than its control, its falls a fore thigh resting on a stair edge.
 #   python -m sparsevis.train +contacts=thighs ...
 termination:
   contact_bodies: [base, LF_HIP, RF_HIP, LH_HIP, RH_HIP]
