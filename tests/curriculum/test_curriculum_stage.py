@@ -117,7 +117,7 @@ def test_zero_probability_kinds_need_no_command_and_are_not_terrains():
         (dict(max_frames=1.5), r"max_frames=1\.5 must be an integer >= 1"),
         (dict(max_frames="100"), r"max_frames='100' must be an integer >= 1"),
         (dict(max_frames=True), r"max_frames=True must be an integer >= 1"),
-        (dict(max_frames=float("inf")), r"max_frames=inf must be an integer >= 1"),
+        (dict(max_frames=float("inf")), r"max_frames=inf must be a finite number"),  # inf/nan first, whatever the rule
         (dict(end_on_noise=False), r"^stages\.s\.end_on_noise=False needs max_frames .*max_frames=None"),
         (dict(end_on_noise="yes", max_frames=5), r"^stages\.s\.end_on_noise='yes' must be a bool$"),
         (dict(end_on_noise=1, max_frames=5), r"end_on_noise=1 must be a bool"),

@@ -87,9 +87,13 @@ def test_a_bad_level_config_is_refused_naming_the_value(change, message):
     assert message in str(err.value)
 
 
-@pytest.mark.parametrize("fraction", [0.0, 1.5, float("nan")])
-def test_a_promote_fraction_outside_zero_to_one_is_refused(fraction):
-    with pytest.raises(ValueError, match=r"env.terrain_levels.promote_fraction=.* must be in \(0, 1\]"):
+@pytest.mark.parametrize(
+    "fraction, allowed",
+    [(0.0, r"must be in \(0, 1\]"), (1.5, r"must be in \(0, 1\]"), (float("nan"), "must be a finite number")],
+)
+def test_a_promote_fraction_outside_zero_to_one_is_refused(fraction, allowed):
+    # a nan passes every bound, so the walker's finite check (first) is what refuses it
+    with pytest.raises(ValueError, match=r"env.terrain_levels.promote_fraction=.* " + allowed):
         validate_terrain_levels({**LEGGED_GYM, "promote_fraction": fraction}, default_env_config()["terrain"])
 
 
