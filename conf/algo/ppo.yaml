@@ -12,3 +12,4 @@ max_grad_norm: 0.5
 rollout_steps: 100       # control steps per environment per iteration (1 s of simulated time)
 normalize_advantage: true
 advantage_every_epoch: false  # GAE once per iteration (raisimGymTorch); true: before every epoch (torchrl's recipe)
+desired_kl: null         # null: lr fixed (the paper's); e.g. 0.01: rsl_rl's adaptive rate, x/÷1.5 per minibatch to keep KL near it (not the paper's)

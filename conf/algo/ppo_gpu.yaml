@@ -3,8 +3,8 @@
 # of them with this file). The batch-size settings are legged_gym's LeggedRobotCfgPPO (rsl_rl's
 # PPO): 5 epochs of 4 minibatches (24,576 frames each), value-loss weight 1, gradient norm 1,
 # entropy 0.01. Its learning rate starts at 1e-3 and follows the KL (schedule: adaptive,
-# desired_kl 0.01); this trainer's rate is fixed, so 5e-4, the value legged_gym's config lists
-# beside it. gamma and lmbda stay the paper's: they are per control step, and ours is 100 Hz
+# desired_kl 0.01); here it stays fixed at 5e-4, the value legged_gym's config lists beside
+# it (algo.desired_kl=0.01 gives the adaptive rate; not measured on the GPU yet). gamma and lmbda stay the paper's: they are per control step, and ours is 100 Hz
 # (legged_gym's 50 Hz), so legged_gym's 0.99 / 0.95 would halve the horizon.
 defaults: [ppo_schema, _self_]
 gamma: 0.996

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 from omegaconf import MISSING
 
@@ -23,3 +24,5 @@ class PPOConfig:
     rollout_steps: int = ruled(ge=1, integer=True)
     normalize_advantage: bool = MISSING
     advantage_every_epoch: bool = MISSING
+    # null: lr fixed (the paper's); a number: the rate follows the policy's KL (rsl_rl's schedule)
+    desired_kl: Optional[float] = ruled(None, gt=0)

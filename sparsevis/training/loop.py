@@ -173,6 +173,8 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
                         "collect_s": collect_s,
                         "update_s": update_s,
                         "wall_time_s": counters["wall_time_s"],
+                        "learning_rate": optim.param_groups[0]["lr"],
+                        "approx_kl": losses["kl"],
                         **batch_statistics(batch, control_dt),
                     }
                     log.write(row)

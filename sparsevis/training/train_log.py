@@ -41,6 +41,8 @@ LOG_COLUMNS = (
     "reward_feet_air_time",
     "reward_base_height",
     "reward_hip_height",
+    "learning_rate",  # the optimizer's after the update (algo.desired_kl adapts it)
+    "approx_kl",  # mean KL(old || current) of the update's minibatches, with algo.desired_kl
 )
 
 
