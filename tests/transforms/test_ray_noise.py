@@ -262,7 +262,7 @@ class TestRayNoise:
         "args, kwargs, error, match",
         [
             ((-0.1,), {}, ValueError, r"RayNoise\.std=-0\.1" + STD),
-            ((float("nan"),), {}, ValueError, r"RayNoise\.std=nan" + STD),
+            ((float("nan"),), {}, ValueError, r"RayNoise\.std=nan must be a finite number"),  # inf/nan first
             (([0.05, -0.02],), {}, ValueError, r"RayNoise\.std=\[0\.05, -0\.02\]" + STD),
             (
                 (torch.tensor([0.05, float("inf")]),),
