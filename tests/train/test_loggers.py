@@ -16,7 +16,8 @@ NOT_SCALARS = ("iteration", "stage")  # the x axis is frames; the stage is a str
 
 def csv_scalars(run_dir) -> tuple[list[str], dict[str, list[tuple[int, float]]]]:
     header, rows = read_log(run_dir)
-    names = [c for c in header if c not in NOT_SCALARS]
+    # a column empty in every row (approx_kl without algo.desired_kl) has no scalar to log
+    names = [c for c in header if c not in NOT_SCALARS and any(r[c] != "" for r in rows)]
     return names, {n: [(int(r["frames"]), float(r[n])) for r in rows if r[n] != ""] for n in names}
 
 
