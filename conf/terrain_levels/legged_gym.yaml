@@ -8,6 +8,7 @@ rule: legged_gym
 n_levels: 10
 max_init_level: 5
 promote_fraction: 0.5    # promote past this fraction of the course (legged_gym's); 1.0: past its end
+revisit_fraction: 0.0    # the share of episodes at a random lower level, moving no level (not legged_gym's)
 params:
   stairs: {riser: [0.02, 0.20]}
   step: {height: [0.02, 0.20]}

@@ -127,8 +127,8 @@ class EpisodeDraws:
             self.levels.update(ended[0].draw.terrain, ended[1])
         draw = self.sampler.sample(rng)
         if self.levels is not None:
-            terrain_cfg = self.levels.terrain_config(draw.terrain, terrain_cfg)
-            level = self.levels.level(draw.terrain)
+            level = self.levels.draw_level(draw.terrain)
+            terrain_cfg = self.levels.terrain_config(draw.terrain, terrain_cfg, level)
         terrain = generate_terrain_from_config(draw.terrain, rng, terrain_cfg)
         joints = self._nominal
         if self._joint_noise > 0:

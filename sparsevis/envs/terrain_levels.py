@@ -23,6 +23,11 @@ holds a level per terrain kind, moved after each episode of that kind by one of 
 A robot's levels so hover where it succeeds about half the time, the frontier of what it
 can do, instead of failing every episode on risers it cannot climb yet.
 
+Revisits (``revisit_fraction``, both rules; not legged_gym's, default 0): that share of a
+kind's episodes is drawn at a level uniform below the robot's own (none at level 0), and its
+end moves no level.  Without them a robot at its frontier (about 13 cm risers) meets no low
+riser again and forgets how to climb one (REPORT 13).
+
 Level ``l`` of ``n_levels`` draws each listed parameter uniformly from the ``l``-th of
 ``n_levels`` equal slices of its ``[easiest, hardest]`` range (m, or deg for slopes), so the
 top level draws from the hardest slice only.  Parameters not listed keep the terrain
@@ -42,6 +47,7 @@ Config (``env.terrain_levels``; ``null``, the default, turns the mechanism off):
       n_levels: 10                 #   promote_distance, and optionally max_init_level)
       start_level: 0
       promote_distance: 1.0        # m past the first obstacle edge, without a fall
+      revisit_fraction: 0.0        # optional: the share of episodes drawn at a lower level
       params:
         stairs: {riser: [0.02, 0.20]}
         step: {height: [0.02, 0.20]}
@@ -72,11 +78,11 @@ __all__ = [
     "levels_slice",
 ]
 
-#: The keys each rule takes (all required but ``rule`` and legged_gym's ``max_init_level`` and
-#: ``promote_fraction``).
+#: The keys each rule takes (all required but ``rule``, ``revisit_fraction`` and legged_gym's
+#: ``max_init_level`` and ``promote_fraction``).
 RULE_KEYS = {
-    "progress": ("n_levels", "start_level", "promote_distance", "params"),
-    "legged_gym": ("n_levels", "params", "max_init_level", "promote_fraction"),
+    "progress": ("n_levels", "start_level", "promote_distance", "params", "revisit_fraction"),
+    "legged_gym": ("n_levels", "params", "max_init_level", "promote_fraction", "revisit_fraction"),
 }
 RULES = tuple(RULE_KEYS)
 LEVEL_KEYS = RULE_KEYS["progress"]  # the keys of the default rule (kept for older imports)
@@ -146,8 +152,10 @@ class TerrainLevels:
         seed: seeds the draws of rule ``legged_gym`` (start levels, after the top level),
             from a generator of its own, so that levels leave the episodes' draws unchanged.
 
-    ``terrain_config(kind, base)`` is the terrain config to draw the next ``kind`` episode
-    from; ``update(kind, end)`` moves the kind's level after an episode (``EpisodeEnd``).
+    ``draw_level(kind)`` is the level of the next ``kind`` episode (the robot's, or a revisit's
+    lower one), ``terrain_config(kind, base, level)`` the terrain config to draw it from;
+    ``update(kind, end)`` moves the kind's level after an episode (``EpisodeEnd``) that was
+    not a revisit.
     Kinds without listed parameters (flat ground) have no level (``level(kind)`` is -1).
     """
 
@@ -175,6 +183,8 @@ class TerrainLevels:
         else:
             self.promote_distance = float(cfg["promote_distance"])
         self.episode_length_s = episode_length_s
+        self.revisit_fraction = float(cfg.get("revisit_fraction", 0.0))
+        self._revisiting: dict[str, bool] = {}  # per kind: its last drawn episode is a revisit
         if row is not None:
             self._levels = {k: int(v) for k, v in zip(TERRAIN_KINDS, row[0].tolist()) if k in self.params}
         elif self.rule == "legged_gym":
@@ -194,6 +204,8 @@ class TerrainLevels:
         if kind not in self._levels:
             return -1
         level = self._levels[kind]
+        if self._revisiting.pop(kind, False):  # a lower level's episode says nothing of this one
+            return level
         if self.rule == "legged_gym":
             level = next_level_legged_gym(
                 level,
@@ -212,11 +224,25 @@ class TerrainLevels:
         self._levels[kind] = level
         return level
 
-    def terrain_config(self, kind: str, base: Mapping) -> Mapping:
-        """``base`` (``env.terrain``) with ``kind``'s listed parameters narrowed to its level."""
+    def draw_level(self, kind: str) -> int:
+        """The level to draw the next ``kind`` episode at: the robot's own, or with probability
+        ``revisit_fraction`` one uniform in ``[0, level - 1]`` (a revisit, which ``update`` then
+        leaves out); -1 for a kind without levels.  Draws nothing when ``revisit_fraction`` is
+        0, so that the rules' own draws are as without revisits."""
+        if kind not in self._levels:
+            return -1
+        level = self._levels[kind]
+        revisit = self.revisit_fraction > 0 and level > 0 and self._rng.random() < self.revisit_fraction
+        self._revisiting[kind] = revisit
+        return int(self._rng.integers(level)) if revisit else level
+
+    def terrain_config(self, kind: str, base: Mapping, level: int | None = None) -> Mapping:
+        """``base`` (``env.terrain``) with ``kind``'s listed parameters narrowed to ``level``
+        (by default the robot's own)."""
         if kind not in self.params:
             return base
-        return terrain_at_level(base, kind, self.params[kind], self._levels[kind], self.n_levels)
+        level = self._levels[kind] if level is None else level
+        return terrain_at_level(base, kind, self.params[kind], level, self.n_levels)
 
 
 # -- training's side: every robot's levels in a checkpoint ----------------------------------

@@ -94,6 +94,8 @@ class ProgressLevelsConfig:
     start_level: int = MISSING
     promote_distance: float = ruled(gt=0, unit="m")
     params: Dict[str, Dict[str, List[float]]] = MISSING
+    # The share of a kind's episodes drawn at a random lower level, which move no level.
+    revisit_fraction: float = ruled(0.0, ge=0, lt=1)
 
     RELATIONS = (
         Relation(
@@ -120,6 +122,8 @@ class LeggedGymLevelsConfig:
     # Promote past this fraction of the course length: legged_gym's 1/2; 1 = past the course's end.
     promote_fraction: float = ruled(LEGGED_GYM_PROMOTE_FRACTION, gt=0, le=1)
     params: Dict[str, Dict[str, List[float]]] = MISSING
+    # The share of a kind's episodes drawn at a random lower level, which move no level.
+    revisit_fraction: float = ruled(0.0, ge=0, lt=1)
 
     RELATIONS = (
         Relation(

@@ -264,3 +264,89 @@ def test_steps_follow_legged_gyms_levels_end_to_end_from_given_initial_levels():
         make_env(cfg, initial_levels=bad)
     with pytest.raises(ValueError, match=r"^initial_levels given but env.terrain_levels=None"):
         make_env({**cfg, "terrain_levels": None}, initial_levels=initial)
+
+
+# -- revisits: a share of episodes at a random lower level, which move no level ------------
+def _stairs_at(level: int) -> list[int]:
+    vector = [-1] * len(TERRAIN_KINDS)
+    vector[STAIRS], vector[STEP] = level, 0
+    return vector
+
+
+def test_revisits_draw_that_share_of_episodes_uniformly_below_the_robots_level():
+    vector = _stairs_at(6)
+    levels = TerrainLevels({**LEGGED_GYM, "revisit_fraction": 0.25}, episode_length_s=8.0, initial=vector, seed=0)
+    draws = np.array([levels.draw_level("stairs") for _ in range(4000)])
+    assert set(draws.tolist()) == set(range(7))  # every level up to its own, none above it
+    assert abs(np.mean(draws < 6) - 0.25) < 0.03  # 4,000 Bernoulli(0.25): sd 0.007
+    below = np.bincount(draws[draws < 6], minlength=6) / np.sum(draws < 6)
+    assert np.all(np.abs(below - 1 / 6) < 0.04)  # uniform in 0 .. 5
+    assert levels.level("stairs") == 6 and levels.draw_level("flat") == -1
+    base = default_env_config()["terrain"]
+    assert levels.terrain_config("stairs", base, 1)["stairs"]["riser"] == pytest.approx([0.038, 0.056])
+    assert levels.terrain_config("stairs", base)["stairs"]["riser"] == pytest.approx([0.128, 0.146])
+
+
+def test_a_revisit_moves_no_level_and_the_next_episode_at_the_robots_level_does():
+    levels = TerrainLevels({**LEGGED_GYM, "revisit_fraction": 0.5}, episode_length_s=8.0, initial=_stairs_at(9), seed=1)
+    short = _end(distance=0.5, command_speed=0.6, course_length=5.0)  # short of half the command: down
+    moves = []
+    while levels.level("stairs") > 0:
+        drawn, own = levels.draw_level("stairs"), levels.level("stairs")
+        moves.append((drawn < own, levels.update("stairs", short) - own))
+    assert {m for revisit, m in moves if revisit} == {0}
+    assert [m for revisit, m in moves if not revisit] == [-1] * 9  # from 9 down to 0
+    assert any(revisit for revisit, _ in moves)
+    # at level 0 there is nothing below: no revisit, and a short walk keeps it at 0
+    bottom = TerrainLevels({**LEGGED_GYM, "revisit_fraction": 0.9}, episode_length_s=8.0, initial=_stairs_at(0))
+    assert {bottom.draw_level("stairs") for _ in range(50)} == {0}
+
+
+def test_no_revisit_share_draws_nothing_so_the_rules_draws_are_unchanged():
+    lv = [
+        TerrainLevels({**LEGGED_GYM, **extra}, episode_length_s=8.0, seed=4)
+        for extra in ({}, {"revisit_fraction": 0.0})
+    ]
+    top = _end(distance=9.0, command_speed=0.6, course_length=5.0)
+    for levels in lv:
+        for _ in range(30):  # climbs to the top and is sent to random levels: the rule's own draws
+            levels.draw_level("stairs")
+            levels.update("stairs", top)
+    assert lv[0].levels_vector().tolist() == lv[1].levels_vector().tolist()
+    assert lv[0]._rng.random() == lv[1]._rng.random()
+
+
+@pytest.mark.parametrize("fraction", [1.0, -0.1])
+def test_a_revisit_fraction_outside_zero_to_one_is_refused(fraction):
+    with pytest.raises(ValueError, match=r"env.terrain_levels.revisit_fraction=.* must be in \[0, 1\)"):
+        validate_terrain_levels({**LEGGED_GYM, "revisit_fraction": fraction}, default_env_config()["terrain"])
+    with pytest.raises(ValueError, match=r"env.terrain_levels.revisit_fraction=.* must be in \[0, 1\)"):
+        validate_terrain_levels({**LEVELS, "revisit_fraction": fraction}, default_env_config()["terrain"])
+
+
+def test_revisited_stairs_have_the_lower_levels_risers_and_leave_the_robots_level_end_to_end():
+    """Robots that fall at once (a minimum base height above the spawn height) go one level
+    down per episode at their own level, and stay after a revisit, whose risers are from the
+    revisited level's slice; ``("task", "level")`` is the drawn level, ``("task", "levels")``
+    the robot's."""
+    cfg = default_env_config()
+    cfg.update(num_envs=1, terrain_levels={**LEGGED_GYM, "revisit_fraction": 0.5})
+    cfg["task"] = {**cfg["task"], "terrain": "stairs", "vx": [0.5, 0.5]}
+    cfg["termination"] = {**cfg["termination"], "min_base_height": 1.0}
+    initial = np.full((1, len(TERRAIN_KINDS)), -1)
+    initial[0, STAIRS], initial[0, STEP] = 9, 9
+    env = make_env(cfg, seed=0, initial_levels=initial)
+    td = env.reset()
+    seen = []
+    for _ in range(12):
+        drawn, own = int(td["task", "level"]), int(td["task", "levels"][0, STAIRS])
+        lo, hi = level_range(0.02, 0.20, drawn, 10)
+        assert lo <= env.tasks[0].terrain.params["riser"] <= hi
+        td = env.step(td.set("action", env.action_spec.zero()))
+        assert bool(td["next", "terminated"])
+        td = env.reset(td["next"].set("_reset", td["next", "done"].clone()))
+        seen.append((drawn, own, int(td["task", "levels"][0, STAIRS])))
+    env.close()
+    for drawn, own, after in seen:
+        assert drawn <= own and after == (own if drawn < own else max(own - 1, 0))
+    assert any(d < o for d, o, _ in seen) and any(d == o for d, o, _ in seen)

@@ -85,8 +85,8 @@ class WorldEpisodes:
         draw = self.sampler.sample(rng)
         level = -1
         if self.levels is not None:
-            terrain_cfg = self.levels.terrain_config(draw.terrain, terrain_cfg)
-            level = self.levels.level(draw.terrain)
+            level = self.levels.draw_level(draw.terrain)
+            terrain_cfg = self.levels.terrain_config(draw.terrain, terrain_cfg, level)
         terrain = generate_terrain_from_config(draw.terrain, rng, terrain_cfg)
         joints = self._nominal.copy()
         if self._joint_noise > 0:
