@@ -13,6 +13,13 @@ Reads every ``evaluation.json`` (the policy's training frames, ``meta.frames``) 
 ``summary.json`` below the given directories (one directory per run), and writes
 ``curves.csv`` (run, frames, scenario, label, episodes, success_rate) and ``curves.png``
 (one panel per scenario, success against frames, one line per run).
+
+A campaign whose runs each start (``init_from``) from another run's snapshot lines up on one
+axis with ``--offsets``: per directory, the frames its run started from.  Directories with
+the same label make one line (one run's snapshots evaluated into several places)::
+
+    python -m sparsevis.evaluation.curves runs/eval/A runs/eval/B --labels A "B (from A's 15M)" \
+      --offsets 0 15e6 --out runs/eval/campaign
 """
 
 from __future__ import annotations
@@ -31,8 +38,9 @@ __all__ = ["read_curves", "write_curves", "main"]
 CSV_COLUMNS = ("run", "frames", "scenario", "label", "episodes", "success_rate")
 
 
-def read_curves(run_dir: str, run: str | None = None) -> list[dict]:
-    """One row per (evaluated snapshot, scenario) below ``run_dir``, sorted by frames."""
+def read_curves(run_dir: str, run: str | None = None, offset: int = 0) -> list[dict]:
+    """One row per (evaluated snapshot, scenario) below ``run_dir``, sorted by frames;
+    ``offset``: frames added to each snapshot's (those its run started from)."""
     rows = []
     for manifest_path in glob.glob(os.path.join(run_dir, "**", "evaluation.json"), recursive=True):
         manifest = records.read_json(manifest_path)
@@ -44,7 +52,7 @@ def read_curves(run_dir: str, run: str | None = None) -> list[dict]:
             rows.append(
                 {
                     "run": run or os.path.basename(os.path.normpath(run_dir)),
-                    "frames": int(frames),
+                    "frames": int(frames) + int(offset),
                     "scenario": row["scenario"],
                     "label": row["label"],
                     "episodes": int(row["episodes"]),
@@ -82,7 +90,9 @@ def write_curves(
     )
     for ax, scenario in zip(axes.flat, scenarios):
         for run in dict.fromkeys(r["run"] for r in rows):
-            pts = [(r["frames"], r["success_rate"]) for r in rows if r["run"] == run and r["scenario"] == scenario]
+            pts = sorted(
+                (r["frames"], r["success_rate"]) for r in rows if r["run"] == run and r["scenario"] == scenario
+            )
             if pts:
                 ax.plot([p[0] / 1e6 for p in pts], [100 * p[1] for p in pts], marker="o", label=run)
         ax.set_title(next(r["label"] for r in rows if r["scenario"] == scenario), fontsize=7)
@@ -107,14 +117,23 @@ def main(argv: Sequence[str] | None = None) -> None:
     )
     parser.add_argument("run_dirs", nargs="+", help="one directory of snapshot evaluations per run")
     parser.add_argument("--labels", nargs="+", help="a legend label per run directory")
+    parser.add_argument(
+        "--offsets", nargs="+", type=float, help="per run directory, the frames its run started from (e.g. 15e6)"
+    )
     parser.add_argument("--out", required=True, help="where curves.csv and curves.png go")
     parser.add_argument("--overwrite", action="store_true", help="replace an earlier curves.csv / curves.png")
     args = parser.parse_args(argv)
     if args.labels is not None and len(args.labels) != len(args.run_dirs):
         parser.error(f"--labels gives {len(args.labels)} labels for {len(args.run_dirs)} run directories")
+    if args.offsets is not None and len(args.offsets) != len(args.run_dirs):
+        parser.error(f"--offsets gives {len(args.offsets)} offsets for {len(args.run_dirs)} run directories")
+    bad = [x for x in args.offsets or () if not (math.isfinite(x) and x >= 0 and x == int(x))]
+    if bad:
+        parser.error(f"--offsets {bad[0]!r}: an offset is a whole number of frames >= 0")
     labels = args.labels or [None] * len(args.run_dirs)
+    offsets = [int(x) for x in args.offsets or [0] * len(args.run_dirs)]
     try:
-        rows = [row for d, label in zip(args.run_dirs, labels) for row in read_curves(d, label)]
+        rows = [row for d, label, x in zip(args.run_dirs, labels, offsets) for row in read_curves(d, label, x)]
     except FileNotFoundError as err:
         parser.error(str(err))
     try:

@@ -56,3 +56,27 @@ def test_the_cli_writes_one_csv_for_two_runs_and_keeps_an_earlier_one(tmp_path, 
     write_curves(read_curves(str(tmp_path / "A")), str(out), overwrite=True)
     with open(out / "curves.csv", newline="") as f:
         assert [r["run"] for r in csv.DictReader(f)] == ["A"]
+
+
+def test_offsets_line_up_a_run_started_from_anothers_snapshot_and_one_label_joins_directories(tmp_path):
+    """A run started at 15M frames of another: its 3M snapshot is at 18M of the campaign, and
+    two directories of one run (same label) make one line, in frame order."""
+    _evaluation(tmp_path / "A" / "late", 9_000_000, {"low": 0.8})
+    _evaluation(tmp_path / "A2" / "early", 3_000_000, {"low": 0.6})
+    _evaluation(tmp_path / "B" / "s1", 3_000_000, {"low": 0.9})
+    out = tmp_path / "campaign"
+    dirs = [str(tmp_path / d) for d in ("A", "A2", "B")]
+    main([*dirs, "--labels", "A", "A", "B", "--offsets", "0", "0", "15e6", "--out", str(out)])
+    with open(out / "curves.csv", newline="") as f:
+        got = [(r["run"], int(r["frames"])) for r in csv.DictReader(f)]
+    assert got == [("A", 9_000_000), ("A", 3_000_000), ("B", 18_000_000)]
+    assert read_curves(dirs[2], "B", 15_000_000)[0]["frames"] == 18_000_000
+
+
+@pytest.mark.parametrize("offsets, message", [(["0"], "gives 1 offsets for 2"), (["0", "-1"], "--offsets -1.0")])
+def test_bad_offsets_are_refused_naming_them(tmp_path, capsys, offsets, message):
+    for d in ("A", "B"):
+        _evaluation(tmp_path / d / "s1", 1_000, {"low": 1.0})
+    with pytest.raises(SystemExit):
+        main([str(tmp_path / "A"), str(tmp_path / "B"), "--offsets", *offsets, "--out", str(tmp_path / "o")])
+    assert message in capsys.readouterr().err and not (tmp_path / "o").exists()
