@@ -88,13 +88,15 @@ def write_curves(
     fig, axes = plt.subplots(
         nrows, cols, figsize=(width / dpi, height / dpi), dpi=dpi, squeeze=False, sharex=True, sharey=True
     )
+    runs = list(dict.fromkeys(r["run"] for r in rows))
+    colours = {run: f"C{i % 10}" for i, run in enumerate(runs)}  # a run keeps its colour in every panel
     for ax, scenario in zip(axes.flat, scenarios):
-        for run in dict.fromkeys(r["run"] for r in rows):
+        for run in runs:
             pts = sorted(
                 (r["frames"], r["success_rate"]) for r in rows if r["run"] == run and r["scenario"] == scenario
             )
             if pts:
-                ax.plot([p[0] / 1e6 for p in pts], [100 * p[1] for p in pts], marker="o", label=run)
+                ax.plot([p[0] / 1e6 for p in pts], [100 * p[1] for p in pts], marker="o", color=colours[run])
         ax.set_title(next(r["label"] for r in rows if r["scenario"] == scenario), fontsize=7)
         ax.set_ylim(-5, 105)
         ax.grid(alpha=0.3)
@@ -104,7 +106,9 @@ def write_curves(
         ax.set_xlabel("training frames [M]")
     for ax in axes[:, 0]:
         ax.set_ylabel("success [%]")
-    axes.flat[0].legend(fontsize=7)
+    handles = [plt.Line2D([], [], marker="o", color=colours[run]) for run in runs]
+    fig.legend(handles, runs, loc="lower center", ncol=min(3, len(runs)), fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.04 + 0.025 * math.ceil(len(runs) / 3), 1, 1))
     png_path = save_figure(fig, os.path.join(out, "curves.png"), dpi)
     return {"csv": csv_path, "png": png_path}
 
