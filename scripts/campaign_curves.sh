@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# The stairs campaign (issue 13) on one axis: study=risers of each run's snapshots, each run offset
+# by the frames of the run it started from (from the session-8 recipe's start). Extra arguments
+# go to sparsevis.evaluation.curves (e.g. --overwrite).
+cd "$(dirname "$0")/.."
+E=results/eval
+P=(); L=(); O=()
+add() { local label=$1 off=$2; shift 2; for d in "$@"; do [ -f $d/summary.json ] && { P+=($d); L+=("$label"); O+=($off); }; done; }
+add "recipe (session 8), fixed rate" 0 $E/ab_sinking/reach_paper_probs/frames_*/risers $E/ab_reach_paper_course/reach_paper_probs/frames_*/risers
+add "fixed rate, from its 16M" 16e6 $E/ab_thighs/control/frames_*/risers
+add "desired_kl=0.01, from its 16M (adopted)" 16e6 $E/ab_kl/kl/frames_*/risers
+add "desired_kl, from kl's 15M" 31e6 $E/ab_revisit/control/frames_*/risers
+add "desired_kl + revisit_fraction=0.2, from kl's 15M" 31e6 $E/ab_revisit/revisit/frames_*/risers
+python -m sparsevis.evaluation.curves "${P[@]}" --labels "${L[@]}" --offsets "${O[@]}" --out $E/campaign_curves/plot "$@"
