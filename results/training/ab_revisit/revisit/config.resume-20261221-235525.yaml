@@ -1,0 +1,420 @@
+env:
+  robot:
+    source: bundled
+    kp: 50.0
+    kd: 0.2
+    torque_limit: 40.0
+    action_scale: 0.3
+    action_clip: 3.0
+    foot_condim: 3
+    nominal_pose:
+    - 0.0
+    - 0.4
+    - -0.8
+    - 0.0
+    - 0.4
+    - -0.8
+    - 0.0
+    - -0.4
+    - 0.8
+    - 0.0
+    - -0.4
+    - 0.8
+  sensor:
+    n_rays: 11
+    fov_deg: 60.0
+    position:
+    - 0.3
+    - 0.0
+    - 0.05
+    max_distance: 20.0
+  terrain:
+    max_boxes: 32
+    half_width: 2.0
+    friction: 1.0
+    ground_size:
+    - 50.0
+    - 50.0
+    start_x:
+    - 0.5
+    - 1.0
+    goal_margin: 0.5
+    flat: {}
+    step:
+      height:
+      - 0.1
+      - 0.2
+      platform_length: 2.0
+    ramp:
+      slope_deg:
+      - 5.7
+      - 11.3
+      ramp_length: 1.5
+      plateau_length: 1.0
+    stairs:
+      riser:
+      - 0.1
+      - 0.2
+      tread: 0.3
+      n_steps: 4
+      landing_length: 1.0
+    barriers:
+      sizes:
+      - 0.1
+      - 0.15
+      - 0.2
+      spacing: 1.5
+      shuffle: false
+    ditches:
+      height: 0.15
+      gaps:
+      - 0.05
+      - 0.1
+      - 0.15
+      - 0.2
+      - 0.3
+      - 0.4
+      platform_length: 0.8
+      shuffle: false
+    alternating_stairs:
+      riser:
+      - 0.1
+      - 0.2
+      tread:
+      - 0.2
+      - 0.55
+      n_steps: 4
+      landing_length: 1.0
+      block_gap: 1.0
+  num_envs: 100
+  physics_dt: 0.0025
+  control_dt: 0.01
+  episode_length_s: 14.0
+  spawn_height: 0.5
+  init_noise:
+    joint_pos: 0.0
+    base_yaw: 0.0
+  goal: end
+  privileged_obs: false
+  backend: mujoco
+  terrain_levels:
+    rule: legged_gym
+    n_levels: 10
+    max_init_level: 5
+    promote_fraction: 1.0
+    revisit_fraction: 0.2
+    params:
+      stairs:
+        riser:
+        - 0.02
+        - 0.2
+      step:
+        height:
+        - 0.02
+        - 0.2
+  runaway:
+    max_speed: 50.0
+    min_height: -1.0
+    max_height: 20.0
+  task:
+    terrain: flat
+    vx:
+    - 0.0
+    - 0.7
+    vy:
+    - 0.0
+    - 0.0
+    zero_below: 0.15
+    yaw_ref: 0.0
+    yaw_lead: null
+  reward:
+    c_tau: -0.0001
+    c_qdot: -0.0001
+    c_orient: -0.05
+    c_v: 1.0
+    c_psi: -5.0
+    psi_clip: 0.3
+    v_ref_min: 0.15
+    fall_penalty: -50.0
+    c_collision: 0.0
+    collision_bodies: []
+    c_feet_air_time: 0.0
+    feet_air_time_threshold: 0.5
+    feet_air_time_min_command: 0.1
+    c_base_height: 0.0
+    base_height_target: 0.45
+    c_hip_height: 0.0
+    hip_height_target: 0.45
+  termination:
+    min_base_height: 0.28
+    max_tilt: 1.0
+    contact_bodies:
+    - base
+    - LF_HIP
+    - RF_HIP
+    - LH_HIP
+    - RH_HIP
+    - LF_THIGH
+    - RF_THIGH
+    - LH_THIGH
+    - RH_THIGH
+transforms:
+  ray_key: rays
+  clip:
+    low: 0.1
+    high: 8.0
+  noise:
+    std: 0.0
+    reclip: true
+    enabled: true
+  ablation:
+    rays: []
+    mask: null
+    fill: null
+    p: 0.0
+    resample: episode
+algo:
+  gamma: 0.996
+  lmbda: 0.95
+  clip_epsilon: 0.2
+  critic_coeff: 0.5
+  entropy_coeff: 0.001
+  lr: 0.0002
+  epochs: 4
+  minibatches: 4
+  max_grad_norm: 0.5
+  rollout_steps: 100
+  normalize_advantage: true
+  advantage_every_epoch: false
+  desired_kl: 0.01
+policy:
+  name: perceptual
+  obs_keys:
+  - proprio
+  - rays
+  hidden:
+  - 128
+  - 256
+  - 128
+  init_std: 1.0
+  min_std: 0.2
+  critic_obs_keys: null
+curriculum:
+  stages:
+    warmup:
+      name: warmup
+      end_on_noise: true
+      max_frames: null
+      terrain_probs:
+        flat: 1.0
+      commands:
+        flat:
+          vx:
+          - 0.0
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.15
+    alpha:
+      name: alpha
+      end_on_noise: true
+      max_frames: null
+      terrain_probs:
+        flat: 0.3
+        step: 0.1
+        ramp: 0.1
+        stairs: 0.5
+      commands:
+        flat:
+          vx:
+          - 0.0
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.15
+        step:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+        ramp:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+        stairs:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+    beta:
+      name: beta
+      end_on_noise: true
+      max_frames: null
+      terrain_probs:
+        flat: 0.3
+        step: 0.1
+        ramp: 0.1
+        stairs: 0.5
+      commands:
+        flat:
+          vx:
+          - 0.0
+          - 0.7
+          vy:
+          - -0.3
+          - 0.0
+          zero_below: 0.15
+        step:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+        ramp:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+        stairs:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+    gamma:
+      name: gamma
+      end_on_noise: true
+      max_frames: null
+      terrain_probs:
+        flat: 0.3
+        step: 0.1
+        ramp: 0.1
+        stairs: 0.5
+      commands:
+        flat:
+          vx:
+          - -0.7
+          - 0.7
+          vy:
+          - -0.3
+          - 0.0
+          zero_below: 0.15
+        step:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+        ramp:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+        stairs:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+    delta:
+      name: delta
+      end_on_noise: true
+      max_frames: null
+      terrain_probs:
+        flat: 0.3
+        step: 0.1
+        ramp: 0.1
+        stairs: 0.5
+      commands:
+        flat:
+          vx:
+          - -0.7
+          - 0.7
+          vy:
+          - -0.3
+          - 0.3
+          zero_below: 0.15
+        step:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+        ramp:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+        stairs:
+          vx:
+          - 0.15
+          - 0.7
+          vy:
+          - 0.0
+          - 0.0
+          zero_below: 0.0
+  order:
+  - warmup
+  - alpha
+  - beta
+  - gamma
+  - delta
+  min_policy_noise: 0.2
+  noise_tol: 1.0e-05
+  start: null
+  stop_after: null
+seed: 0
+run_dir: /work/main/results/training/ab_revisit/revisit
+resume: /work/main/results/training/ab_revisit/revisit
+overwrite: false
+init_from: /work/main/results/training/ab_kl/kl/checkpoints/frames_0015000000.pt
+stage: delta
+total_frames: 9000000
+max_hours: 2.05
+checkpoint_every: 10
+snapshot_every: 50
+progress: false
+device: cpu
+collector:
+  workers: 1
+  threads_per_worker: 1
+  backend: local
+  ray:
+    address: null
+    num_cpus_per_worker: 1.0
+    object_store_memory_mb: 256
+logger:
+  backend: csv
+  project: sparsevis
+  offline: false
