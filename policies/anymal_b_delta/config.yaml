@@ -9,6 +9,7 @@ policy:
   - 128
   init_std: 1.0
   min_std: 0.2
+  critic_obs_keys: null
 env:
   robot:
     source: bundled
@@ -47,14 +48,14 @@ env:
     - 50.0
     - 50.0
     start_x:
+    - 0.5
     - 1.0
-    - 2.0
     goal_margin: 0.5
     flat: {}
     step:
       height:
-      - 0.05
-      - 0.14
+      - 0.1
+      - 0.2
       platform_length: 2.0
     ramp:
       slope_deg:
@@ -64,8 +65,8 @@ env:
       plateau_length: 1.0
     stairs:
       riser:
-      - 0.05
-      - 0.14
+      - 0.1
+      - 0.2
       tread: 0.3
       n_steps: 4
       landing_length: 1.0
@@ -100,13 +101,33 @@ env:
   num_envs: 100
   physics_dt: 0.0025
   control_dt: 0.01
-  episode_length_s: 8.0
+  episode_length_s: 14.0
   spawn_height: 0.5
   init_noise:
     joint_pos: 0.0
     base_yaw: 0.0
   goal: end
-  terrain_levels: null
+  privileged_obs: false
+  backend: mujoco
+  terrain_levels:
+    rule: legged_gym
+    n_levels: 10
+    max_init_level: 5
+    promote_fraction: 1.0
+    revisit_fraction: 0.2
+    params:
+      stairs:
+        riser:
+        - 0.02
+        - 0.2
+      step:
+        height:
+        - 0.02
+        - 0.2
+  runaway:
+    max_speed: 50.0
+    min_height: -1.0
+    max_height: 20.0
   task:
     terrain: flat
     vx:
@@ -127,6 +148,15 @@ env:
     psi_clip: 0.3
     v_ref_min: 0.15
     fall_penalty: -50.0
+    c_collision: 0.0
+    collision_bodies: []
+    c_feet_air_time: 0.0
+    feet_air_time_threshold: 0.5
+    feet_air_time_min_command: 0.1
+    c_base_height: 0.0
+    base_height_target: 0.45
+    c_hip_height: 0.0
+    hip_height_target: 0.45
   termination:
     min_base_height: 0.28
     max_tilt: 1.0
@@ -157,9 +187,9 @@ transforms:
     resample: episode
 meta:
   stage: delta
-  frames: 2730000
-  iteration: 273
-  wall_time_s: 2165.0667431354523
+  frames: 6000000
+  iteration: 600
+  wall_time_s: 5104.176743030548
   seed: 0
-  commit: c0c3e6b
+  commit: ae866489eded10ce5d96da3fa918d34273aad691
   stage_history: []

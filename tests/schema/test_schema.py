@@ -267,10 +267,15 @@ def test_old_saved_env_configs_load_over_the_schema(saved):
 def test_a_shipped_policy_loads_with_its_saved_config():
     import sparsevis
 
-    policy = sparsevis.load_policy("anymal_b_delta")
-    env = upgrade_env_config(policy.env_cfg)
+    # anymal_b_gamma was saved before runaway, the swing reward and terrain levels existed
+    old = sparsevis.load_policy("anymal_b_gamma")
+    assert "runaway" not in old.env_cfg and "terrain_levels" not in old.env_cfg
+    env = upgrade_env_config(old.env_cfg)
     assert env["runaway"] == {"max_speed": 50.0, "min_height": -1.0, "max_height": 20.0}
     assert env["reward"]["c_feet_air_time"] == 0.0 and env["terrain_levels"] is None
+    # anymal_b_delta was trained with legged_gym's levels and revisits: they come back as saved
+    levels = upgrade_env_config(sparsevis.load_policy("anymal_b_delta").env_cfg)["terrain_levels"]
+    assert levels["rule"] == "legged_gym" and levels["revisit_fraction"] == 0.2
 
 
 def test_checked_names_key_value_and_allowed_keys():
