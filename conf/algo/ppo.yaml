@@ -13,3 +13,5 @@ rollout_steps: 100       # control steps per environment per iteration (1 s of s
 normalize_advantage: true
 advantage_every_epoch: false  # GAE once per iteration (raisimGymTorch); true: before every epoch (torchrl's recipe)
 desired_kl: null         # null: lr fixed (the paper's); e.g. 0.01: rsl_rl's adaptive rate, x/÷1.5 per minibatch to keep KL near it (not the paper's)
+symmetry: none          # none (the paper's) | augment: each minibatch with its left-right mirror (rsl_rl's) | augment_and_loss: and the mirror loss
+symmetry_coeff: 1.0     # the mirror loss's coefficient (augment_and_loss)

@@ -19,3 +19,5 @@ max_grad_norm: 1.0
 rollout_steps: 24        # legged_gym's num_steps_per_env (0.24 s at 100 Hz)
 normalize_advantage: true
 advantage_every_epoch: false
+symmetry: none          # the mirror augmentation (conf/algo/ppo.yaml)
+symmetry_coeff: 1.0

@@ -9,6 +9,9 @@ from omegaconf import MISSING
 
 from .rules import ruled
 
+#: ``algo.symmetry``: the paper's PPO, or rsl_rl's mirror augmentation with or without its loss.
+SYMMETRY_MODES = ("none", "augment", "augment_and_loss")
+
 
 @dataclass
 class PPOConfig:
@@ -26,3 +29,6 @@ class PPOConfig:
     advantage_every_epoch: bool = MISSING
     # null: lr fixed (the paper's); a number: the rate follows the policy's KL (rsl_rl's schedule)
     desired_kl: Optional[float] = ruled(None, gt=0)
+    # none: the paper's; augment / augment_and_loss: mirrored minibatches (training/symmetry.py)
+    symmetry: str = ruled("none", choices=SYMMETRY_MODES)
+    symmetry_coeff: float = ruled(1.0, ge=0)

@@ -11,6 +11,7 @@ import torch
 from tensordict import TensorDict
 
 from sparsevis.policy import action_std_parameter
+from sparsevis.training.symmetry import Symmetry
 
 #: rsl_rl's adaptive schedule (legged_gym's PPO): the rate is divided by 1.5 when a minibatch's
 #: KL exceeds twice ``algo.desired_kl`` and multiplied by 1.5 below half of it, within these bounds.
@@ -37,7 +38,15 @@ def policy_kl(mb: TensorDict, actor) -> float:
 
 
 def ppo_update(
-    batch: TensorDict, loss, gae, optim, algo: Mapping, min_std: float, actor, times: dict | None = None
+    batch: TensorDict,
+    loss,
+    gae,
+    optim,
+    algo: Mapping,
+    min_std: float,
+    actor,
+    times: dict | None = None,
+    symmetry: Symmetry | None = None,
 ) -> dict:
     """GAE on the whole batch, then ``epochs`` x ``minibatches`` clipped-PPO steps.
 
@@ -47,13 +56,15 @@ def ppo_update(
     critic passes over the batch. With ``algo.desired_kl`` set, each minibatch's KL before its
     step adapts ``optim``'s learning rate (:func:`adapted_lr`; the rate lives in the optimizer's
     state, so it carries over updates and resumes); the mean KL is returned as ``kl``.
-    ``times``, if a dict, accumulates the seconds spent in ``gae``, ``loss_forward``,
+    With ``symmetry`` (``algo.symmetry``, ``training/symmetry.py``) each minibatch's step
+    is taken on it and its mirror, plus the mirror loss where configured (returned as
+    ``loss_symmetry``); the KL is the original minibatch's. ``times``, if a dict, accumulates the seconds spent in ``gae``, ``loss_forward``,
     ``backward`` and ``optimizer`` (``sparsevis.bench``)."""
     clock = time.perf_counter
     spent = {"gae": 0.0, "loss_forward": 0.0, "backward": 0.0, "optimizer": 0.0}
     flat_size = batch.numel()
     mb_size = flat_size // algo["minibatches"]
-    sums = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0}
+    sums = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "loss_symmetry": 0.0}
     log_std = action_std_parameter(actor)
     desired_kl, kls = algo.get("desired_kl"), []
     for epoch in range(algo["epochs"]):
@@ -71,8 +82,11 @@ def ppo_update(
                 kls.append(policy_kl(mb, actor))
                 for group in optim.param_groups:
                     group["lr"] = adapted_lr(group["lr"], kls[-1], desired_kl)
+            if symmetry is not None:
+                mb = symmetry.augmented(mb)
             out = loss(mb)
-            total = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
+            out["loss_symmetry"] = symmetry.loss(actor, mb) if symmetry is not None else torch.zeros(())
+            total = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"] + out["loss_symmetry"]
             t1 = clock()
             optim.zero_grad()
             total.backward()

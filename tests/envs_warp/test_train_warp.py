@@ -48,9 +48,9 @@ def capture_updates(monkeypatch) -> list[dict]:
 
     records, real = [], loop.ppo_update
 
-    def wrapped(batch, loss, gae, optim, algo, min_std, actor):
+    def wrapped(batch, loss, gae, optim, algo, min_std, actor, **kwargs):
         records.append({"actor": copy.deepcopy(actor.state_dict()), "batch": batch.clone()})
-        return real(batch, loss, gae, optim, algo, min_std, actor)
+        return real(batch, loss, gae, optim, algo, min_std, actor, **kwargs)
 
     monkeypatch.setattr(loop, "ppo_update", wrapped)
     return records
@@ -146,9 +146,9 @@ def test_the_warp_run_draws_the_cpu_runs_episodes(warp_run, tmp_path):
     records = []
     real = loop.ppo_update
 
-    def first_batch(batch, *args):
+    def first_batch(batch, *args, **kwargs):
         records.append(batch.clone())
-        return real(batch, *args)
+        return real(batch, *args, **kwargs)
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(loop, "ppo_update", first_batch)

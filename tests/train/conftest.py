@@ -24,7 +24,7 @@ def install_capture(monkeypatch) -> list[dict]:
     records: list[dict] = []
     real = train_mod.ppo_update
 
-    def wrapped(batch, loss, gae, optim, algo, min_std, actor):
+    def wrapped(batch, loss, gae, optim, algo, min_std, actor, **kwargs):
         rec = {
             "actor": copy.deepcopy(actor.state_dict()),
             "optim": copy.deepcopy(optim.state_dict()),
@@ -33,7 +33,7 @@ def install_capture(monkeypatch) -> list[dict]:
         }
         with torch.no_grad():
             rec["loc_now"] = actor(batch.select(*obs_keys(actor)).clone())["loc"]
-        out = real(batch, loss, gae, optim, algo, min_std, actor)
+        out = real(batch, loss, gae, optim, algo, min_std, actor, **kwargs)
         rec["log_std_after"] = action_std_parameter(actor).detach().clone()
         rec["losses"] = out
         records.append(rec)
