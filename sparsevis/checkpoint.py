@@ -52,6 +52,15 @@ def last_checkpoint(run_dir: str | os.PathLike) -> Path:
     return Path(run_dir) / "checkpoints" / "last.pt"
 
 
+def fork_checkpoint(fork_from: str | os.PathLike | None) -> Path | None:
+    """The ``last.pt`` a fork (``fork_from=``) starts from: ``fork_from`` itself where it is a
+    file, else its run directory's; None without a fork."""
+    if fork_from is None:
+        return None
+    path = Path(fork_from)
+    return path if path.is_file() else last_checkpoint(path)
+
+
 #: Types a file may hold beyond tensors and plain containers (torch's weights-only default):
 #: numpy arrays, which checkpoints written before this module held (numpy's RNG state; torch's
 #: documented allow-list for them). New files hold tensors and plain containers only.

@@ -71,6 +71,7 @@ class TrainConfig:
     resume: Optional[str] = MISSING
     overwrite: bool = MISSING
     init_from: Optional[str] = MISSING
+    fork_from: Optional[str] = None  # added after runs were saved: a run's last.pt (or its directory) to fork
     stage: Optional[str] = MISSING
     total_frames: Optional[int] = ruled(ge=0, integer=True)
     max_hours: Optional[float] = ruled(ge=0)

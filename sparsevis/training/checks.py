@@ -10,7 +10,7 @@ from typing import Mapping
 
 import torch  # noqa: F401  - before dm_control (see the notes on an EGL import-order crash)
 
-from sparsevis.checkpoint import last_checkpoint
+from sparsevis.checkpoint import fork_checkpoint, last_checkpoint, load_checked
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config
 from sparsevis.policy import build_actor_critic, env_observation_dims, load_policy
@@ -50,9 +50,35 @@ def check_config(cfg: Mapping) -> Curriculum:
             load_policy(cfg["init_from"])
         except FileNotFoundError as err:
             raise FileNotFoundError(f"init_from={cfg['init_from']!r}: {err}") from err
+    if cfg.get("fork_from") is not None and not resuming_from_last:
+        check_fork(cfg)
     if cfg.get("resume") is not None and not os.path.exists(cfg["resume"]):
         raise FileNotFoundError(f"resume={cfg['resume']!r} does not exist")
     return curriculum
+
+
+def check_fork(cfg: Mapping) -> None:
+    """``fork_from=``: a training checkpoint (``last.pt``, or a run directory holding one) of
+    as many robots, and no ``init_from`` beside it (the fork's weights are the checkpoint's)."""
+    if cfg.get("init_from") is not None:
+        raise ValueError(
+            f"fork_from={cfg['fork_from']!r} and init_from={cfg['init_from']!r}: a fork starts from the "
+            "checkpoint's weights; give one of them"
+        )
+    path = fork_checkpoint(cfg["fork_from"])
+    if not path.is_file():
+        raise FileNotFoundError(f"fork_from={cfg['fork_from']!r}: no training checkpoint at {str(path)!r}")
+    ckpt = load_checked(path)
+    if "optimizer" not in ckpt:
+        raise ValueError(
+            f"fork_from={cfg['fork_from']!r} is a policy file, not a run's last.pt; start from its weights with init_from="
+        )
+    saved_envs = ckpt["config"]["env"]["num_envs"]
+    if saved_envs != cfg["env"]["num_envs"]:
+        raise ValueError(
+            f"fork_from={cfg['fork_from']!r} trained {saved_envs} robots, env.num_envs={cfg['env']['num_envs']}: "
+            "a fork keeps each robot's terrain levels; give the same count"
+        )
 
 
 def check_backend(cfg: Mapping) -> None:

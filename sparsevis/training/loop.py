@@ -11,7 +11,7 @@ from typing import Mapping, Sequence
 
 import torch
 
-from sparsevis.checkpoint import last_checkpoint, load_checked, save_checked, with_checksum
+from sparsevis.checkpoint import fork_checkpoint, last_checkpoint, load_checked, save_checked, with_checksum
 from sparsevis.curriculum import Curriculum
 from sparsevis.envs.terrain_levels import levels_checkpoint, levels_from_checkpoint
 from sparsevis.interrupt import StopRequest
@@ -21,6 +21,7 @@ from sparsevis.seeding import rng_state, seed_everything, set_rng_state
 from sparsevis.training.factories import make_collector, make_learner
 from sparsevis.training.run_dir import prepare
 from sparsevis.training.statistics import batch_statistics
+from sparsevis.training.symmetry import make_symmetry
 from sparsevis.training.train_log import CSVLog, truncate_log
 from sparsevis.training.update import ppo_update
 
@@ -56,16 +57,19 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
     last = last_checkpoint(run_dir)
     # A resumed run's weights are last.pt's: its init_from is not read again (it may be gone,
     # or recorded as a path on another machine).
-    init_from = None if resuming and last.exists() else cfg.get("init_from")
+    # A fork (fork_from=) starts from another run's last.pt as a resume does, in its own directory.
+    state = last if resuming and last.exists() else fork_checkpoint(cfg.get("fork_from"))
+    init_from = None if state is not None else cfg.get("init_from")
     actor, critic, norm, loss, gae, optim = make_learner(cfg, init_from)
     extra_norm, extra_keys = critic_extra_norm(critic), critic_obs_keys(cfg["policy"])[len(cfg["policy"]["obs_keys"]) :]
+    symmetry = make_symmetry(cfg["algo"], critic_obs_keys(cfg["policy"]), cfg["env"]["sensor"]["n_rays"])
     counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
     # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
     # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
     # config's start levels (a new run, or levels off).
     levels = None
-    if resuming and last.exists():
-        ckpt = load_checked(last)
+    if state is not None:
+        ckpt = load_checked(state)
         actor.load_state_dict(ckpt["policy"]["actor"])
         critic.load_state_dict(ckpt["policy"]["critic"])
         optim.load_state_dict(ckpt["optimizer"])
@@ -146,7 +150,7 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
                 for batch in collector:
                     collect_s = time.perf_counter() - t_collect
                     t_update = time.perf_counter()
-                    losses = ppo_update(batch, loss, gae, optim, algo, min_std, actor)
+                    losses = ppo_update(batch, loss, gae, optim, algo, min_std, actor, symmetry=symmetry)
                     if env_cfg.get("terrain_levels") is not None:  # row i is robot i (make_collector)
                         levels = batch.get(("next", "task", "levels"))[:, -1].cpu().numpy().copy()
                     # Statistics after the update: the batch's log-probs were taken under the old ones.
@@ -175,6 +179,7 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
                         "wall_time_s": counters["wall_time_s"],
                         "learning_rate": optim.param_groups[0]["lr"],
                         "approx_kl": losses["kl"],
+                        "symmetry_loss": losses["loss_symmetry"] if symmetry is not None else None,
                         **batch_statistics(batch, control_dt),
                     }
                     log.write(row)
