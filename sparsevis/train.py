@@ -62,6 +62,7 @@ from sparsevis.config import to_container  # noqa: E402
 from sparsevis.interrupt import StopRequest  # noqa: E402
 from sparsevis.training.loop import _train, train  # noqa: E402,F401  - train: the Python entry point, as before the split
 from sparsevis.training.run_dir import prepare  # noqa: E402
+from sparsevis.training.run_lock import RunDirBusy  # noqa: E402
 
 if not OmegaConf.has_resolver("sv_run_dir"):
     # hydra.run.dir: the run to resume if given, else run_dir.
@@ -84,12 +85,12 @@ def main() -> None:
         out_dir = Path(hc.runtime.output_dir)
         try:
             prepared = prepare(plain, out_dir, list(hc.overrides.task))
-        except (ValueError, FileNotFoundError, FileExistsError) as err:
+        except (ValueError, FileNotFoundError, FileExistsError, RunDirBusy) as err:
             _remove_if_made_for_us(out_dir)
             print(f"sparsevis.train: error: {err}", file=sys.stderr)
             sys.exit(2)
-        cfg_r, run_dir, curriculum, resuming = prepared
-        with StopRequest() as stop_request:
+        cfg_r, run_dir, curriculum, resuming, lock = prepared
+        with lock, StopRequest() as stop_request:
             try:
                 counters = _train(cfg_r, run_dir, curriculum, resuming, stop_request)
             except KeyboardInterrupt:  # a second signal: the iteration in flight is abandoned

@@ -32,8 +32,8 @@ def train(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] | N
 
     SIGINT / SIGTERM (``interrupt.StopRequest``) end the run after the current iteration
     with a checkpoint; the counters then hold ``"stopped_by"`` (the signal's name)."""
-    cfg, run_dir, curriculum, resuming = prepare(cfg, run_dir, overrides)
-    with StopRequest() as stop_request:
+    cfg, run_dir, curriculum, resuming, lock = prepare(cfg, run_dir, overrides)
+    with lock, StopRequest() as stop_request:
         counters = _train(cfg, run_dir, curriculum, resuming, stop_request)
     if stop_request.requested is not None:
         counters["stopped_by"] = stop_request.requested.name

@@ -15,6 +15,7 @@ from sparsevis.checkpoint import remove_stale_temporaries
 from sparsevis.config import to_container
 from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, override_keys, resume_conflicts
 from sparsevis.training.checks import check_config
+from sparsevis.training.run_lock import RunDirLock
 
 
 def resumed_config(run_dir: Path, cfg: Mapping, overrides: Sequence[str] | None = None) -> dict:
@@ -58,16 +59,24 @@ def _takes_new(key: str, saved: Mapping, overrides: Sequence[str] | None) -> boo
 RUN_FILES = ("train_log.csv", "checkpoints", "logs", "config.yaml", "config.resume-*.yaml")
 
 
-def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool, overwrite: bool = False) -> None:
-    """Refuse to start a new run where one exists (unless ``overwrite``: its files are
-    removed); clean temporary files of killed writes; write the resolved config."""
-    holds_run = (run_dir / "checkpoints").exists() or (run_dir / "train_log.csv").exists()
-    if not resuming and holds_run and not overwrite:
+def _holds_run(run_dir: Path) -> bool:
+    return (run_dir / "checkpoints").exists() or (run_dir / "train_log.csv").exists()
+
+
+def refuse_existing_run(run_dir: Path, resuming: bool, overwrite: bool) -> None:
+    """A new run (neither resumed nor ``overwrite``) never starts over an existing one."""
+    if not resuming and not overwrite and _holds_run(run_dir):
         raise FileExistsError(
             f"run directory {str(run_dir)!r} already holds a run; continue it with "
             f"resume={str(run_dir)}, replace it with overwrite=true, or choose another run_dir="
         )
-    if overwrite and holds_run:
+
+
+def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool, overwrite: bool = False) -> None:
+    """Refuse to start a new run where one exists (unless ``overwrite``: its files are
+    removed); clean temporary files of killed writes; write the resolved config."""
+    refuse_existing_run(run_dir, resuming, overwrite)
+    if overwrite and _holds_run(run_dir):
         import shutil
 
         for pattern in RUN_FILES:
@@ -81,10 +90,12 @@ def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool, overwrite: bool
 
 
 def prepare(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] | None = None):
-    """Every check of a run, then its directory: ``(cfg, run_dir, curriculum, resuming)``.
+    """Every check of a run, then its directory: ``(cfg, run_dir, curriculum, resuming, lock)``,
+    ``lock`` the directory's :class:`RunDirLock`, held (release it when the run ends).
 
-    Raises (``ValueError``, ``FileNotFoundError``, ``FileExistsError``) before anything is
-    written or simulated. ``overrides``: the command line, for the resume rules."""
+    Raises (``ValueError``, ``FileNotFoundError``, ``FileExistsError``, ``RunDirBusy`` where
+    another process trains in the directory) before anything is written or simulated.
+    ``overrides``: the command line, for the resume rules."""
     resuming = cfg.get("resume") is not None
     overwrite = cfg.get("overwrite", False)
     if not isinstance(overwrite, bool):
@@ -95,5 +106,11 @@ def prepare(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] |
     if resuming:  # (the saved config's own overwrite= is history, never acted on again)
         cfg = {**resumed_config(run_dir, cfg, overrides), "overwrite": False}
     curriculum = check_config(cfg)
-    prepare_run_dir(run_dir, cfg, resuming, overwrite)
-    return cfg, run_dir, curriculum, resuming
+    refuse_existing_run(run_dir, resuming, overwrite)
+    lock = RunDirLock(run_dir).acquire()  # before anything is written: one writer per directory
+    try:
+        prepare_run_dir(run_dir, cfg, resuming, overwrite)
+    except BaseException:
+        lock.release()
+        raise
+    return cfg, run_dir, curriculum, resuming, lock
