@@ -11,21 +11,14 @@ the schemas with Hydra's ConfigStore (every composition, ``@hydra.main`` include
 
 from __future__ import annotations
 
-from importlib import resources
 from typing import Any, Iterable
 
 from omegaconf import Container, DictConfig, OmegaConf
 
 from sparsevis.schema import check_finite, register_configs  # noqa: F401 - check_finite re-exported
-
-CONFIG_PACKAGE = "sparsevis.conf"
+from sparsevis.schema.options import CONFIG_PACKAGE, config_dir  # noqa: F401 - re-exported
 
 register_configs()  # before any composition: train, evaluate and demo import this module first
-
-
-def config_dir() -> str:
-    """Absolute path of the installed config folder."""
-    return str(resources.files(CONFIG_PACKAGE))
 
 
 def compose(config_name: str, overrides: Iterable[str] = ()) -> DictConfig:

@@ -21,14 +21,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple, Sequence
+from typing import NamedTuple, Protocol, Sequence
 
 import numpy as np
 
 from sparsevis.envs import rewards
-
-if TYPE_CHECKING:
-    from sparsevis.envs.task import LocomotionTask
 
 
 def euler_from_matrix(rot: np.ndarray):
@@ -122,7 +119,17 @@ class Measurement:
         return [StateRow(self.quantities, i) for i in range(len(self))]
 
 
-def measure_tasks(tasks: Sequence["LocomotionTask"]) -> Measurement:
+class MeasuredTask(Protocol):
+    """What ``measure_tasks`` reads of a task (``task.LocomotionTask`` offers it)."""
+
+    layout: MeasureLayout
+
+    def reading(self) -> Reading: ...
+
+    def is_below_min_height(self, pos: np.ndarray) -> bool: ...
+
+
+def measure_tasks(tasks: Sequence[MeasuredTask]) -> Measurement:
     """Measure the current state of every task at once, vectorised over the tasks (which
     share one model layout: they are built from one config). Reads only what each task
     offers (``reading``, ``layout``, ``is_below_min_height``) and changes nothing."""

@@ -4,17 +4,31 @@ the ray fans and the privileged terrain features, each one batch op over the tas
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Sequence
+from typing import Any, Protocol, Sequence
 
 import numpy as np
 
 from sparsevis.envs.privileged import PRIVILEGED_DIM, privileged_features
+from sparsevis.envs.sensors import RayFan
+from sparsevis.envs.terrain import TerrainSpec
 
-if TYPE_CHECKING:
-    from sparsevis.envs.task import LocomotionTask
+
+class ObservedTask(Protocol):
+    """What the observations read of a task (``task.LocomotionTask`` offers it)."""
+
+    fan: RayFan
+    mj_model: Any
+    mj_data: Any
+    terrain: TerrainSpec
+    foot_radius: float
+    obstacle_height: float
+
+    def ray_pose(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def foot_positions(self) -> np.ndarray: ...
 
 
-def cast_rays(tasks: Sequence["LocomotionTask"]) -> np.ndarray:
+def cast_rays(tasks: Sequence[ObservedTask]) -> np.ndarray:
     """Every task's ray fan on its current state, ``(n, n_rays)`` float32."""
     poses = [t.ray_pose() for t in tasks]
     return (
@@ -29,7 +43,7 @@ def cast_rays(tasks: Sequence["LocomotionTask"]) -> np.ndarray:
     )
 
 
-def privileged_observation(tasks: Sequence["LocomotionTask"], states: Sequence[Mapping]) -> np.ndarray:
+def privileged_observation(tasks: Sequence[ObservedTask], states: Sequence[Mapping]) -> np.ndarray:
     """Every task's privileged terrain features (``envs/privileged.py``) on its measured state
     (``states[i]``: task i's row of a ``Measurement``), ``(n, PRIVILEGED_DIM)`` float32: the
     asymmetric critic's extra input."""

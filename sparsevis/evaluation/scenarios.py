@@ -47,8 +47,9 @@ from typing import Any, Mapping, Sequence
 
 from omegaconf import OmegaConf
 
-from sparsevis.config import config_dir, to_container
+from sparsevis.config import to_container
 from sparsevis.schema import ScenarioConfig, StudyConfig, checked
+from sparsevis.schema.options import group_dir, group_options
 from sparsevis.schema.scenario import FIGURE_KINDS, LAYOUTS, FigureConfig  # noqa: F401 - FIGURE_KINDS re-exported
 
 __all__ = [
@@ -148,32 +149,21 @@ class Study:
 # ------------------------------------------------------------------------------ loading
 
 
-def _group_dir(group: str) -> str:
-    return os.path.join(config_dir(), group)
-
-
-def _names(group: str) -> list[str]:
-    d = _group_dir(group)
-    if not os.path.isdir(d):
-        return []
-    return sorted(f[:-5] for f in os.listdir(d) if f.endswith(".yaml") and not f.startswith("_"))
-
-
 def available_scenarios() -> list[str]:
     """Names of ``conf/scenario/*.yaml``."""
-    return _names("scenario")
+    return group_options("scenario")
 
 
 def available_studies() -> list[str]:
     """Names of ``conf/study/*.yaml``."""
-    return _names("study")
+    return group_options("study")
 
 
 def _load_yaml(group: str, name: str) -> dict:
-    names = _names(group)
+    names = group_options(group)
     if name not in names:
         raise EvaluationError(f"unknown {group} {name!r}; allowed: {', '.join(names)}")
-    data = to_container(OmegaConf.load(os.path.join(_group_dir(group), f"{name}.yaml")))
+    data = to_container(OmegaConf.load(os.path.join(group_dir(group), f"{name}.yaml")))
     if not isinstance(data, dict):
         raise EvaluationError(f"conf/{group}/{name}.yaml must hold a mapping")
     data.pop("defaults", None)  # names the file's schema (sparsevis/schema/scenario.py), for Hydra

@@ -23,11 +23,7 @@ configs ``train`` and ``evaluate`` (and ``make_env``).
 
 from __future__ import annotations
 
-import difflib
 from typing import Any, Mapping
-
-from omegaconf import Container, OmegaConf
-from omegaconf.errors import ConfigKeyError, OmegaConfBaseException
 
 from .algo import PPOConfig
 from .curriculum import CommandConfig, CurriculumConfig, StageConfig
@@ -45,7 +41,18 @@ from .env import (
 from .evaluate import EvaluateConfig, MakeEnvConfig, PlotOptions, VideoOptions
 from .policy import CheckpointPolicyConfig, NetworkPolicyConfig, ScriptedPolicyConfig
 from .robot import RobotConfig
-from .rules import Relation, Rule, check_finite, check_rules, is_multiple, ruled
+from .rules import (  # noqa: F401 - the schema API
+    ConfigError,
+    Relation,
+    Rule,
+    check_finite,
+    check_rules,
+    checked,
+    is_multiple,
+    ruled,
+    structured,
+    typed,
+)
 from .scenario import FigureConfig, ScenarioConfig, StudyConfig
 from .sensor import SensorConfig
 from .terrain import TerrainConfig
@@ -140,78 +147,6 @@ def register_configs() -> None:
     for group, name, node in SCHEMAS:
         cs.store(group=group, name=name, node=node)
     _registered = True
-
-
-class ConfigError(ValueError):
-    """A config that does not fit its schema: unknown or missing key, wrong type."""
-
-
-_NO_VALUE = object()
-
-
-def _value_at(cfg: Any, dotted: str) -> Any:
-    node = cfg
-    for part in str(dotted).split("."):
-        if isinstance(node, Mapping) and part in node:
-            node = node[part]
-        elif isinstance(node, (list, tuple)) and part.strip("[]").isdigit() and int(part.strip("[]")) < len(node):
-            node = node[int(part.strip("[]"))]
-        else:
-            return _NO_VALUE
-    return node
-
-
-def _describe(err: OmegaConfBaseException, cfg: Any, where: str) -> str:
-    """``<where>.<key>=<value>: <OmegaConf's message>`` (its first line)."""
-    key = getattr(err, "full_key", None) or getattr(err, "key", None) or ""
-    path = f"{where}.{key}" if where and key else (where or str(key))
-    value = _value_at(cfg, key) if key else _NO_VALUE
-    first = str(err).splitlines()[0] if str(err) else type(err).__name__
-    parent = getattr(err, "parent_node", None)
-    if isinstance(err, ConfigKeyError) and parent is not None:  # an unknown key: what is allowed
-        allowed = sorted(str(k) for k in parent.keys())
-        close = difflib.get_close_matches(str(err.key), allowed, n=1)
-        first += (f" (did you mean {close[0]!r}?)" if close else "") + f"; allowed: {', '.join(allowed)}"
-    return f"{path}: {first}" if value is _NO_VALUE else f"{path}={value!r}: {first}"
-
-
-def structured(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping):
-    """``cfg`` (then each of ``more``) merged over ``schema`` as an OmegaConf node; ``ConfigError``
-    naming the key (``where`` + its dotted path), its value and what the schema allows. An inf or
-    nan is refused as given (``check_finite``), before a typed field converts it (a ``str`` key's
-    to ``"inf"``) or refuses it for its type."""
-    node = OmegaConf.structured(schema)
-    for layer in (cfg, *more):
-        check_finite(OmegaConf.to_container(layer) if isinstance(layer, Container) else layer, where)
-        try:
-            node = OmegaConf.merge(node, layer if layer is not None else {})
-        except OmegaConfBaseException as err:
-            raise ConfigError(_describe(err, layer, where)) from None
-    missing = sorted(OmegaConf.missing_keys(node))
-    if missing:
-        prefix = f"{where}." if where else ""
-        raise ConfigError(
-            f"config key {prefix}{missing[0]!s} is missing (it has no default here); "
-            f"missing: {[prefix + m for m in missing]}"
-        )
-    return node
-
-
-def checked(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
-    """``cfg`` (then ``more``) merged over ``schema`` as plain python containers (see
-    :func:`structured`), every value within its field's rule (``rules.py``)."""
-    plain = OmegaConf.to_container(structured(schema, cfg, where, *more), resolve=True)
-    check_rules(schema, plain, where)
-    return plain
-
-
-def typed(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
-    """``cfg`` (then ``more``) merged over ``schema`` as the schema's dataclasses
-    (``OmegaConf.to_object``; see :func:`structured`): what a component that takes its typed
-    config is given), every value within its field's rule."""
-    node = structured(schema, cfg, where, *more)
-    check_rules(schema, OmegaConf.to_container(node, resolve=True), where)
-    return OmegaConf.to_object(node)
 
 
 def policy_schema(policy: Mapping) -> type:

@@ -20,7 +20,7 @@ from typing import Any, Dict, List, Mapping, Optional
 import numpy as np
 from omegaconf import MISSING
 
-from .rules import Relation, check_rules, is_multiple, ruled, tagged
+from .rules import ConfigError, Relation, check_rules, is_multiple, ruled, tagged
 
 from .robot import BODY_NAMES, RobotConfig
 from .sensor import SensorConfig
@@ -229,8 +229,6 @@ def terrain_at_level(base: Mapping, kind: str, ranges: Mapping, level: int, n_le
 def _unbuildable_level(levels: Mapping | None, terrain: Mapping) -> dict | None:
     """The first of the easiest and the hardest level whose narrowed terrain config breaks a
     rule of ``TerrainConfig`` (``{"level", "kind", "error"}``), else ``None``."""
-    from sparsevis.schema import ConfigError
-
     if levels is None:
         return None
     n_levels, params = levels["n_levels"], levels["params"]

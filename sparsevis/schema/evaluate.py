@@ -8,6 +8,7 @@ from typing import Any, Dict, List, Mapping, Optional
 from omegaconf import MISSING
 
 from .env import EnvConfig, InitNoiseConfig
+from .options import group_options
 from .rules import Relation, ruled
 from .scenario import ScenarioConfig, StudyConfig
 from .transforms import TransformsConfig
@@ -51,9 +52,7 @@ def _kind(policy: Any) -> Any:
 
 def _named_groups() -> dict:
     """What ``study=`` and ``scenario=`` may name (read from ``conf/`` when a message needs it)."""
-    from sparsevis.evaluation.scenarios import available_scenarios, available_studies
-
-    return {"studies": ", ".join(available_studies()), "scenarios": ", ".join(available_scenarios())}
+    return {"studies": ", ".join(group_options("study")), "scenarios": ", ".join(group_options("scenario"))}
 
 
 @dataclass

@@ -20,6 +20,7 @@ the validator of the module that owns it.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import functools
 import math
 import numbers
@@ -27,7 +28,8 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
-from omegaconf import MISSING
+from omegaconf import MISSING, Container, OmegaConf
+from omegaconf.errors import ConfigKeyError, OmegaConfBaseException
 
 __all__ = ["Rule", "Relation", "Tagged", "ruled", "tagged", "check_rules", "check_finite", "is_multiple"]
 
@@ -207,8 +209,6 @@ class Tagged:
     default: str
 
     def check(self, value: Any, path: str) -> None:
-        from sparsevis.schema import ConfigError, checked
-
         if not isinstance(value, Mapping):
             raise ConfigError(f"{path}={value!r} must be null or a mapping (its keys: those of its {self.tag})")
         kind = value.get(self.tag, self.default)
@@ -283,8 +283,6 @@ def check_finite(cfg: Any, where: str = "") -> None:
     elements as ``key[i]``), whatever its field's type or rule: a nan passes every bound (``nan
     < 0`` is false) and an inf every lower one; either ends in NaN losses, a run that never
     stops or diverged physics. Every "no limit" of ``conf/`` is null."""
-    from sparsevis.schema import ConfigError
-
     if isinstance(cfg, Mapping):
         for key, value in cfg.items():
             check_finite(value, f"{where}.{key}" if where else str(key))
@@ -307,8 +305,6 @@ def check_rules(schema: type, cfg: Any, where: str = "") -> None:
 
 
 def _check_fields(schema: type, cfg: Mapping, where: str) -> None:
-    from sparsevis.schema import ConfigError
-
     for name, rule, optional, inner, is_dict, _ in _fields(schema):
         if name not in cfg:
             continue
@@ -324,8 +320,6 @@ def _check_fields(schema: type, cfg: Mapping, where: str) -> None:
 
 def _check_relations(schema: type, cfg: Mapping, where: str) -> None:
     """The nested schemas' relations first (the local rules), then ``schema``'s own."""
-    from sparsevis.schema import ConfigError
-
     for name, _, _, inner, is_dict, with_relations in _fields(schema):
         if with_relations and name in cfg:
             for item, path in _items(inner, is_dict, cfg[name], f"{where}.{name}" if where else name):
@@ -334,3 +328,78 @@ def _check_relations(schema: type, cfg: Mapping, where: str) -> None:
         refusal = relation.refusal(cfg, where)
         if refusal is not None:
             raise ConfigError(refusal)
+
+
+# ---------------------------------------------------------------- a config merged over its schema
+
+
+class ConfigError(ValueError):
+    """A config that does not fit its schema: unknown or missing key, wrong type."""
+
+
+_NO_VALUE = object()
+
+
+def _value_at(cfg: Any, dotted: str) -> Any:
+    node = cfg
+    for part in str(dotted).split("."):
+        if isinstance(node, Mapping) and part in node:
+            node = node[part]
+        elif isinstance(node, (list, tuple)) and part.strip("[]").isdigit() and int(part.strip("[]")) < len(node):
+            node = node[int(part.strip("[]"))]
+        else:
+            return _NO_VALUE
+    return node
+
+
+def _describe(err: OmegaConfBaseException, cfg: Any, where: str) -> str:
+    """``<where>.<key>=<value>: <OmegaConf's message>`` (its first line)."""
+    key = getattr(err, "full_key", None) or getattr(err, "key", None) or ""
+    path = f"{where}.{key}" if where and key else (where or str(key))
+    value = _value_at(cfg, key) if key else _NO_VALUE
+    first = str(err).splitlines()[0] if str(err) else type(err).__name__
+    parent = getattr(err, "parent_node", None)
+    if isinstance(err, ConfigKeyError) and parent is not None:  # an unknown key: what is allowed
+        allowed = sorted(str(k) for k in parent.keys())
+        close = difflib.get_close_matches(str(err.key), allowed, n=1)
+        first += (f" (did you mean {close[0]!r}?)" if close else "") + f"; allowed: {', '.join(allowed)}"
+    return f"{path}: {first}" if value is _NO_VALUE else f"{path}={value!r}: {first}"
+
+
+def structured(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping):
+    """``cfg`` (then each of ``more``) merged over ``schema`` as an OmegaConf node; ``ConfigError``
+    naming the key (``where`` + its dotted path), its value and what the schema allows. An inf or
+    nan is refused as given (``check_finite``), before a typed field converts it (a ``str`` key's
+    to ``"inf"``) or refuses it for its type."""
+    node = OmegaConf.structured(schema)
+    for layer in (cfg, *more):
+        check_finite(OmegaConf.to_container(layer) if isinstance(layer, Container) else layer, where)
+        try:
+            node = OmegaConf.merge(node, layer if layer is not None else {})
+        except OmegaConfBaseException as err:
+            raise ConfigError(_describe(err, layer, where)) from None
+    missing = sorted(OmegaConf.missing_keys(node))
+    if missing:
+        prefix = f"{where}." if where else ""
+        raise ConfigError(
+            f"config key {prefix}{missing[0]!s} is missing (it has no default here); "
+            f"missing: {[prefix + m for m in missing]}"
+        )
+    return node
+
+
+def checked(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
+    """``cfg`` (then ``more``) merged over ``schema`` as plain python containers (see
+    :func:`structured`), every value within its field's rule (``rules.py``)."""
+    plain = OmegaConf.to_container(structured(schema, cfg, where, *more), resolve=True)
+    check_rules(schema, plain, where)
+    return plain
+
+
+def typed(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
+    """``cfg`` (then ``more``) merged over ``schema`` as the schema's dataclasses
+    (``OmegaConf.to_object``; see :func:`structured`): what a component that takes its typed
+    config is given), every value within its field's rule."""
+    node = structured(schema, cfg, where, *more)
+    check_rules(schema, OmegaConf.to_container(node, resolve=True), where)
+    return OmegaConf.to_object(node)

@@ -76,7 +76,7 @@ class WarpLocomotionEnv(EnvBase):
     ):
         from sparsevis.envs.composer_env import build_composer_env
         from sparsevis.config import to_container
-        from sparsevis.envs.factory import sampler_from_config, upgrade_env_config
+        from sparsevis.envs.env_config import sampler_from_config, upgrade_env_config
 
         import_warp()  # the optional extra's message before any work
         # This env's config says backend=warp, so EnvConfig's relations refuse what it cannot
@@ -321,7 +321,7 @@ def make_warp_env(
     env_cfg: Mapping | None = None, *, num_envs: int | None = None, seed: int = 0, device="cpu", **kwargs
 ) -> WarpLocomotionEnv:
     """``WarpLocomotionEnv`` from an env config (the paper's defaults when omitted)."""
-    from sparsevis.envs.factory import default_env_config
+    from sparsevis.envs.env_config import default_env_config
 
     return WarpLocomotionEnv(
         default_env_config() if env_cfg is None else env_cfg, num_envs=num_envs, seed=seed, device=device, **kwargs
