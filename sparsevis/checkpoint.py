@@ -35,6 +35,7 @@ __all__ = [
     "CHECKSUM_KEY",
     "SAFE_GLOBALS",
     "IntegrityError",
+    "WriteError",
     "atomic_save",
     "last_checkpoint",
     "load_checked",
@@ -109,8 +110,39 @@ def with_checksum(payload: Mapping) -> dict:
     return out
 
 
+class WriteError(OSError):
+    """A file could not be written (a full disk, a quota, a read-only or forbidden place); the
+    message names the file, the error and the free space, and the previous file is intact."""
+
+
+def write_error(path: Path, err: BaseException) -> WriteError:
+    """:class:`WriteError` for ``err`` raised while writing ``path``."""
+    import shutil
+
+    import errno as errnos
+
+    code = err.errno if isinstance(err, OSError) else None
+    reason = os.strerror(code) if code else str(err).splitlines()[0]
+    try:
+        free_bytes = shutil.disk_usage(path.parent).free
+        free = f"{free_bytes / 1e6:.1f} MB free there"
+    except OSError:
+        free_bytes, free = None, "free space unknown"
+    if code is None and free_bytes is not None and free_bytes < 2**20:  # torch's short write: the disk is full
+        code, reason = errnos.ENOSPC, f"{os.strerror(errnos.ENOSPC)} (torch: {reason})"
+    return WriteError(code, f"could not write {str(path)!r}: {reason}; {free}; the previous file, if any, is intact")
+
+
+def _is_write_failure(err: BaseException) -> bool:
+    """An ``OSError``, or torch's ``RuntimeError`` for a write that ran out of room (its zip
+    writer reports a short write as ``unexpected pos`` / ``file write failed``)."""
+    text = str(err)
+    return isinstance(err, OSError) or "unexpected pos" in text or "file write failed" in text
+
+
 def atomic_save(obj: Any, path: str | os.PathLike) -> None:
-    """``torch.save`` to a temporary file, sync, then rename: a kill never leaves a torn file."""
+    """``torch.save`` to a temporary file, sync, then rename: a kill never leaves a torn file.
+    A failed write (a full disk, ...) raises :class:`WriteError` and leaves ``path`` as it was."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
@@ -120,6 +152,10 @@ def atomic_save(obj: Any, path: str | os.PathLike) -> None:
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
+    except (OSError, RuntimeError) as err:
+        if isinstance(err, WriteError) or not _is_write_failure(err):
+            raise
+        raise write_error(path, err) from err
     finally:
         if tmp.exists():  # an exception (or KeyboardInterrupt) mid-write: no stale file
             tmp.unlink()

@@ -39,6 +39,7 @@ iteration (the last checkpoint stays).
 
 from __future__ import annotations
 
+import errno
 import os
 import time
 from pathlib import Path
@@ -57,12 +58,15 @@ import torchrl.collectors  # noqa: E402,F401
 import torchrl.envs  # noqa: E402,F401
 import torchrl.objectives.value  # noqa: E402,F401
 
-from sparsevis.checkpoint import last_checkpoint  # noqa: E402
+from sparsevis.checkpoint import WriteError, last_checkpoint  # noqa: E402
 from sparsevis.config import to_container  # noqa: E402
 from sparsevis.interrupt import StopRequest  # noqa: E402
 from sparsevis.training.loop import _train, train  # noqa: E402,F401  - train: the Python entry point, as before the split
 from sparsevis.training.run_dir import prepare  # noqa: E402
 from sparsevis.training.run_lock import RunDirBusy  # noqa: E402
+
+#: What a write may fail with that the user can act on: a full disk or quota, a read-only or forbidden place.
+WRITE_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES)
 
 if not OmegaConf.has_resolver("sv_run_dir"):
     # hydra.run.dir: the run to resume if given, else run_dir.
@@ -93,6 +97,12 @@ def main() -> None:
         with lock, StopRequest() as stop_request:
             try:
                 counters = _train(cfg_r, run_dir, curriculum, resuming, stop_request)
+            except OSError as err:  # a full disk, ...: one line, the last checkpoint intact
+                if not isinstance(err, WriteError) and err.errno not in WRITE_ERRNOS:
+                    raise
+                what = err.strerror if isinstance(err, WriteError) else f"{err.filename or run_dir}: {err.strerror}"
+                print(f"sparsevis.train: error: {what}; make room, then resume={run_dir}", file=sys.stderr)
+                sys.exit(1)
             except KeyboardInterrupt:  # a second signal: the iteration in flight is abandoned
                 kept = last_checkpoint(run_dir)
                 print(

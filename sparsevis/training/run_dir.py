@@ -32,7 +32,15 @@ def resumed_config(run_dir: Path, cfg: Mapping, overrides: Sequence[str] | None 
             f"resume={str(run_dir)!r} holds no config.yaml: not a training run "
             "directory (a run writes config.yaml, then checkpoints/last.pt)"
         )
-    saved = to_container(OmegaConf.load(path))
+    try:
+        saved = to_container(OmegaConf.load(path))
+    except Exception as err:  # YAML's and OmegaConf's parse errors have no common base
+        raise ValueError(
+            f"resume={str(run_dir)!r}: its config.yaml is not readable ({str(err).splitlines()[0]}); "
+            "the run's config is also saved in checkpoints/last.pt (its 'config' entry) and in config.resume-*.yaml"
+        ) from None
+    if not isinstance(saved, dict):
+        raise ValueError(f"resume={str(run_dir)!r}: its config.yaml holds {type(saved).__name__}, not a mapping")
     conflicts = resume_conflicts(saved, cfg, overrides)
     if conflicts:
         raise ResumeConflict(describe_conflicts(conflicts, saved, cfg, str(run_dir)))
