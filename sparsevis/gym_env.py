@@ -114,8 +114,19 @@ class _Robots:
         self.generator.manual_seed(int(seed))
 
     def action_td(self, td: TensorDictBase, actions) -> TensorDictBase:
-        a = torch.as_tensor(np.asarray(actions, dtype=np.float32)).reshape(self.env.action_spec.shape)
-        return td.set("action", a)
+        """``td`` with ``actions`` as its action, refused (naming both shapes) unless they are one
+        finite number per joint of each robot, as Gymnasium's checker asks of an env."""
+        shape = tuple(self.env.action_spec.shape)
+        try:
+            a = np.asarray(actions, dtype=np.float32)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"action {actions!r} is not numbers: {err}") from None
+        expected = shape[1:] if shape[0] == 1 else shape  # one robot: its [12]; a vector env: [n, 12]
+        if a.shape != expected and a.shape != shape:
+            raise ValueError(f"action of shape {a.shape}; expected {expected} (one target offset per joint)")
+        if not np.isfinite(a).all():
+            raise ValueError(f"action holds a NaN or inf: {a.tolist()}")
+        return td.set("action", torch.as_tensor(a).reshape(shape))
 
     @staticmethod
     def obs(td: TensorDictBase) -> dict[str, np.ndarray]:

@@ -122,3 +122,21 @@ def test_bad_autoreset_mode_is_refused():
 def test_a_render_mode_is_refused(cls):
     with pytest.raises(ValueError, match=rf"{cls.__name__}\.render_mode='rgb_array' must be one of \[None\]"):
         cls(render_mode="rgb_array")
+
+
+def test_a_wrong_action_is_refused_naming_the_shape_it_needs():
+    env = gymnasium.make(ID, episode_length_s=0.05)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action of shape \(11,\); expected \(12,\)"):
+        env.step(np.zeros(11, np.float32))
+    with pytest.raises(ValueError, match="NaN or inf"):
+        env.step(np.full(12, np.nan, np.float32))
+    with pytest.raises(ValueError, match="is not numbers"):
+        env.step(["left"] * 12)
+    env.step(np.zeros(12, np.float32))  # the env is still usable
+    env.close()
+    envs = gymnasium.make_vec(ID, num_envs=3, episode_length_s=0.05)
+    envs.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action of shape \(12,\); expected \(3, 12\)"):
+        envs.step(np.zeros(12, np.float32))
+    envs.close()
