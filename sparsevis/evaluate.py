@@ -66,11 +66,17 @@ usage: python -m sparsevis.evaluate checkpoint=POLICY (study=NAME | scenario=NAM
   policy=scripted     the scripted baseline instead of a checkpoint
   repetitions=N  batch_envs=N  seed=S  video=true  out=DIR (default runs/eval/...)  overwrite=true
 
-The full configuration follows.
+Config groups (group=option; +group=option for an optional one):
+{groups}
+
+python -m sparsevis.evaluate --cfg job [key=value ...] prints the composed config.
 """
 
 
 if __name__ == "__main__":
     if any(a in ("-h", "--help") for a in sys.argv[1:]):
-        print(USAGE)
+        from sparsevis.schema.options import group_listing
+
+        print(USAGE.format(groups=group_listing()))
+        sys.exit(0)
     main()

@@ -64,6 +64,7 @@ from sparsevis.interrupt import StopRequest  # noqa: E402
 from sparsevis.training.loop import _train, train  # noqa: E402,F401  - train: the Python entry point, as before the split
 from sparsevis.training.run_dir import prepare  # noqa: E402
 from sparsevis.training.run_lock import RunDirBusy  # noqa: E402
+from sparsevis.schema.options import group_listing  # noqa: E402
 
 #: What a write may fail with that the user can act on: a full disk or quota, a read-only or forbidden place.
 WRITE_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES)
@@ -80,7 +81,8 @@ def main() -> None:
     from hydra.core.hydra_config import HydraConfig
 
     if any(a in ("-h", "--help") for a in sys.argv[1:]):
-        print(USAGE)
+        print(USAGE.format(groups=group_listing()))
+        sys.exit(0)
 
     @hydra.main(config_path="pkg://sparsevis.conf", config_name="train", version_base="1.3")
     def _app(cfg: DictConfig) -> None:
@@ -140,7 +142,11 @@ usage: python -m sparsevis.train [key=value ...]      (every key of conf/train.y
   env.backend=warp  device=cpu|cuda  +gpu=warp   (MuJoCo Warp worlds on one device; docs/warp.md)
 
 Ctrl-C / SIGTERM: the current iteration finishes, checkpoints/last.pt is written, exit 130 / 143.
-The full configuration follows.
+
+Config groups (group=option; +group=option for an optional one):
+{groups}
+
+python -m sparsevis.train --cfg job [key=value ...] prints the composed config.
 """
 
 

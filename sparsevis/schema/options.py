@@ -5,6 +5,7 @@ Read from the files, so that a new YAML is an option at once; below every other 
 from __future__ import annotations
 
 import os
+import textwrap
 from importlib import resources
 
 CONFIG_PACKAGE = "sparsevis.conf"
@@ -25,3 +26,18 @@ def group_options(group: str) -> list[str]:
     if not os.path.isdir(d):
         return []
     return sorted(f[:-5] for f in os.listdir(d) if f.endswith(".yaml") and not f.startswith("_"))
+
+
+def group_listing() -> str:
+    """One line per group of ``conf/`` (nested ones as ``curriculum/stage``): its options."""
+    root = config_dir()
+    lines = []
+    for folder, subdirs, _ in sorted(os.walk(root)):
+        subdirs[:] = sorted(d for d in subdirs if not d.startswith(("_", ".")))
+        group = os.path.relpath(folder, root)
+        options = group_options(group) if group != "." else []
+        if options:
+            lines.append(
+                textwrap.fill(f"{group}: {', '.join(options)}", 100, initial_indent="  ", subsequent_indent="    ")
+            )
+    return "\n".join(lines)

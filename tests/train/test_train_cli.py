@@ -308,3 +308,12 @@ def test_cli_multirun_runs_one_job_per_seed(tmp_path):
     # different seeds, different runs
     a, b = read_log(sweep / "0")[1][0], read_log(sweep / "1")[1][0]
     assert a["value_loss"] != b["value_loss"]
+
+
+def test_help_is_a_page_of_usage_and_the_groups_a_user_may_name():
+    proc = _cli("--help")
+    assert proc.returncode == 0
+    lines = proc.stdout.splitlines()
+    assert len(lines) < 60 and lines[0].startswith("usage: python -m sparsevis.train")
+    assert "  algo: ppo, ppo_gpu" in lines and "  experiment: stairs" in lines
+    assert "schema" not in proc.stdout.split("Config groups")[1]  # the schemas are no options
