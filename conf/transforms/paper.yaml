@@ -6,3 +6,5 @@ ray_key: rays
 clip: {low: 0.1, high: 8.0}
 noise: {std: 0.0, reclip: true, enabled: true}
 ablation: {rays: [], mask: null, fill: null, p: 0.0, resample: episode}
+spikes: {p: 0.0, low: 0.1, high: 8.0}   # RaySpikes: spurious returns uniform in [low, high] (not the paper's; 0: off)
+dropout: {p: 0.0, fill: null}            # RayDropout: no echo, reads fill (null: clip.high) (not the paper's; 0: off)

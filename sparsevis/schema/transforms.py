@@ -37,8 +37,23 @@ class AblationConfig:
 
 
 @dataclass
+class DropoutConfig:
+    p: float = 0.0  # per ray and step (RayDropout); 0: off
+    fill: Optional[float] = None  # null: clip.high, the sensor's maximum range (no echo)
+
+
+@dataclass
+class SpikesConfig:
+    p: float = 0.0  # per ray and step (RaySpikes); 0: off
+    low: float = DEFAULT_LOW
+    high: float = DEFAULT_HIGH
+
+
+@dataclass
 class TransformsConfig:
     ray_key: Any = "rays"  # a key or a nested key written as a list
     clip: ClipConfig = field(default_factory=ClipConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     ablation: AblationConfig = field(default_factory=AblationConfig)
+    spikes: SpikesConfig = field(default_factory=SpikesConfig)
+    dropout: DropoutConfig = field(default_factory=DropoutConfig)

@@ -3,6 +3,7 @@
 * :class:`RayClip` - sensor range (0.1-8 m), no-hit (``inf``/``NaN``) -> max range.
 * :class:`RayNoise` - additive Gaussian noise, optional re-clip (Table IV).
 * :class:`RayAblation` - rays forced to a fill value, fixed or random (Sec. III-C).
+* :class:`RayDropout`, :class:`RaySpikes` - per-step sensor faults: no echo, spurious returns.
 * :func:`sensor_pipeline` - the three composed in the paper's order from a config.
 
 See ``docs/transforms.md``.
@@ -10,6 +11,7 @@ See ``docs/transforms.md``.
 
 from sparsevis.transforms.ablation import RayAblation
 from sparsevis.transforms.clip import RayClip
+from sparsevis.transforms.faults import RayDropout, RaySpikes
 from sparsevis.transforms.noise import RayNoise, set_ray_noise
 from sparsevis.transforms.pipeline import DEFAULT_SENSOR_CONFIG, sensor_pipeline
 
@@ -17,7 +19,9 @@ __all__ = [
     "DEFAULT_SENSOR_CONFIG",
     "RayAblation",
     "RayClip",
+    "RayDropout",
     "RayNoise",
+    "RaySpikes",
     "sensor_pipeline",
     "set_ray_noise",
 ]

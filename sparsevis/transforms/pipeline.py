@@ -10,6 +10,7 @@ from torchrl.envs.transforms import Compose
 from sparsevis.schema import TransformsConfig, checked
 from sparsevis.transforms.ablation import RayAblation
 from sparsevis.transforms.clip import RayClip
+from sparsevis.transforms.faults import RayDropout, RaySpikes
 from sparsevis.transforms.noise import RayNoise
 
 __all__ = ["DEFAULT_SENSOR_CONFIG", "sensor_pipeline"]
@@ -42,7 +43,10 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
     2. :class:`RayNoise` with ``noise.std`` (only if some ``std`` is non-zero), re-clipped
        to the same range if ``noise.reclip`` (a real sensor cannot report a distance
        outside its range, however noisy), which keeps the spec ``Bounded``.
-    3. :class:`RayAblation` (only if ``ablation.rays``/``ablation.mask`` selects rays or
+    3. :class:`RaySpikes` then :class:`RayDropout` (only where ``spikes.p`` / ``dropout.p``
+       is above 0; not the paper's): spurious returns, then rays with no echo, which read
+       ``dropout.fill`` (``null``: ``clip.high``, the sensor's maximum range).
+    4. :class:`RayAblation` (only if ``ablation.rays``/``ablation.mask`` selects rays or
        ``ablation.p > 0``), last, so that an ablated ray is *exactly* the fill value,
        "forcefully set to the minimum allowed threshold" as in the paper, rather than a
        noisy version of it. ``ablation.fill: null`` means ``clip.low``.
@@ -55,6 +59,8 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
                 clip: {low: 0.1, high: 8.0}
                 noise: {std: 0.0, reclip: true, enabled: true}   # std: float or one per ray
                 ablation: {rays: [], mask: null, fill: null, p: 0.0, resample: episode}
+                spikes: {p: 0.0, low: 0.1, high: 8.0}
+                dropout: {p: 0.0, fill: null}
 
         generator (torch.Generator or a sequence of them, optional): the private RNG of the
             noise and the random ablation (a sequence: one per batch row, so that every row,
@@ -63,7 +69,7 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
             merged key by key, e.g. ``noise={"std": 0.03}`` keeps ``reclip``).
 
     Returns:
-        Compose: ``Compose(RayClip, [RayNoise], [RayAblation])``.
+        Compose: ``Compose(RayClip, [RayNoise], [RaySpikes], [RayDropout], [RayAblation])``.
 
     Raises:
         ValueError: for an unknown key or a wrong type anywhere in the mapping (the schema's
@@ -104,6 +110,13 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
                 in_keys=[key],
             )
         )
+
+    spikes, dropout = conf["spikes"], conf["dropout"]
+    if spikes["p"] > 0:
+        transforms.append(RaySpikes(spikes["p"], spikes["low"], spikes["high"], generator=generator, in_keys=[key]))
+    if dropout["p"] > 0:
+        fill = clip_cfg["high"] if dropout["fill"] is None else dropout["fill"]
+        transforms.append(RayDropout(dropout["p"], fill=fill, generator=generator, in_keys=[key]))
 
     fill = abl_cfg["fill"]
     ablation = RayAblation(

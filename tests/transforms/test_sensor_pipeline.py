@@ -164,6 +164,17 @@ def test_pipeline_ablation_mask_length_checked_in_env():
         env.observation_spec
 
 
+def test_sensor_faults_join_the_chain_after_the_noise_and_before_the_ablation(seeded):
+    pipe = sensor_pipeline(noise={"std": 0.02}, spikes={"p": 0.1}, dropout={"p": 0.2}, ablation={"rays": [1]})
+    assert [type(t).__name__ for t in pipe] == ["RayClip", "RayNoise", "RaySpikes", "RayDropout", "RayAblation"]
+    assert pipe[3].fill.item() == 8.0  # no echo reads as clip.high by default
+    out = pipe(TensorDict(rays=torch.full((2000, 11), 3.0), batch_size=[2000]))["rays"]
+    assert (out[:, 1:] == 8.0).float().mean().item() == pytest.approx(0.2, abs=0.01)
+    assert (out[:, 0] == 0.1).all()  # the ablated ray stays exactly the fill
+    off = sensor_pipeline(spikes={"p": 0.0}, dropout={"p": 0.0})
+    assert [type(t).__name__ for t in off] == ["RayClip"]  # the paper's sensor: no fault
+
+
 # -- documentation -----------------------------------------------------------------------
 @pytest.mark.parametrize(
     "module",
@@ -171,6 +182,7 @@ def test_pipeline_ablation_mask_length_checked_in_env():
         sparsevis.transforms.clip,
         sparsevis.transforms.noise,
         sparsevis.transforms.ablation,
+        sparsevis.transforms.faults,
         sparsevis.transforms.pipeline,
     ],
 )
