@@ -6,5 +6,11 @@ ray_key: rays
 clip: {low: 0.1, high: 8.0}
 noise: {std: 0.0, reclip: true, enabled: true}
 ablation: {rays: [], mask: null, fill: null, p: 0.0, resample: episode}
-spikes: {p: 0.0, low: 0.1, high: 8.0}   # RaySpikes: spurious returns uniform in [low, high] (not the paper's; 0: off)
-dropout: {p: 0.0, fill: null}            # RayDropout: no echo, reads fill (null: clip.high) (not the paper's; 0: off)
+# Sensor faults (not the paper's; each off at 0), in the chain's order: clip, scale, bias, noise,
+# stuck, spikes, dropout, latency, ablation (sparsevis.transforms.sensor_pipeline).
+scale: {std: 0.0}                        # RayScale: a per-episode gain 1 + N(0, std) per ray
+bias: {std: 0.0}                         # RayBias: a per-episode offset N(0, std) m per ray
+stuck: {p: 0.0}                          # RayStuck: a ray that keeps its first reading, per episode
+spikes: {p: 0.0, low: 0.1, high: 8.0}   # RaySpikes: spurious returns uniform in [low, high], per step
+dropout: {p: 0.0, fill: null}            # RayDropout: no echo, reads fill (null: clip.high), per step
+latency: {steps: 0}                      # RayLatency: readings that arrive this many control steps late

@@ -50,10 +50,29 @@ class SpikesConfig:
 
 
 @dataclass
+class CalibrationConfig:
+    std: float = 0.0  # per episode and ray: an offset in m (bias) or a gain 1 + N(0, std) (scale); 0: off
+
+
+@dataclass
+class StuckConfig:
+    p: float = 0.0  # per episode and ray (RayStuck); 0: off
+
+
+@dataclass
+class LatencyConfig:
+    steps: int = 0  # control steps (RayLatency); 0: off
+
+
+@dataclass
 class TransformsConfig:
     ray_key: Any = "rays"  # a key or a nested key written as a list
     clip: ClipConfig = field(default_factory=ClipConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     ablation: AblationConfig = field(default_factory=AblationConfig)
+    scale: CalibrationConfig = field(default_factory=CalibrationConfig)
+    bias: CalibrationConfig = field(default_factory=CalibrationConfig)
+    stuck: StuckConfig = field(default_factory=StuckConfig)
     spikes: SpikesConfig = field(default_factory=SpikesConfig)
     dropout: DropoutConfig = field(default_factory=DropoutConfig)
+    latency: LatencyConfig = field(default_factory=LatencyConfig)

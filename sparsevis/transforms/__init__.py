@@ -4,6 +4,8 @@
 * :class:`RayNoise` - additive Gaussian noise, optional re-clip (Table IV).
 * :class:`RayAblation` - rays forced to a fill value, fixed or random (Sec. III-C).
 * :class:`RayDropout`, :class:`RaySpikes` - per-step sensor faults: no echo, spurious returns.
+* :class:`RayBias`, :class:`RayScale`, :class:`RayStuck`, :class:`RayLatency` - per-episode faults:
+  a unit's offset or gain, a frozen ray, late readings.
 * :func:`sensor_pipeline` - the three composed in the paper's order from a config.
 
 See ``docs/transforms.md``.
@@ -11,6 +13,7 @@ See ``docs/transforms.md``.
 
 from sparsevis.transforms.ablation import RayAblation
 from sparsevis.transforms.clip import RayClip
+from sparsevis.transforms.episode_faults import RayBias, RayLatency, RayScale, RayStuck
 from sparsevis.transforms.faults import RayDropout, RaySpikes
 from sparsevis.transforms.noise import RayNoise, set_ray_noise
 from sparsevis.transforms.pipeline import DEFAULT_SENSOR_CONFIG, sensor_pipeline
@@ -18,10 +21,14 @@ from sparsevis.transforms.pipeline import DEFAULT_SENSOR_CONFIG, sensor_pipeline
 __all__ = [
     "DEFAULT_SENSOR_CONFIG",
     "RayAblation",
+    "RayBias",
     "RayClip",
     "RayDropout",
+    "RayLatency",
     "RayNoise",
+    "RayScale",
     "RaySpikes",
+    "RayStuck",
     "sensor_pipeline",
     "set_ray_noise",
 ]

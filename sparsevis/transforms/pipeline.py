@@ -10,6 +10,7 @@ from torchrl.envs.transforms import Compose
 from sparsevis.schema import TransformsConfig, checked
 from sparsevis.transforms.ablation import RayAblation
 from sparsevis.transforms.clip import RayClip
+from sparsevis.transforms.episode_faults import RayBias, RayLatency, RayScale, RayStuck
 from sparsevis.transforms.faults import RayDropout, RaySpikes
 from sparsevis.transforms.noise import RayNoise
 
@@ -43,9 +44,11 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
     2. :class:`RayNoise` with ``noise.std`` (only if some ``std`` is non-zero), re-clipped
        to the same range if ``noise.reclip`` (a real sensor cannot report a distance
        outside its range, however noisy), which keeps the spec ``Bounded``.
-    3. :class:`RaySpikes` then :class:`RayDropout` (only where ``spikes.p`` / ``dropout.p``
-       is above 0; not the paper's): spurious returns, then rays with no echo, which read
-       ``dropout.fill`` (``null``: ``clip.high``, the sensor's maximum range).
+    3. The sensor faults (not the paper's; each only where its ``std``, ``p`` or ``steps`` is
+       above 0): a unit's gain and offset (:class:`RayScale`, :class:`RayBias`, re-clipped,
+       before the noise), then after it a frozen ray (:class:`RayStuck`), spurious returns
+       (:class:`RaySpikes`), rays with no echo (:class:`RayDropout`, reading ``dropout.fill``;
+       ``null``: ``clip.high``) and late readings (:class:`RayLatency`).
     4. :class:`RayAblation` (only if ``ablation.rays``/``ablation.mask`` selects rays or
        ``ablation.p > 0``), last, so that an ablated ray is *exactly* the fill value,
        "forcefully set to the minimum allowed threshold" as in the paper, rather than a
@@ -59,8 +62,12 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
                 clip: {low: 0.1, high: 8.0}
                 noise: {std: 0.0, reclip: true, enabled: true}   # std: float or one per ray
                 ablation: {rays: [], mask: null, fill: null, p: 0.0, resample: episode}
+                scale: {std: 0.0}
+                bias: {std: 0.0}
+                stuck: {p: 0.0}
                 spikes: {p: 0.0, low: 0.1, high: 8.0}
                 dropout: {p: 0.0, fill: null}
+                latency: {steps: 0}
 
         generator (torch.Generator or a sequence of them, optional): the private RNG of the
             noise and the random ablation (a sequence: one per batch row, so that every row,
@@ -69,7 +76,8 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
             merged key by key, e.g. ``noise={"std": 0.03}`` keeps ``reclip``).
 
     Returns:
-        Compose: ``Compose(RayClip, [RayNoise], [RaySpikes], [RayDropout], [RayAblation])``.
+        Compose: ``Compose(RayClip, [RayScale], [RayBias], [RayNoise], [RayStuck], [RaySpikes],
+        [RayDropout], [RayLatency], [RayAblation])``.
 
     Raises:
         ValueError: for an unknown key or a wrong type anywhere in the mapping (the schema's
@@ -99,7 +107,11 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
 
     clip = RayClip(low=clip_cfg["low"], high=clip_cfg["high"], in_keys=[key])
     transforms = [clip]
-
+    sensor_range = (clip_cfg["low"], clip_cfg["high"])
+    if conf["scale"]["std"] > 0:
+        transforms.append(RayScale(conf["scale"]["std"], clip=sensor_range, generator=generator, in_keys=[key]))
+    if conf["bias"]["std"] > 0:
+        transforms.append(RayBias(conf["bias"]["std"], clip=sensor_range, generator=generator, in_keys=[key]))
     if not _is_zero_std(noise_cfg["std"]):
         transforms.append(
             RayNoise(
@@ -112,11 +124,15 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
         )
 
     spikes, dropout = conf["spikes"], conf["dropout"]
+    if conf["stuck"]["p"] > 0:
+        transforms.append(RayStuck(conf["stuck"]["p"], generator=generator, in_keys=[key]))
     if spikes["p"] > 0:
         transforms.append(RaySpikes(spikes["p"], spikes["low"], spikes["high"], generator=generator, in_keys=[key]))
     if dropout["p"] > 0:
         fill = clip_cfg["high"] if dropout["fill"] is None else dropout["fill"]
         transforms.append(RayDropout(dropout["p"], fill=fill, generator=generator, in_keys=[key]))
+    if conf["latency"]["steps"] > 0:
+        transforms.append(RayLatency(conf["latency"]["steps"], in_keys=[key]))
 
     fill = abl_cfg["fill"]
     ablation = RayAblation(
