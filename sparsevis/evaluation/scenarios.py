@@ -82,6 +82,7 @@ SCENARIO_KEYS = (
     "repetitions",
     "episode_length_s",
     "terrain_params",
+    "sensor_faults",
 )
 
 
@@ -105,6 +106,7 @@ class Scenario:
     repetitions: int
     episode_length_s: float
     terrain_params: Mapping[str, Any] = field(default_factory=dict)
+    sensor_faults: Mapping[str, Any] = field(default_factory=dict)
     base: str | None = None
     variant: Mapping[str, Any] = field(default_factory=dict)
 
@@ -112,6 +114,7 @@ class Scenario:
         d = {k: getattr(self, k) for k in ("name", *SCENARIO_KEYS)}
         d["ablate"] = list(self.ablate)
         d["terrain_params"] = copy.deepcopy(dict(self.terrain_params))
+        d["sensor_faults"] = copy.deepcopy(dict(self.sensor_faults))
         return d
 
     def with_overrides(self, **overrides: Any) -> "Scenario":
@@ -199,6 +202,7 @@ def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
         repetitions=data["repetitions"],
         episode_length_s=data["episode_length_s"],
         terrain_params=dict(data["terrain_params"]),
+        sensor_faults=dict(data["sensor_faults"]),
     )
 
 
@@ -229,6 +233,14 @@ def _params_text(params: Mapping[str, Any]) -> str:
     )
 
 
+def _faults_text(faults: Mapping[str, Any]) -> str:
+    """``{"dropout": {"p": 0.2}}`` -> ``"dropout p 0.2"`` (row labels of a fault grid)."""
+    return (
+        "; ".join(f"{fault} " + ", ".join(f"{k} {v:g}" for k, v in params.items()) for fault, params in faults.items())
+        or "no fault"
+    )
+
+
 def _value_tag(key: str, value: Any) -> str:
     if key == "ablate":
         return f"ablate{ablate_tag(value if isinstance(value, (list, tuple)) else [value])}"
@@ -236,6 +248,14 @@ def _value_tag(key: str, value: Any) -> str:
         return "_".join(
             f"{k}{'-'.join(map(_number_tag, v)) if isinstance(v, (list, tuple)) else _number_tag(v)}"
             for k, v in to_container(value).items()
+        )
+    if key == "sensor_faults":  # {"dropout": {"p": 0.2}} -> "dropout_p0p2"
+        return (
+            "_".join(
+                f"{fault}_" + "_".join(f"{k}{_number_tag(v)}" for k, v in to_container(params).items())
+                for fault, params in to_container(value).items()
+            )
+            or "nofault"
         )
     if isinstance(value, float):  # noise_std 0.03 -> "noise003" (Table IV's row names)
         return f"{'noise' if key == 'noise_std' else key}{value:g}".replace(".", "").replace("-", "m")
@@ -270,6 +290,8 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
                     s = replace(s, label=f"{base.label}, {_params_text(to_container(variant['terrain_params']))}")
                 if "noise_std" in variant:  # ... and with which noise
                     s = replace(s, label=f"{s.label}, sigma_n = {variant['noise_std']:g} m")
+                if "sensor_faults" in variant:  # ... and with which sensor fault
+                    s = replace(s, label=f"{s.label}, {_faults_text(to_container(variant['sensor_faults']))}")
                 scenarios.append(replace(s, name=f"{base.name}_{tag}", base=base.name, variant=variant))
     else:
         scenarios = bases
@@ -358,6 +380,8 @@ def transforms_config(
     cfg = _merge(copy.deepcopy(DEFAULT_SENSOR_CONFIG), to_container(base_transforms_cfg or {}))
     cfg["noise"] = {**cfg["noise"], "std": float(scenario.noise_std)}
     cfg["ablation"] = {**cfg["ablation"], "rays": list(scenario.ablate), "mask": None, "p": 0.0}
+    for fault, params in scenario.sensor_faults.items():  # sections of SENSOR_FAULTS: the schema's rule
+        cfg[fault] = {**cfg.get(fault, {}), **to_container(params)}
     if overrides:
         cfg = _merge(cfg, to_container(overrides))
     return cfg

@@ -11,6 +11,11 @@ from .rules import Relation, ruled
 from .terrain import KINDS
 
 
+#: ``sensor_faults``: the sections of the sensor pipeline's config that model faults
+#: (``schema/transforms.py``; ``sparsevis.transforms``).
+SENSOR_FAULTS = ("scale", "bias", "stuck", "spikes", "dropout", "latency")
+
+
 @dataclass
 class ScenarioConfig:
     label: str = MISSING
@@ -24,6 +29,9 @@ class ScenarioConfig:
     repetitions: int = ruled(ge=1, integer=True)
     episode_length_s: float = ruled(gt=0, unit="s")
     terrain_params: Dict[str, Any] = MISSING
+    # Sensor faults (not the paper's): transforms sections merged into the sensor pipeline,
+    # e.g. {dropout: {p: 0.2}}; the values are the transforms' to check (sensor_pipeline).
+    sensor_faults: Dict[str, Any] = field(default_factory=dict)
 
     RELATIONS = (
         Relation(
@@ -32,6 +40,12 @@ class ScenarioConfig:
             "{goal} exists only on terrain alternating_stairs, not {terrain}",
         ),
         Relation(("ablate",), lambda rays: len(set(rays)) == len(rays), "{ablate} lists a ray twice"),
+        Relation(
+            ("sensor_faults",),
+            lambda faults: not set(faults) - set(SENSOR_FAULTS),
+            "{sensor_faults} names {unknown}; allowed: {allowed}",
+            facts=lambda faults: {"unknown": sorted(set(faults) - set(SENSOR_FAULTS)), "allowed": list(SENSOR_FAULTS)},
+        ),
     )
 
 

@@ -121,6 +121,30 @@ def test_ablation_study_covers_every_ray_alone_and_8_to_11_on_every_seen_terrain
     assert study.scenario("stairs_v06").ablate == ()
 
 
+def test_the_robustness_study_runs_each_fault_at_three_levels_through_the_pipeline():
+    study = load_study("robustness")
+    faulty = [s for s in study.scenarios if s.sensor_faults]
+    assert len(faulty) == 2 * 6 * 3 and {s.base for s in faulty} == {"stairs_v06", "flat_vx05"}
+    kinds = {next(iter(s.sensor_faults)) for s in faulty}
+    assert kinds == {"dropout", "spikes", "stuck", "bias", "scale", "latency"}
+    s = study.scenario("stairs_v06_dropout_p0p2")
+    assert s.label == "Stairs, vx = 0.6, vy = 0, dropout p 0.2"
+    pipe = sensor_pipeline(transforms_config(s, None))
+    assert [type(t).__name__ for t in pipe] == ["RayClip", "RayDropout"] and float(pipe[1].p) == pytest.approx(0.2)
+    late = sensor_pipeline(transforms_config(study.scenario("flat_vx05_latency_steps10"), None))
+    assert late[-1].steps == 10
+    assert not study.scenario("stairs_v06").sensor_faults  # the fault-free rows run too
+
+
+def test_a_scenario_naming_an_unknown_fault_is_refused_with_the_allowed_ones():
+    data = {**load_scenario("stairs_v06").as_dict(), "sensor_faults": {"fog": {"p": 0.1}}}
+    data.pop("name")
+    from sparsevis.evaluation.scenarios import scenario_from_mapping
+
+    with pytest.raises(ValueError, match=r"sensor_faults.* names \['fog'\]; allowed: \['scale', 'bias'"):
+        scenario_from_mapping("foggy", data)
+
+
 def test_turning_keeps_psi_ref_03_rad_ahead():
     study = load_study("turning")
     assert study.scenarios and all(s.yaw_lead == 0.3 and s.terrain == "flat" for s in study.scenarios)
