@@ -117,6 +117,12 @@ def main() -> None:
                     file=sys.stderr,
                 )
                 sys.exit(stop_request.exit_status or 130)
+        if stop_request.requested is None and not curriculum.finished:  # total_frames or max_hours
+            print(
+                f"reached its budget at {counters['frames']} frames, {counters['wall_time_s'] / 3600:.2f} h; continue "
+                f"with: python -m sparsevis.train resume={run_dir} and a larger total_frames or max_hours",
+                file=sys.stderr,
+            )
         if stop_request.requested is not None:
             print(
                 f"stopped at {counters['frames']} frames; continue with: python -m sparsevis.train resume={run_dir}",

@@ -54,7 +54,29 @@ def check_config(cfg: Mapping) -> Curriculum:
         check_fork(cfg)
     if cfg.get("resume") is not None and not os.path.exists(cfg["resume"]):
         raise FileNotFoundError(f"resume={cfg['resume']!r} does not exist")
+    check_budget(cfg, last_checkpoint(cfg["resume"]) if resuming_from_last else fork_checkpoint(cfg.get("fork_from")))
     return curriculum
+
+
+def check_budget(cfg: Mapping, start: os.PathLike | None) -> None:
+    """A budget left to spend: a run continued from ``start`` (a resume's or a fork's
+    ``last.pt``; None for a new run) whose frames or wall time already reach ``total_frames``
+    or ``max_hours`` would stop before its first iteration, so it is refused naming both
+    (``max_hours`` counts the whole wall time, a fork's parent's included)."""
+    if start is None or not os.path.isfile(start):
+        return
+    counters = load_checked(start)["counters"]
+    hours = counters["wall_time_s"] / 3600.0
+    if cfg.get("max_hours") is not None and hours >= cfg["max_hours"]:
+        raise ValueError(
+            f"max_hours={cfg['max_hours']} is already spent: {start} has trained {hours:.2f} h "
+            "(max_hours counts the run's whole wall time); give a larger max_hours"
+        )
+    if cfg.get("total_frames") is not None and counters["frames"] >= cfg["total_frames"]:
+        raise ValueError(
+            f"total_frames={cfg['total_frames']} is already reached: {start} has trained "
+            f"{counters['frames']} frames; give a larger total_frames"
+        )
 
 
 def check_fork(cfg: Mapping) -> None:

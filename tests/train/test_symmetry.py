@@ -143,5 +143,7 @@ def test_a_bad_fork_is_refused_before_any_work(source_run, tmp_path, no_env):
     policy_file = shipped_policies()["anymal_b_delta"] / "policy.pt"
     with pytest.raises(ValueError, match="is a policy file"):
         train(tiny_cfg(f"fork_from={policy_file}"), tmp_path / "d")
-    for name in "abcd":
+    with pytest.raises(ValueError, match="max_hours=1e-06 is already spent"):  # the source's hours count
+        train(tiny_cfg(*LEVELS, f"fork_from={source_run}", "max_hours=0.000001"), tmp_path / "e")
+    for name in "abcde":
         assert not (tmp_path / name).exists()

@@ -263,6 +263,8 @@ def test_cli_resume_continues_the_run_in_its_own_directory(smoke_run, copy_run, 
     _, rows = read_log(run_dir)
     assert [int(r["iteration"]) for r in rows] == [1, 2, 3]
     assert not (tmp_path / "not_this_one").exists()
+    assert f"reached its budget at {3 * FRAMES_PER_ITER} frames" in proc.stderr  # said, with how to go on
+    assert f"resume={run_dir} and a larger total_frames" in proc.stderr
 
 
 def test_cli_trains_with_no_gl_backend_and_no_display_warning(tmp_path):

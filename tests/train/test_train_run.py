@@ -241,10 +241,13 @@ def test_resume_a_finished_curriculum_trains_nothing(stage_run, copy_run):
     assert counters["iteration"] == 2
 
 
-def test_resume_with_the_budget_already_spent_trains_nothing(smoke_run, copy_run):
+def test_resume_with_the_budget_already_spent_is_refused_naming_it(smoke_run, copy_run):
     run_dir = copy_run(smoke_run[0])
     lines = log_lines(run_dir)
-    train(tiny_cfg(f"total_frames={2 * FRAMES_PER_ITER}", f"resume={run_dir}"), run_dir)
+    with pytest.raises(ValueError, match=f"total_frames={2 * FRAMES_PER_ITER} is already reached: .* has trained"):
+        train(tiny_cfg(f"total_frames={2 * FRAMES_PER_ITER}", f"resume={run_dir}"), run_dir)
+    with pytest.raises(ValueError, match=r"max_hours=1e-06 is already spent: .* has trained 0.00 h"):
+        train(tiny_cfg("max_hours=0.000001", f"resume={run_dir}"), run_dir)
     assert log_lines(run_dir) == lines
 
 
