@@ -20,6 +20,10 @@ import os
 import sys
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; before mujoco is imported
+if __name__ == "__main__":
+    from sparsevis.interrupt import exit_on_interrupt
+
+    exit_on_interrupt("sparsevis.evaluate", "(the scenarios already finished stay in their folders)")
 
 import torch  # noqa: E402,F401  - torch/torchrl before dm_control (import-order crash)
 import torchrl  # noqa: E402,F401

@@ -13,10 +13,11 @@ decides when to stop (and shuts the workers down).
 from __future__ import annotations
 
 import signal
+import sys
 import threading
 from typing import Callable
 
-__all__ = ["EXIT_STATUS", "StopRequest", "ignore_interrupts"]
+__all__ = ["EXIT_STATUS", "StopRequest", "exit_on_interrupt", "ignore_interrupts"]
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 #: The shell's convention: 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
@@ -49,6 +50,28 @@ class StopRequest:
         for sig, handler in self._previous.items():
             signal.signal(sig, handler)
         self._previous = {}
+
+
+def exit_on_interrupt(prog: str, what: str) -> None:
+    """Until a run installs its own handling (:class:`StopRequest`), SIGINT or SIGTERM ends the
+    program with one line, ``"<prog>: interrupted by SIGINT <what>"``, and 130 / 143, instead
+    of the traceback of whatever was loading. It raises ``SystemExit``, so ``finally`` blocks
+    and context managers still clean up; a signal ignored at start (a background job's
+    SIGINT) stays ignored.
+
+    Args:
+        prog: the program's name, e.g. ``"sparsevis.train"``.
+        what: the rest of the line, e.g. ``"during start-up; nothing was trained"``.
+    """
+
+    def handle(signum, frame) -> None:
+        print(f"{prog}: interrupted by {signal.Signals(signum).name} {what}", file=sys.stderr)
+        raise SystemExit(EXIT_STATUS[signal.Signals(signum)])
+
+    if threading.current_thread() is threading.main_thread():
+        for sig in SIGNALS:
+            if signal.getsignal(sig) is not signal.SIG_IGN:
+                signal.signal(sig, handle)
 
 
 def ignore_interrupts(fn: Callable, *args, **kwargs):

@@ -46,6 +46,9 @@ from pathlib import Path
 
 if __name__ == "__main__":  # training renders nothing: no GL backend, no GLFW warning without a display
     os.environ.setdefault("MUJOCO_GL", "disable")
+    from sparsevis.interrupt import exit_on_interrupt
+
+    exit_on_interrupt("sparsevis.train", "during start-up; nothing was trained")
 
 import torch  # noqa: E402,F401  - before dm_control (see the notes on an EGL import-order crash)
 from omegaconf import DictConfig, OmegaConf  # noqa: E402
@@ -91,6 +94,9 @@ def main() -> None:
         out_dir = Path(hc.runtime.output_dir)
         try:
             prepared = prepare(plain, out_dir, list(hc.overrides.task))
+        except SystemExit:  # interrupted during the checks (exit_on_interrupt)
+            _remove_if_made_for_us(out_dir)
+            raise
         except (ValueError, FileNotFoundError, FileExistsError, RunDirBusy) as err:
             _remove_if_made_for_us(out_dir)
             print(f"sparsevis.train: error: {err}", file=sys.stderr)

@@ -211,6 +211,43 @@ def test_the_command_line_stops_with_one_line_and_the_shell_status(sig, status, 
     assert not list(tmp.glob("pymp-*"))
 
 
+@pytest.mark.parametrize(
+    "entry,after_s",
+    [("sparsevis.train", 1.5), ("sparsevis.evaluate", 1.5), ("sparsevis.evaluate", 8.0)],
+    ids=["train-importing", "evaluate-importing", "evaluate-evaluating"],
+)
+def test_an_interrupt_during_start_up_is_one_line_and_the_shell_status(entry, after_s, tmp_path):
+    """Before: SIGINT or SIGTERM during start-up (imports, Hydra, the checks) printed the
+    traceback of whatever was loading. Now: one line naming the signal, exit 143, and no run
+    directory left behind. (SIGTERM: a background job's SIGINT may be ignored; the handler
+    is the same. After 1.5 s the handler is in place, ~0.4 s after the start here, and a
+    tiny training has not started: ~10 s here.)"""
+    out = tmp_path / "out"
+    args = (
+        [f"run_dir={out}", *TINY]
+        if entry == "sparsevis.train"
+        else ["checkpoint=anymal_b_delta", "study=table3", f"out={out}"]
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-m", entry, *args],
+        cwd=REPO,
+        env={**os.environ, "HYDRA_FULL_ERROR": "0"},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(after_s)
+    if proc.poll() is not None:
+        pytest.fail(f"{entry} ended before the signal: {proc.communicate()[1][-2000:]}")
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143, err[-3000:]
+    assert "Traceback" not in err, err[-3000:]
+    assert f"{entry}: interrupted by SIGTERM" in err.strip().splitlines()[-1]
+    if entry == "sparsevis.train":
+        assert not out.exists() or not (out / "train_log.csv").exists()
+
+
 def test_kill_9_during_a_checkpoint_write_keeps_the_old_checkpoint_and_the_temp_file_is_cleaned(tmp_path):
     """Before: a 0-byte .last.pt.tmp-PID stayed for good. Now the old last.pt is intact (the
     write is atomic) and the next start removes the dead process's temporary file."""
