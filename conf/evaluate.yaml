@@ -62,8 +62,11 @@ hydra:
   output_subdir: null    # Hydra writes nothing into the results; we write config.yaml
   run:
     dir: .
-  sweep:
-    dir: runs/eval/multirun/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:  # out= names a sweep's root (each job in <out>/<job number>_<overrides>)
+    dir: ${sv_or:${out},runs/eval/multirun/${now:%Y-%m-%d_%H-%M-%S}}
     subdir: ${hydra.job.num}_${hydra.job.override_dirname}
   job:
     chdir: false
+    config:
+      override_dirname:
+        exclude_keys: [out]

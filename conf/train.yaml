@@ -50,8 +50,8 @@ logger:
 hydra:
   run:
     dir: ${sv_run_dir:${resume},${run_dir}}
-  sweep:
-    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:  # run_dir= names a sweep's root (each job in <run_dir>/<job number>)
+    dir: ${run_dir}
     subdir: ${hydra.job.num}
   output_subdir: null  # the resolved config is written by sparsevis.train after its checks
   job:

@@ -28,11 +28,13 @@ if __name__ == "__main__":
 import torch  # noqa: E402,F401  - torch/torchrl before dm_control (import-order crash)
 import torchrl  # noqa: E402,F401
 import hydra  # noqa: E402
-from omegaconf import DictConfig  # noqa: E402
+from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
 from sparsevis.schema import register_configs  # noqa: E402
 
 register_configs()  # the schemas conf/evaluate.yaml names, before @hydra.main composes it
+if not OmegaConf.has_resolver("sv_or"):  # hydra.sweep.dir: out= if given
+    OmegaConf.register_new_resolver("sv_or", lambda value, default: default if value is None else value)
 
 
 def _hydra_context() -> tuple[dict, list[str], str | None]:
@@ -52,7 +54,7 @@ def main(cfg: DictConfig) -> None:
     from sparsevis.evaluation.scenarios import EvaluationError
 
     choices, overrides, job_dir = _hydra_context()
-    out = cfg.out if cfg.out is not None else job_dir
+    out = job_dir if job_dir is not None else cfg.out  # a sweep's job: below the sweep's root (out=)
     try:
         result = evaluate(cfg, choices, overrides=overrides, out=out)
     except EvaluationError as err:

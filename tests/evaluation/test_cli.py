@@ -49,12 +49,14 @@ def test_a_noise_sweep_multirun_is_gathered_into_one_table(tmp_path):
         "plots=false",
         "save_trajectories=false",
         "transforms.noise.std=0.0,0.03",
-        f"hydra.sweep.dir={sweep}",
+        f"out={sweep}",  # the sweep's root: each job below it (issue 31)
         cwd=tmp_path,
     )
     assert p.returncode == 0, p.stderr[-2000:]
     jobs = sorted(d for d in os.listdir(sweep) if (sweep / d).is_dir())
-    assert len(jobs) == 2 and all((sweep / j / "summary.json").exists() for j in jobs)
+    assert [j.split(",")[-1] for j in jobs] == ["transforms.noise.std=0.0", "transforms.noise.std=0.03"]
+    assert [j[:2] for j in jobs] == ["0_", "1_"] and not any("out=" in j for j in jobs)
+    assert all((sweep / j / "summary.json").exists() for j in jobs)
     noise = [open(sweep / j / "scenarios" / "flat_vx05" / "transforms.yaml").read() for j in jobs]
     assert "std: 0.0\n" in noise[0] and "std: 0.03\n" in noise[1]
     assert gather.main([str(sweep), "--reference", "transforms.noise.std=0.0"]) == 0

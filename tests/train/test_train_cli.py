@@ -296,7 +296,7 @@ def test_cli_multirun_runs_one_job_per_seed(tmp_path):
         "total_frames=8",
         "progress=false",
         "env.episode_length_s=0.05",
-        f"hydra.sweep.dir={sweep}",
+        f"run_dir={sweep}",  # the sweep's root: each job below it (issue 31)
         timeout=240,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
