@@ -12,7 +12,7 @@ defaults:
   - _self_
 
 # Training adds a cost on falling to the paper's reward (Table I): with r_v = 0 for standing
-# and negative for flailing, a policy without it learns to fall at once (README, results/).
+# and negative for flailing, a policy without it learns to fall at once (docs/decisions.md).
 env:
   reward:
     fall_penalty: -50.0

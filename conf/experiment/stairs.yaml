@@ -1,6 +1,6 @@
 # @package _global_
 # The stairs campaign's adopted recipe (not the paper's; each piece adopted by an A/B at equal
-# frames, docs in README "Training on stairs" and results/REPORT.md, sessions 8-14): stage delta
+# frames, docs/decisions.md and results/REPORT.md, 2026-12-17 to 21): stage delta
 # from the shipped policy; legged_gym's terrain levels on stair risers and step heights of
 # 2-20 cm, a level up only past the course's end, a fifth of the episodes at a lower level;
 # 14 s episodes from 0.5-1 m before the course, so that a robot can reach the goal; entropy

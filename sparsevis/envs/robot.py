@@ -80,7 +80,7 @@ class AnymalB(composer.Entity):
         foot_condim: contact dimensionality of the feet. Menagerie uses 6 (sliding,
             torsional and rolling friction); 3 (sliding friction only) is the point contact
             with Coulomb friction of RaiSim, the paper's simulator, and simulates ~3.5x faster
-            here (``python -m sparsevis.bench env`` and the README's figures).
+            here (``python -m sparsevis.bench env`` and docs/performance.md).
     """
 
     def _build(
