@@ -66,7 +66,7 @@ from sparsevis.config import to_container  # noqa: E402
 from sparsevis.interrupt import StopRequest  # noqa: E402
 from sparsevis.training.loop import _train, train  # noqa: E402,F401  - train: the Python entry point, as before the split
 from sparsevis.training.run_dir import prepare  # noqa: E402
-from sparsevis.training.run_lock import RunDirBusy  # noqa: E402
+from sparsevis.run_lock import RunDirBusy  # noqa: E402
 from sparsevis.schema.options import group_listing  # noqa: E402
 
 #: What a write may fail with that the user can act on: a full disk or quota, a read-only or forbidden place.

@@ -20,6 +20,7 @@ from omegaconf import OmegaConf
 from sparsevis.config import to_container
 from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
+from sparsevis.run_lock import LOCK_FILE, RunDirBusy, RunDirLock
 from sparsevis.evaluation.scenarios import (
     SCENARIO_KEYS,
     EvaluationError,
@@ -210,13 +211,33 @@ def default_out(policy_name: str, study: Study, root: str = "runs/eval") -> str:
     return os.path.join(root, policy_name, study.name)
 
 
+def lock_out(out: str) -> RunDirLock:
+    """Take ``out``'s lock (creating ``out``), or refuse naming the evaluation that holds it."""
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise EvaluationError(f"out={out!r} exists and is not a directory")
+    try:
+        return RunDirLock(out, "output", "wait for that evaluation to end, or choose another out=").acquire()
+    except RunDirBusy as err:
+        raise EvaluationError(f"out={out!r}: {err}") from None
+
+
+def _remove_if_only_the_lock(out: str) -> None:
+    """A refused evaluation leaves no output directory that only its lock made."""
+    try:
+        if os.listdir(out) == [LOCK_FILE]:
+            os.remove(os.path.join(out, LOCK_FILE))
+            os.rmdir(out)
+    except OSError:
+        pass
+
+
 def check_out(out: str, overwrite: bool) -> None:
     """Refuse an existing, non-empty ``out`` unless ``overwrite``; clear our earlier files."""
     if not os.path.exists(out):
         return
     if not os.path.isdir(out):
         raise EvaluationError(f"out={out!r} exists and is not a directory")
-    if os.listdir(out) and not overwrite:
+    if set(os.listdir(out)) - {LOCK_FILE} and not overwrite:
         raise EvaluationError(
             f"out={out!r} already holds a result; pass overwrite=true to replace it or choose another out="
         )
@@ -288,6 +309,7 @@ class Plan:
     popts: dict
     seed: int
     skip_s: float
+    lock: RunDirLock | None = None  # held on ``out`` until the evaluation ends (runner.evaluate)
 
 
 def plan_evaluation(
@@ -308,6 +330,16 @@ def plan_evaluation(
     policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
     env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
     out = out or cfg_plain.get("out") or default_out(policy_name, study)
+    lock = lock_out(out)  # one evaluation per output directory, before check_out may clear it
+    try:
+        return _plan_rest(cfg_plain, overrides, study, policy, policy_name, info, env_base, transforms_base, out, lock)
+    except BaseException:
+        lock.release()
+        _remove_if_only_the_lock(out)
+        raise
+
+
+def _plan_rest(cfg_plain, overrides, study, policy, policy_name, info, env_base, transforms_base, out, lock) -> "Plan":
     check_out(out, bool(cfg_plain.get("overwrite", False)))
     batch_envs = int(cfg_plain.get("batch_envs", 60))  # >= 1, seed in [0, 2^31): the schema's rules
     configs = _scenario_configs(
@@ -342,4 +374,5 @@ def plan_evaluation(
         popts=popts,
         seed=seed,
         skip_s=skip_s,
+        lock=lock,
     )

@@ -73,6 +73,15 @@ def evaluate(
     from sparsevis.evaluation import plots, rollout, tables, video  # noqa: F401
 
     plan = plan_evaluation(cfg, choices, overrides, out)
+    try:
+        return _run_plan(plan, log)
+    finally:
+        plan.lock.release()
+
+
+def _run_plan(plan, log: Callable[[str], None]) -> dict[str, Any]:
+    from sparsevis.evaluation import tables
+
     study = plan.study
     files = OutputFiles(plan.out)
     write_config(files, plan.cfg)

@@ -15,7 +15,7 @@ from sparsevis.checkpoint import remove_stale_temporaries
 from sparsevis.config import to_container
 from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, override_keys, resume_conflicts
 from sparsevis.training.checks import check_config
-from sparsevis.training.run_lock import RunDirLock
+from sparsevis.run_lock import RunDirLock
 
 
 def resumed_config(run_dir: Path, cfg: Mapping, overrides: Sequence[str] | None = None) -> dict:

@@ -142,6 +142,39 @@ def test_an_earlier_result_is_not_overwritten(evaluate_with, monkeypatch, tmp_pa
     assert not (out / "scenarios" / "flat_vx05" / "velocities.png").exists()
 
 
+HOLD = (
+    "import sys, time; from sparsevis.run_lock import RunDirLock; "
+    "lock = RunDirLock(sys.argv[1]).acquire(); print('held', flush=True); time.sleep(120)"
+)
+
+
+def test_a_second_evaluation_into_a_busy_output_is_refused_naming_the_holder(evaluate_with, monkeypatch, tmp_path):
+    """Two evaluations with one out= (overwrite=true included) would clear and interleave each
+    other's files; the second stops before any work, naming the first's pid, and goes ahead
+    once the first has ended (the OS released its lock, however it ended)."""
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "busy"
+    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(out)], stdout=subprocess.PIPE, text=True)
+    assert holder.stdout.readline().strip() == "held"
+    import sparsevis.evaluation.rollout as rollout
+
+    real = rollout.run_scenario
+    monkeypatch.setattr(rollout, "run_scenario", lambda *a, **k: pytest.fail("simulated into a busy output"))
+    args = ("policy=scripted", "scenario=flat_vx05", "repetitions=1", "episode_length_s=0.5", "plots=false")
+    with pytest.raises(EvaluationError, match=rf"output directory .* is in use by pid {holder.pid} on .*another out="):
+        evaluate_with(*args, "overwrite=true", out=out)
+    assert sorted(p.name for p in out.iterdir()) == [".lock"]
+    holder.send_signal(signal.SIGKILL)
+    holder.wait()
+    monkeypatch.setattr(rollout, "run_scenario", real)
+    result, _ = evaluate_with(*args, out=out)  # the lock file alone is no earlier result
+    assert result["summaries"]["flat_vx05"]["episodes"] == 1
+    assert ".lock" not in result["files"]
+
+
 @pytest.fixture
 def no_simulation(monkeypatch):
     import sparsevis.envs as envs

@@ -1,4 +1,4 @@
-"""One writer per run directory (training/run_lock.py), with real processes: a second
+"""One writer per run directory (sparsevis/run_lock.py), with real processes: a second
 training on a directory in use stops before any work, naming the holder's pid; a holder
 killed with SIGKILL leaves no lock behind."""
 
@@ -14,11 +14,11 @@ import pytest
 
 from _train_util import FRAMES_PER_ITER, TINY, log_lines, tiny_cfg
 from sparsevis.training.loop import train
-from sparsevis.training.run_lock import RunDirBusy
+from sparsevis.run_lock import RunDirBusy
 
 REPO = Path(__file__).resolve().parents[2]
 HOLD = (
-    "import sys, time; from sparsevis.training.run_lock import RunDirLock; "
+    "import sys, time; from sparsevis.run_lock import RunDirLock; "
     "lock = RunDirLock(sys.argv[1]).acquire(); print('held', flush=True); time.sleep(120)"
 )
 

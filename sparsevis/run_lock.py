@@ -1,7 +1,7 @@
-"""One writer per run directory: an OS-level lock (``fcntl.flock``) on ``<run_dir>/.lock``,
-held for a training's whole life. The OS releases it when its process ends, however it ends
-(``kill -9`` included), so a lock is never stale; the file keeps the last holder's pid and
-host, which a refused second writer names."""
+"""One writer per directory: an OS-level lock (``fcntl.flock``) on ``<dir>/.lock``, held for
+a training's or an evaluation's whole life in its run or output directory. The OS releases
+it when its process ends, however it ends (``kill -9`` included), so a lock is never stale;
+the file keeps the last holder's pid and host, which a refused second writer names."""
 
 from __future__ import annotations
 
@@ -18,16 +18,23 @@ class RunDirBusy(RuntimeError):
     """Another process holds the run directory's lock."""
 
 
+#: What a refused training is told to do.
+TRAINING_ADVICE = "wait for that run to end (or stop it: it checkpoints and exits), then resume= it"
+
+
 class RunDirLock:
     """The lock of ``run_dir`` (created where missing).
 
     Args:
-        run_dir: the run directory a training writes into.
+        run_dir: the directory a training or an evaluation writes into.
+        kind: what the directory is, for the refusal (``"run"``, ``"output"``).
+        advice: what a refused second writer should do.
     """
 
-    def __init__(self, run_dir: str | os.PathLike):
+    def __init__(self, run_dir: str | os.PathLike, kind: str = "run", advice: str = TRAINING_ADVICE):
         self.run_dir = Path(run_dir)
         self.path = self.run_dir / LOCK_FILE
+        self.kind, self.advice = kind, advice
         self._file = None
 
     def acquire(self) -> "RunDirLock":
@@ -41,8 +48,7 @@ class RunDirLock:
             holder = f.read().strip() or "another process"
             f.close()
             raise RunDirBusy(
-                f"run directory {str(self.run_dir)!r} is in use by {holder}; wait for that run to end "
-                "(or stop it: it checkpoints and exits), then resume= it"
+                f"{self.kind} directory {str(self.run_dir)!r} is in use by {holder}; {self.advice}"
             ) from None
         f.seek(0)
         f.truncate()
