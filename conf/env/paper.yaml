@@ -79,6 +79,10 @@ reward:
   # conf/base_height/hips.yaml sets it (+base_height=hips).
   c_hip_height: 0.0
   hip_height_target: 0.45        # m
+  # Not in the paper: legged_gym's `feet_stumble` term, c_feet_stumble on each step on which a
+  # foot's terrain force is mostly horizontal (|F_xy| > 5 |F_z|: a foot pushing into a riser
+  # face); 0 leaves the paper's reward. conf/feet_stumble/legged_gym.yaml sets it.
+  c_feet_stumble: 0.0
 
 # A fall ends the episode with discount 0.
 termination:

@@ -21,7 +21,8 @@ class ContactMasks:
     """Per-geom masks of one compiled model (``build``) and the contact queries on them.
 
     ``track_feet``: footfalls are looked at only when the swing term counts (the paper's
-    reward never does); otherwise ``foot_contacts`` reports none."""
+    reward never does); otherwise ``foot_contacts`` reports none. ``track_stumble``: the
+    feet's stumbles likewise, for the stumble term only."""
 
     is_terrain: np.ndarray  # (ngeom,) the ground and the box pool
     is_fatal: np.ndarray  # (ngeom,) a geom of a body whose terrain contact is a fall
@@ -32,10 +33,11 @@ class ContactMasks:
     foot_slot: np.ndarray  # (ngeom,) a geom's slot in the swing clock; -1: not a foot
     track_feet: bool
     any_penalised: bool
+    track_stumble: bool = False
 
     @classmethod
     def build(
-        cls, model, terrain_geoms, fatal_bodies, penalised_bodies, foot_geoms, track_feet: bool
+        cls, model, terrain_geoms, fatal_bodies, penalised_bodies, foot_geoms, track_feet: bool, track_stumble=False
     ) -> "ContactMasks":
         """The masks of ``model`` (an ``MjModel``) from element ids: the terrain geoms, the
         bodies whose contacts are falls or collisions, and the foot spheres."""
@@ -63,6 +65,7 @@ class ContactMasks:
             foot_slot,
             bool(track_feet),
             bool(is_penalised.any()),
+            bool(track_stumble),
         )
 
     def fall_contact(self, data) -> bool:
@@ -91,6 +94,18 @@ class ContactMasks:
         slots = self.foot_slot[feet]
         touching[slots[slots >= 0]] = True
         return touching
+
+    def foot_stumbles(self, data) -> bool:
+        """Whether a foot sphere touches the terrain through a contact whose normal is mostly
+        horizontal (``rewards.is_stumble``: a toe against a riser face); False unless
+        ``track_stumble``."""
+        if not (self.track_stumble and data.ncon):
+            return False
+        geom = data.contact.geom[: data.ncon]
+        foot = (self.is_terrain[geom[:, 0]] & (self.foot_slot[geom[:, 1]] >= 0)) | (
+            self.is_terrain[geom[:, 1]] & (self.foot_slot[geom[:, 0]] >= 0)
+        )
+        return bool(foot.any() and rewards.is_stumble(data.contact.frame[: data.ncon][foot, :3]).any())
 
     def fatal_bodies_touching(self, model, data) -> list[str]:
         """The robot-model names (e.g. ``LH_HIP``) of the fatal bodies touching the terrain,

@@ -167,6 +167,31 @@ def hip_height_reward(heights, c_hip_height: float, target: float):
     return c_hip_height * base_height_reward(heights, 1.0, target).sum(-1)
 
 
+#: legged_gym's stumble test: a foot stumbles when its contact force's horizontal part
+#: exceeds this many times its vertical part (the foot pushes into a riser face).
+STUMBLE_RATIO = 5.0
+
+
+def is_stumble(normal):
+    """legged_gym's stumble test (``_reward_feet_stumble``: ``|F_xy| > 5 |F_z|``) on a foot's
+    contact normals ``(..., 3)`` (world axes): the normal force of a contact whose normal is
+    that horizontal, a toe against a riser face, fails it. MuJoCo's contact forces of the
+    state in hand are not available between dm_control's split steps, so the normal stands
+    for the force (friction, at most 0.8 of the normal force here, is left out)."""
+    if isinstance(normal, torch.Tensor):
+        return torch.linalg.vector_norm(normal[..., :2], dim=-1) > STUMBLE_RATIO * normal[..., 2].abs()
+    n = np.asarray(normal, dtype=np.float64)
+    return np.linalg.norm(n[..., :2], axis=-1) > STUMBLE_RATIO * np.abs(n[..., 2])
+
+
+def feet_stumble_reward(stumbled, c_feet_stumble: float):
+    """Not in the paper: legged_gym's ``feet_stumble`` term, ``c_feet_stumble`` (<= 0) on each
+    control step on which a foot stumbles (``stumbled``, 0 / 1: :func:`is_stumble` of any
+    foot's terrain contact). Scale -1 per step keeps legged_gym's ratio to the tracking term,
+    as ``collision_reward`` does."""
+    return c_feet_stumble * stumbled
+
+
 # name -> term(step quantities, reward coefficients); the Task sums them all.
 REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, float]], np.ndarray]] = {
     "torque": lambda s, c: torque_reward(s["torque"], c["c_tau"]),
@@ -185,6 +210,7 @@ REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, floa
     ),
     "base_height": lambda s, c: base_height_reward(s["base_height"], c["c_base_height"], c["base_height_target"]),
     "hip_height": lambda s, c: hip_height_reward(s["hip_height"], c["c_hip_height"], c["hip_height_target"]),
+    "feet_stumble": lambda s, c: feet_stumble_reward(s["stumbled"], c["c_feet_stumble"]),
 }
 
 

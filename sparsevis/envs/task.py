@@ -203,6 +203,7 @@ class LocomotionTask(TaskReadout, composer.Task):
             ids(self._penalised_bodies),
             ids(self._foot_geoms),
             self._track_feet,
+            track_stumble=self._reward_cfg["c_feet_stumble"] != 0.0,
         )
         # envs/warp/env.py reads the masks under these names.
         self._is_terrain, self._fatal_pair, self._is_penalised = c.is_terrain, c.fatal_pair, c.is_penalised

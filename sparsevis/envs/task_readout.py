@@ -53,6 +53,7 @@ class TaskReadout:
             c.fall_contact(d),
             ep.max_top,
             *self._ground_under_hips(),
+            c.foot_stumbles(d),
         )
 
     def _ground_under_hips(self) -> tuple[float, np.ndarray]:

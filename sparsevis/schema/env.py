@@ -289,6 +289,7 @@ class RewardConfig:
     base_height_target: float = ruled(0.45, gt=0, unit="m")  # above the ground under the hips
     c_hip_height: float = ruled(0.0, le=0, unit="1/m^2")  # a cost on each hip sinking below the target
     hip_height_target: float = ruled(0.45, gt=0, unit="m")  # each hip above the ground under it
+    c_feet_stumble: float = ruled(0.0, le=0)  # a cost per step on which a foot pushes into a riser face
 
     RELATIONS = (
         Relation(
@@ -356,5 +357,10 @@ class EnvConfig:
                 f"{{{key}}} (+base_height={option}) is not implemented on {{backend.key}}=warp; allowed there: 0",
             )
             for key, option in HIP_GROUND_COSTS.items()
+        ),
+        Relation(
+            ("backend", "reward.c_feet_stumble"),
+            lambda backend, cost: backend != "warp" or not cost,
+            "{c_feet_stumble} (+feet_stumble=legged_gym) is not implemented on {backend.key}=warp; allowed there: 0",
         ),
     )

@@ -18,6 +18,7 @@ REWARD_LOG_TERMS = (
     "feet_air_time",
     "base_height",
     "hip_height",
+    "feet_stumble",
 )
 
 

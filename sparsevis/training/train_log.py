@@ -44,6 +44,7 @@ LOG_COLUMNS = (
     "learning_rate",  # the optimizer's after the update (algo.desired_kl adapts it)
     "approx_kl",  # mean KL(old || current) of the update's minibatches, with algo.desired_kl
     "symmetry_loss",  # the mirror loss of algo.symmetry=augment_and_loss (0 with augment)
+    "reward_feet_stumble",
 )
 
 

@@ -131,6 +131,7 @@ OPT_IN_TERMS = {
     "c_feet_air_time": 2.0,
     "c_base_height": -20.0,
     "c_hip_height": -20.0,
+    "c_feet_stumble": -1.0,
 }
 
 
@@ -176,7 +177,9 @@ def test_fast_path_equals_composer_environment_step(env_cfg, opt_in):
                 fell = ts.discount == 0.0
                 break
         assert fell and k > 40, "the sequence should end in a fall after the random phase"
-        assert all(seen.values()) == opt_in, seen  # with the opt-in terms, every term was exercised
+        # with the opt-in terms, every term was exercised; a stumble needs a riser face within
+        # reach, which this flailing never meets (test_feet_stumble.py walks into one)
+        assert all(v for n, v in seen.items() if n != "feet_stumble") == opt_in, seen
     finally:
         fast.close(), ref.close()
 

@@ -221,6 +221,7 @@ def _expected_terms(physics, draw, c) -> dict[str, float]:
         "feet_air_time": 0.0,  # nor rewards a swing (c_feet_air_time 0)
         "base_height": 0.0,  # nor charges a low base (c_base_height 0)
         "hip_height": 0.0,  # nor low hips (c_hip_height 0)
+        "feet_stumble": 0.0,  # nor a foot against a riser face (c_feet_stumble 0)
     }
 
 
@@ -239,6 +240,7 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
         "feet_air_time",
         "base_height",
         "hip_height",
+        "feet_stumble",
     }
     nonzero = {n: False for n in names}
     for _ in range(40):
@@ -269,6 +271,7 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                     s["base_height"], c["c_base_height"], c["base_height_target"]
                 ),
                 "hip_height": rewards.hip_height_reward(s["hip_height"], c["c_hip_height"], c["hip_height_target"]),
+                "feet_stumble": rewards.feet_stumble_reward(s["stumbled"], c["c_feet_stumble"]),
             }
             physical = _expected_terms(cenv.physics, cenv.task.draw, c)
             for n in names:
@@ -279,7 +282,7 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                 nonzero[n] |= abs(got) > 1e-9
     # every term of the paper was exercised (the opt-in terms are off in its config:
     # test_contacts.py, test_feet_air_time.py, test_base_height.py)
-    opt_in = ("collision", "feet_air_time", "base_height", "hip_height")
+    opt_in = ("collision", "feet_air_time", "base_height", "hip_height", "feet_stumble")
     assert all(v for n, v in nonzero.items() if n not in opt_in), nonzero
 
 

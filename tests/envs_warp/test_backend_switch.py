@@ -49,6 +49,16 @@ def test_the_warp_env_refuses_the_costs_that_read_the_ground_under_the_hips_befo
         WarpLocomotionEnv(cfg, num_envs=1, seed=0, device="cpu")
 
 
+def test_the_warp_env_refuses_the_stumble_cost_before_any_work():
+    need("mujoco_warp")
+    from sparsevis.envs.warp import WarpLocomotionEnv
+
+    cfg = default_env_config()
+    cfg["reward"]["c_feet_stumble"] = -1.0
+    with pytest.raises(ValueError, match=r"^env\.reward\.c_feet_stumble=-1\.0 \(\+feet_stumble=legged_gym\) is not"):
+        WarpLocomotionEnv(cfg, num_envs=1, seed=0, device="cpu")
+
+
 def test_the_warp_env_refuses_the_privileged_observation_before_any_work():
     """The same relation of EnvConfig on both ways in: a config of backend=warp, and the Warp
     env built directly from a config of backend mujoco."""

@@ -73,6 +73,7 @@ def test_reward_terms_on_tensors_equal_numpy():
         "first_contact": rng.random((n, 4)) < 0.5,
         "base_height": rng.uniform(0.2, 0.6, n),  # both sides of the 0.45 m target
         "hip_height": rng.uniform(0.2, 0.6, (n, 4)),
+        "stumbled": (rng.random(n) < 0.5).astype(float),
     }
     s["v_ref"][0] = 0.0  # a standing command: v_ref_min's floor
     coeffs = {
@@ -91,6 +92,7 @@ def test_reward_terms_on_tensors_equal_numpy():
         "base_height_target": 0.45,
         "c_hip_height": -20.0,
         "hip_height_target": 0.45,
+        "c_feet_stumble": -1.0,
     }
     st = {k: torch.as_tensor(v) for k, v in s.items()}
     for name, fn in rewards.REWARD_TERMS.items():
