@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The stairs campaign (issue 13) on one axis: study=risers of each run's snapshots, each run offset
+# The stairs campaign (issues 13 and 27) on one axis: study=risers of each run's snapshots, each run offset
 # by the frames of the run it started from (from the session-8 recipe's start). Extra arguments
 # go to sparsevis.evaluation.curves (e.g. --overwrite).
 cd "$(dirname "$0")/.."
@@ -10,5 +10,7 @@ add "recipe (session 8), fixed rate" 0 $E/ab_sinking/reach_paper_probs/frames_*/
 add "fixed rate, from its 16M" 16e6 $E/ab_thighs/control/frames_*/risers
 add "desired_kl=0.01, from its 16M (adopted)" 16e6 $E/ab_kl/kl/frames_*/risers
 add "desired_kl, from kl's 15M" 31e6 $E/ab_revisit/control/frames_*/risers
-add "desired_kl + revisit_fraction=0.2, from kl's 15M" 31e6 $E/ab_revisit/revisit/frames_*/risers
+add "desired_kl + revisit_fraction=0.2, from kl's 15M (adopted: the line)" 31e6 $E/ab_revisit/revisit/frames_*/risers
+add "+ algo.symmetry=augment, from the line's 11.78M" 31e6 $E/ab_sym15/augment/frames_*/risers
+add "+ feet_stumble=legged_gym, from the line's 18M" 31e6 $E/ab_stumble/stumble/frames_*/risers
 python -m sparsevis.evaluation.curves "${P[@]}" --labels "${L[@]}" --offsets "${O[@]}" --out $E/campaign_curves/plot "$@"

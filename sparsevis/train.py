@@ -1,41 +1,9 @@
-"""PPO through the paper's curriculum: ``python -m sparsevis.train [key=value ...]``.
-
-This module is the Hydra front; the work is in ``sparsevis/training/``: ``checks`` (config
-checks), ``factories`` (env, collector, learner), ``update`` (PPO), ``statistics`` (a batch's
-log columns), ``train_log`` (``train_log.csv``), ``run_dir`` (resume, the run directory) and
-``loop`` (``train``). Every hyper-parameter is named where it is used and set in ``conf/``
-(``conf/train.yaml`` and its groups).
-
-One iteration: collect ``algo.rollout_steps`` control steps from every environment with
-torchrl's collector (``MultiSyncCollector`` over one batched env per CPU core), then
-GAE, ``algo.epochs`` epochs of ``algo.minibatches`` minibatches of ``ClipPPOLoss``, then
-the std floor, the observation statistics, the curriculum's stage test and the logs.
-
-Stage advancement (Sec. II-C-3): the first policy whose noise (action std averaged over
-the action dimensions) reaches ``curriculum.min_policy_noise`` ends the stage; it is saved
-as ``checkpoints/stage_<name>.pt`` (a policy file) and the next stage starts from it.
-
-Run directory (``run_dir``, or ``resume``): ``config.yaml`` (resolved), ``train_log.csv``
-(one row per iteration: frames, stage, episode_return, policy_loss, policy_noise, ...),
-``checkpoints/last.pt`` (everything needed to continue: networks with the observation
-normaliser, optimiser, curriculum, counters, RNG states, every robot's terrain levels),
-``checkpoints/stage_*.pt``.
-Checkpoints are written atomically and carry a checksum (``sparsevis/checkpoint.py``).
-``resume=<run_dir>`` continues from ``last.pt`` with the run's own ``config.yaml`` (the
-command line may change only ``RESUME_SETTINGS``: budget, checkpointing, progress,
-device, collector, logger; any other key it changes is refused by name): the networks, optimiser,
-curriculum, counters and the learner's RNG states continue exactly; the environments start
-new episodes (their mid-episode state is not saved) at the terrain levels of the last batch
-(robot i at robot i's), their workers seeded from ``seed`` and the iteration
-(``sparsevis/seeding.py``). A run directory without ``last.pt`` (killed before
-its first checkpoint) resumes from its ``config.yaml``, i.e. starts over; ``overwrite=true``
-replaces a run instead.
-
-SIGINT / SIGTERM (``sparsevis/interrupt.py``): the iteration in flight finishes, ``last.pt``
-is written, and ``python -m sparsevis.train`` prints ``stopped at N frames; continue with:
-python -m sparsevis.train resume=DIR`` and exits 130 / 143. A second signal abandons the
-iteration (the last checkpoint stays).
-"""
+"""PPO through the paper's curriculum: ``python -m sparsevis.train [key=value ...]``, the Hydra
+front of ``sparsevis/training/`` (checks, factories, the PPO update, the loop). It composes
+``conf/train.yaml``, runs every check before any work (one line and exit 2 on bad input),
+holds the run directory's lock, trains, and on SIGINT / SIGTERM stops after the iteration
+with the command that continues the run. What a run directory holds, resume, fork and the
+budget: docs/runs.md."""
 
 from __future__ import annotations
 

@@ -1,45 +1,7 @@
-"""Many composer environments stepped in one process, served as one TorchRL env.
-
-``LocomotionEnv`` owns ``num_envs`` ``composer.Environment`` instances of
-``LocomotionTask`` (each with its own compiled model) and writes all their observations
-into one TensorDict per step, so TorchRL's per-step overhead is paid once per batch rather
-than once per robot. The Task stays the single definition of the task; this class only
-steps many of them and translates dm_env time steps into TorchRL's done flags:
-
-- ``terminated``: a fall (the Task returns discount 0) or diverged physics;
-- ``truncated``: the time limit (discount 1 on the last step);
-- ``diverged``: MuJoCo flagged an invalid state (NaN, bad accelerations) in that
-  sub-environment, or its base ran away (``envs/runaway.py``: faster than 50 m/s or out of
-  the arena); its episode ends (terminated, reward 0), its observation is zeroed, the batch
-  goes on.
-
-Fast path: ``_step`` replays ``composer.Environment.step`` for this task -- the Task's
-``before_step``, the physics sub-steps in dm_control's order (``mj_step2``, ``mj_step``,
-``mj_step1``, so derived quantities match the new state), the same warning check as
-``Physics.check_invalid_state``, ``after_step``, reward, discount, termination and time
-limit -- for all robots at once: the Task's quantities in one ``measurement.measure_tasks``
-call (the code a single Task runs on a list of one), each Task handed its row of it through
-``Task.record_step`` (``after_step``'s bookkeeping), the reward through
-``rewards.step_reward`` and the fans through ``observations.cast_rays``, the functions the
-Task's own hooks call. It skips composer's observation
-buffers and per-sub-step hook dispatch, which cost more than the physics here. It is exact because the Task and the robot define no sub-step
-hooks (checked at construction) and the observables are read once per control step;
-``tests/envs/test_batched.py`` pins it equal to ``composer.Environment.step``. Resets run
-the Task's ``initialize_episode`` between ``mj_resetData`` and ``Physics.after_reset`` as
-``composer.Environment.reset`` does, without rebuilding composer's observation buffers
-(~0.7 ms) or the forward pass that ``initialize_episode`` overwrites (~0.6 ms). The composer environments stay usable on their own (``composer_envs``).
-
-Keys (batch ``[num_envs]``): ``proprio`` (37), ``rays`` (n_rays, raw metres, +inf for no
-hit), ``action`` (12), ``reward`` (1), ``success`` (1, see ``task``), ``diverged`` (1),
-``base_pos`` (3, world m), ``("task", "terrain")`` (index into ``TERRAIN_KINDS``),
-``("task", "command")`` (vx, vy in m/s, psi_ref in rad), ``("task", "goal_x")`` (m),
-``("task", "level")`` (the episode's terrain level, -1: none), ``("task", "levels")``
-(``len(TERRAIN_KINDS)``: the robot's level of every kind, what its next episode of that kind
-draws; -1: none), ``("task", "obstacle_height")`` (riser or step height in m, NaN on other
-terrains) and ``("reward_terms", name)`` for every term of ``rewards.REWARD_TERMS``: their
-specs and the TensorDict of them are ``specs.py``'s (the Warp env's too); a sub-environment is
-``composer_env.build_composer_env``'s (both importable from here).
-"""
+"""Many composer environments stepped in one process, served as one TorchRL env
+(``LocomotionEnv``, batch ``[num_envs]``): the Task's semantics, TorchRL's done flags and one
+TensorDict per step. The done flags, the fast path that replays composer's step for all robots
+at once, and the keys: docs/env.md, *Many robots as one TorchRL env*."""
 
 from __future__ import annotations
 

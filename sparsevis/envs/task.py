@@ -1,53 +1,7 @@
-"""The locomotion Task: the single definition of the task's semantics (Sec. II).
-
-Per episode: a ``TaskDraw`` (terrain kind + command) from the task sampler, a terrain of
-that kind generated from the terrain config and written into the arena's geom pool (no
-recompilation), and the robot placed at the origin facing +x in its nominal pose.
-
-Observations (two separate observables, so transforms can target the rays):
-
-``proprio`` (37, float32) -- the paper's s_p, in this order:
-    ====  =====================================================================
-    0     d_z: base height in world coordinates (m)
-    1-3   roll/pitch terms: the world z axis in the base frame (third row of R)
-    4     yaw error psi_ref - psi, wrapped to [-pi, pi) (rad)
-    5-6   velocity errors (v_ref - v) in the heading frame, x then y (m/s)
-    7-18  joint angles q (rad), order ``robot.JOINT_NAMES``
-    19-21 base linear velocity in the base frame (m/s)
-    22-24 base angular velocity in the base frame (rad/s)
-    25-36 joint velocities qdot (rad/s)
-    ====  =====================================================================
-
-``rays`` (n_rays, float32) -- raw distances (m), +inf for no hit (see ``sensors``).
-
-Reward: the sum of the terms of ``rewards.REWARD_TERMS`` with the coefficients of
-``env.reward``, plus ``fall_penalty`` on the step that ends in a fall.  The ``collision``
-term (not in the paper; 0 unless ``c_collision`` is set) counts the bodies of
-``reward.collision_bodies`` touching the terrain, their foot spheres excluded (legged_gym's
-``penalize_contacts_on``).  The ``feet_air_time`` term (not in the paper; 0 unless
-``c_feet_air_time`` is set) pays each foot's swing time at touchdown against a threshold
-(legged_gym's); its per-foot clock is the one piece of reward state a Task carries between
-steps, advanced by ``record_step`` (``measure_tasks`` only reads it).
-
-The step's quantities are ``measurement.py``'s, the contacts that count ``contacts.py``'s,
-the episode draws ``episode.py``'s, the rays and privileged features ``observations.py``'s;
-this class holds one robot's model, episode and step record and answers composer's hooks;
-what it reports of them (measurement inputs, episode quantities) is ``task_readout.py``'s
-``TaskReadout``, its base class.
-
-Termination (a fall, discount 0 so that returns do not bootstrap through it): a contact
-between the terrain and any robot body listed in ``termination.contact_bodies`` (base, hips,
-thighs: everything but the shanks and feet), the base lower than ``min_base_height`` above
-the lowest terrain under the base and its four hips, or a tilt of the base z axis beyond
-``max_tilt`` rad from vertical.  (The lowest under the whole body, not the height under the
-base centre: a robot whose base has just passed over the edge of a 20 cm step, hind legs
-still below, stands 0.46 - 0.20 m above the step, which is no fall.)
-The time limit truncates (discount 1).
-
-Success: no fall before the time limit and, on terrains with an obstacle course, the base
-has passed the course's goal line (``TerrainSpec.goals[goal]``, the end of the course plus
-a margin); on flat ground, success is not falling.
-"""
+"""The locomotion Task: the single definition of the task's semantics (Sec. II): per episode a
+terrain and a command, the observations ``proprio`` (37) and ``rays``, the reward of
+``rewards.REWARD_TERMS``, falls and success. The observation layout, reward terms, fall test
+and success rule: docs/env.md, *The locomotion task*."""
 
 from __future__ import annotations
 

@@ -1,57 +1,7 @@
-"""Terrain difficulty levels: each robot's obstacles grow as it masters them.
-
-Not in the paper, which samples step and riser heights uniformly in 10-20 cm from the first
-obstacle stage on.  This is the terrain curriculum of legged_gym (Rudin et al., 2022,
-``legged_gym/envs/base/legged_robot.py: _update_terrain_curriculum``): every sub-environment
-holds a level per terrain kind, moved after each episode of that kind by one of two rules
-(``rule``):
-
-- ``progress`` (the default): one level down after a fall, one up after walking
-  ``promote_distance`` (m) past the first obstacle edge without one; every robot starts at
-  ``start_level``.
-- ``legged_gym``: legged_gym's own rule.  One up when the base ended more than half the
-  course length from its spawn point (legged_gym: ``distance > env_length / 2``), else one
-  down when it ended less than half the commanded distance from it
-  (``distance < |v_cmd| * episode_length_s * 0.5``), falls and time-outs alike; a robot that
-  is promoted from the top level is sent to a level drawn uniformly from all levels, and the
-  start levels are drawn uniformly from ``[0, max_init_level]`` (legged_gym: 5 of 10 levels,
-  the default here is ``n_levels // 2``).  Distances are planar, from the spawn point; the
-  course length is the x of the course's end (the spawn is at x = 0).  ``promote_fraction``
-  (not legged_gym's; default its 1/2) moves the promotion line: 1 promotes only a robot whose
-  base passed the course's end, i.e. that climbed down the stairs as well as up.
-
-A robot's levels so hover where it succeeds about half the time, the frontier of what it
-can do, instead of failing every episode on risers it cannot climb yet.
-
-Revisits (``revisit_fraction``, both rules; not legged_gym's, default 0): that share of a
-kind's episodes is drawn at a level uniform below the robot's own (none at level 0), and its
-end moves no level.  Without them a robot at its frontier (about 13 cm risers) meets no low
-riser again and forgets how to climb one (REPORT 13).
-
-Level ``l`` of ``n_levels`` draws each listed parameter uniformly from the ``l``-th of
-``n_levels`` equal slices of its ``[easiest, hardest]`` range (m, or deg for slopes), so the
-top level draws from the hardest slice only.  Parameters not listed keep the terrain
-config's own ranges.
-
-The levels live in the sub-environments (in the collector's worker processes).  Each
-reports its whole level vector (``levels_vector``: one entry per ``TERRAIN_KINDS``, -1 for
-kinds without levels) as ``("task", "levels")``; training keeps the last batch's vectors,
-saves them in ``checkpoints/last.pt`` and hands them back as the initial levels of the
-rebuilt environments on ``resume=`` and at a curriculum stage change (``initial``).
-Evaluation scenarios turn levels off.
-
-Config (``env.terrain_levels``; ``null``, the default, turns the mechanism off)::
-
-    terrain_levels:
-      rule: progress               # optional; or legged_gym (then no start_level /
-      n_levels: 10                 #   promote_distance, and optionally max_init_level)
-      start_level: 0
-      promote_distance: 1.0        # m past the first obstacle edge, without a fall
-      revisit_fraction: 0.0        # optional: the share of episodes drawn at a lower level
-      params:
-        stairs: {riser: [0.02, 0.20]}
-        step: {height: [0.02, 0.20]}
-"""
+"""Terrain difficulty levels, off by default (not the paper's): each robot holds a level per
+obstacle kind, moved after each episode by legged_gym's rule or a progress rule, with
+optional revisits of lower levels. The rules, the level slices, where the levels live and
+the config: docs/env.md, *Terrain levels*."""
 
 from __future__ import annotations
 
