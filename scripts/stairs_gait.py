@@ -8,7 +8,7 @@ Runs the paper's stairs at 0.6 m/s (``conf/scenario/stairs_v06.yaml``) for each 
 centre and terrain contact, the base's pose and the first contact of a body other than a
 foot with the stairs (at or past the first riser's face). Writes per band ``crossings.csv`` (one row per foot and riser edge:
 ``sparsevis.evaluation.gait.EdgeCrossing``), ``episodes.csv`` (outcome, first contact,
-base pitch and height on the stairs) and ``gait.png``; ``summary.csv`` and a printed table
+base pitch and height on the stairs) and ``gait.png``; ``summary.csv``, ``feet.csv`` (per foot) and a printed table
 compare the bands. The evaluation's own files lie beside them.
 """
 
@@ -190,6 +190,26 @@ def summary(band: str, crossings: list[dict], episodes: list[dict]) -> dict:
     }
 
 
+def per_foot(band: str, crossings: list[dict]) -> list[dict]:
+    """One row per foot: its riser-edge crossings, median clearance over the edge, the share it
+    stubs (clearance below 0), median liftoff distance and swing height."""
+    rows = []
+    for foot in ("LF", "RF", "LH", "RH"):
+        mine = [c for c in crossings if c["foot"] == foot]
+        rows.append(
+            {
+                "band": band,
+                "foot": foot,
+                "crossings": len(mine),
+                "clearance_m": median(mine, "clearance"),
+                "stubs": sum(c["clearance"] < 0 for c in mine) / max(len(mine), 1),
+                "liftoff_distance_m": median(mine, "liftoff_distance"),
+                "swing_height_m": median(mine, "swing_height"),
+            }
+        )
+    return rows
+
+
 def plot(path: Path, band: str, crossings: list[dict], episodes: list[dict], tracks) -> None:
     import matplotlib
 
@@ -270,7 +290,7 @@ def main() -> None:
     out = Path(args.out)
     if out.exists():
         parser.error(f"--out {str(out)!r} exists; choose a new directory")
-    rows = []
+    rows, feet = [], []
     for lo, hi in bands:
         band = f"{round(lo * 100)}-{round(hi * 100)} cm"
         band_dir = out / f"riser_{round(lo * 100)}_{round(hi * 100)}cm"
@@ -280,8 +300,10 @@ def main() -> None:
         write_csv(band_dir / "episodes.csv", episodes)
         plot(band_dir / "gait.png", band, crossings, episodes, tracks)
         rows.append(summary(band, crossings, episodes))
+        feet += per_foot(band, crossings)
         print({k: round(v, 3) if isinstance(v, float) else v for k, v in rows[-1].items()}, flush=True)
     write_csv(out / "summary.csv", rows)
+    write_csv(out / "feet.csv", feet)
 
 
 if __name__ == "__main__":
