@@ -13,6 +13,30 @@ import sparsevis.bench as package
 
 
 def main(argv=None) -> None:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    if args.what == "train":
+        _train(parser, args)
+    elif args.what == "env":
+        if args.backend == "warp":
+            from sparsevis.bench.warp_env import bench_env_warp
+
+            print(bench_env_warp(tuple(args.num_envs or (1, 16, 64)), args.seconds, device=args.device))
+        else:
+            from sparsevis.bench.env import bench_env
+
+            print(bench_env(tuple(args.num_envs or (1, 16, 64, 100)), args.seconds))
+    elif args.what == "physics":
+        from sparsevis.bench.physics import bench_physics
+
+        print(bench_physics(repeats=args.repeats, overrides=args.overrides))
+    else:
+        _compare(parser, args)
+    os.sys.stdout.flush()
+
+
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m sparsevis.bench",
         description=package.__doc__,
@@ -61,50 +85,39 @@ def main(argv=None) -> None:
     cmp.add_argument("--frames", type=int, default=60_000)
     cmp.add_argument("--repeats", type=int, default=2)
     cmp.add_argument("--common", default="", help="overrides for every run, e.g. 'env.num_envs=50'")
-    args = parser.parse_args(argv)
-    torch.set_num_threads(1)
-    if args.what == "train" and args.backend == "warp":
+    return parser
+
+
+def _train(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    if args.backend == "warp":
         from sparsevis.bench.warp_train import bench_train_warp
 
         print(bench_train_warp(args.iterations, args.overrides, device=args.device))
-    elif args.what == "train":
-        if args.device != "cpu":
-            parser.error(
-                f"--device {args.device}: the CPU backend's bench trains on the CPU; "
-                "use --backend warp for another device"
-            )
-        from sparsevis.bench.train import bench_train
+        return
+    if args.device != "cpu":
+        parser.error(
+            f"--device {args.device}: the CPU backend's bench trains on the CPU; use --backend warp for another device"
+        )
+    from sparsevis.bench.train import bench_train
 
-        print(bench_train(args.iterations, args.overrides))
-    elif args.what == "env":
-        if args.backend == "warp":
-            from sparsevis.bench.warp_env import bench_env_warp
+    print(bench_train(args.iterations, args.overrides))
 
-            print(bench_env_warp(tuple(args.num_envs or (1, 16, 64)), args.seconds, device=args.device))
-        else:
-            from sparsevis.bench.env import bench_env
 
-            print(bench_env(tuple(args.num_envs or (1, 16, 64, 100)), args.seconds))
-    elif args.what == "physics":
-        from sparsevis.bench.physics import bench_physics
+def _compare(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    from sparsevis.bench.compare import compare
 
-        print(bench_physics(repeats=args.repeats, overrides=args.overrides))
-    else:
-        from sparsevis.bench.compare import compare
-
-        here = Path(__file__).resolve().parents[2]
-        variants = []
-        for spec in args.variant or [["current", str(here)]]:
-            if len(spec) < 2:
-                parser.error(f"--variant {' '.join(spec)}: give LABEL TREE [OVERRIDE ...]")
-            tree = Path(spec[1])
-            if not (tree / "sparsevis").is_dir():
-                parser.error(f"--variant tree {str(tree)!r} holds no sparsevis/ package")
-            variants.append((spec[0], tree, spec[2:]))
-        if not (args.baseline / "sparsevis").is_dir():
-            parser.error(f"--baseline {str(args.baseline)!r} holds no sparsevis/ package")
-        print(compare(args.baseline, variants, args.frames, args.repeats, shlex.split(args.common)))
-    os.sys.stdout.flush()
+    here = Path(__file__).resolve().parents[2]
+    variants = []
+    for spec in args.variant or [["current", str(here)]]:
+        if len(spec) < 2:
+            parser.error(f"--variant {' '.join(spec)}: give LABEL TREE [OVERRIDE ...]")
+        tree = Path(spec[1])
+        if not (tree / "sparsevis").is_dir():
+            parser.error(f"--variant tree {str(tree)!r} holds no sparsevis/ package")
+        variants.append((spec[0], tree, spec[2:]))
+    if not (args.baseline / "sparsevis").is_dir():
+        parser.error(f"--baseline {str(args.baseline)!r} holds no sparsevis/ package")
+    print(compare(args.baseline, variants, args.frames, args.repeats, shlex.split(args.common)))
 
 
 if __name__ == "__main__":

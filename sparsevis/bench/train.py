@@ -30,8 +30,7 @@ def bench_train(iterations: int = 3, overrides: Sequence[str] = ()) -> Table:
     from sparsevis.config import compose, to_container
     from sparsevis.envs.task_spec import FixedTerrainSampler
     from sparsevis.training.checks import resolve_workers, usable_cores
-    from sparsevis.training.factories import make_collector, make_learner
-    from sparsevis.training.update import ppo_update
+    from sparsevis.training.factories import make_learner
 
     cfg = to_container(compose("train", ["run_dir=/tmp/sparsevis-bench", *overrides]))
     workers = resolve_workers(cfg)
@@ -44,31 +43,7 @@ def bench_train(iterations: int = 3, overrides: Sequence[str] = ()) -> Table:
     actor, critic, norm, loss, gae, optim = make_learner(cfg, None)
 
     # 1. the real loop
-    collector = make_collector(cfg, actor, sampler, seed=0)
-    collect, update, update_parts, frames = [], [], {}, 0
-    try:
-        t0 = time.perf_counter()
-        for i, batch in enumerate(collector):
-            collect_s = time.perf_counter() - t0
-            t1 = time.perf_counter()
-            parts = {} if i > 0 else None
-            ppo_update(batch, loss, gae, optim, cfg["algo"], cfg["policy"]["min_std"], actor, times=parts)
-            t2 = time.perf_counter()
-            norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
-            collector.update_policy_weights_()
-            update_s = time.perf_counter() - t1
-            if i > 0:  # the first iteration includes worker start-up
-                n = batch.numel()
-                frames += n
-                collect.append(collect_s), update.append(update_s)
-                parts["stats_and_sync"] = time.perf_counter() - t2
-                for k, v in parts.items():
-                    update_parts[k] = update_parts.get(k, 0.0) + v
-            if i >= iterations:
-                break
-            t0 = time.perf_counter()
-    finally:
-        collector.shutdown()
+    collect, update, update_parts, frames = _time_loop(cfg, sampler, iterations, actor, norm, loss, gae, optim)
     per = PER / frames
     loop_collect, loop_update = sum(collect) * per, sum(update) * per
 
@@ -116,3 +91,36 @@ def bench_train(iterations: int = 3, overrides: Sequence[str] = ()) -> Table:
     )
     table.note(f"the loop runs at {ceiling / loop:.0%} of the ceiling")
     return table
+
+
+def _time_loop(cfg, sampler, iterations: int, actor, norm, loss, gae, optim) -> tuple[list, list, dict, int]:
+    """The training loop's collection and update times per iteration (the first, with the
+    workers' start-up, left out), the update's parts summed, and the frames timed."""
+    from sparsevis.training.factories import make_collector
+    from sparsevis.training.update import ppo_update
+
+    collector = make_collector(cfg, actor, sampler, seed=0)
+    collect, update, update_parts, frames = [], [], {}, 0
+    try:
+        t0 = time.perf_counter()
+        for i, batch in enumerate(collector):
+            collect_s = time.perf_counter() - t0
+            t1 = time.perf_counter()
+            parts = {} if i > 0 else None
+            ppo_update(batch, loss, gae, optim, cfg["algo"], cfg["policy"]["min_std"], actor, times=parts)
+            t2 = time.perf_counter()
+            norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
+            collector.update_policy_weights_()
+            update_s = time.perf_counter() - t1
+            if i > 0:  # the first iteration includes worker start-up
+                frames += batch.numel()
+                collect.append(collect_s), update.append(update_s)
+                parts["stats_and_sync"] = time.perf_counter() - t2
+                for k, v in parts.items():
+                    update_parts[k] = update_parts.get(k, 0.0) + v
+            if i >= iterations:
+                break
+            t0 = time.perf_counter()
+    finally:
+        collector.shutdown()
+    return collect, update, update_parts, frames

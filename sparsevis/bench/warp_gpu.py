@@ -86,11 +86,6 @@ def main(argv=None) -> None:
     parser.add_argument("--train-num-envs", type=int, default=4096)
     args = parser.parse_args(argv)
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from sparsevis.bench.warp_env import _rate
-    from sparsevis.envs import make_env
-    from sparsevis.envs.factory import default_env_config
-    from sparsevis.envs.warp import WarpLocomotionEnv
-
     args.out.mkdir(parents=True, exist_ok=True)
     import mujoco_warp
     import warp as wp
@@ -111,10 +106,28 @@ def main(argv=None) -> None:
     figures["check"] = check_on_device(args.device)
     figures["check"]["seconds"] = time.perf_counter() - t0
     print("check:", json.dumps(figures["check"]), flush=True)
+    figures["rows"] = _env_rates(args)
+    figures["training"] = []
+    if args.train_iterations > 0:
+        figures["training"] = short_trainings(args.device, args.train_num_envs, args.train_iterations)
+    (args.out / "figures.json").write_text(json.dumps(figures, indent=2))
+    lines = _figures_table(figures, args)
+    (args.out / "figures.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def _env_rates(args: argparse.Namespace) -> list[dict]:
+    """The Warp env's control steps per second at each robot count (with CUDA graphs, and
+    without at the largest), then the CPU env's at 64 robots on one core, as table rows."""
+    from sparsevis.bench.warp_env import _rate
+    from sparsevis.envs import make_env
+    from sparsevis.envs.factory import default_env_config
+    from sparsevis.envs.warp import WarpLocomotionEnv
+
     cfg = default_env_config()
     cfg["task"] = {**cfg["task"], "terrain": args.terrain, "vx": 0.5}
-    runs = [(n, True) for n in args.num_envs] + [(max(args.num_envs), False)]
-    for n, graph in runs:
+    rows = []
+    for n, graph in [(n, True) for n in args.num_envs] + [(max(args.num_envs), False)]:
         t0 = time.perf_counter()
         env = WarpLocomotionEnv(cfg, num_envs=n, seed=0, device=args.device, cuda_graph=graph)
         build = time.perf_counter() - t0
@@ -132,20 +145,22 @@ def main(argv=None) -> None:
                 torch.cuda.max_memory_allocated(args.device) / 1e9 if args.device.startswith("cuda") else None
             ),
         }  # Warp's own pool not included
-        figures["rows"].append(row)
+        rows.append(row)
         print(json.dumps(row), flush=True)
         env.close()
     env = make_env(num_envs=64, terrain=args.terrain, vx=0.5)
     rate, _ = _rate(env, 64, min(args.seconds, 5.0), "cpu")
-    figures["rows"].append({"backend": "mujoco (CPU, one core)", "num_envs": 64, "control_steps_per_s": rate})
+    rows.append({"backend": "mujoco (CPU, one core)", "num_envs": 64, "control_steps_per_s": rate})
     env.close()
-    figures["training"] = []
-    if args.train_iterations > 0:
-        figures["training"] = short_trainings(args.device, args.train_num_envs, args.train_iterations)
-    (args.out / "figures.json").write_text(json.dumps(figures, indent=2))
+    return rows
+
+
+def _figures_table(figures: dict, args: argparse.Namespace) -> list[str]:
+    """``figures.md``'s lines: the env rates, the short trainings and the check."""
+    v = figures["versions"]
     lines = [
         f"Warp backend on {figures['device']} ({args.terrain}, random actions, auto-reset; "
-        f"torch {torch.__version__}, warp {wp.__version__}, mujoco_warp {mujoco_warp.__version__})",
+        f"torch {v['torch']}, warp {v['warp']}, mujoco_warp {v['mujoco_warp']})",
         "",
         "| backend | robots | CUDA graph | control steps/s | physics steps/s |",
         "|---|---:|---|---:|---:|",
@@ -172,8 +187,7 @@ def main(argv=None) -> None:
                     f"{r['collect_s']:.2f} | {r['update_s']:.2f} |"
                 )
     lines += ["", f"check against the CPU env on {args.device}: {json.dumps(figures['check'])}"]
-    (args.out / "figures.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    return lines
 
 
 def short_trainings(device: str, num_envs: int, iterations: int) -> list[dict]:

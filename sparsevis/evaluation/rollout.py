@@ -164,8 +164,6 @@ def rollout(
     """
     from torchrl.envs.utils import step_mdp
 
-    from sparsevis.envs.terrain import TERRAIN_KINDS
-
     n = int(base_env.batch_size[0])
     if hasattr(policy, "reset"):
         policy.reset()
@@ -173,85 +171,110 @@ def rollout(
     act = getattr(policy, "act_rows", policy.act)
     with torch.no_grad():
         td = tenv.reset()
-    tasks = base_env.tasks
-    physics = [e.physics for e in base_env.composer_envs]
-    feet = [fore_foot_geoms(p) for p in physics]
-    terrains = [t.terrain for t in tasks]
-    P = np.full((n, max_steps, td["proprio"].shape[-1]), np.nan, np.float32)
-    B = np.full((n, max_steps, 3), np.nan, np.float32)
-    F = np.full((n, max_steps), np.nan, np.float32)
-    start = td["base_pos"].numpy().astype(np.float64).copy()
-    command = td["task", "command"].numpy().astype(np.float64).copy()
-    goal_x = td["task", "goal_x"].numpy()[:, 0].astype(np.float64).copy()
-    kinds = [TERRAIN_KINDS[int(i)] for i in td["task", "terrain"].numpy()[:, 0]]
-    obstacle = np.isfinite(goal_x) & np.array([k != "flat" for k in kinds])
-    active = np.ones(n, bool)
-    lengths = np.zeros(n, np.int64)
-    success = np.zeros(n, bool)
-    fell = np.zeros(n, bool)
-    diverged = np.zeros(n, bool)
-    reason = ["max_steps"] * n
-    fall_cause = [""] * n
-    rec = recorder if recorder is not None and recorder.env_index < n else None
-    if rec is not None:
-        rec.start(physics[rec.env_index], start[rec.env_index])
+    kept = _Recording(td, base_env, max_steps)
+    video = recorder if recorder is not None and recorder.env_index < n else None
+    if video is not None:
+        video.start(kept.physics[video.env_index], kept.start[video.env_index])
     for k in range(max_steps):
         with torch.no_grad():
             td = act(td)
             td = tenv.step(td)
         nxt = td.get("next")
-        idx = np.flatnonzero(active)
-        prop = nxt["proprio"].numpy()
+        kept.record(k, nxt)
+        ended = kept.end_episodes(k, nxt, stop_at_goal)
+        if video is not None and kept.active[video.env_index]:
+            video.step(k, nxt["base_pos"].numpy()[video.env_index])
+        kept.active &= ~ended
+        if not kept.active.any():
+            break
+        td = step_mdp(td)
+    if video is not None:
+        video.finish()
+    return kept.episodes(control_dt, seeds)
+
+
+class _Recording:
+    """What ``rollout`` keeps of its batch's first episodes as it steps: per step the
+    proprioception, the base position and the fore feet's x; per episode how it ended."""
+
+    def __init__(self, td, base_env, max_steps: int):
+        from sparsevis.envs.terrain import TERRAIN_KINDS
+
+        n = int(base_env.batch_size[0])
+        self.tasks = base_env.tasks
+        self.physics = [e.physics for e in base_env.composer_envs]
+        self.feet = [fore_foot_geoms(p) for p in self.physics]
+        self.terrains = [t.terrain for t in self.tasks]
+        self.proprio = np.full((n, max_steps, td["proprio"].shape[-1]), np.nan, np.float32)
+        self.base_pos = np.full((n, max_steps, 3), np.nan, np.float32)
+        self.fore_foot_x = np.full((n, max_steps), np.nan, np.float32)
+        self.start = td["base_pos"].numpy().astype(np.float64).copy()
+        self.command = td["task", "command"].numpy().astype(np.float64).copy()
+        self.goal_x = td["task", "goal_x"].numpy()[:, 0].astype(np.float64).copy()
+        self.kinds = [TERRAIN_KINDS[int(i)] for i in td["task", "terrain"].numpy()[:, 0]]
+        self.obstacle = np.isfinite(self.goal_x) & np.array([k != "flat" for k in self.kinds])
+        self.active = np.ones(n, bool)
+        self.lengths = np.zeros(n, np.int64)
+        self.success = np.zeros(n, bool)
+        self.fell = np.zeros(n, bool)
+        self.diverged = np.zeros(n, bool)
+        self.reason = ["max_steps"] * n
+        self.fall_cause = [""] * n
+
+    def record(self, k: int, nxt) -> None:
+        """Step ``k``'s state of the episodes still running."""
+        idx = np.flatnonzero(self.active)
         pos = nxt["base_pos"].numpy()
-        P[idx, k] = prop[idx]
-        B[idx, k] = pos[idx]
+        self.proprio[idx, k] = nxt["proprio"].numpy()[idx]
+        self.base_pos[idx, k] = pos[idx]
         for i in idx:
-            ids = feet[i]
-            F[i, k] = physics[i].data.geom_xpos[ids, 0].max() if ids is not None else pos[i, 0] + FORE_FOOT_OFFSET
+            ids = self.feet[i]
+            front = self.physics[i].data.geom_xpos[ids, 0].max() if ids is not None else pos[i, 0] + FORE_FOOT_OFFSET
+            self.fore_foot_x[i, k] = front
+
+    def end_episodes(self, k: int, nxt, stop_at_goal: bool) -> np.ndarray:
+        """Close the running episodes that end at step ``k`` (done, or past the goal where
+        ``stop_at_goal``); returns which ended."""
         done = nxt["done"].numpy()[:, 0]
         term = nxt["terminated"].numpy()[:, 0]
         succ = nxt["success"].numpy()[:, 0]
         div = nxt["diverged"].numpy()[:, 0]
-        goal = stop_at_goal & obstacle & succ
-        ended = active & (done | goal)
-        lengths[active] = k + 1
+        goal = stop_at_goal & self.obstacle & succ
+        ended = self.active & (done | goal)
+        self.lengths[self.active] = k + 1
         for i in np.flatnonzero(ended):
-            success[i] = bool(succ[i]) and not div[i]
-            diverged[i] = bool(div[i])
-            fell[i] = bool(term[i]) and not div[i]
-            reason[i] = (
+            self.success[i] = bool(succ[i]) and not div[i]
+            self.diverged[i] = bool(div[i])
+            self.fell[i] = bool(term[i]) and not div[i]
+            self.reason[i] = (
                 "diverged" if div[i] else "fall" if term[i] else "goal" if goal[i] and not done[i] else "time_limit"
             )
-            if fell[i]:  # the sub-env still holds the fallen state (it resets on the next step)
-                fall_cause[i] = " ".join(tasks[i].fall_causes())
-        if rec is not None and active[rec.env_index]:
-            rec.step(k, pos[rec.env_index])
-        active &= ~ended
-        if not active.any():
-            break
-        td = step_mdp(td)
-    if rec is not None:
-        rec.finish()
-    T = int(lengths.max()) if n else 0
-    return EpisodeBatch(
-        control_dt=control_dt,
-        seeds=np.asarray(seeds if seeds is not None else np.arange(n), dtype=np.int64),
-        lengths=lengths,
-        end_reason=reason,
-        success=success,
-        fell=fell,
-        diverged=diverged,
-        proprio=P[:, :T],
-        base_pos=B[:, :T],
-        fore_foot_x=F[:, :T],
-        start_pos=start,
-        command=command,
-        goal_x=goal_x,
-        start_x=np.array([t.start_x for t in terrains], dtype=np.float64),
-        terrain_params=[dict(t.params) for t in terrains],
-        terrain_kind=kinds,
-        fall_cause=fall_cause,
-    )
+            if self.fell[i]:  # the sub-env still holds the fallen state (it resets on the next step)
+                self.fall_cause[i] = " ".join(self.tasks[i].fall_causes())
+        return ended
+
+    def episodes(self, control_dt: float, seeds: Sequence[int] | None) -> EpisodeBatch:
+        n = len(self.lengths)
+        T = int(self.lengths.max()) if n else 0
+        return EpisodeBatch(
+            control_dt=control_dt,
+            seeds=np.asarray(seeds if seeds is not None else np.arange(n), dtype=np.int64),
+            lengths=self.lengths,
+            end_reason=self.reason,
+            success=self.success,
+            fell=self.fell,
+            diverged=self.diverged,
+            proprio=self.proprio[:, :T],
+            base_pos=self.base_pos[:, :T],
+            fore_foot_x=self.fore_foot_x[:, :T],
+            start_pos=self.start,
+            command=self.command,
+            goal_x=self.goal_x,
+            start_x=np.array([t.start_x for t in self.terrains], dtype=np.float64),
+            terrain_params=[dict(t.params) for t in self.terrains],
+            terrain_kind=self.kinds,
+            fall_cause=self.fall_cause,
+        )
 
 
 def run_scenario(

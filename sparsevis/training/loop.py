@@ -1,6 +1,6 @@
 """The training loop: ``train`` (checks and run directory, then the loop under a
-``StopRequest``) and ``_train`` (learner, resume from ``last.pt``, collection, update,
-log, stage switching, checkpoints)."""
+``StopRequest``) and ``_Run`` (learner, resume from ``last.pt``, collection, update, log,
+stage switching, checkpoints), split along its steps as rsl_rl's runner is."""
 
 from __future__ import annotations
 
@@ -53,174 +53,226 @@ def on_cpu(obj):
 
 
 def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest) -> dict:
-    seed_everything(cfg["seed"])
-    last = last_checkpoint(run_dir)
-    # A resumed run's weights are last.pt's: its init_from is not read again (it may be gone,
-    # or recorded as a path on another machine).
-    # A fork (fork_from=) starts from another run's last.pt as a resume does, in its own directory.
-    state = last if resuming and last.exists() else fork_checkpoint(cfg.get("fork_from"))
-    init_from = None if state is not None else cfg.get("init_from")
-    actor, critic, norm, loss, gae, optim = make_learner(cfg, init_from)
-    extra_norm, extra_keys = critic_extra_norm(critic), critic_obs_keys(cfg["policy"])[len(cfg["policy"]["obs_keys"]) :]
-    symmetry = make_symmetry(cfg["algo"], critic_obs_keys(cfg["policy"]), cfg["env"]["sensor"]["n_rays"])
-    counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
-    # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
-    # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
-    # config's start levels (a new run, or levels off).
-    levels = None
-    if state is not None:
+    """Run the loop of ``train`` in ``run_dir`` (prepared); returns the final counters."""
+    return _Run(cfg, run_dir, curriculum, resuming, stop_request).run()
+
+
+class _Run:
+    """One training run: the learner (restored from ``last.pt`` or a fork's where there is
+    one), its log and its checkpoints; ``run`` iterates the curriculum's stages, one collector
+    each, until the curriculum ends, the budget is spent or a stop is requested.
+
+    Args:
+        cfg: the run's config (checked, plain dicts).
+        run_dir: the run directory (``run_dir.prepare``).
+        curriculum: the run's curriculum, at its start (a checkpoint moves it on).
+        resuming: the run continues its own ``last.pt``.
+        stop_request: the signals that end the run after the current iteration.
+    """
+
+    def __init__(self, cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest):
+        seed_everything(cfg["seed"])
+        self.cfg, self.run_dir, self.curriculum, self.stop_request = cfg, run_dir, curriculum, stop_request
+        self.last = last_checkpoint(run_dir)
+        # A resumed run's weights are last.pt's: its init_from is not read again (it may be gone,
+        # or recorded as a path on another machine).
+        # A fork (fork_from=) starts from another run's last.pt as a resume does, in its own directory.
+        state = self.last if resuming and self.last.exists() else fork_checkpoint(cfg.get("fork_from"))
+        init_from = None if state is not None else cfg.get("init_from")
+        self.actor, self.critic, self.norm, self.loss, self.gae, self.optim = make_learner(cfg, init_from)
+        obs_keys = critic_obs_keys(cfg["policy"])
+        self.extra_norm, self.extra_keys = critic_extra_norm(self.critic), obs_keys[len(cfg["policy"]["obs_keys"]) :]
+        self.symmetry = make_symmetry(cfg["algo"], obs_keys, cfg["env"]["sensor"]["n_rays"])
+        self.counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
+        # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
+        # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
+        # config's start levels (a new run, or levels off).
+        self.levels = None
+        if state is not None:
+            self._restore(state)
+        if resuming:  # without last.pt (killed before its first checkpoint) the run starts over
+            truncate_log(run_dir / "train_log.csv", self.counters["iteration"])
+        self.log = CSVLog(run_dir / "train_log.csv", _extra_logger(cfg, run_dir))
+        self.min_std = float(cfg["policy"]["min_std"])
+        self.control_dt = float(cfg["env"]["control_dt"])
+        self.start_wall = time.time() - self.counters["wall_time_s"]
+        self.max_s = None if cfg.get("max_hours") is None else 3600.0 * float(cfg["max_hours"])
+        self.commit = git_commit()  # the code this (part of the) run trains with
+        self.progress = None
+        if cfg.get("progress", True):
+            from tqdm import tqdm
+
+            total = cfg.get("total_frames")
+            self.progress = tqdm(total=total, initial=self.counters["frames"], unit="frames", dynamic_ncols=True)
+
+    def _restore(self, state: Path) -> None:
         ckpt = load_checked(state)
-        actor.load_state_dict(ckpt["policy"]["actor"])
-        critic.load_state_dict(ckpt["policy"]["critic"])
-        optim.load_state_dict(ckpt["optimizer"])
-        curriculum.load_state_dict(ckpt["curriculum"])
-        counters = dict(ckpt["counters"])
+        self.actor.load_state_dict(ckpt["policy"]["actor"])
+        self.critic.load_state_dict(ckpt["policy"]["critic"])
+        self.optim.load_state_dict(ckpt["optimizer"])
+        self.curriculum.load_state_dict(ckpt["curriculum"])
+        self.counters = dict(ckpt["counters"])
         set_rng_state(ckpt["rng"])
-        levels = levels_from_checkpoint(ckpt.get("terrain_levels"), cfg["env"]["num_envs"])
-    if resuming:  # without last.pt (killed before its first checkpoint) the run starts over
-        truncate_log(run_dir / "train_log.csv", counters["iteration"])
+        self.levels = levels_from_checkpoint(ckpt.get("terrain_levels"), self.cfg["env"]["num_envs"])
 
-    extra_logger = None
-    if cfg["logger"]["backend"] != "csv":
-        from torchrl.record.loggers import get_logger  # late: pulls optional dependencies
-
-        extra_logger = get_logger(
-            cfg["logger"]["backend"],
-            logger_name=str(run_dir / "logs"),
-            experiment_name=run_dir.name,
-            wandb_kwargs={"project": cfg["logger"]["project"], "offline": bool(cfg["logger"].get("offline", False))},
-        )
-    log = CSVLog(run_dir / "train_log.csv", extra_logger)
-    algo, env_cfg = cfg["algo"], cfg["env"]
-    min_std = float(cfg["policy"]["min_std"])
-    control_dt = float(env_cfg["control_dt"])
-    start_wall = time.time() - counters["wall_time_s"]
-    max_s = None if cfg.get("max_hours") is None else 3600.0 * float(cfg["max_hours"])
-
-    commit = git_commit()  # the code this (part of the) run trains with
-
-    def save(path: Path, stage: str) -> None:
+    def save(self, path: Path, stage: str) -> None:
+        """A checkpoint at ``path``: the whole training state for ``last.pt``, the policy file
+        alone for a stage's end or a snapshot."""
+        counters, cfg = self.counters, self.cfg
         meta = {
             "stage": stage,
             "frames": counters["frames"],
             "iteration": counters["iteration"],
             "wall_time_s": counters["wall_time_s"],
             "seed": cfg["seed"],
-            "commit": commit,
-            "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in curriculum.history],
+            "commit": self.commit,
+            "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in self.curriculum.history],
         }
         # Files hold CPU tensors whatever the run's device (a GPU run's policy loads anywhere).
-        payload = with_checksum(on_cpu(policy_payload(actor, critic, cfg["policy"], env_cfg, cfg["transforms"], meta)))
-        if path.name != last.name:  # a stage's end or a snapshot: the policy file alone
+        policy = policy_payload(self.actor, self.critic, cfg["policy"], cfg["env"], cfg["transforms"], meta)
+        payload = with_checksum(on_cpu(policy))
+        if path.name != self.last.name:
             save_checked(payload, path)
             return
         save_checked(
             {
                 "policy": payload,
-                "optimizer": on_cpu(optim.state_dict()),
-                "curriculum": curriculum.state_dict(),
+                "optimizer": on_cpu(self.optim.state_dict()),
+                "curriculum": self.curriculum.state_dict(),
                 "counters": dict(counters),
                 "rng": rng_state(),
                 "config": dict(cfg),
-                "terrain_levels": levels_checkpoint(levels),
+                "terrain_levels": levels_checkpoint(self.levels),
             },
             path,
         )
 
-    progress = None
-    if cfg.get("progress", True):
-        from tqdm import tqdm
-
-        progress = tqdm(total=cfg.get("total_frames"), initial=counters["frames"], unit="frames", dynamic_ncols=True)
-
-    def budget_spent() -> bool:
-        return (cfg.get("total_frames") is not None and counters["frames"] >= cfg["total_frames"]) or (
-            max_s is not None and counters["wall_time_s"] >= max_s
+    def budget_spent(self) -> bool:
+        total, counters = self.cfg.get("total_frames"), self.counters
+        return (total is not None and counters["frames"] >= total) or (
+            self.max_s is not None and counters["wall_time_s"] >= self.max_s
         )
 
-    stop = budget_spent()
-    try:
-        while not curriculum.finished and not stop and stop_request.requested is None:
-            stage = curriculum.current_stage.name
-            collector = make_collector(
-                cfg, actor, curriculum.current_sampler(), cfg["seed"] + counters["iteration"], initial_levels=levels
-            )
+    def run(self) -> dict:
+        curriculum, stop = self.curriculum, self.budget_spent()
+        try:
+            while not curriculum.finished and not stop and self.stop_request.requested is None:
+                collector = make_collector(
+                    self.cfg,
+                    self.actor,
+                    curriculum.current_sampler(),
+                    self.cfg["seed"] + self.counters["iteration"],
+                    initial_levels=self.levels,
+                )
+                try:
+                    stop = self._run_stage(collector, curriculum.current_stage.name)
+                except Exception:
+                    if self.stop_request.requested is None:
+                        raise
+                    # Stopping, and the collector failed (its workers got the signal too): the
+                    # iteration in flight is abandoned; the learner holds the last finished one.
+                finally:
+                    collector.shutdown()
+        finally:
+            self.log.close()
+            if self.progress is not None:
+                self.progress.close()
+        self.save(self.last, curriculum.current_stage.name if not curriculum.finished else "done")
+        return self.counters
+
+    def _run_stage(self, collector, stage: str) -> bool:
+        """Iterate ``collector`` until ``stage`` ends, the budget is spent or a stop is
+        requested; returns whether the budget is spent."""
+        t_collect = time.perf_counter()
+        for batch in collector:
+            collect_s = time.perf_counter() - t_collect
+            noise, frames = self._iteration(batch, stage, collect_s)
+            ended = self.curriculum.observe(noise, frames)
+            if ended:
+                self.save(self.run_dir / "checkpoints" / f"stage_{stage}.pt", stage)
+                self.curriculum.advance()
+            out_of_budget = self.budget_spent()
+            self._checkpoint(stage, force=ended or out_of_budget or self.stop_request.requested is not None)
+            if ended or out_of_budget or self.stop_request.requested is not None:  # (a signal during the save too)
+                return out_of_budget
+            collector.update_policy_weights_()  # only for a next batch of this collector
             t_collect = time.perf_counter()
-            try:
-                for batch in collector:
-                    collect_s = time.perf_counter() - t_collect
-                    t_update = time.perf_counter()
-                    losses = ppo_update(batch, loss, gae, optim, algo, min_std, actor, symmetry=symmetry)
-                    if env_cfg.get("terrain_levels") is not None:  # row i is robot i (make_collector)
-                        levels = batch.get(("next", "task", "levels"))[:, -1].cpu().numpy().copy()
-                    # Statistics after the update: the batch's log-probs were taken under the old ones.
-                    norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
-                    if extra_norm is not None:  # the asymmetric critic's own inputs
-                        extra_norm.update(torch.cat([batch.get(k) for k in extra_keys], dim=-1))
-                    update_s = time.perf_counter() - t_update
-                    frames = batch.numel()
-                    counters["iteration"] += 1
-                    counters["frames"] += frames
-                    counters["wall_time_s"] = time.time() - start_wall
-                    noise = policy_noise(actor, min_std)
-                    row = {
-                        "iteration": counters["iteration"],
-                        "frames": counters["frames"],
-                        "stage": stage,
-                        "stage_frames": curriculum.frames_in_stage + frames,
-                        "policy_loss": losses["loss_objective"] + losses["loss_entropy"],
-                        "value_loss": losses["loss_critic"],
-                        "entropy_loss": losses["loss_entropy"],
-                        "policy_noise": noise,
-                        "fps": frames / (collect_s + update_s),
-                        "real_time_factor": frames * control_dt / (collect_s + update_s),
-                        "collect_s": collect_s,
-                        "update_s": update_s,
-                        "wall_time_s": counters["wall_time_s"],
-                        "learning_rate": optim.param_groups[0]["lr"],
-                        "approx_kl": losses["kl"],
-                        "symmetry_loss": losses["loss_symmetry"] if symmetry is not None else None,
-                        **batch_statistics(batch, control_dt),
-                    }
-                    log.write(row)
-                    if progress is not None:
-                        progress.update(frames)
-                        progress.set_postfix(
-                            stage=stage,
-                            ret=f"{row['episode_return']:.1f}",
-                            noise=f"{noise:.3f}",
-                            fps=f"{row['fps']:.0f}",
-                            rtf=f"{row['real_time_factor']:.0f}x",
-                        )
-                    ended = curriculum.observe(noise, frames)
-                    if ended:
-                        save(run_dir / "checkpoints" / f"stage_{stage}.pt", stage)
-                        curriculum.advance()
-                    out_of_budget = budget_spent()
-                    interrupted = stop_request.requested is not None
-                    if ended or out_of_budget or interrupted or counters["iteration"] % cfg["checkpoint_every"] == 0:
-                        save(last, stage)
-                    if cfg.get("snapshot_every") and counters["iteration"] % cfg["snapshot_every"] == 0:
-                        # Kept for evaluating a run along its way: one checkpoint is one noisy
-                        # point of a policy that changes every update.  A resume after a crash
-                        # re-writes the ones past last.pt, as it truncates the log there.
-                        save(run_dir / "checkpoints" / f"frames_{counters['frames']:010d}.pt", stage)
-                    if out_of_budget:
-                        stop = True
-                    if ended or stop or stop_request.requested is not None:  # (a signal during the save too)
-                        break
-                    collector.update_policy_weights_()  # only for a next batch of this collector
-                    t_collect = time.perf_counter()
-            except Exception:
-                if stop_request.requested is None:
-                    raise
-                # Stopping, and the collector failed (its workers got the signal too): the
-                # iteration in flight is abandoned; the learner holds the last finished one.
-            finally:
-                collector.shutdown()
-    finally:
-        log.close()
-        if progress is not None:
-            progress.close()
-    save(last, curriculum.current_stage.name if not curriculum.finished else "done")
-    return counters
+        return False
+
+    def _iteration(self, batch, stage: str, collect_s: float) -> tuple[float, int]:
+        """The PPO update on one collected batch, the statistics and the log row; returns the
+        policy noise after the update and the batch's frames."""
+        cfg, counters = self.cfg, self.counters
+        t_update = time.perf_counter()
+        losses = ppo_update(
+            batch, self.loss, self.gae, self.optim, cfg["algo"], self.min_std, self.actor, symmetry=self.symmetry
+        )
+        if cfg["env"].get("terrain_levels") is not None:  # row i is robot i (make_collector)
+            self.levels = batch.get(("next", "task", "levels"))[:, -1].cpu().numpy().copy()
+        # Statistics after the update: the batch's log-probs were taken under the old ones.
+        self.norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
+        if self.extra_norm is not None:  # the asymmetric critic's own inputs
+            self.extra_norm.update(torch.cat([batch.get(k) for k in self.extra_keys], dim=-1))
+        update_s = time.perf_counter() - t_update
+        frames = batch.numel()
+        counters["iteration"] += 1
+        counters["frames"] += frames
+        counters["wall_time_s"] = time.time() - self.start_wall
+        noise = policy_noise(self.actor, self.min_std)
+        row = {
+            "iteration": counters["iteration"],
+            "frames": counters["frames"],
+            "stage": stage,
+            "stage_frames": self.curriculum.frames_in_stage + frames,
+            "policy_loss": losses["loss_objective"] + losses["loss_entropy"],
+            "value_loss": losses["loss_critic"],
+            "entropy_loss": losses["loss_entropy"],
+            "policy_noise": noise,
+            "fps": frames / (collect_s + update_s),
+            "real_time_factor": frames * self.control_dt / (collect_s + update_s),
+            "collect_s": collect_s,
+            "update_s": update_s,
+            "wall_time_s": counters["wall_time_s"],
+            "learning_rate": self.optim.param_groups[0]["lr"],
+            "approx_kl": losses["kl"],
+            "symmetry_loss": losses["loss_symmetry"] if self.symmetry is not None else None,
+            **batch_statistics(batch, self.control_dt),
+        }
+        self.log.write(row)
+        if self.progress is not None:
+            self.progress.update(frames)
+            self.progress.set_postfix(
+                stage=stage,
+                ret=f"{row['episode_return']:.1f}",
+                noise=f"{noise:.3f}",
+                fps=f"{row['fps']:.0f}",
+                rtf=f"{row['real_time_factor']:.0f}x",
+            )
+        return noise, frames
+
+    def _checkpoint(self, stage: str, force: bool) -> None:
+        """``last.pt`` every ``checkpoint_every`` iterations (or now, where ``force``), and a
+        snapshot every ``snapshot_every``."""
+        iteration = self.counters["iteration"]
+        if force or iteration % self.cfg["checkpoint_every"] == 0:
+            self.save(self.last, stage)
+        every = self.cfg.get("snapshot_every")
+        if every and iteration % every == 0:
+            # Kept for evaluating a run along its way: one checkpoint is one noisy point of a
+            # policy that changes every update.  A resume after a crash re-writes the ones past
+            # last.pt, as it truncates the log there.
+            self.save(self.run_dir / "checkpoints" / f"frames_{self.counters['frames']:010d}.pt", stage)
+
+
+def _extra_logger(cfg: Mapping, run_dir: Path):
+    """The logger beside the CSV log (``logger.backend``: tensorboard, wandb, ...); None for csv."""
+    if cfg["logger"]["backend"] == "csv":
+        return None
+    from torchrl.record.loggers import get_logger  # late: pulls optional dependencies
+
+    return get_logger(
+        cfg["logger"]["backend"],
+        logger_name=str(run_dir / "logs"),
+        experiment_name=run_dir.name,
+        wandb_kwargs={"project": cfg["logger"]["project"], "offline": bool(cfg["logger"].get("offline", False))},
+    )

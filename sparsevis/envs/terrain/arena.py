@@ -134,47 +134,7 @@ class TerrainArena(composer.Arena):
         self._max_boxes = int(max_boxes)
         friction = [float(friction), 0.005, 0.0001]
         root = self._mjcf_root
-        root.visual.headlight.set_attributes(ambient=[0.4] * 3, diffuse=[0.6] * 3, specular=[0.1] * 3)
-        root.asset.add(
-            "texture",
-            name="skybox",
-            type="skybox",
-            builtin="gradient",
-            rgb1=[0.4, 0.6, 0.8],
-            rgb2=[0.0, 0.0, 0.0],
-            width=128,
-            height=128,
-        )
-        grid = root.asset.add(
-            "texture",
-            name="grid",
-            type="2d",
-            builtin="checker",
-            width=128,
-            height=128,
-            rgb1=[0.2, 0.3, 0.4],
-            rgb2=[0.1, 0.2, 0.3],
-            mark="edge",
-            markrgb=[0.8, 0.8, 0.8],
-        )
-        ground_material = root.asset.add(
-            "material", name="grid", texture=grid, texrepeat=[2, 2], texuniform=True, reflectance=0.2
-        )
-        # Two alternating shades so that adjacent steps stay distinguishable in videos.
-        shades = ([0.72, 0.62, 0.50, 1.0], [0.62, 0.53, 0.43, 1.0])
-        box_materials = [
-            root.asset.add("material", name=f"terrain_box_{i}", rgba=rgba) for i, rgba in enumerate(shades)
-        ]
-        root.worldbody.add(
-            "light",
-            name="sun",
-            directional=True,
-            pos=[0, 0, 10],
-            dir=[0.3, 0.2, -1.0],
-            diffuse=[0.6] * 3,
-            specular=[0.1] * 3,
-            castshadow=True,
-        )
+        ground_material, box_materials = _add_look(root)
         self._ground = root.worldbody.add(
             "geom",
             name="ground",
@@ -191,7 +151,7 @@ class TerrainArena(composer.Arena):
                 pos=_PARK_POS,
                 size=[_PARK_HALF] * 3,
                 material=box_materials[k % 2],
-                rgba=shades[k % 2],
+                rgba=_BOX_SHADES[k % 2],
                 friction=friction,
             )
             for k in range(self._max_boxes)
@@ -265,3 +225,52 @@ class TerrainArena(composer.Arena):
         for body in np.unique(model.geom_bodyid[ids]):
             _refit_body_bvh(model, int(body))
         self._spec = spec
+
+
+# Two alternating shades so that adjacent steps stay distinguishable in videos.
+_BOX_SHADES = ([0.72, 0.62, 0.50, 1.0], [0.62, 0.53, 0.43, 1.0])
+
+
+def _add_look(root) -> tuple:
+    """The arena's light, sky and materials (what a video shows, not what the physics
+    reads): returns the ground's material and the boxes' two."""
+    root.visual.headlight.set_attributes(ambient=[0.4] * 3, diffuse=[0.6] * 3, specular=[0.1] * 3)
+    root.asset.add(
+        "texture",
+        name="skybox",
+        type="skybox",
+        builtin="gradient",
+        rgb1=[0.4, 0.6, 0.8],
+        rgb2=[0.0, 0.0, 0.0],
+        width=128,
+        height=128,
+    )
+    grid = root.asset.add(
+        "texture",
+        name="grid",
+        type="2d",
+        builtin="checker",
+        width=128,
+        height=128,
+        rgb1=[0.2, 0.3, 0.4],
+        rgb2=[0.1, 0.2, 0.3],
+        mark="edge",
+        markrgb=[0.8, 0.8, 0.8],
+    )
+    ground_material = root.asset.add(
+        "material", name="grid", texture=grid, texrepeat=[2, 2], texuniform=True, reflectance=0.2
+    )
+    box_materials = [
+        root.asset.add("material", name=f"terrain_box_{i}", rgba=rgba) for i, rgba in enumerate(_BOX_SHADES)
+    ]
+    root.worldbody.add(
+        "light",
+        name="sun",
+        directional=True,
+        pos=[0, 0, 10],
+        dir=[0.3, 0.2, -1.0],
+        diffuse=[0.6] * 3,
+        specular=[0.1] * 3,
+        castshadow=True,
+    )
+    return ground_material, box_materials

@@ -115,8 +115,21 @@ class WarpLocomotionEnv(EnvBase):
         self.wp_model, self.wp_data, self._v = self._dev.model, self._dev.data, self._dev.views
         self._con_index = torch.arange(self._v["con_geom"].shape[0], device=device)
 
-        # -- the Task's layout and settings as tensors ----------------------------------------
-        dev = device
+        self._take_task_layout(task, robot, cfg, device)
+
+        # -- per-world episode state and the outputs (episode_rows.py) -----------------------
+        self._st = episode_state(n, self._max_boxes, self._n_feet, device)
+        self._out = output_buffers(n, self.n_rays, device)
+        self.privileged = False  # what make_specs reads of it
+        # The specs are LocomotionEnv's, built by the same code (specs.py).
+        from sparsevis.envs.specs import make_specs
+
+        make_specs(self, n)
+        #: ``{}`` to accumulate seconds per part of ``_step`` (bench); None records nothing.
+        self.step_times: dict[str, float] | None = None
+
+    def _take_task_layout(self, task, robot, cfg: Mapping, dev: torch.device) -> None:
+        """The Task's index layout, contact masks and settings, as tensors on ``dev``."""
         self._q0, self._v0 = task._qpos_adr, task._qvel_adr
         long = lambda a: torch.as_tensor(np.array(a), dtype=torch.long, device=dev)  # noqa: E731
         self._joint_qpos, self._joint_qvel = long(task._joint_qpos), long(task._joint_qvel)
@@ -149,17 +162,6 @@ class WarpLocomotionEnv(EnvBase):
         from sparsevis.envs.runaway import runaway_limits
 
         self._runaway = runaway_limits(cfg)
-
-        # -- per-world episode state and the outputs (episode_rows.py) -----------------------
-        self._st = episode_state(n, self._max_boxes, self._n_feet, dev)
-        self._out = output_buffers(n, self.n_rays, dev)
-        self.privileged = False  # what make_specs reads of it
-        # The specs are LocomotionEnv's, built by the same code (specs.py).
-        from sparsevis.envs.specs import make_specs
-
-        make_specs(self, n)
-        #: ``{}`` to accumulate seconds per part of ``_step`` (bench); None records nothing.
-        self.step_times: dict[str, float] | None = None
 
     reward_term_names = property(lambda self: _reward_term_names())
 

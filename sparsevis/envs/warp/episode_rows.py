@@ -19,90 +19,87 @@ _TERRAIN_INDEX = {kind: k for k, kind in enumerate(TERRAIN_KINDS)}
 
 def write_episodes(env, idx: np.ndarray) -> None:
     """New episodes for worlds ``idx``: draws on the host, then one copy per field."""
+    h = _draw_episodes(env, idx)
     v, st, out = env._v, env._st, env._out
-    k = len(idx)
-    B = env._max_boxes
-    pos, quat, size = np.empty((k, B, 3)), np.empty((k, B, 4)), np.empty((k, B, 3))
-    rbound, aabb, xmat = np.empty((k, B)), np.empty((k, B, 2, 3)), np.empty((k, B, 3, 3))
-    corners, yc, hy, valid = np.empty((k, B, 4, 2)), np.empty((k, B)), np.empty((k, B)), np.empty((k, B), bool)
-    qpos = np.empty((k, 7 + len(env._joint_qpos)))
-    v_ref, yaw_ref, yaw_lead, goal_x, top = (np.empty((k, 2)), np.empty(k), np.empty(k), np.empty(k), np.empty(k))
-    terrain, level, levels, obstacle = (
-        np.empty(k, np.int64),
-        np.empty(k, np.int64),
-        np.empty((k, len(TERRAIN_KINDS)), np.int64),
-        np.empty(k),
-    )
-    from sparsevis.envs.task import OBSTACLE_HEIGHT_PARAM
-
-    for j, i in enumerate(idx):
-        ep = env._worlds[i].new_episode()
-        f = pool_fields(ep.terrain, B)
-        pos[j], quat[j], size[j], rbound[j], aabb[j], xmat[j] = (
-            f["pos"],
-            f["quat"],
-            f["size"],
-            f["rbound"],
-            f["aabb"],
-            f["xmat"],
-        )
-        sec = surface_sections(ep.terrain, B)
-        corners[j], yc[j], hy[j], valid[j] = sec["corners"], sec["yc"], sec["hy"], sec["valid"]
-        yaw = ep.yaw
-        qpos[j, :7] = (0.0, 0.0, env._spawn_height, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
-        qpos[j, 7:] = ep.joints
-        d = ep.draw
-        v_ref[j] = (d.vx, d.vy)
-        yaw_lead[j] = d.yaw_lead or 0.0
-        yaw_ref[j] = yaw + d.yaw_ref if d.yaw_lead is None else math.nan
-        goal_x[j], top[j] = ep.goal_x, max_top(ep.terrain)
-        terrain[j], level[j] = _TERRAIN_INDEX[d.terrain], ep.level
-        levels[j] = env._worlds[i].levels_vector(len(TERRAIN_KINDS))
-        name = OBSTACLE_HEIGHT_PARAM.get(ep.terrain.kind)
-        obstacle[j] = float(ep.terrain.params.get(name, math.nan)) if name else math.nan
     dev = env.device
     it = torch.as_tensor(idx, dtype=torch.long, device=dev)
     f32 = lambda a: torch.as_tensor(a, dtype=torch.float32, device=dev)  # noqa: E731
     pool = env._pool_t
     # model rows (world, pool geom): MJWarp's batched geom fields
-    for name, value in (
-        ("geom_pos", pos),
-        ("geom_quat", quat),
-        ("geom_size", size),
-        ("geom_rbound", rbound),
-        ("geom_aabb", aabb),
-    ):
-        v[name][it[:, None], pool[None, :]] = f32(value)
+    for name in ("geom_pos", "geom_quat", "geom_size", "geom_rbound", "geom_aabb"):
+        v[name][it[:, None], pool[None, :]] = f32(h[name])
     # static geoms' poses are MJWarp's make_data-time values: written here
-    v["geom_xpos"][it[:, None], pool[None, :]] = f32(pos)
-    v["geom_xmat"][it[:, None], pool[None, :]] = f32(xmat)
+    v["geom_xpos"][it[:, None], pool[None, :]] = f32(h["geom_pos"])
+    v["geom_xmat"][it[:, None], pool[None, :]] = f32(h["geom_xmat"])
     q_free = torch.arange(env._q0, env._q0 + 7, device=dev)
-    v["qpos"][it[:, None], q_free[None]] = f32(qpos[:, :7])
-    v["qpos"][it[:, None], env._joint_qpos[None]] = f32(qpos[:, 7:])
+    v["qpos"][it[:, None], q_free[None]] = f32(h["qpos"][:, :7])
+    v["qpos"][it[:, None], env._joint_qpos[None]] = f32(h["qpos"][:, 7:])
     v["ctrl"][it[:, None], env._act_ids[None]] = env._nominal
-    for key, value in (
-        ("v_ref", v_ref),
-        ("yaw_ref", yaw_ref),
-        ("yaw_lead", yaw_lead),
-        ("goal_x", goal_x),
-        ("max_top", top),
-        ("corners", corners),
-        ("yc", yc),
-        ("hy", hy),
-    ):
-        st[key][it] = f32(value)
-    st["valid"][it] = torch.as_tensor(valid, device=dev)
+    for key in ("v_ref", "yaw_ref", "yaw_lead", "goal_x", "max_top", "corners", "yc", "hy"):
+        st[key][it] = f32(h[key])
+    st["valid"][it] = torch.as_tensor(h["valid"], device=dev)
     for key in ("air_time", "last_foot_contact", "reached", "fallen", "steps"):
         st[key][it] = 0
-    out["terrain"][it, 0] = torch.as_tensor(terrain, device=dev)
-    out["level"][it, 0] = torch.as_tensor(level, device=dev)
-    out["levels"][it] = torch.as_tensor(levels, device=dev)
-    out["obstacle_height"][it, 0] = f32(obstacle)
+    for key in ("terrain", "level"):
+        out[key][it, 0] = torch.as_tensor(h[key], device=dev)
+    out["levels"][it] = torch.as_tensor(h["levels"], device=dev)
+    out["obstacle_height"][it, 0] = f32(h["obstacle"])
     out["goal_x"][it, 0] = st["goal_x"][it]
     out["command"][it, :2] = st["v_ref"][it]
     out["terms"][it] = 0.0
     out["success"][it] = False
     out["diverged"][it] = False
+
+
+def _draw_episodes(env, idx: np.ndarray) -> dict[str, np.ndarray]:
+    """The next episode of each world of ``idx``, drawn on the host: per world its pool's
+    boxes, surface sections, start state, command, goal and levels, one array per field."""
+    from sparsevis.envs.task import OBSTACLE_HEIGHT_PARAM
+
+    k, B = len(idx), env._max_boxes
+    shapes = {
+        "geom_pos": (B, 3),
+        "geom_quat": (B, 4),
+        "geom_size": (B, 3),
+        "geom_rbound": (B,),
+        "geom_aabb": (B, 2, 3),
+        "geom_xmat": (B, 3, 3),
+        "corners": (B, 4, 2),
+        "yc": (B,),
+        "hy": (B,),
+        "qpos": (7 + len(env._joint_qpos),),
+        "v_ref": (2,),
+        "yaw_ref": (),
+        "yaw_lead": (),
+        "goal_x": (),
+        "max_top": (),
+        "obstacle": (),
+    }
+    h = {name: np.empty((k, *shape)) for name, shape in shapes.items()}
+    h["valid"] = np.empty((k, B), bool)
+    h["terrain"], h["level"] = np.empty(k, np.int64), np.empty(k, np.int64)
+    h["levels"] = np.empty((k, len(TERRAIN_KINDS)), np.int64)
+    for j, i in enumerate(idx):
+        ep = env._worlds[i].new_episode()
+        f = pool_fields(ep.terrain, B)
+        for name in ("pos", "quat", "size", "rbound", "aabb", "xmat"):
+            h[f"geom_{name}"][j] = f[name]
+        sec = surface_sections(ep.terrain, B)
+        for name in ("corners", "yc", "hy", "valid"):
+            h[name][j] = sec[name]
+        yaw = ep.yaw
+        h["qpos"][j, :7] = (0.0, 0.0, env._spawn_height, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        h["qpos"][j, 7:] = ep.joints
+        d = ep.draw
+        h["v_ref"][j] = (d.vx, d.vy)
+        h["yaw_lead"][j] = d.yaw_lead or 0.0
+        h["yaw_ref"][j] = yaw + d.yaw_ref if d.yaw_lead is None else math.nan
+        h["goal_x"][j], h["max_top"][j] = ep.goal_x, max_top(ep.terrain)
+        h["terrain"][j], h["level"][j] = _TERRAIN_INDEX[d.terrain], ep.level
+        h["levels"][j] = env._worlds[i].levels_vector(len(TERRAIN_KINDS))
+        name = OBSTACLE_HEIGHT_PARAM.get(ep.terrain.kind)
+        h["obstacle"][j] = float(ep.terrain.params.get(name, math.nan)) if name else math.nan
+    return h
 
 
 def episode_state(n: int, max_boxes: int, n_feet: int, dev) -> dict:
