@@ -38,6 +38,15 @@ runaway:
   max_speed: 50.0        # m/s, base linear speed
   min_height: -1.0       # m, base z
   max_height: 20.0       # m
+# Not in the paper: domain randomisation, off at these values (sparsevis/envs/randomize.py;
+# +randomize=legged_gym sets legged_gym's ranges). Per episode, uniform in [low, high]:
+randomize:
+  friction_scale: [1.0, 1.0]   # x the sliding friction of the feet and the terrain
+  payload_kg: [0.0, 0.0]       # kg added to the base's mass
+  motor_strength: [1.0, 1.0]   # x each joint's torque (its gains and its limit), drawn per joint
+  ray_pitch_deg: [0.0, 0.0]    # deg the ray fan's mount is pitched (> 0: further down)
+  push_interval_s: 0.0         # s between pushes (0: none)
+  push_velocity: 0.0           # m/s, a push sets the base's planar velocity uniform in [-v, v]^2
 
 # The default task when no curriculum drives the env: a terrain and uniform command ranges.
 task:

@@ -17,6 +17,7 @@ from sparsevis.envs.contacts import ContactMasks
 from sparsevis.envs.episode import Episode, EpisodeDraws
 from sparsevis.envs.measurement import MeasureLayout, StateRow, measure_tasks
 from sparsevis.envs.observations import cast_rays, privileged_observation
+from sparsevis.envs.randomize import ModelRandomizer, draw_dynamics, draw_push, mount_rotation, push_steps
 from sparsevis.envs.robot import AnymalB
 from sparsevis.envs.sensors import RayFan
 from sparsevis.envs.task_readout import OBSTACLE_HEIGHT_PARAM, TaskReadout
@@ -24,6 +25,7 @@ from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TerrainArena
 from sparsevis.envs.terrain_levels import TerrainLevels
 from sparsevis.schema import EnvConfig, check_rules
+from sparsevis.schema.env import randomizes
 
 PROPRIO_DIM = 37
 REWARD_TERM_NAMES = tuple(rewards.REWARD_TERMS)
@@ -58,20 +60,7 @@ class LocomotionTask(TaskReadout, composer.Task):
         task_sampler: TaskSampler,
         terrain_levels: TerrainLevels | None = None,
     ):
-        if not isinstance(cfg, EnvConfig):
-            raise TypeError(
-                f"LocomotionTask takes the env config as an EnvConfig, not a {type(cfg).__name__}: "
-                "sparsevis.schema.typed(EnvConfig, cfg, 'env') makes one of a mapping"
-            )
-        if terrain_levels is not None and not isinstance(terrain_levels, TerrainLevels):
-            raise TypeError(f"terrain_levels is a TerrainLevels or None, not a {type(terrain_levels).__name__}")
-        # The contact lists name bodies of the robot: the schema's relations, for an EnvConfig
-        # built or edited by hand (typed() has checked one made of a mapping).
-        lists = {
-            "reward": {"collision_bodies": list(cfg.reward.collision_bodies)},
-            "termination": {"contact_bodies": list(cfg.termination.contact_bodies)},
-        }
-        check_rules(EnvConfig, lists, "env")
+        _check_arguments(cfg, terrain_levels)
         self._robot = robot
         self._arena = arena
         self._fan = fan
@@ -101,19 +90,17 @@ class LocomotionTask(TaskReadout, composer.Task):
             g for g in robot.mjcf_model.find_all("geom") if g.dclass is not None and g.dclass.dclass == "foot"
         ]
         self._control_dt = control_dt
+        self._randomize = cfg.randomize
+        self._push_every = push_steps(cfg.randomize, control_dt)
+        self._randomizer: ModelRandomizer | None = None  # after_compile, where env.randomize is on
+        self._mount: np.ndarray | None = None  # this episode's mount rotation, where pitched
+        self._rng: np.random.Generator | None = None  # this episode's generator (the pushes')
+        self._steps = 0
         # Feet are only looked at when the swing term counts (the paper's reward never does).
         self._track_feet = cfg.reward.c_feet_air_time != 0.0
         self._air_time = np.zeros(len(self._foot_geoms))
         self._last_foot_contact = np.zeros(len(self._foot_geoms), dtype=bool)
-        n_sub = int(round(control_dt / physics_dt))
-        self._task_observables = {
-            "proprio": observable.Generic(self._proprio, update_interval=n_sub),
-            "rays": observable.Generic(self._rays, update_interval=n_sub),
-        }
-        if cfg.privileged_obs:
-            self._task_observables["privileged"] = observable.Generic(self._privileged, update_interval=n_sub)
-        for obs in self._task_observables.values():
-            obs.enabled = True
+        self._task_observables = self._make_observables(int(round(control_dt / physics_dt)), cfg.privileged_obs)
         self._episodes = EpisodeDraws(
             task_sampler,
             self._terrain_cfg,
@@ -130,6 +117,16 @@ class LocomotionTask(TaskReadout, composer.Task):
         self._episode = 0
         self._state: StateRow | dict = {}
         self._cos_max_tilt = math.cos(cfg.termination.max_tilt)
+
+    def _make_observables(self, n_sub: int, privileged: bool) -> dict:
+        """The task's observables, read once per control step of ``n_sub`` physics steps."""
+        readers = {"proprio": self._proprio, "rays": self._rays}
+        if privileged:
+            readers["privileged"] = self._privileged
+        observables = {k: observable.Generic(f, update_interval=n_sub) for k, f in readers.items()}
+        for obs in observables.values():
+            obs.enabled = True
+        return observables
 
     # -- composer API ---------------------------------------------------------------------
     @property
@@ -171,6 +168,9 @@ class LocomotionTask(TaskReadout, composer.Task):
             np.asarray(joints.dofadr, dtype=int),
         )
         self._act_ids = np.asarray(physics.bind(self._robot.actuators).element_id, dtype=int)
+        if randomizes(self._randomize):
+            geoms = [*c.foot_ids, *ids(self._arena.ground_geoms)]
+            self._randomizer = ModelRandomizer(self._m, geoms, self._base_id, self._act_ids)
         self._layout = MeasureLayout(
             self._qpos_adr,
             self._qvel_adr,
@@ -200,6 +200,11 @@ class LocomotionTask(TaskReadout, composer.Task):
             ended = (self._ep, self._episodes.end_of(self._ep, self._fallen, self._last_x, self._last_y))
         ep = self._ep = self._episodes.draw(rng, ended)
         self._arena.apply(physics, ep.terrain)
+        if self._randomizer is not None:  # drawn after the episode: its draws stay the paper's
+            dynamics = draw_dynamics(self._randomize, len(self._act_ids), rng)
+            self._randomizer.apply(dynamics)
+            self._mount = mount_rotation(dynamics.ray_pitch) if dynamics.ray_pitch else None
+            self._rng, self._steps = rng, 0
         data = self._d
         q0 = self._qpos_adr
         data.qpos[q0 : q0 + 3] = (0.0, 0.0, self._spawn_height)
@@ -240,6 +245,16 @@ class LocomotionTask(TaskReadout, composer.Task):
         self._last_x, self._last_y = x, y
         if x >= self._ep.goal_x:
             self._reached_goal = True
+        if self._push_every:
+            self._push()
+
+    def _push(self) -> None:
+        """Every ``push_interval_s`` of the episode, set the base's planar velocity to a random
+        one (legged_gym's push); the next control step starts from it."""
+        self._steps += 1
+        if self._steps % self._push_every == 0:
+            v0 = self._qvel_adr
+            self._d.qvel[v0 : v0 + 2] = draw_push(self._randomize, self._rng)
 
     def get_reward(self, physics):
         # composer asks right after after_step: the step's own measurement, whose swing terms
@@ -270,3 +285,21 @@ class LocomotionTask(TaskReadout, composer.Task):
 
     def _privileged(self, physics) -> np.ndarray:
         return privileged_observation([self], measure_tasks([self]).rows())[0]
+
+
+def _check_arguments(cfg: EnvConfig, terrain_levels) -> None:
+    """Refuse a config that is not an ``EnvConfig`` (or whose contact lists name no body of
+    the robot: the schema's relations, for one built or edited by hand; ``typed()`` has
+    checked one made of a mapping) and levels that are not ``TerrainLevels``."""
+    if not isinstance(cfg, EnvConfig):
+        raise TypeError(
+            f"LocomotionTask takes the env config as an EnvConfig, not a {type(cfg).__name__}: "
+            "sparsevis.schema.typed(EnvConfig, cfg, 'env') makes one of a mapping"
+        )
+    if terrain_levels is not None and not isinstance(terrain_levels, TerrainLevels):
+        raise TypeError(f"terrain_levels is a TerrainLevels or None, not a {type(terrain_levels).__name__}")
+    lists = {
+        "reward": {"collision_bodies": list(cfg.reward.collision_bodies)},
+        "termination": {"contact_bodies": list(cfg.termination.contact_bodies)},
+    }
+    check_rules(EnvConfig, lists, "env")

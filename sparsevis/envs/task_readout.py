@@ -90,8 +90,12 @@ class TaskReadout:
         return self._fan
 
     def ray_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """The ray origin (world, m) and the base's rotation (9,) now: views into the data."""
-        return self._site_xpos_v, self._base_xmat_v
+        """The ray origin (world, m) and the fan's rotation (9,) now: views into the data (the
+        base's rotation), or the base's rotation times the mount's where ``env.randomize``
+        pitched it this episode."""
+        if self._mount is None:
+            return self._site_xpos_v, self._base_xmat_v
+        return self._site_xpos_v, (self._base_xmat_v.reshape(3, 3) @ self._mount).reshape(9)
 
     def foot_positions(self) -> np.ndarray:
         """The foot spheres' centres (world, m), swing-clock slot order."""

@@ -1,6 +1,7 @@
-"""Success under each sensor fault by severity: a ``study=robustness`` evaluation (or any
-study whose grid varies ``sensor_faults``) as one panel per base scenario, one line per fault
-over its levels in the study's order, the fault-free row as a dashed line::
+"""Success under each sensor fault or physical change by severity: a ``study=robustness`` or
+``study=dynamics`` evaluation (any study whose grid varies ``sensor_faults`` or ``dynamics``)
+as one panel per base scenario, one line per fault over its levels in the study's order, the
+fault-free row as a dashed line::
 
     python -m sparsevis.evaluate study=robustness checkpoint=anymal_b_delta out=runs/eval/robust
     python -m sparsevis.evaluation.fault_curves runs/eval/robust      # -> fault_curves.csv / .png
@@ -24,8 +25,20 @@ __all__ = ["fault_rows", "write_fault_curves", "main"]
 CSV_COLUMNS = ("base", "fault", "level", "setting", "episodes", "success_rate")
 
 
-def _setting(params: Mapping[str, Any]) -> str:
+def _setting(params: Any) -> str:
+    """``{"p": 0.2}`` -> ``"p 0.2"``; a physical change's ``[0.5, 0.5]`` -> ``"0.5"``."""
+    if isinstance(params, (list, tuple)):
+        return f"{params[0]:g}" if len(set(params)) == 1 else "-".join(f"{x:g}" for x in params)
+    if isinstance(params, (int, float)):
+        return f"{params:g}"
     return ", ".join(f"{k} {v:g}" if isinstance(v, (int, float)) else f"{k} {v}" for k, v in params.items())
+
+
+def _faults(s) -> dict[str, Any]:
+    """A scenario's faults by name: its sensor faults' sections and its physical changes
+    (``dynamics``) by key; a push counts once, as ``push_velocity``."""
+    dynamics = {k: v for k, v in s.dynamics.items() if k != "push_interval_s"}
+    return {**s.sensor_faults, **dynamics}
 
 
 def fault_rows(summary_rows: Sequence[Mapping[str, Any]], study: Study) -> list[dict]:
@@ -34,7 +47,7 @@ def fault_rows(summary_rows: Sequence[Mapping[str, Any]], study: Study) -> list[
     row is fault ``"none"``, level 0. Rows of scenarios the study lacks are refused."""
     by_name, level, count = {s.name: s for s in study.scenarios}, {}, {}
     for s in study.scenarios:  # a fault's levels in the study's order, whichever rows were run
-        for fault in s.sensor_faults:
+        for fault in _faults(s):
             count[s.base, fault] = level[s.name, fault] = count.get((s.base, fault), 0) + 1
     unknown = [r["scenario"] for r in summary_rows if r["scenario"] not in by_name]
     if unknown:
@@ -43,9 +56,9 @@ def fault_rows(summary_rows: Sequence[Mapping[str, Any]], study: Study) -> list[
     for r in summary_rows:
         s = by_name[r["scenario"]]
         base = s.base or s.name
-        if not s.sensor_faults:
+        if not _faults(s):
             out.append({"base": base, "fault": "none", "level": 0, "setting": "", **_result(r)})
-        for fault, params in s.sensor_faults.items():
+        for fault, params in _faults(s).items():
             out.append(
                 {"base": base, "fault": fault, "level": level[s.name, fault], "setting": _setting(params), **_result(r)}
             )

@@ -49,6 +49,7 @@ from omegaconf import OmegaConf
 
 from sparsevis.config import to_container
 from sparsevis.schema import ScenarioConfig, StudyConfig, checked
+from sparsevis.schema.env import NO_RANDOMIZATION
 from sparsevis.schema.options import group_dir, group_options
 from sparsevis.schema.scenario import FIGURE_KINDS, LAYOUTS, FigureConfig  # noqa: F401 - FIGURE_KINDS re-exported
 
@@ -83,6 +84,7 @@ SCENARIO_KEYS = (
     "episode_length_s",
     "terrain_params",
     "sensor_faults",
+    "dynamics",
 )
 
 
@@ -107,6 +109,7 @@ class Scenario:
     episode_length_s: float
     terrain_params: Mapping[str, Any] = field(default_factory=dict)
     sensor_faults: Mapping[str, Any] = field(default_factory=dict)
+    dynamics: Mapping[str, Any] = field(default_factory=dict)
     base: str | None = None
     variant: Mapping[str, Any] = field(default_factory=dict)
 
@@ -115,6 +118,7 @@ class Scenario:
         d["ablate"] = list(self.ablate)
         d["terrain_params"] = copy.deepcopy(dict(self.terrain_params))
         d["sensor_faults"] = copy.deepcopy(dict(self.sensor_faults))
+        d["dynamics"] = copy.deepcopy(dict(self.dynamics))
         return d
 
     def with_overrides(self, **overrides: Any) -> "Scenario":
@@ -203,6 +207,7 @@ def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
         episode_length_s=data["episode_length_s"],
         terrain_params=dict(data["terrain_params"]),
         sensor_faults=dict(data["sensor_faults"]),
+        dynamics=dict(data["dynamics"]),
     )
 
 
@@ -223,6 +228,24 @@ def ablate_tag(rays: Sequence[int]) -> str:
 
 def _number_tag(x: Any) -> str:
     return f"{x:g}".replace(".", "p").replace("-", "m") if isinstance(x, (int, float)) else str(x)
+
+
+def _range_tag(v: Any) -> str:
+    """``[0.5, 0.5]`` -> ``"0p5"``, ``[0.5, 1.0]`` -> ``"0p5-1"``, ``2.0`` -> ``"2"``."""
+    if isinstance(v, (list, tuple)):
+        return _number_tag(v[0]) if len(set(v)) == 1 else "-".join(map(_number_tag, v))
+    return _number_tag(v)
+
+
+def _dynamics_text(dynamics: Mapping[str, Any]) -> str:
+    """``{"payload_kg": [10, 10]}`` -> ``"payload_kg 10"`` (row labels of a dynamics grid)."""
+
+    def text(v: Any) -> str:
+        if isinstance(v, (list, tuple)):
+            return f"{v[0]:g}" if len(set(v)) == 1 else "-".join(f"{x:g}" for x in v)
+        return f"{v:g}"
+
+    return ", ".join(f"{k} {text(v)}" for k, v in dynamics.items())
 
 
 def _params_text(params: Mapping[str, Any]) -> str:
@@ -257,6 +280,8 @@ def _value_tag(key: str, value: Any) -> str:
             )
             or "nofault"
         )
+    if key == "dynamics":  # {"friction_scale": [0.5, 0.5]} -> "friction_scale0p5"
+        return "_".join(f"{k}{_range_tag(v)}" for k, v in to_container(value).items()) or "nominal"
     if isinstance(value, float):  # noise_std 0.03 -> "noise003" (Table IV's row names)
         return f"{'noise' if key == 'noise_std' else key}{value:g}".replace(".", "").replace("-", "m")
     return f"{key}{value}"
@@ -292,6 +317,8 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
                     s = replace(s, label=f"{s.label}, sigma_n = {variant['noise_std']:g} m")
                 if "sensor_faults" in variant:  # ... and with which sensor fault
                     s = replace(s, label=f"{s.label}, {_faults_text(to_container(variant['sensor_faults']))}")
+                if "dynamics" in variant:  # ... and with which physical change
+                    s = replace(s, label=f"{s.label}, {_dynamics_text(to_container(variant['dynamics']))}")
                 scenarios.append(replace(s, name=f"{base.name}_{tag}", base=base.name, variant=variant))
     else:
         scenarios = bases
@@ -354,6 +381,8 @@ def env_config(scenario: Scenario, base_env_cfg: Mapping, num_envs: int) -> dict
     # A scenario is one fixed terrain distribution: a policy trained with terrain levels is
     # evaluated on the scenario's obstacle sizes, not on the levels it reached.
     cfg["terrain_levels"] = None
+    # Its physics: the scenario's changes, else the paper's (not a trained policy's ranges).
+    cfg["randomize"] = {**copy.deepcopy(NO_RANDOMIZATION), **copy.deepcopy(dict(scenario.dynamics))}
     return cfg
 
 

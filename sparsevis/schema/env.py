@@ -3,8 +3,8 @@
 Field order follows the composed YAML (robot, sensor and terrain come from the defaults list
 first), so a composed or upgraded config keeps its key order. Fields without a default are
 ``MISSING``: the YAML files hold every default. The keys added after policies and runs were
-first saved (``init_noise``, ``terrain_levels``, ``runaway``, the opt-in reward terms,
-``privileged_obs``) have
+first saved (``init_noise``, ``terrain_levels``, ``runaway``, ``randomize``, the opt-in reward
+terms, ``privileged_obs``) have
 defaults here, identical to the YAML (a test pins them equal): merging an old saved config
 over this schema fills them with the values that reproduce how it behaved
 (:func:`sparsevis.schema.upgrade_env_config`).
@@ -31,6 +31,59 @@ from .terrain import KINDS, TerrainConfig
 class InitNoiseConfig:
     joint_pos: float = ruled(0.0, ge=0, le=0.5, unit="rad")
     base_yaw: float = ruled(0.0, ge=0, le=math.pi, unit="rad")
+
+
+def _episode_range(identity: float, **rule: Any) -> Any:
+    """A ``[low, high]`` field drawn uniformly per episode; ``[identity, identity]`` is off."""
+    return ruled(default_factory=lambda: [identity, identity], length=2, each=True, **rule)
+
+
+def _ordered(key: str) -> Relation:
+    return Relation((key,), lambda pair: pair[0] <= pair[1], f"{{{key}}} must be [low, high] with low <= high")
+
+
+@dataclass
+class RandomizeConfig:
+    """Domain randomisation, off by default (not the paper's; legged_gym's and Isaac Lab's
+    kinds): per episode, uniform in each ``[low, high]``, a ground friction scale, a payload
+    on the base, a motor strength per joint and a pitch offset of the ray fan's mount; and a
+    push (a random planar base velocity) every ``push_interval_s``."""
+
+    friction_scale: List[float] = _episode_range(1.0, gt=0, le=5)  # x the sliding friction of feet and terrain
+    payload_kg: List[float] = _episode_range(0.0, ge=-10, le=50, unit="kg")  # added to the base's mass
+    motor_strength: List[float] = _episode_range(1.0, gt=0, le=2)  # x each joint's torque (gains and limit)
+    ray_pitch_deg: List[float] = _episode_range(0.0, ge=-30, le=30, unit="deg")  # > 0: the fan tilts down
+    push_interval_s: float = ruled(0.0, ge=0, unit="s")  # 0: no pushes
+    push_velocity: float = ruled(0.0, ge=0, le=5, unit="m/s")  # the largest planar speed a push sets
+
+    RELATIONS = (
+        *(_ordered(k) for k in ("friction_scale", "payload_kg", "motor_strength", "ray_pitch_deg")),
+        Relation(
+            ("push_interval_s", "push_velocity"),
+            lambda interval, speed: (interval > 0) == (speed > 0),
+            "{push_interval_s} and {push_velocity} are both above 0 (pushes) or both 0 (none)",
+        ),
+    )
+
+
+#: ``RandomizeConfig``'s identity: the paper's dynamics.
+NO_RANDOMIZATION = {
+    "friction_scale": [1.0, 1.0],
+    "payload_kg": [0.0, 0.0],
+    "motor_strength": [1.0, 1.0],
+    "ray_pitch_deg": [0.0, 0.0],
+    "push_interval_s": 0.0,
+    "push_velocity": 0.0,
+}
+
+
+def randomizes(randomize: Any) -> bool:
+    """Whether an ``env.randomize`` (a mapping or a ``RandomizeConfig``) changes anything."""
+    values = dataclasses.asdict(randomize) if dataclasses.is_dataclass(randomize) else dict(randomize or {})
+    return any(
+        list(values.get(k, v)) != v if isinstance(v, list) else values.get(k, v) != v
+        for k, v in NO_RANDOMIZATION.items()
+    )
 
 
 @dataclass
@@ -330,6 +383,7 @@ class EnvConfig:
     # (env.terrain_levels={n_levels: 10, ...} on the command line fails with AttributeError).
     terrain_levels: Any = tagged("rule", TERRAIN_LEVELS_SCHEMAS, default="progress")
     runaway: RunawayConfig = field(default_factory=RunawayConfig)
+    randomize: RandomizeConfig = field(default_factory=RandomizeConfig)  # added after policies were saved
     task: TaskConfig = MISSING
     reward: RewardConfig = MISSING
     termination: TerminationConfig = MISSING
@@ -357,6 +411,11 @@ class EnvConfig:
                 f"{{{key}}} (+base_height={option}) is not implemented on {{backend.key}}=warp; allowed there: 0",
             )
             for key, option in HIP_GROUND_COSTS.items()
+        ),
+        Relation(
+            ("backend", "randomize"),
+            lambda backend, randomize: backend != "warp" or not randomizes(randomize),
+            "env.randomize (domain randomisation) is not implemented on {backend.key}=warp; allowed there: its defaults",
         ),
         Relation(
             ("backend", "reward.c_feet_stumble"),

@@ -15,6 +15,9 @@ from .terrain import KINDS
 #: (``schema/transforms.py``; ``sparsevis.transforms``).
 SENSOR_FAULTS = ("scale", "bias", "stuck", "spikes", "dropout", "latency")
 
+#: ``dynamics``: the keys of ``env.randomize`` (``schema/env.py``: ``RandomizeConfig``).
+DYNAMICS = ("friction_scale", "payload_kg", "motor_strength", "ray_pitch_deg", "push_interval_s", "push_velocity")
+
 
 @dataclass
 class ScenarioConfig:
@@ -32,6 +35,9 @@ class ScenarioConfig:
     # Sensor faults (not the paper's): transforms sections merged into the sensor pipeline,
     # e.g. {dropout: {p: 0.2}}; the values are the transforms' to check (sensor_pipeline).
     sensor_faults: Dict[str, Any] = field(default_factory=dict)
+    # Physical options (not the paper's): env.randomize keys merged into the env config, e.g.
+    # {friction_scale: [0.5, 0.5]}; the values are the env config's to check.
+    dynamics: Dict[str, Any] = field(default_factory=dict)
 
     RELATIONS = (
         Relation(
@@ -45,6 +51,12 @@ class ScenarioConfig:
             lambda faults: not set(faults) - set(SENSOR_FAULTS),
             "{sensor_faults} names {unknown}; allowed: {allowed}",
             facts=lambda faults: {"unknown": sorted(set(faults) - set(SENSOR_FAULTS)), "allowed": list(SENSOR_FAULTS)},
+        ),
+        Relation(
+            ("dynamics",),
+            lambda dynamics: not set(dynamics) - set(DYNAMICS),
+            "{dynamics} names {unknown}; allowed: {allowed}",
+            facts=lambda dynamics: {"unknown": sorted(set(dynamics) - set(DYNAMICS)), "allowed": list(DYNAMICS)},
         ),
     )
 

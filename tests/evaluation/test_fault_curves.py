@@ -30,6 +30,26 @@ def test_each_fault_gets_its_three_levels_in_the_studys_order_beside_the_fault_f
     assert len(rows) == 2 * (1 + 6 * 3)
 
 
+def test_each_physical_change_is_a_line_of_three_levels_and_a_push_counts_once():
+    study = load_study("dynamics")
+    rows = fault_curves.fault_rows(_summary(study, lambda s: 0.5), study)
+    friction = [
+        (r["level"], r["setting"]) for r in rows if r["base"] == "stairs_v06" and r["fault"] == "friction_scale"
+    ]
+    assert friction == [(1, "0.7"), (2, "0.5"), (3, "0.3")]
+    push = [(r["level"], r["setting"]) for r in rows if r["base"] == "flat_vx05" and r["fault"] == "push_velocity"]
+    assert push == [(1, "0.3"), (2, "0.6"), (3, "1")]
+    assert {r["fault"] for r in rows} == {
+        "none",
+        "friction_scale",
+        "payload_kg",
+        "motor_strength",
+        "ray_pitch_deg",
+        "push_velocity",
+    }
+    assert len(rows) == 2 * (1 + 5 * 3)
+
+
 def test_a_subset_of_rows_keeps_the_studys_levels_and_a_foreign_row_is_refused():
     study = load_study("robustness")
     severe = [{"scenario": "stairs_v06_spikes_p0p2", "episodes": 20, "success_rate": 0.1}]

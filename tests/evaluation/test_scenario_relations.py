@@ -38,7 +38,7 @@ def test_a_scenario_relation_is_refused(change, message):
             {"grid": {"label": ["a"], "noise_std": [0.1]}},
             "study.t.grid={'label': ['a'], 'noise_std': [0.1]} varies ['label'], not scenario keys; allowed: "
             "['terrain', 'vx', 'vy', 'yaw_lead', 'goal', 'noise_std', 'ablate', 'repetitions', "
-            "'episode_length_s', 'terrain_params', 'sensor_faults']",
+            "'episode_length_s', 'terrain_params', 'sensor_faults', 'dynamics']",
         ),
         (
             {"reference": "stairs_v06"},

@@ -145,6 +145,33 @@ def test_a_scenario_naming_an_unknown_fault_is_refused_with_the_allowed_ones():
         scenario_from_mapping("foggy", data)
 
 
+def test_the_dynamics_study_runs_each_physical_change_at_three_levels_in_the_env_config():
+    from sparsevis.envs.factory import default_env_config, validate_env_config
+    from sparsevis.evaluation.scenarios import env_config
+
+    study = load_study("dynamics")
+    changed = [s for s in study.scenarios if s.dynamics]
+    assert len(changed) == 2 * 5 * 3 and {s.base for s in changed} == {"stairs_v06", "flat_vx05"}
+    s = study.scenario("stairs_v06_payload_kg10")
+    assert s.label == "Stairs, vx = 0.6, vy = 0, payload_kg 10"
+    base = default_env_config()
+    base["randomize"]["friction_scale"] = [0.5, 1.25]  # a policy trained with +randomize=legged_gym
+    cfg = validate_env_config(env_config(s, base, 4))
+    # the scenario's change alone: the evaluation runs the paper's physics otherwise
+    assert cfg["randomize"]["payload_kg"] == [10.0, 10.0] and cfg["randomize"]["friction_scale"] == [1.0, 1.0]
+    push = study.scenario("flat_vx05_push_interval_s2_push_velocity1")
+    assert env_config(push, base, 4)["randomize"]["push_velocity"] == 1.0
+
+
+def test_a_scenario_naming_an_unknown_physical_change_is_refused_with_the_allowed_ones():
+    data = {**load_scenario("stairs_v06").as_dict(), "dynamics": {"gravity": [5.0, 5.0]}}
+    data.pop("name")
+    from sparsevis.evaluation.scenarios import scenario_from_mapping
+
+    with pytest.raises(ValueError, match=r"dynamics.* names \['gravity'\]; allowed: \['friction_scale', 'payload_kg'"):
+        scenario_from_mapping("heavy", data)
+
+
 def test_turning_keeps_psi_ref_03_rad_ahead():
     study = load_study("turning")
     assert study.scenarios and all(s.yaw_lead == 0.3 and s.terrain == "flat" for s in study.scenarios)
