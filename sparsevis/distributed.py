@@ -25,6 +25,8 @@ from sparsevis.schema.train import COLLECTOR_BACKENDS
 #: ``collector.backend`` (and ``collector.ray``'s ranges): the rules of their schema fields,
 #: ``sparsevis.schema.CollectorConfig``.
 BACKENDS = COLLECTOR_BACKENDS
+#: How long the learner waits for the workers to join the weight sync (torchrl's default: 60 s).
+WEIGHT_SYNC_TIMEOUT_S = 600.0
 
 
 def ray_init_config(ray_cfg: Mapping, workers: int) -> dict:
@@ -59,6 +61,10 @@ class RayCollection:
 def ray_collector(collector_cfg: Mapping, env_fns: Sequence[Callable], policy, frames_per_batch: int) -> RayCollection:
     """One Ray actor per env constructor, synchronous: each batch holds every worker's share."""
     from torchrl.collectors import Collector
+
+    from sparsevis.torchrl_compat import set_ray_weight_sync_timeout
+
+    set_ray_weight_sync_timeout(WEIGHT_SYNC_TIMEOUT_S)
 
     ray_cfg = dict(collector_cfg.get("ray") or {})
     collector = Collector(

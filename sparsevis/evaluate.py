@@ -52,11 +52,13 @@ def _hydra_context() -> tuple[dict, list[str], str | None]:
 def main(cfg: DictConfig) -> None:
     from sparsevis.evaluation.runner import evaluate
     from sparsevis.evaluation.scenarios import EvaluationError
+    from sparsevis.interrupt import exits_if_interrupted
 
     choices, overrides, job_dir = _hydra_context()
     out = job_dir if job_dir is not None else cfg.out  # a sweep's job: below the sweep's root (out=)
     try:
-        result = evaluate(cfg, choices, overrides=overrides, out=out)
+        with exits_if_interrupted():
+            result = evaluate(cfg, choices, overrides=overrides, out=out)
     except EvaluationError as err:
         print(f"sparsevis.evaluate: error: {err}", file=sys.stderr)
         sys.exit(2)

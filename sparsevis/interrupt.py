@@ -12,12 +12,13 @@ decides when to stop (and shuts the workers down).
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import sys
 import threading
-from typing import Callable
+from typing import Callable, Iterator
 
-__all__ = ["EXIT_STATUS", "StopRequest", "exit_on_interrupt", "ignore_interrupts"]
+__all__ = ["EXIT_STATUS", "StopRequest", "exit_on_interrupt", "exits_if_interrupted", "ignore_interrupts"]
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 #: The shell's convention: 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
@@ -65,6 +66,7 @@ def exit_on_interrupt(prog: str, what: str) -> None:
     """
 
     def handle(signum, frame) -> None:
+        _received.append(signal.Signals(signum))
         print(f"{prog}: interrupted by {signal.Signals(signum).name} {what}", file=sys.stderr)
         raise SystemExit(EXIT_STATUS[signal.Signals(signum)])
 
@@ -72,6 +74,24 @@ def exit_on_interrupt(prog: str, what: str) -> None:
         for sig in SIGNALS:
             if signal.getsignal(sig) is not signal.SIG_IGN:
                 signal.signal(sig, handle)
+
+
+#: The signals ``exit_on_interrupt``'s handler received in this process.
+_received: list[signal.Signals] = []
+
+
+@contextlib.contextmanager
+def exits_if_interrupted() -> Iterator[None]:
+    """Around start-up work: an exception raised after ``exit_on_interrupt``'s handler ran
+    becomes that handler's exit (its line is printed already). Python can wrap the handler's
+    ``SystemExit`` in another exception, e.g. a ``RuntimeError`` when the signal lands in a
+    class body's ``__set_name__`` while a module (matplotlib) is imported."""
+    try:
+        yield
+    except Exception:
+        if _received:
+            raise SystemExit(EXIT_STATUS[_received[-1]]) from None
+        raise
 
 
 def ignore_interrupts(fn: Callable, *args, **kwargs):

@@ -29,4 +29,17 @@ from torchrl.envs.transforms._base import _apply_to_composite
 # ``torchrl/envs/transforms/utils.py``.)
 from torchrl.envs.transforms.utils import _set_missing_tolerance
 
-__all__ = ["_apply_to_composite", "_set_missing_tolerance"]
+__all__ = ["_apply_to_composite", "_set_missing_tolerance", "set_ray_weight_sync_timeout"]
+
+
+def set_ray_weight_sync_timeout(seconds: float) -> None:
+    """How long the learner waits for every Ray worker to join the weight sync: torchrl's
+    module constant ``_DIST_TIMEOUT`` (60 s), read when its ``TCPStore`` is made. A worker that
+    imports torch and builds its envs on a busy core can take longer (the Ray tests timed out
+    at 60 s beside two trainings on two cores). (torchrl 0.14.1,
+    ``torchrl/weight_update/_ray.py``.)"""
+    from datetime import timedelta
+
+    from torchrl.weight_update import _ray
+
+    _ray._DIST_TIMEOUT = timedelta(seconds=seconds)

@@ -31,7 +31,7 @@ import torchrl.objectives.value  # noqa: E402,F401
 
 from sparsevis.checkpoint import WriteError, last_checkpoint  # noqa: E402
 from sparsevis.config import to_container  # noqa: E402
-from sparsevis.interrupt import StopRequest  # noqa: E402
+from sparsevis.interrupt import StopRequest, exits_if_interrupted  # noqa: E402
 from sparsevis.training.loop import _train, train  # noqa: E402,F401  - train: the Python entry point, as before the split
 from sparsevis.training.run_dir import prepare  # noqa: E402
 from sparsevis.run_lock import RunDirBusy  # noqa: E402
@@ -61,7 +61,8 @@ def main() -> None:
         hc = HydraConfig.get()
         out_dir = Path(hc.runtime.output_dir)
         try:
-            prepared = prepare(plain, out_dir, list(hc.overrides.task))
+            with exits_if_interrupted():
+                prepared = prepare(plain, out_dir, list(hc.overrides.task))
         except SystemExit:  # interrupted during the checks (exit_on_interrupt)
             _remove_if_made_for_us(out_dir)
             raise

@@ -194,6 +194,7 @@ def test_the_command_line_stops_with_one_line_and_the_shell_status(sig, status, 
         "env.num_envs=4",
         "checkpoint_every=1000",
         "total_frames=100000000",
+        "max_hours=0.25",  # a run whose test died before signalling it ends by itself
         f"run_dir={run_dir}",
         env={"TMPDIR": str(tmp)},
     )

@@ -1,0 +1,44 @@
+"""A start-up interrupt whose ``SystemExit`` Python wraps in another exception still ends
+the program with the signal's status: the case a signal during ``import matplotlib`` met
+(the handler ran inside a class body's ``__set_name__``, and Python 3.11 re-raised its exit
+as ``RuntimeError: Error calling __set_name__``)."""
+
+from __future__ import annotations
+
+import os
+import signal
+
+import pytest
+
+from sparsevis import interrupt
+
+
+@pytest.fixture
+def start_up_handlers(monkeypatch):
+    monkeypatch.setattr(interrupt, "_received", [])
+    previous = {sig: signal.getsignal(sig) for sig in interrupt.SIGNALS}
+    interrupt.exit_on_interrupt("test", "during start-up")
+    yield
+    for sig, handler in previous.items():
+        signal.signal(sig, handler)
+
+
+class _SignalsWhenNamed:
+    """A descriptor whose ``__set_name__`` receives SIGTERM, as an import can at any line."""
+
+    def __set_name__(self, owner, name):
+        os.kill(os.getpid(), signal.SIGTERM)
+
+
+def test_a_wrapped_start_up_interrupt_exits_with_the_signals_status(start_up_handlers, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        with interrupt.exits_if_interrupted():  # (Python 3.11 wraps the handler's exit)
+            type("Formatter", (), {"order": _SignalsWhenNamed()})
+    assert exit_.value.code == 143
+    assert capsys.readouterr().err == "test: interrupted by SIGTERM during start-up\n"
+
+
+def test_an_error_without_an_interrupt_is_left_as_it_is(start_up_handlers):
+    with pytest.raises(RuntimeError, match="not an interrupt"):
+        with interrupt.exits_if_interrupted():
+            raise RuntimeError("not an interrupt")
