@@ -18,7 +18,7 @@ import os
 from typing import Any, Mapping, Sequence
 
 from sparsevis.evaluation import records
-from sparsevis.evaluation.scenarios import Study, load_study
+from sparsevis.evaluation.scenarios import Study, load_study, range_text
 
 __all__ = ["fault_rows", "write_fault_curves", "main"]
 
@@ -27,10 +27,8 @@ CSV_COLUMNS = ("base", "fault", "level", "setting", "episodes", "success_rate")
 
 def _setting(params: Any) -> str:
     """``{"p": 0.2}`` -> ``"p 0.2"``; a physical change's ``[0.5, 0.5]`` -> ``"0.5"``."""
-    if isinstance(params, (list, tuple)):
-        return f"{params[0]:g}" if len(set(params)) == 1 else "-".join(f"{x:g}" for x in params)
-    if isinstance(params, (int, float)):
-        return f"{params:g}"
+    if not isinstance(params, Mapping):
+        return range_text(params)
     return ", ".join(f"{k} {v:g}" if isinstance(v, (int, float)) else f"{k} {v}" for k, v in params.items())
 
 

@@ -232,20 +232,20 @@ def _number_tag(x: Any) -> str:
 
 def _range_tag(v: Any) -> str:
     """``[0.5, 0.5]`` -> ``"0p5"``, ``[0.5, 1.0]`` -> ``"0p5-1"``, ``2.0`` -> ``"2"``."""
+    return range_text(v, _number_tag)
+
+
+def range_text(v: Any, number=lambda x: f"{x:g}") -> str:
+    """A physical change's value as text: ``[0.5, 0.5]`` -> ``"0.5"``, ``[0.5, 1.0]`` ->
+    ``"0.5-1"``, ``2.0`` -> ``"2"`` (``number`` writes each number)."""
     if isinstance(v, (list, tuple)):
-        return _number_tag(v[0]) if len(set(v)) == 1 else "-".join(map(_number_tag, v))
-    return _number_tag(v)
+        return number(v[0]) if len(set(v)) == 1 else "-".join(map(number, v))
+    return number(v)
 
 
 def _dynamics_text(dynamics: Mapping[str, Any]) -> str:
     """``{"payload_kg": [10, 10]}`` -> ``"payload_kg 10"`` (row labels of a dynamics grid)."""
-
-    def text(v: Any) -> str:
-        if isinstance(v, (list, tuple)):
-            return f"{v[0]:g}" if len(set(v)) == 1 else "-".join(f"{x:g}" for x in v)
-        return f"{v:g}"
-
-    return ", ".join(f"{k} {text(v)}" for k, v in dynamics.items())
+    return ", ".join(f"{k} {range_text(v)}" for k, v in dynamics.items())
 
 
 def _params_text(params: Mapping[str, Any]) -> str:

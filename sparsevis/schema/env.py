@@ -67,23 +67,14 @@ class RandomizeConfig:
 
 
 #: ``RandomizeConfig``'s identity: the paper's dynamics.
-NO_RANDOMIZATION = {
-    "friction_scale": [1.0, 1.0],
-    "payload_kg": [0.0, 0.0],
-    "motor_strength": [1.0, 1.0],
-    "ray_pitch_deg": [0.0, 0.0],
-    "push_interval_s": 0.0,
-    "push_velocity": 0.0,
-}
+NO_RANDOMIZATION = dataclasses.asdict(RandomizeConfig())
 
 
 def randomizes(randomize: Any) -> bool:
     """Whether an ``env.randomize`` (a mapping or a ``RandomizeConfig``) changes anything."""
     values = dataclasses.asdict(randomize) if dataclasses.is_dataclass(randomize) else dict(randomize or {})
-    return any(
-        list(values.get(k, v)) != v if isinstance(v, list) else values.get(k, v) != v
-        for k, v in NO_RANDOMIZATION.items()
-    )
+    values = {k: v if isinstance(v, (int, float)) else list(v) for k, v in values.items()}  # ranges as lists
+    return {**NO_RANDOMIZATION, **values} != NO_RANDOMIZATION
 
 
 @dataclass
