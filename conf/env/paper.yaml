@@ -92,6 +92,12 @@ reward:
   # foot's terrain force is mostly horizontal (|F_xy| > 5 |F_z|: a foot pushing into a riser
   # face); 0 leaves the paper's reward. conf/feet_stumble/legged_gym.yaml sets it.
   c_feet_stumble: 0.0
+  # Not in the paper: c_feet_clearance sum_i max(feet_clearance_target - z_i, 0) tanh(2 v_i) over
+  # the feet, z_i a foot's lowest point above the terrain under it (m), v_i its horizontal speed
+  # (m/s): a foot that travels low pays; 0 leaves the paper's reward.
+  # conf/feet_clearance/swing.yaml sets it (+feet_clearance=swing).
+  c_feet_clearance: 0.0
+  feet_clearance_target: 0.1     # m
 
 # A fall ends the episode with discount 0.
 termination:

@@ -12,8 +12,8 @@ Quantities (``Measurement.quantities``, one row per task; SI units, world frame 
 named otherwise): ``base_pos`` (3), ``rot`` (3 x 3, base to world), ``roll``, ``pitch``,
 ``yaw``, ``yaw_error`` (psi_ref - psi wrapped to [-pi, pi)), ``v_ref`` and ``v_heading``
 (2, heading frame), ``v_body`` and ``w_body`` (3, base frame), ``q``, ``qvel`` and
-``torque`` (12, ``robot.JOINT_NAMES`` order), ``collision_count``, ``stumbled``, per foot ``foot_contact``,
-``first_contact``, ``swing`` and ``air_time_next`` (``rewards.feet_air_time_step``),
+``torque`` (12, ``robot.JOINT_NAMES`` order), ``collision_count``, ``stumbled``, per foot ``foot_clearance``,
+``foot_speed``, ``foot_contact``, ``first_contact``, ``swing`` and ``air_time_next`` (``rewards.feet_air_time_step``),
 ``terms`` (``rewards.REWARD_TERMS`` order) and ``fallen``.
 """
 
@@ -79,6 +79,8 @@ class Reading(NamedTuple):
     ground_z: float  # mean terrain height under the hips (m); 0 unless base_height is charged
     hip_heights: np.ndarray  # (4,) each hip above the ground under it (m); 0 unless hip_height is charged
     stumbled: bool = False  # a foot against a riser face (contacts.foot_stumbles); False unless feet_stumble is charged
+    foot_clearance: np.ndarray = np.zeros(4)  # (4,) each foot above the terrain under it (m); 0 unless feet_clearance is charged
+    foot_speed: np.ndarray = np.zeros(4)  # (4,) each foot's horizontal speed (m/s); 0 unless feet_clearance is charged
 
 
 class StateRow(Mapping):
@@ -168,6 +170,8 @@ def measure_tasks(tasks: Sequence[MeasuredTask]) -> Measurement:
         "base_height": pos[:, 2] - np.array([r.ground_z for r in readings]),
         "hip_height": np.stack([r.hip_heights for r in readings]),
         "stumbled": np.array([r.stumbled for r in readings], dtype=np.float64),
+        "foot_clearance": np.stack([r.foot_clearance for r in readings]),
+        "foot_speed": np.stack([r.foot_speed for r in readings]),
     }
     # The swing clock as it would be after this step; record_step keeps it.
     contact = np.stack([r.foot_contact for r in readings])

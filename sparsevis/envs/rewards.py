@@ -1,10 +1,11 @@
 """Reward terms of the paper (Eq. 2-6, Table I) as pure functions.
 
 Each term takes plain arrays (SI units: N m, rad/s, rad, m/s) and its coefficient, so it can
-be tested without a simulator.  ``collision``, ``feet_air_time``, ``base_height`` and
-``hip_height`` are not the paper's (their coefficients are 0 by default): legged_gym's penalty
-on terrain contacts of the legs, its reward for long swings, and costs on a sinking base and
-on sinking hips. ``REWARD_TERMS`` is the table the Task sums; the coefficients come
+be tested without a simulator.  ``collision``, ``feet_air_time``, ``base_height``,
+``hip_height``, ``feet_stumble`` and ``feet_clearance`` are not the paper's (their coefficients
+are 0 by default): legged_gym's penalty on terrain contacts of the legs, its reward for long
+swings, costs on a sinking base and on sinking hips, legged_gym's stumble cost and a cost on
+feet that travel low. ``REWARD_TERMS`` is the table the Task sums; the coefficients come
 from ``conf/env/*.yaml`` (``env.reward``).
 """
 
@@ -192,6 +193,27 @@ def feet_stumble_reward(stumbled, c_feet_stumble: float):
     return c_feet_stumble * stumbled
 
 
+#: The foot speed (m/s) at which ``feet_clearance_reward`` charges a foot ~76% of its deficit:
+#: ``tanh(CLEARANCE_SPEED_GAIN * speed)``, Isaac Lab's ``tanh_mult`` of 2 s/m (Spot's
+#: ``foot_clearance_reward``), so that a foot in stance (at rest) pays nothing.
+CLEARANCE_SPEED_GAIN = 2.0
+
+
+def feet_clearance_reward(clearance, foot_speed, c_feet_clearance: float, target: float):
+    """Not in the paper: ``c sum_i max(target - clearance_i, 0) tanh(2 speed_i)`` with ``c <= 0``
+    over the four feet: each foot's lowest point above the terrain under its centre (m, last
+    axis) and its horizontal speed (m/s). A foot moving low over the terrain pays for its
+    deficit below ``target``; a foot at rest (in stance) or above the target pays nothing.
+    Isaac Lab's Spot task rewards the squared error to a swing height the same way (weighted by
+    the foot's speed); the one-sided deficit here asks a foot to lift before it travels and
+    leaves a high swing free, as a riser needs."""
+    if isinstance(clearance, torch.Tensor):
+        deficit = torch.clamp(target - clearance, min=0.0) * torch.tanh(CLEARANCE_SPEED_GAIN * foot_speed)
+        return c_feet_clearance * deficit.sum(-1)
+    deficit = np.maximum(target - np.asarray(clearance, dtype=np.float64), 0.0)
+    return c_feet_clearance * (deficit * np.tanh(CLEARANCE_SPEED_GAIN * np.asarray(foot_speed))).sum(-1)
+
+
 # name -> term(step quantities, reward coefficients); the Task sums them all.
 REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, float]], np.ndarray]] = {
     "torque": lambda s, c: torque_reward(s["torque"], c["c_tau"]),
@@ -211,6 +233,9 @@ REWARD_TERMS: Mapping[str, Callable[[Mapping[str, np.ndarray], Mapping[str, floa
     "base_height": lambda s, c: base_height_reward(s["base_height"], c["c_base_height"], c["base_height_target"]),
     "hip_height": lambda s, c: hip_height_reward(s["hip_height"], c["c_hip_height"], c["hip_height_target"]),
     "feet_stumble": lambda s, c: feet_stumble_reward(s["stumbled"], c["c_feet_stumble"]),
+    "feet_clearance": lambda s, c: feet_clearance_reward(
+        s["foot_clearance"], s["foot_speed"], c["c_feet_clearance"], c["feet_clearance_target"]
+    ),
 }
 
 

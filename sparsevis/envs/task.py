@@ -160,6 +160,7 @@ class LocomotionTask(TaskReadout, composer.Task):
         self._is_terrain, self._fatal_pair, self._is_penalised = c.is_terrain, c.fatal_pair, c.is_penalised
         self._geom_body, self._any_penalised, self._foot_slot = c.geom_body, c.any_penalised, c.foot_slot
         self._foot_radius = float(self._m.geom_size[c.foot_ids[0], 0]) if len(c.foot_ids) else 0.0
+        self._velocity = np.zeros(6)  # mj_objectVelocity's output, reused (task_readout._feet_over_ground)
         fj = physics.bind(self._freejoint)
         self._qpos_adr, self._qvel_adr = int(fj.qposadr), int(fj.dofadr)
         joints = physics.bind(self._robot.joints)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 
 from sparsevis.envs.measurement import MeasureLayout, Reading, StateRow
@@ -25,6 +26,7 @@ __all__ = ["OBSTACLE_HEIGHT_PARAM", "TaskReadout"]
 #: The parameter that is an obstacle's height (m) per terrain kind, for logs by height band.
 OBSTACLE_HEIGHT_PARAM = {"step": "height", "stairs": "riser", "alternating_stairs": "riser"}
 _NO_HIP_HEIGHTS = np.zeros(4)  # what a reading holds where hip_height is not charged (read-only use)
+_NO_FEET = np.zeros(4)  # what a reading holds where feet_clearance is not charged (read-only use)
 
 
 class TaskReadout:
@@ -54,7 +56,22 @@ class TaskReadout:
             ep.max_top,
             *self._ground_under_hips(),
             c.foot_stumbles(d),
+            *self._feet_over_ground(),
         )
+
+    def _feet_over_ground(self) -> tuple[np.ndarray, np.ndarray]:
+        """(each foot sphere's lowest point above the terrain under its centre in m, each foot's
+        horizontal speed in m/s), as they are in the physics now, in swing-clock slot order:
+        made only where ``feet_clearance`` is charged (zeros otherwise, as its term is then 0)."""
+        if not self._layout.coeffs["c_feet_clearance"]:
+            return _NO_FEET, _NO_FEET
+        feet = self.foot_positions()
+        clearance = feet[:, 2] - self._foot_radius - self._ep.terrain.height_at(feet[:, 0], feet[:, 1])
+        speed = np.empty(len(feet))
+        for slot, geom in enumerate(self._contacts.foot_ids):
+            mujoco.mj_objectVelocity(self._m, self._d, mujoco.mjtObj.mjOBJ_GEOM, int(geom), self._velocity, 0)
+            speed[slot] = math.hypot(self._velocity[3], self._velocity[4])  # [angular; linear], world axes
+        return clearance, speed
 
     def _ground_under_hips(self) -> tuple[float, np.ndarray]:
         """(mean terrain height under the four hips, each hip's height above the terrain under

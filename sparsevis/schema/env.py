@@ -302,6 +302,9 @@ class TaskConfig:
 #: The reward coefficients whose terms read the terrain under the hips, each with the
 #: ``conf/base_height`` option that sets it; the Warp env has no terrain query yet.
 HIP_GROUND_COSTS = {"c_base_height": "sinking", "c_hip_height": "hips"}
+#: The reward coefficients whose terms read the feet against the terrain, each with the
+#: config option that sets it; the Warp env does not measure them.
+FOOT_TERRAIN_COSTS = {"c_feet_stumble": "feet_stumble=legged_gym", "c_feet_clearance": "feet_clearance=swing"}
 
 
 def _bodies_of_the_robot(key: str) -> Relation:
@@ -334,6 +337,8 @@ class RewardConfig:
     c_hip_height: float = ruled(0.0, le=0, unit="1/m^2")  # a cost on each hip sinking below the target
     hip_height_target: float = ruled(0.45, gt=0, unit="m")  # each hip above the ground under it
     c_feet_stumble: float = ruled(0.0, le=0)  # a cost per step on which a foot pushes into a riser face
+    c_feet_clearance: float = ruled(0.0, le=0, unit="1/m")  # a cost on moving feet below the target
+    feet_clearance_target: float = ruled(0.1, gt=0, unit="m")  # a foot's lowest point above the terrain under it
 
     RELATIONS = (
         Relation(
@@ -408,9 +413,12 @@ class EnvConfig:
             lambda backend, randomize: backend != "warp" or not randomizes(randomize),
             "env.randomize (domain randomisation) is not implemented on {backend.key}=warp; allowed there: its defaults",
         ),
-        Relation(
-            ("backend", "reward.c_feet_stumble"),
-            lambda backend, cost: backend != "warp" or not cost,
-            "{c_feet_stumble} (+feet_stumble=legged_gym) is not implemented on {backend.key}=warp; allowed there: 0",
+        *(
+            Relation(
+                ("backend", f"reward.{key}"),
+                lambda backend, cost: backend != "warp" or not cost,
+                f"{{{key}}} (+{option}) is not implemented on {{backend.key}}=warp; allowed there: 0",
+            )
+            for key, option in FOOT_TERRAIN_COSTS.items()
         ),
     )

@@ -19,6 +19,7 @@ REWARD_LOG_TERMS = (
     "base_height",
     "hip_height",
     "feet_stumble",
+    "feet_clearance",
 )
 
 

@@ -45,6 +45,7 @@ LOG_COLUMNS = (
     "approx_kl",  # mean KL(old || current) of the update's minibatches, with algo.desired_kl
     "symmetry_loss",  # the mirror loss of algo.symmetry=augment_and_loss (0 with augment)
     "reward_feet_stumble",
+    "reward_feet_clearance",
 )
 
 

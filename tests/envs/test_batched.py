@@ -123,8 +123,8 @@ def test_a_new_terrain_per_episode_never_recompiles_the_model():
 # ------------------------------------------------------------------------ fast path
 
 
-# The opt-in terms (legged_gym's and the sinking-base cost), so the comparison covers the
-# per-foot swing clock the Task carries and its ground query under the hips
+# The opt-in terms (legged_gym's, the sinking-base cost, the feet's clearance), so the comparison
+# covers the per-foot swing clock the Task carries and its ground queries under the hips and feet
 OPT_IN_TERMS = {
     "c_collision": -1.0,
     "collision_bodies": ["LF_SHANK", "RF_SHANK", "LH_SHANK", "RH_SHANK"],
@@ -132,6 +132,7 @@ OPT_IN_TERMS = {
     "c_base_height": -20.0,
     "c_hip_height": -20.0,
     "c_feet_stumble": -1.0,
+    "c_feet_clearance": -0.5,
 }
 
 

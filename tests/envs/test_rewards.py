@@ -64,6 +64,8 @@ def test_reward_table_names_the_five_terms_of_the_paper_and_the_opt_in_terms():
         base_height=0.30,
         hip_height=np.full(4, 0.30),
         stumbled=1.0,
+        foot_clearance=np.full(4, 0.02),
+        foot_speed=np.full(4, 1.0),
     )
     reward = default_env_config()["reward"]  # Table I, the opt-in terms at their off values
     assert {k: reward[k] for k in PAPER} == PAPER
@@ -79,5 +81,6 @@ def test_reward_table_names_the_five_terms_of_the_paper_and_the_opt_in_terms():
         "base_height",
         "hip_height",
         "feet_stumble",
+        "feet_clearance",
     }
     assert sum(values.values()) == pytest.approx(1.0 - 0.12)  # the opt-in terms off: the paper's sum

@@ -222,6 +222,7 @@ def _expected_terms(physics, draw, c) -> dict[str, float]:
         "base_height": 0.0,  # nor charges a low base (c_base_height 0)
         "hip_height": 0.0,  # nor low hips (c_hip_height 0)
         "feet_stumble": 0.0,  # nor a foot against a riser face (c_feet_stumble 0)
+        "feet_clearance": 0.0,  # nor a foot that travels low (c_feet_clearance 0)
     }
 
 
@@ -241,6 +242,7 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
         "base_height",
         "hip_height",
         "feet_stumble",
+        "feet_clearance",
     }
     nonzero = {n: False for n in names}
     for _ in range(40):
@@ -272,6 +274,9 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                 ),
                 "hip_height": rewards.hip_height_reward(s["hip_height"], c["c_hip_height"], c["hip_height_target"]),
                 "feet_stumble": rewards.feet_stumble_reward(s["stumbled"], c["c_feet_stumble"]),
+                "feet_clearance": rewards.feet_clearance_reward(
+                    s["foot_clearance"], s["foot_speed"], c["c_feet_clearance"], c["feet_clearance_target"]
+                ),
             }
             physical = _expected_terms(cenv.physics, cenv.task.draw, c)
             for n in names:
@@ -282,7 +287,7 @@ def test_reward_terms_sum_to_the_reward_and_follow_eq_2_to_6(env2, env_cfg):
                 nonzero[n] |= abs(got) > 1e-9
     # every term of the paper was exercised (the opt-in terms are off in its config:
     # test_contacts.py, test_feet_air_time.py, test_base_height.py)
-    opt_in = ("collision", "feet_air_time", "base_height", "hip_height", "feet_stumble")
+    opt_in = ("collision", "feet_air_time", "base_height", "hip_height", "feet_stumble", "feet_clearance")
     assert all(v for n, v in nonzero.items() if n not in opt_in), nonzero
 
 

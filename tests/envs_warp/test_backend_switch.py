@@ -49,13 +49,16 @@ def test_the_warp_env_refuses_the_costs_that_read_the_ground_under_the_hips_befo
         WarpLocomotionEnv(cfg, num_envs=1, seed=0, device="cpu")
 
 
-def test_the_warp_env_refuses_the_stumble_cost_before_any_work():
+@pytest.mark.parametrize(
+    "key, option", [("c_feet_stumble", r"feet_stumble=legged_gym"), ("c_feet_clearance", r"feet_clearance=swing")]
+)
+def test_the_warp_env_refuses_the_foot_terrain_costs_before_any_work(key, option):
     need("mujoco_warp")
     from sparsevis.envs.warp import WarpLocomotionEnv
 
     cfg = default_env_config()
-    cfg["reward"]["c_feet_stumble"] = -1.0
-    with pytest.raises(ValueError, match=r"^env\.reward\.c_feet_stumble=-1\.0 \(\+feet_stumble=legged_gym\) is not"):
+    cfg["reward"][key] = -1.0
+    with pytest.raises(ValueError, match=rf"^env\.reward\.{key}=-1\.0 \(\+{option}\) is not"):
         WarpLocomotionEnv(cfg, num_envs=1, seed=0, device="cpu")
 
 

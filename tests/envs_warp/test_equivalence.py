@@ -60,6 +60,7 @@ TERM_TOL = {
     "base_height": (0.0, 0.0),  # 0: refused on Warp (c_base_height must be 0 there)
     "hip_height": (0.0, 0.0),  # 0: refused on Warp (c_hip_height must be 0 there)
     "feet_stumble": (0.0, 0.0),  # 0: refused on Warp (c_feet_stumble must be 0 there)
+    "feet_clearance": (0.0, 0.0),  # 0: refused on Warp (c_feet_clearance must be 0 there)
 }
 REWARD_ATOL, REWARD_RTOL = 2e-2, 1e-2
 #: the largest differences seen, per quantity (printed with ``pytest -s``)

@@ -74,6 +74,8 @@ def test_reward_terms_on_tensors_equal_numpy():
         "base_height": rng.uniform(0.2, 0.6, n),  # both sides of the 0.45 m target
         "hip_height": rng.uniform(0.2, 0.6, (n, 4)),
         "stumbled": (rng.random(n) < 0.5).astype(float),
+        "foot_clearance": rng.uniform(-0.01, 0.3, (n, 4)),  # both sides of the 0.1 m target
+        "foot_speed": rng.uniform(0, 2, (n, 4)),
     }
     s["v_ref"][0] = 0.0  # a standing command: v_ref_min's floor
     coeffs = {
@@ -93,6 +95,8 @@ def test_reward_terms_on_tensors_equal_numpy():
         "c_hip_height": -20.0,
         "hip_height_target": 0.45,
         "c_feet_stumble": -1.0,
+        "c_feet_clearance": -0.5,
+        "feet_clearance_target": 0.1,
     }
     st = {k: torch.as_tensor(v) for k, v in s.items()}
     for name, fn in rewards.REWARD_TERMS.items():

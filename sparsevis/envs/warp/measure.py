@@ -101,6 +101,8 @@ def measure(s: Mapping[str, torch.Tensor], coeffs: Mapping[str, float], control_
         "base_height": pos[:, 2],  # above z = 0: env.reward.c_base_height is refused on Warp
         "hip_height": torch.zeros_like(s["foot_contact"], dtype=pos.dtype),  # c_hip_height is refused too
         "stumbled": torch.zeros_like(pos[:, 0]),  # c_feet_stumble is refused on Warp as well
+        "foot_clearance": torch.zeros_like(s["foot_contact"], dtype=pos.dtype),  # c_feet_clearance is refused too
+        "foot_speed": torch.zeros_like(s["foot_contact"], dtype=pos.dtype),
     }
     batch["first_contact"], batch["swing"], batch["air_time_next"] = rewards.feet_air_time_step(
         s["air_time"], s["last_foot_contact"], s["foot_contact"], control_dt
