@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from typing import Any, Iterable
 
-from omegaconf import Container, DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
-from sparsevis.schema import check_finite, register_configs  # noqa: F401 - check_finite re-exported
+from sparsevis.schema import as_plain, check_finite, register_configs  # noqa: F401 - check_finite re-exported
 from sparsevis.schema.options import CONFIG_PACKAGE, config_dir  # noqa: F401 - re-exported
 
 register_configs()  # before any composition: train, evaluate and demo import this module first
@@ -54,7 +54,62 @@ def check_config_schema(config_name: str, cfg: Any) -> None:
 def to_container(cfg: Any, *, throw_on_missing: bool = False) -> Any:
     """Plain python containers (dict/list) from an OmegaConf node (DictConfig or ListConfig;
     interpolations resolved; a ``???`` value raises with ``throw_on_missing``), anything else
-    as it is."""
-    if isinstance(cfg, Container):
-        return OmegaConf.to_container(cfg, resolve=True, throw_on_missing=throw_on_missing)
-    return cfg
+    as it is (``sparsevis.schema.as_plain``)."""
+    return as_plain(cfg, throw_on_missing=throw_on_missing)
+
+
+def plain_config(cfg: Any) -> dict:
+    """A composed primary config as plain containers, without Hydra's own node."""
+    return {k: v for k, v in to_container(cfg).items() if k != "hydra"}
+
+
+def typed_config(config_name: str, cfg: Any) -> Any:
+    """A composed primary config as its schema's dataclasses (``sparsevis.schema.typed``), held
+    to the same rules as :func:`check_config_schema`: what an entry point hands its components."""
+    from sparsevis.schema import PRIMARY_SCHEMAS, check_policy, typed
+
+    plain = plain_config(cfg)
+    settings = typed(PRIMARY_SCHEMAS[config_name], plain)
+    check_policy(plain.get("policy"))
+    return settings
+
+
+def load_yaml(path: str) -> Any:
+    """A YAML file of ``conf/`` as plain containers (interpolations resolved)."""
+    return to_container(OmegaConf.load(path))
+
+
+def compose_plain(config_name: str, overrides: Iterable[str] = ()) -> dict:
+    """:func:`compose` as plain containers (what the bench entry points read)."""
+    return plain_config(compose(config_name, overrides))
+
+
+def _override_keys(overrides: Iterable[str], prefix: str) -> list[str]:
+    """Dotted keys below ``prefix.`` that the command-line ``overrides`` set."""
+    keys = []
+    for o in overrides:
+        key = o.split("=", 1)[0].lstrip("+~")
+        if key.startswith(prefix + "."):
+            keys.append(key[len(prefix) + 1 :])
+    return keys
+
+
+def command_line_values(cfg: Any, overrides: Iterable[str], prefix: str) -> dict:
+    """The values (as composed in ``cfg``) of the ``prefix.*`` keys the overrides set, nested."""
+    root = OmegaConf.create(to_container(cfg))
+    out = OmegaConf.create({})
+    for key in _override_keys(overrides, prefix):
+        value = OmegaConf.select(root, f"{prefix}.{key}", throw_on_missing=False)
+        OmegaConf.update(out, key, value, force_add=True)
+    return to_container(out)
+
+
+def command_line_sets(overrides: Iterable[str], prefix: str, key: str) -> bool:
+    """Whether the command-line ``overrides`` set ``prefix.key`` or a key below it."""
+    return any(k.split(".")[0] == key for k in _override_keys(overrides, prefix))
+
+
+def merge_values(base: Any, update: Any) -> dict:
+    """``update`` merged over ``base`` (OmegaConf's merge), as plain containers."""
+    merged = OmegaConf.merge(OmegaConf.create(to_container(base)), OmegaConf.create(update))
+    return OmegaConf.to_container(merged, resolve=True)

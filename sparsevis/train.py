@@ -30,7 +30,7 @@ import torchrl.envs  # noqa: E402,F401
 import torchrl.objectives.value  # noqa: E402,F401
 
 from sparsevis.checkpoint import WriteError, last_checkpoint  # noqa: E402
-from sparsevis.config import to_container  # noqa: E402
+from sparsevis.config import plain_config  # noqa: E402
 from sparsevis.interrupt import StopRequest, exits_if_interrupted  # noqa: E402
 from sparsevis.training.loop import _train, train  # noqa: E402,F401  - train: the Python entry point, as before the split
 from sparsevis.training.run_dir import prepare  # noqa: E402
@@ -57,7 +57,7 @@ def main() -> None:
 
     @hydra.main(config_path="pkg://sparsevis.conf", config_name="train", version_base="1.3")
     def _app(cfg: DictConfig) -> None:
-        plain = to_container(cfg)
+        plain = plain_config(cfg)
         hc = HydraConfig.get()
         out_dir = Path(hc.runtime.output_dir)
         try:

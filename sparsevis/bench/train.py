@@ -27,12 +27,12 @@ UPDATE_PARTS = ("gae", "loss_forward", "backward", "optimizer")
 
 
 def bench_train(iterations: int = 3, overrides: Sequence[str] = ()) -> Table:
-    from sparsevis.config import compose, to_container
+    from sparsevis.config import compose_plain
     from sparsevis.envs.task_spec import FixedTerrainSampler
     from sparsevis.training.checks import resolve_workers, usable_cores
     from sparsevis.training.factories import make_learner
 
-    cfg = to_container(compose("train", ["run_dir=/tmp/sparsevis-bench", *overrides]))
+    cfg = compose_plain("train", ["run_dir=/tmp/sparsevis-bench", *overrides])
     workers = resolve_workers(cfg)
     env_cfg = cfg["env"]
     n_sub = int(round(env_cfg["control_dt"] / env_cfg["physics_dt"]))

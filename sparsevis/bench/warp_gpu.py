@@ -194,7 +194,7 @@ def short_trainings(device: str, num_envs: int, iterations: int) -> list[dict]:
     """Frames/s of ``iterations`` PPO iterations of ``+gpu=warp`` on ``device`` (``num_envs``
     robots), then of the CPU backend (every core, 64 robots, the same PPO) for scale."""
     from sparsevis.bench.warp_train import timed_training
-    from sparsevis.config import compose, to_container
+    from sparsevis.config import compose_plain
     from sparsevis.training.checks import check_config
 
     runs = [
@@ -203,7 +203,7 @@ def short_trainings(device: str, num_envs: int, iterations: int) -> list[dict]:
     ]
     rows = []
     for label, overrides in runs:
-        cfg = to_container(compose("train", ["run_dir=/tmp/sparsevis-bench", "progress=false", *overrides]))
+        cfg = compose_plain("train", ["run_dir=/tmp/sparsevis-bench", "progress=false", *overrides])
         row = {
             "backend": label,
             "num_envs": cfg["env"]["num_envs"],

@@ -68,7 +68,7 @@ def timed_training(cfg: dict, iterations: int, seed: int = 0) -> dict:
 
 def backend_configs(overrides: Sequence[str], device: str) -> tuple[dict, dict]:
     """(CPU backend's, Warp backend's) training config of one command line."""
-    from sparsevis.config import compose, to_container
+    from sparsevis.config import compose_plain
 
     if torch.device(device).type == "cpu" and not any(
         o.split("=")[0].lstrip("+") in ("env.num_envs", "algo.rollout_steps", "gpu") for o in overrides
@@ -78,8 +78,8 @@ def backend_configs(overrides: Sequence[str], device: str) -> tuple[dict, dict]:
     # the CPU env: the command line's collector workers, else one per core (not +gpu=warp's 1);
     # the Warp env: one process
     workers = [] if any(o.startswith("collector.workers=") for o in overrides) else ["collector.workers=auto"]
-    cpu = to_container(compose("train", [*base, "env.backend=mujoco", "device=cpu", *workers]))
-    warp = to_container(compose("train", [*base, "env.backend=warp", f"device={device}", "collector.workers=1"]))
+    cpu = compose_plain("train", [*base, "env.backend=mujoco", "device=cpu", *workers])
+    warp = compose_plain("train", [*base, "env.backend=warp", f"device={device}", "collector.workers=1"])
     return cpu, warp
 
 

@@ -18,8 +18,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from sparsevis.config import to_container
-from sparsevis.schema import CommandConfig, CurriculumConfig, StageConfig, checked
+from sparsevis.schema import CommandConfig, CurriculumConfig, StageConfig, as_plain, checked
 
 from .schedule import Curriculum
 from .stage import Stage
@@ -35,7 +34,7 @@ def stage_from_config(cfg: Any, name: str | None = None) -> Stage:
     ``name`` in the node must then agree with it. Without ``name`` the node must have one
     (``Stage`` refuses none).
     """
-    node = to_container(cfg, throw_on_missing=True)
+    node = as_plain(cfg, throw_on_missing=True)
     if not isinstance(node, Mapping):
         raise ValueError(f"a stage config must be a mapping, got {node!r}")
     where = f"stages.{name or node.get('name')}"
@@ -65,7 +64,7 @@ def curriculum_from_config(cfg: Any) -> Curriculum:
     every name in ``order`` must be a key of ``stages``; stages left out of ``order`` are still checked but
     not trained (so ``curriculum.order=[warmup,alpha]`` drops the rest).
     """
-    node = to_container(cfg, throw_on_missing=True)
+    node = as_plain(cfg, throw_on_missing=True)
     if not isinstance(node, Mapping):
         raise ValueError(f"a curriculum config must be a mapping, got {node!r}")
     node = checked(CurriculumConfig, node, "curriculum")  # order: names of stages, the schema's rule

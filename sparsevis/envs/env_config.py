@@ -8,7 +8,7 @@ import copy
 import functools
 from typing import Mapping
 
-from sparsevis.config import compose, to_container
+from sparsevis.config import compose_plain
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
 from sparsevis.schema import EnvConfig, checked
 from sparsevis.schema.terrain import span
@@ -16,7 +16,7 @@ from sparsevis.schema.terrain import span
 
 @functools.lru_cache(maxsize=1)
 def _composed_default_env_config() -> dict:
-    return to_container(compose("make_env"))["env"]
+    return compose_plain("make_env")["env"]
 
 
 def default_env_config() -> dict:
@@ -36,7 +36,7 @@ def upgrade_env_config(cfg: Mapping) -> dict:
     an integer key is named as such.
     """
     # checked refuses an inf or nan anywhere (every group, terrain and shortcuts: make_env(vx=nan))
-    return checked(EnvConfig, to_container(cfg), "env")
+    return checked(EnvConfig, cfg, "env")
 
 
 #: The same check under the name its callers use: the schema's rules and relations

@@ -10,14 +10,13 @@ sensor pipeline, and the run options (batch size, video, plots, seed).
 from __future__ import annotations
 
 import copy
+import dataclasses
 import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from omegaconf import OmegaConf
-
-from sparsevis.config import to_container
+from sparsevis.config import command_line_sets, command_line_values, merge_values, plain_config, typed_config
 from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
 from sparsevis.run_lock import LOCK_FILE, RunDirBusy, RunDirLock
@@ -26,14 +25,18 @@ from sparsevis.evaluation.scenarios import (
     EvaluationError,
     Study,
     env_config,
+    scenario_from_config,
     single_study,
+    study_from_config,
     transforms_config,
 )
 from sparsevis.schema import checked
-from sparsevis.schema.evaluate import ScenarioRunConfig
+from sparsevis.schema.env import InitNoiseConfig
+from sparsevis.schema.evaluate import EvaluateConfig, ScenarioRunConfig
 
 __all__ = [
     "compose_evaluate",
+    "evaluate_settings",
     "resolve_study",
     "resolve_policy",
     "default_out",
@@ -80,24 +83,33 @@ def compose_evaluate(overrides: Sequence[str] = ()):
         return _compose()
 
 
-def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
+def evaluate_settings(cfg: Any) -> tuple[EvaluateConfig, dict]:
+    """A composed ``evaluate`` config checked once: ``(its EvaluateConfig, its plain
+    containers)``, the second for the manifest and as the base of the env and sensor configs;
+    ``EvaluationError`` naming the first key the schema refuses (an inf or nan anywhere, a
+    training policy, ``env.backend=warp``)."""
+    try:
+        return typed_config("evaluate", cfg), plain_config(cfg)
+    except ValueError as err:
+        raise EvaluationError(str(err)) from None
+
+
+def resolve_study(settings: EvaluateConfig, choices: Mapping[str, Any]) -> Study:
     """The study to run: the ``study`` or ``scenario`` group chosen (names in ``choices``),
     with the top-level scenario overrides (``repetitions=``, ``noise_std=`` ...) applied and
-    ``only=`` filtered. ``cfg`` is checked (``plan_evaluation``: ``EvaluateConfig``)."""
+    ``only=`` filtered."""
     from dataclasses import replace
 
-    from sparsevis.evaluation.scenarios import scenario_from_mapping, study_from_mapping
-
-    cfg = to_container(cfg)
-    study_cfg, scenario_cfg = cfg.get("study"), cfg.get("scenario")  # exactly one: EvaluateConfig's relation
-    if study_cfg is not None:
-        study = study_from_mapping(str(choices.get("study") or "study"), study_cfg)
+    if settings.study is not None:  # exactly one of study and scenario: EvaluateConfig's relation
+        study = study_from_config(str(choices.get("study") or "study"), settings.study)
     else:
-        study = single_study(scenario_from_mapping(str(choices.get("scenario") or "scenario"), scenario_cfg))
-    overrides = {k: to_container(cfg.get(k)) for k in SCENARIO_KEYS if k != "label" and cfg.get(k) is not None}
+        study = single_study(scenario_from_config(str(choices.get("scenario") or "scenario"), settings.scenario))
+    overrides = {
+        k: getattr(settings, k) for k in SCENARIO_KEYS if k != "label" and getattr(settings, k, None) is not None
+    }
     if overrides:
         study = replace(study, scenarios=tuple(s.with_overrides(**overrides) for s in study.scenarios))
-    only = to_container(cfg.get("only"))
+    only = settings.only
     if only:
         only = [only] if isinstance(only, str) else list(only)
         names = [s.name for s in study.scenarios]
@@ -111,7 +123,7 @@ def resolve_study(cfg: Mapping, choices: Mapping[str, Any]) -> Study:
             study,
             scenarios=tuple(s for s in study.scenarios if s.name in keep),
             rows=tuple(r for r in study.rows if r in keep),
-            figures=tuple(f for f in study.figures if set(f["scenarios"]) <= keep),
+            figures=tuple(f for f in study.figures if set(f.scenarios) <= keep),
         )
     return study
 
@@ -127,54 +139,22 @@ def policy_name_of(checkpoint: str) -> str:
     return f"{parent}-{p.stem}" if parent else p.stem
 
 
-def _override_keys(overrides: Sequence[str], prefix: str) -> list[str]:
-    """Dotted keys below ``prefix.`` that the command-line ``overrides`` set."""
-    keys = []
-    for o in overrides:
-        key = o.split("=", 1)[0].lstrip("+~")
-        if key.startswith(prefix + "."):
-            keys.append(key[len(prefix) + 1 :])
-    return keys
-
-
-def command_line_values(cfg: Mapping, overrides: Sequence[str], prefix: str) -> dict:
-    """The values (as composed in ``cfg``) of the ``prefix.*`` keys the overrides set, nested."""
-    root = OmegaConf.create(to_container(cfg))
-    out = OmegaConf.create({})
-    for key in _override_keys(overrides, prefix):
-        value = OmegaConf.select(root, f"{prefix}.{key}", throw_on_missing=False)
-        OmegaConf.update(out, key, value, force_add=True)
-    return to_container(out)
-
-
-def _merge_values(base: Mapping, update: Mapping) -> dict:
-    merged = OmegaConf.merge(OmegaConf.create(to_container(base)), OmegaConf.create(update))
-    return OmegaConf.to_container(merged, resolve=True)
-
-
-def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
+def resolve_policy(settings: EvaluateConfig, plain: Mapping, overrides: Sequence[str] = ()):
     """(policy, base env config, base transforms config, policy name, info dict).
 
     ``policy=scripted``: the config's ``env`` and ``transforms``. ``policy=checkpoint``: the
     checkpoint's, its test course (``TEST_COURSE_KEYS``) replaced by the config's, with the
-    command line's ``env.*`` overrides applied. ``cfg`` is checked (``EvaluateConfig``'s
-    relations: an evaluation policy).
+    command line's ``env.*`` overrides applied. ``settings`` and ``plain``: the evaluation's
+    config (``evaluate_settings``).
     """
-    cfg = to_container(cfg)
-    pcfg = cfg["policy"]
-    if pcfg["kind"] == "scripted":
+    if settings.policy["kind"] == "scripted":
         from sparsevis.evaluation.scripted import ScriptedPolicy
 
-        env_cfg = to_container(cfg["env"])
-        policy = ScriptedPolicy.from_config(pcfg, env_cfg)  # its gait, gains and step: the schemas' rules
-        return (
-            policy,
-            env_cfg,
-            to_container(cfg.get("transforms")),
-            policy.name,
-            {"policy": policy.name, "checkpoint": None},
-        )
-    ckpt = cfg.get("checkpoint")
+        env_cfg = copy.deepcopy(plain["env"])
+        policy = ScriptedPolicy.from_config(settings.policy, env_cfg)  # its gait, gains and step: the schemas' rules
+        transforms = copy.deepcopy(plain.get("transforms"))
+        return policy, env_cfg, transforms, policy.name, {"policy": policy.name, "checkpoint": None}
+    ckpt = settings.checkpoint
     if not ckpt:  # conf/evaluate.yaml's default (policy=checkpoint, checkpoint=null) composes
         raise EvaluationError(
             "policy=checkpoint needs checkpoint=PATH (a policy file or run directory); or run policy=scripted"
@@ -191,20 +171,20 @@ def resolve_policy(cfg: Mapping, overrides: Sequence[str] = ()):
     # Evaluated on the CPU env whatever backend it trained on (the same Task): the records read
     # each robot's MuJoCo state (plan_evaluation refuses env.backend=warp).
     env_cfg["backend"] = "mujoco"
-    env_cfg.update({key: copy.deepcopy(to_container(cfg["env"][key])) for key in TEST_COURSE_KEYS})
-    env_update = command_line_values(cfg, overrides, "env")
+    env_cfg.update({key: copy.deepcopy(plain["env"][key]) for key in TEST_COURSE_KEYS})
+    env_update = command_line_values(plain, overrides, "env")
     if env_update:
-        env_cfg = _merge_values(env_cfg, env_update)
-    info = {"policy": "checkpoint", "checkpoint": os.path.abspath(policy.path), "meta": to_container(policy.meta)}
-    return policy, env_cfg, to_container(policy.transforms_cfg), policy_name_of(ckpt), info
+        env_cfg = merge_values(env_cfg, env_update)
+    info = {"policy": "checkpoint", "checkpoint": os.path.abspath(policy.path), "meta": dict(policy.meta)}
+    return policy, env_cfg, copy.deepcopy(policy.transforms_cfg), policy_name_of(ckpt), info
 
 
-def with_init_noise(env_base: Mapping, init_noise: Mapping | None, overrides: Sequence[str]) -> dict:
+def with_init_noise(env_base: Mapping, init_noise: InitNoiseConfig | None, overrides: Sequence[str]) -> dict:
     """The base env config with the evaluation's initial-state noise (``init_noise`` of
     conf/evaluate.yaml), unless it is null or the command line set ``env.init_noise``."""
-    if init_noise is None or any(k.split(".")[0] == "init_noise" for k in _override_keys(overrides, "env")):
+    if init_noise is None or command_line_sets(overrides, "env", "init_noise"):
         return dict(env_base)
-    return {**env_base, "init_noise": dict(to_container(init_noise))}
+    return {**env_base, "init_noise": dataclasses.asdict(init_noise)}
 
 
 def default_out(policy_name: str, study: Study, root: str = "runs/eval") -> str:
@@ -292,24 +272,40 @@ def _scenario_configs(
 class Plan:
     """One evaluation, decided: what ``evaluate`` simulates and writes."""
 
-    cfg: dict  # the composed config as plain containers
+    settings: EvaluateConfig  # the composed config, checked
+    cfg: dict  # the same as plain containers (the manifest's config.yaml)
     overrides: tuple  # the command line it was composed with
     study: Study
     policy: Any
     policy_name: str
     info: dict  # the manifest's policy entries (policy, checkpoint, meta)
     out: str
-    batch_envs: int
     configs: dict  # scenario name -> (env config, transforms config)
-    video_on: bool
     vopts: dict  # video options less scenarios and fps
     video_names: list
     fps_override: Any
-    plots_on: bool
     popts: dict
-    seed: int
-    skip_s: float
     lock: RunDirLock | None = None  # held on ``out`` until the evaluation ends (runner.evaluate)
+
+    @property
+    def batch_envs(self) -> int:
+        return self.settings.batch_envs
+
+    @property
+    def video_on(self) -> bool:
+        return self.settings.video
+
+    @property
+    def plots_on(self) -> bool:
+        return self.settings.plots
+
+    @property
+    def seed(self) -> int:
+        return self.settings.seed
+
+    @property
+    def skip_s(self) -> float:
+        return self.settings.skip_s
 
 
 def plan_evaluation(
@@ -317,62 +313,46 @@ def plan_evaluation(
 ) -> Plan:
     """Every decision and check of ``evaluate`` (see the module docstring); raises
     ``EvaluationError`` for bad input. Writes nothing, simulates nothing."""
-    cfg_plain = to_container(cfg)
-    # inf/nan anywhere (env.*, scenario overrides, skip_s, ...), then the schema: its relations
-    # refuse a training policy and env.backend=warp.
-    try:
-        from sparsevis.config import check_config_schema
-
-        check_config_schema("evaluate", cfg_plain)
-    except ValueError as err:
-        raise EvaluationError(str(err)) from None
-    study = resolve_study(cfg_plain, choices)
-    policy, env_base, transforms_base, policy_name, info = resolve_policy(cfg_plain, overrides)
-    env_base = with_init_noise(env_base, cfg_plain.get("init_noise"), overrides)
-    out = out or cfg_plain.get("out") or default_out(policy_name, study)
+    settings, plain = evaluate_settings(cfg)
+    study = resolve_study(settings, choices)
+    policy, env_base, transforms_base, policy_name, info = resolve_policy(settings, plain, overrides)
+    env_base = with_init_noise(env_base, settings.init_noise, overrides)
+    out = out or settings.out or default_out(policy_name, study)
     lock = lock_out(out)  # one evaluation per output directory, before check_out may clear it
     try:
-        return _plan_rest(cfg_plain, overrides, study, policy, policy_name, info, env_base, transforms_base, out, lock)
+        return _plan_rest(settings, plain, overrides, study, policy, policy_name, info, env_base, transforms_base, out, lock)
     except BaseException:
         lock.release()
         _remove_if_only_the_lock(out)
         raise
 
 
-def _plan_rest(cfg_plain, overrides, study, policy, policy_name, info, env_base, transforms_base, out, lock) -> "Plan":
-    check_out(out, bool(cfg_plain.get("overwrite", False)))
-    batch_envs = int(cfg_plain.get("batch_envs", 60))  # >= 1, seed in [0, 2^31): the schema's rules
+def _plan_rest(
+    settings, plain, overrides, study, policy, policy_name, info, env_base, transforms_base, out, lock
+) -> "Plan":
+    check_out(out, settings.overwrite)
     configs = _scenario_configs(
-        study, env_base, transforms_base, command_line_values(cfg_plain, overrides, "transforms"), batch_envs
+        study, env_base, transforms_base, command_line_values(plain, overrides, "transforms"), settings.batch_envs
     )
-    video_on = bool(cfg_plain.get("video", False))
-    vopts = dict(cfg_plain.get("video_opts") or {})
+    vopts = dataclasses.asdict(settings.video_opts)
     video_names = vopts.pop("scenarios", None) or [study.scenarios[0].name]
     unknown = [n for n in video_names if n not in configs]
-    if video_on and unknown:
+    if settings.video and unknown:
         raise EvaluationError(f"video_opts.scenarios={unknown} are not scenarios of this run")
     fps_override = vopts.pop("fps", None)
-    plots_on = bool(cfg_plain.get("plots", True))
-    popts = dict(cfg_plain.get("plot_opts") or {})
-    seed = int(cfg_plain.get("seed", 0))
-    skip_s = float(cfg_plain.get("skip_s", 1.0))
     return Plan(
-        cfg=cfg_plain,
+        settings=settings,
+        cfg=plain,
         overrides=tuple(overrides),
         study=study,
         policy=policy,
         policy_name=policy_name,
         info=info,
         out=out,
-        batch_envs=batch_envs,
         configs=configs,
-        video_on=video_on,
         vopts=vopts,
         video_names=video_names,
         fps_override=fps_override,
-        plots_on=plots_on,
-        popts=popts,
-        seed=seed,
-        skip_s=skip_s,
+        popts=dataclasses.asdict(settings.plot_opts),
         lock=lock,
     )

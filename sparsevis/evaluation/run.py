@@ -24,6 +24,6 @@ def run_row(plan: Plan, s: Scenario):
         repetitions=s.repetitions,
         seed=plan.seed,
         batch_envs=plan.batch_envs,
-        stop_at_goal=bool(plan.cfg.get("stop_at_goal", True)),
+        stop_at_goal=plan.settings.stop_at_goal,
         video=video,
     )

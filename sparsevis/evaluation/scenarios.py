@@ -45,10 +45,8 @@ import os
 from dataclasses import dataclass, field, replace
 from typing import Any, Mapping, Sequence
 
-from omegaconf import OmegaConf
-
-from sparsevis.config import to_container
-from sparsevis.schema import ScenarioConfig, StudyConfig, checked
+from sparsevis.config import load_yaml
+from sparsevis.schema import ScenarioConfig, StudyConfig, checked, typed
 from sparsevis.schema.env import NO_RANDOMIZATION
 from sparsevis.schema.options import group_dir, group_options
 from sparsevis.schema.scenario import FIGURE_KINDS, LAYOUTS, FigureConfig  # noqa: F401 - FIGURE_KINDS re-exported
@@ -64,8 +62,10 @@ __all__ = [
     "load_scenario",
     "load_study",
     "study_from_mapping",
+    "study_from_config",
     "single_study",
     "scenario_from_mapping",
+    "scenario_from_config",
     "env_config",
     "transforms_config",
     "ablate_tag",
@@ -130,7 +130,7 @@ class Scenario:
         name = merged.pop("name")
         for key, value in overrides.items():  # a key not of SCENARIO_KEYS: the schema's refusal
             if key == "terrain_params":
-                value = {**merged["terrain_params"], **to_container(value)}
+                value = {**merged["terrain_params"], **value}
             merged[key] = value
         new = scenario_from_mapping(name, merged)
         return replace(new, base=self.base, variant=self.variant)
@@ -144,7 +144,7 @@ class Study:
     scenarios: tuple[Scenario, ...]  # every scenario run, reference included
     rows: tuple[str, ...]  # names shown as table rows, in order
     reference: str | None = None
-    figures: tuple[Mapping[str, Any], ...] = ()
+    figures: tuple[FigureConfig, ...] = ()
 
     def scenario(self, name: str) -> Scenario:
         for s in self.scenarios:
@@ -170,18 +170,19 @@ def _load_yaml(group: str, name: str) -> dict:
     names = group_options(group)
     if name not in names:
         raise EvaluationError(f"unknown {group} {name!r}; allowed: {', '.join(names)}")
-    data = to_container(OmegaConf.load(os.path.join(group_dir(group), f"{name}.yaml")))
+    data = load_yaml(os.path.join(group_dir(group), f"{name}.yaml"))
     if not isinstance(data, dict):
         raise EvaluationError(f"conf/{group}/{name}.yaml must hold a mapping")
     data.pop("defaults", None)  # names the file's schema (sparsevis/schema/scenario.py), for Hydra
     return data
 
 
-def _checked(schema: type, data: Mapping[str, Any], where: str) -> dict:
+def _checked(schema: type, data: Any, where: str, check: Any = typed) -> Any:
     """``data`` over its schema (``sparsevis.schema.ScenarioConfig`` / ``StudyConfig``: unknown,
-    missing and mistyped keys) with every number finite, or ``EvaluationError`` naming the key."""
+    missing and mistyped keys) with every number finite, as the schema's dataclass (``check``:
+    ``typed``, or ``checked`` for plain containers), or ``EvaluationError`` naming the key."""
     try:
-        return checked(schema, data, where)  # an inf or nan first (check_finite)
+        return check(schema, data, where)  # an inf or nan first (check_finite)
     except ValueError as err:
         raise EvaluationError(str(err)) from None
 
@@ -189,25 +190,29 @@ def _checked(schema: type, data: Mapping[str, Any], where: str) -> dict:
 def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
     """Validate a scenario mapping (all of ``SCENARIO_KEYS``, nothing else, each in its range,
     a goal the terrain has, no ray ablated twice: the schema and its rules)."""
-    data = dict(to_container(data))
+    data = dict(data)
     if isinstance(data.get("ablate"), int) and not isinstance(data["ablate"], bool):
         data["ablate"] = [data["ablate"]]  # one ray
-    data = _checked(ScenarioConfig, data, f"scenario.{name}")
+    return scenario_from_config(name, _checked(ScenarioConfig, data, f"scenario.{name}"))
+
+
+def scenario_from_config(name: str, cfg: ScenarioConfig) -> Scenario:
+    """The scenario ``name`` of a checked ``ScenarioConfig``."""
     return Scenario(
         name=name,
-        label=str(data["label"]),
-        terrain=data["terrain"],
-        vx=data["vx"],
-        vy=data["vy"],
-        yaw_lead=data["yaw_lead"],
-        goal=data["goal"],
-        noise_std=data["noise_std"],
-        ablate=tuple(sorted(data["ablate"])),
-        repetitions=data["repetitions"],
-        episode_length_s=data["episode_length_s"],
-        terrain_params=dict(data["terrain_params"]),
-        sensor_faults=dict(data["sensor_faults"]),
-        dynamics=dict(data["dynamics"]),
+        label=str(cfg.label),
+        terrain=cfg.terrain,
+        vx=cfg.vx,
+        vy=cfg.vy,
+        yaw_lead=cfg.yaw_lead,
+        goal=cfg.goal,
+        noise_std=cfg.noise_std,
+        ablate=tuple(sorted(cfg.ablate)),
+        repetitions=cfg.repetitions,
+        episode_length_s=cfg.episode_length_s,
+        terrain_params=copy.deepcopy(dict(cfg.terrain_params)),
+        sensor_faults=copy.deepcopy(dict(cfg.sensor_faults)),
+        dynamics=copy.deepcopy(dict(cfg.dynamics)),
     )
 
 
@@ -270,18 +275,18 @@ def _value_tag(key: str, value: Any) -> str:
     if key == "terrain_params":  # {"riser": [0.02, 0.05]} -> "riser0p02-0p05"
         return "_".join(
             f"{k}{'-'.join(map(_number_tag, v)) if isinstance(v, (list, tuple)) else _number_tag(v)}"
-            for k, v in to_container(value).items()
+            for k, v in value.items()
         )
     if key == "sensor_faults":  # {"dropout": {"p": 0.2}} -> "dropout_p0p2"
         return (
             "_".join(
-                f"{fault}_" + "_".join(f"{k}{_number_tag(v)}" for k, v in to_container(params).items())
-                for fault, params in to_container(value).items()
+                f"{fault}_" + "_".join(f"{k}{_number_tag(v)}" for k, v in params.items())
+                for fault, params in value.items()
             )
             or "nofault"
         )
     if key == "dynamics":  # {"friction_scale": [0.5, 0.5]} -> "friction_scale0p5"
-        return "_".join(f"{k}{_range_tag(v)}" for k, v in to_container(value).items()) or "nominal"
+        return "_".join(f"{k}{_range_tag(v)}" for k, v in value.items()) or "nominal"
     if isinstance(value, float):  # noise_std 0.03 -> "noise003" (Table IV's row names)
         return f"{'noise' if key == 'noise_std' else key}{value:g}".replace(".", "").replace("-", "m")
     return f"{key}{value}"
@@ -294,44 +299,55 @@ def load_study(name: str) -> Study:
 
 def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
     """Validate a study mapping and expand it (its scenarios are read from ``conf/scenario``)."""
+    return study_from_config(name, _checked(StudyConfig, data, f"study.{name}"))
+
+
+def _variant_label(base: Scenario, variant: Mapping[str, Any]) -> str:
+    """A grid row's label: the base's, with the terrain, noise, sensor fault or physical change
+    the variant ran with."""
+    label = base.label
+    if "terrain_params" in variant:
+        label = f"{label}, {_params_text(variant['terrain_params'])}"
+    if "noise_std" in variant:
+        label = f"{label}, sigma_n = {variant['noise_std']:g} m"
+    if "sensor_faults" in variant:
+        label = f"{label}, {_faults_text(variant['sensor_faults'])}"
+    if "dynamics" in variant:
+        label = f"{label}, {_dynamics_text(variant['dynamics'])}"
+    return label
+
+
+def _expand_grid(cfg: StudyConfig, bases: list[Scenario]) -> list[Scenario]:
+    """Each base scenario under each combination of the grid's values (and the bases first,
+    with ``include_base``)."""
+    keys = list(cfg.grid)
+    scenarios = list(bases) if cfg.include_base else []
+    for base in bases:
+        for values in itertools.product(*(cfg.grid[k] for k in keys)):
+            variant = dict(zip(keys, values))
+            tag = "_".join(_value_tag(k, v) for k, v in variant.items())
+            s = base.with_overrides(**variant)
+            s = replace(s, label=_variant_label(base, variant))
+            scenarios.append(replace(s, name=f"{base.name}_{tag}", base=base.name, variant=variant))
+    return scenarios
+
+
+def study_from_config(name: str, cfg: StudyConfig) -> Study:
+    """The study ``name`` of a checked ``StudyConfig``, expanded (its scenarios are read from
+    ``conf/scenario``; a layout of LAYOUTS, grid keys that are scenario keys, a reference for
+    and only for table4: the schema's rules)."""
     where = f"study {name!r}"
-    # a layout of LAYOUTS, scenarios, grid keys that are scenario keys, a reference for (and
-    # only for) table4: the schema's rules
-    data = _checked(StudyConfig, to_container(data), f"study.{name}")
-    layout = data["layout"]
-    bases = [load_scenario(n) for n in data["scenarios"]]
-    grid = data.get("grid") or {}
-    scenarios: list[Scenario] = []
-    if grid:
-        keys = list(grid)
-        if data.get("include_base", True):
-            scenarios += bases
-        for base in bases:
-            for values in itertools.product(*(grid[k] for k in keys)):
-                variant = dict(zip(keys, values))
-                tag = "_".join(_value_tag(k, v) for k, v in variant.items())
-                s = base.with_overrides(**variant)
-                if "terrain_params" in variant:  # rows must say which terrain they ran on
-                    s = replace(s, label=f"{base.label}, {_params_text(to_container(variant['terrain_params']))}")
-                if "noise_std" in variant:  # ... and with which noise
-                    s = replace(s, label=f"{s.label}, sigma_n = {variant['noise_std']:g} m")
-                if "sensor_faults" in variant:  # ... and with which sensor fault
-                    s = replace(s, label=f"{s.label}, {_faults_text(to_container(variant['sensor_faults']))}")
-                if "dynamics" in variant:  # ... and with which physical change
-                    s = replace(s, label=f"{s.label}, {_dynamics_text(to_container(variant['dynamics']))}")
-                scenarios.append(replace(s, name=f"{base.name}_{tag}", base=base.name, variant=variant))
-    else:
-        scenarios = bases
+    bases = [load_scenario(n) for n in cfg.scenarios]
+    scenarios = _expand_grid(cfg, bases) if cfg.grid else bases
     rows = tuple(s.name for s in scenarios)
-    reference = data.get("reference")
-    if reference is not None and reference not in rows:
-        scenarios.append(load_scenario(reference))
-    figures = tuple(data.get("figures") or ())
+    if cfg.reference is not None and cfg.reference not in rows:
+        scenarios.append(load_scenario(cfg.reference))
+    figures = tuple(cfg.figures or ())
     names = {s.name for s in scenarios}
     for i, fig in enumerate(figures):  # kind: one of FIGURE_KINDS, its field's rule (a list's items are not walked)
-        _checked(FigureConfig, fig, f"study.{name}.figures[{i}]")
-        missing = [n for n in fig.get("scenarios", []) if n not in names]
-        if missing or not fig.get("name") or not fig.get("scenarios"):
+        _checked(FigureConfig, fig, f"study.{name}.figures[{i}]", check=checked)
+        missing = [n for n in fig.scenarios if n not in names]
+        if missing or not fig.name or not fig.scenarios:
             raise EvaluationError(
                 f"{where}: figure {fig!r} needs a name and scenarios of the study (not in it: {missing})"
             )
@@ -339,11 +355,11 @@ def study_from_mapping(name: str, data: Mapping[str, Any]) -> Study:
         raise EvaluationError(f"{where}: a scenario appears twice")
     return Study(
         name=name,
-        title=str(data.get("title") or name),
-        layout=layout,
+        title=str(cfg.title or name),
+        layout=cfg.layout,
         scenarios=tuple(scenarios),
         rows=rows,
-        reference=reference,
+        reference=cfg.reference,
         figures=figures,
     )
 
@@ -358,7 +374,7 @@ def single_study(scenario: Scenario, layout: str = "table3") -> Study:
 
 def env_config(scenario: Scenario, base_env_cfg: Mapping, num_envs: int) -> dict:
     """The env config of ``scenario``: ``base_env_cfg`` with the scenario's overrides."""
-    cfg = copy.deepcopy(to_container(base_env_cfg))
+    cfg = copy.deepcopy(dict(base_env_cfg))
     cfg["num_envs"] = int(num_envs)
     cfg["episode_length_s"] = float(scenario.episode_length_s)
     cfg["goal"] = scenario.goal
@@ -406,11 +422,11 @@ def transforms_config(
     """
     from sparsevis.transforms import DEFAULT_SENSOR_CONFIG
 
-    cfg = _merge(copy.deepcopy(DEFAULT_SENSOR_CONFIG), to_container(base_transforms_cfg or {}))
+    cfg = _merge(copy.deepcopy(DEFAULT_SENSOR_CONFIG), base_transforms_cfg or {})
     cfg["noise"] = {**cfg["noise"], "std": float(scenario.noise_std)}
     cfg["ablation"] = {**cfg["ablation"], "rays": list(scenario.ablate), "mask": None, "p": 0.0}
     for fault, params in scenario.sensor_faults.items():  # sections of SENSOR_FAULTS: the schema's rule
-        cfg[fault] = {**cfg.get(fault, {}), **to_container(params)}
+        cfg[fault] = {**cfg.get(fault, {}), **params}
     if overrides:
-        cfg = _merge(cfg, to_container(overrides))
+        cfg = _merge(cfg, overrides)
     return cfg

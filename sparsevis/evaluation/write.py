@@ -88,7 +88,7 @@ def write_scenario(files: OutputFiles, plan: Plan, s: Scenario, eps, recorder) -
     rec_mod.write_json(os.path.join(sdir, "episodes.json"), recs)
     files.rel(os.path.join(sdir, "episodes.csv"))
     files.rel(os.path.join(sdir, "episodes.json"))
-    if plan.cfg.get("save_trajectories", True):
+    if plan.settings.save_trajectories:
         _save_trajectories(os.path.join(sdir, "trajectories.npz"), eps)
         files.rel(os.path.join(sdir, "trajectories.npz"))
     if recorder is not None and recorder.frames:
@@ -155,15 +155,15 @@ def write_study(
         )
         files.rel(os.path.join(out, "success.png"))
         for fig in study.figures:
-            path = os.path.join(out, f"{fig['name']}.png")
-            if fig["kind"] == "velocities":
+            path = os.path.join(out, f"{fig.name}.png")
+            if fig.kind == "velocities":
                 series = [
                     plots.velocity_series(study.scenario(n).label, episodes_of[n], summaries[n]["t_reach_mean_s"])
-                    for n in fig["scenarios"]
+                    for n in fig.scenarios
                 ]
                 plots.plot_velocities(series, path, **popts)
             else:
-                n = fig["scenarios"][0]
+                n = fig.scenarios[0]
                 eps = episodes_of[n]
                 tr = rec_mod.reach_time(eps.fore_foot_x[0], eps.start_x[0], eps.control_dt, int(eps.lengths[0]))
                 plots.plot_joints(eps, 0, path, t_reach=tr, label=study.scenario(n).label, **popts)

@@ -45,6 +45,7 @@ from .rules import (  # noqa: F401 - the schema API
     ConfigError,
     Relation,
     Rule,
+    as_plain,
     check_finite,
     check_rules,
     checked,
@@ -61,6 +62,7 @@ from .transforms import AblationConfig, ClipConfig, NoiseConfig, TransformsConfi
 
 __all__ = [
     "ConfigError",
+    "as_plain",
     "register_configs",
     "checked",
     "structured",

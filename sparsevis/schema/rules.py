@@ -388,6 +388,16 @@ def structured(schema: type, cfg: Mapping | None, where: str = "", *more: Mappin
     return node
 
 
+def as_plain(cfg: Any, *, throw_on_missing: bool = False) -> Any:
+    """Plain python containers (dict/list) from an OmegaConf node (DictConfig or ListConfig;
+    interpolations resolved; a ``???`` value raises with ``throw_on_missing``), anything else
+    as it is: how a builder that takes a mapping (``terrain_config``, ``curriculum_from_config``)
+    accepts a composed node at its boundary."""
+    if isinstance(cfg, Container):
+        return OmegaConf.to_container(cfg, resolve=True, throw_on_missing=throw_on_missing)
+    return cfg
+
+
 def checked(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) -> Any:
     """``cfg`` (then ``more``) merged over ``schema`` as plain python containers (see
     :func:`structured`), every value within its field's rule (``rules.py``)."""

@@ -12,7 +12,7 @@ from typing import Mapping, Sequence
 from omegaconf import OmegaConf
 
 from sparsevis.checkpoint import remove_stale_temporaries
-from sparsevis.config import to_container
+from sparsevis.config import load_yaml
 from sparsevis.run_config import RESUME_SETTINGS, ResumeConflict, describe_conflicts, override_keys, resume_conflicts
 from sparsevis.training.checks import check_config
 from sparsevis.run_lock import RunDirLock
@@ -33,7 +33,7 @@ def resumed_config(run_dir: Path, cfg: Mapping, overrides: Sequence[str] | None 
             "directory (a run writes config.yaml, then checkpoints/last.pt)"
         )
     try:
-        saved = to_container(OmegaConf.load(path))
+        saved = load_yaml(path)
     except Exception as err:  # YAML's and OmegaConf's parse errors have no common base
         raise ValueError(
             f"resume={str(run_dir)!r}: its config.yaml is not readable ({str(err).splitlines()[0]}); "

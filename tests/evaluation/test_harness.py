@@ -286,7 +286,7 @@ def test_a_checkpoint_is_measured_on_the_papers_course_not_on_its_training_cours
     """Session 8's reach arm trained with the first riser 0.5-1.0 m away and was evaluated
     there, while its control met the paper's 1-2 m: the test course (obstacles, fall test,
     spawn, runaway limits) is the evaluation's; the policy's robot and sensor stay its own."""
-    from sparsevis.evaluation.plan import compose_evaluate, resolve_policy
+    from sparsevis.evaluation.plan import compose_evaluate, evaluate_settings, resolve_policy
 
     def training_course(env):
         env["terrain"]["start_x"] = [0.5, 1.0]
@@ -298,14 +298,14 @@ def test_a_checkpoint_is_measured_on_the_papers_course_not_on_its_training_cours
     path = _saved_policy(tmp_path / "run" / "policy.pt", training_course)
     overrides = [f"checkpoint={path}", "scenario=stairs_v06"]
     cfg, _ = compose_evaluate(overrides)
-    _, env, *_ = resolve_policy(cfg, overrides)
+    _, env, *_ = resolve_policy(*evaluate_settings(cfg), overrides)
     assert env["terrain"]["start_x"] == [1.0, 2.0] and env["terrain"]["stairs"]["riser"] == [0.10, 0.20]
     assert "LF_THIGH" in env["termination"]["contact_bodies"] and env["spawn_height"] == 0.50
     assert env["robot"]["kp"] == 60.0  # what the policy was trained to drive
 
     overrides.append("env.terrain.start_x=[0.5,1.0]")  # the command line still names any course
     cfg, _ = compose_evaluate(overrides)
-    _, env, *_ = resolve_policy(cfg, overrides)
+    _, env, *_ = resolve_policy(*evaluate_settings(cfg), overrides)
     assert env["terrain"]["start_x"] == [0.5, 1.0] and env["terrain"]["stairs"]["riser"] == [0.10, 0.20]
 
 

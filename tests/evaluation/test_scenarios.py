@@ -7,10 +7,10 @@ import pytest
 from hydra.errors import MissingConfigException
 from torchrl.envs import TransformedEnv
 
-from sparsevis.config import to_container
+from sparsevis.config import plain_config, to_container
 from sparsevis.envs import make_env
 from sparsevis.envs.terrain import generate_terrain_from_config
-from sparsevis.evaluation.plan import compose_evaluate, resolve_study
+from sparsevis.evaluation.plan import compose_evaluate, evaluate_settings, resolve_study
 from sparsevis.evaluation.scenarios import (
     EvaluationError,
     available_scenarios,
@@ -57,10 +57,10 @@ def test_there_are_scenarios_and_the_five_studies():
 def test_scenario_composes_and_builds_its_env(name):
     cfg, choices = compose_evaluate(["policy=scripted", f"scenario={name}"])
     assert choices["scenario"] == name
-    (s,) = resolve_study(cfg, choices).scenarios
+    (s,) = resolve_study(evaluate_settings(cfg)[0], choices).scenarios
     assert s.name == name and s.repetitions == 60
-    ecfg = env_config(s, cfg.env, num_envs=1)
-    env = TransformedEnv(make_env(ecfg, seed=0), sensor_pipeline(transforms_config(s, cfg.transforms)))
+    ecfg = env_config(s, plain_config(cfg)["env"], num_envs=1)
+    env = TransformedEnv(make_env(ecfg, seed=0), sensor_pipeline(transforms_config(s, plain_config(cfg)["transforms"])))
     try:
         td = env.reset()
         assert env.base_env.tasks[0].terrain.kind == s.terrain
@@ -182,7 +182,7 @@ def test_episode_is_long_enough_to_finish_the_course(name):
     """Worst case over 200 drawn courses: length >= 1.2 x goal distance / speed + 1 s."""
     s = load_scenario(name)
     cfg, _ = compose_evaluate(["policy=scripted"])
-    terrain_cfg = env_config(s, cfg.env, 1)["terrain"]
+    terrain_cfg = env_config(s, plain_config(cfg)["env"], 1)["terrain"]
     rng = np.random.default_rng(0)
     goal = max(generate_terrain_from_config(s.terrain, rng, terrain_cfg).goals[s.goal] for _ in range(200))
     assert s.episode_length_s >= 1.2 * goal / abs(s.vx) + 1.0
@@ -196,15 +196,15 @@ def test_unknown_names_are_refused_with_the_allowed_ones():
     # neither study= nor scenario=: EvaluateConfig's relation (tests/evaluation/test_plan_refusals.py)
     cfg, choices = compose_evaluate(["study=table3", "only=[stairs_v07]"])
     with pytest.raises(EvaluationError, match="stairs_v07"):
-        resolve_study(cfg, choices)
+        resolve_study(evaluate_settings(cfg)[0], choices)
 
 
 def test_scenario_overrides_apply_to_every_scenario_of_a_study():
     cfg, choices = compose_evaluate(["study=table5", "repetitions=3", "noise_std=0.07", "ablate=[9,8]"])
-    study = resolve_study(cfg, choices)
+    study = resolve_study(evaluate_settings(cfg)[0], choices)
     assert all(s.repetitions == 3 and s.noise_std == 0.07 and s.ablate == (8, 9) for s in study.scenarios)
     cfg, choices = compose_evaluate(["scenario=stairs_v06", "scenario.noise_std=0.11"])
-    assert resolve_study(cfg, choices).scenarios[0].noise_std == 0.11
+    assert resolve_study(evaluate_settings(cfg)[0], choices).scenarios[0].noise_std == 0.11
 
 
 def test_command_line_sensor_overrides_win_over_the_scenario():
@@ -243,4 +243,4 @@ def test_the_riser_sweep_covers_2_to_20_cm_in_contiguous_bands_with_distinct_row
     assert len({s.label for s in study.scenarios}) == len(bands)  # one table row per band
     assert all(s.terrain == "stairs" and s.vx == 0.6 and s.terrain_params["tread"] == 0.30 for s in study.scenarios)
     cfg, _ = compose_evaluate(["policy=scripted"])
-    assert env_config(study.scenarios[1], cfg.env, 1)["terrain"]["stairs"]["riser"] == [0.05, 0.08]
+    assert env_config(study.scenarios[1], plain_config(cfg)["env"], 1)["terrain"]["stairs"]["riser"] == [0.05, 0.08]

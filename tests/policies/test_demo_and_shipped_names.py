@@ -38,11 +38,11 @@ def test_demo_overrides_replace_the_demos_choices():
 
 
 def test_the_demo_study_runs_flat_both_ways_ramp_and_stairs_and_films_two(tmp_path):
-    from sparsevis.evaluation.plan import compose_evaluate, resolve_study
+    from sparsevis.evaluation.plan import compose_evaluate, evaluate_settings, resolve_study
 
     overrides = demo.demo_overrides([f"out={tmp_path}"])
     cfg, choices = compose_evaluate(overrides)
-    study = resolve_study(cfg, choices)
+    study = resolve_study(evaluate_settings(cfg)[0], choices)
     assert [(s.terrain, s.vx) for s in study.scenarios] == [
         ("flat", 0.5),
         ("flat", -0.5),

@@ -18,9 +18,7 @@ import difflib
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-
-from sparsevis.config import to_container
-from sparsevis.schema import ConfigError, check_rules
+from sparsevis.schema import ConfigError, as_plain, check_rules
 from sparsevis.schema.terrain import KINDS, TerrainConfig
 
 from .spec import TERRAIN_KINDS
@@ -43,7 +41,7 @@ def kind_schema(kind: str) -> type:
 
 def _known(block: Any, where: str, schema: type, allowed: Sequence[str]) -> dict[str, Any]:
     """``block`` as a plain dict; ``ConfigError`` for a key ``allowed`` lacks ("did you mean")."""
-    block = to_container(block)
+    block = as_plain(block)
     if not isinstance(block, Mapping):
         raise ConfigError(f"{where}={block!r} must be a mapping of {schema.__name__} keys")
     for key in block:
@@ -75,7 +73,7 @@ def settings(cfg: Mapping | TerrainConfig) -> dict[str, Any]:
     ``TerrainConfig`` all of them), held to their fields' rules."""
     if isinstance(cfg, TerrainConfig):
         return {key: getattr(cfg, key) for key in _SETTINGS}
-    cfg = to_container(cfg)
+    cfg = as_plain(cfg)
     return _ruled(TerrainConfig, {key: cfg[key] for key in _SETTINGS if key in cfg}, WHERE)
 
 

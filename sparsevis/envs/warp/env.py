@@ -75,14 +75,13 @@ class WarpLocomotionEnv(EnvBase):
         cuda_graph: bool = True,
     ):
         from sparsevis.envs.composer_env import build_composer_env
-        from sparsevis.config import to_container
         from sparsevis.envs.env_config import sampler_from_config, upgrade_env_config
 
         import_warp()  # the optional extra's message before any work
         # This env's config says backend=warp, so EnvConfig's relations refuse what it cannot
         # do yet (the privileged observation, the costs that read the ground under the hips).
         worlds = {} if num_envs is None else {"num_envs": int(num_envs)}
-        cfg = upgrade_env_config({**to_container(env_cfg), "backend": "warp", **worlds})
+        cfg = upgrade_env_config({**env_cfg, "backend": "warp", **worlds})
         check_rules(StartLevels, {"env": cfg, "initial_levels": initial_levels})
         n = int(cfg["num_envs"])
         device = torch.device(device)
