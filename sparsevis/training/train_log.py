@@ -1,6 +1,6 @@
 """``train_log.csv``: one row per iteration, kept across resumes (a log written before a
 column was added is rewritten under today's header; rows after the checkpoint a run resumes
-from are dropped)."""
+from are dropped), its floats to six significant digits."""
 
 from __future__ import annotations
 
@@ -63,7 +63,7 @@ class CSVLog:
             self._writer.writeheader()
 
     def write(self, row: Mapping) -> None:
-        self._writer.writerow({k: row.get(k, "") for k in LOG_COLUMNS})
+        self._writer.writerow({k: compact(row.get(k, "")) for k in LOG_COLUMNS})
         self._file.flush()
         if self.extra is not None:
             for key, value in row.items():
@@ -76,12 +76,28 @@ class CSVLog:
             self.extra.close()
 
 
+#: Significant digits of a logged float: a log is read for curves, not to restore state (the
+#: checkpoint holds that), and 17 digits made the stairs line's log grow 70 kB per 1M frames.
+LOG_DIGITS = 6
+
+
+def compact(value):
+    """A float of a log row (or its text, from an older log) to ``LOG_DIGITS`` significant
+    digits; anything else (an int, an empty cell, a stage name) as it is."""
+    if isinstance(value, str) and value and any(c in value for c in ".eE"):
+        try:
+            value = float(value)
+        except ValueError:
+            return value
+    return f"{value:.{LOG_DIGITS}g}" if isinstance(value, float) else value
+
+
 def _rewrite_log(path: Path, rows) -> None:
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     with open(tmp, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=LOG_COLUMNS)
         writer.writeheader()
-        writer.writerows({k: r.get(k, "") for k in LOG_COLUMNS} for r in rows)
+        writer.writerows({k: compact(r.get(k, "")) for k in LOG_COLUMNS} for r in rows)
     os.replace(tmp, path)
 
 

@@ -106,7 +106,26 @@ def test_a_log_from_before_the_terrain_columns_is_upgraded_when_a_run_resumes(tm
     assert tuple(reader.fieldnames) == LOG_COLUMNS
     assert [r["iteration"] for r in rows] == ["1", "2"]
     assert rows[0]["episode_return"] == "0.5" and rows[0]["falls_per_1k_steps_stairs"] == ""
-    assert rows[1]["falls_per_1k_steps_stairs"] == "3.0"
+    assert rows[1]["falls_per_1k_steps_stairs"] == "3"  # rewritten compact (LOG_DIGITS)
     truncate_log(path, 1)  # resuming from iteration 1 drops the later row, header kept
     with open(path, newline="") as f:
         assert [r["iteration"] for r in csv.DictReader(f)] == ["1"]
+
+
+def test_a_logged_float_keeps_six_significant_digits_and_an_older_log_is_compacted(tmp_path):
+    path = tmp_path / "train_log.csv"
+    log = CSVLog(path)
+    log.write({"iteration": 1, "frames": 10000, "stage": "delta", "wall_time_s": 24477.82228255272, "fps": float("nan")})
+    log.close()
+    (row,) = csv.DictReader(open(path))
+    assert (row["iteration"], row["frames"], row["stage"]) == ("1", "10000", "delta")
+    assert row["wall_time_s"] == "24477.8" and row["fps"] == "nan"
+    # a log of 17-digit floats (before LOG_DIGITS): rewritten compact when a resume truncates it
+    rows = [{"iteration": i, "value_loss": 4.366606965661049, "learning_rate": 2.0000000949949026e-05} for i in (1, 2)]
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=LOG_COLUMNS)
+        writer.writeheader()
+        writer.writerows({k: r.get(k, "") for k in LOG_COLUMNS} for r in rows)
+    truncate_log(path, 1)
+    (row,) = csv.DictReader(open(path))
+    assert row["value_loss"] == "4.36661" and row["learning_rate"] == "2e-05" and row["iteration"] == "1"
