@@ -23,6 +23,7 @@ resume: null          # a run directory to continue exactly where it stopped (on
 overwrite: false      # true: replace the run that run_dir holds (its log, checkpoints, configs)
 init_from: null       # a policy file / checkpoint to start from (e.g. with curriculum.start=alpha)
 fork_from: null       # a run's last.pt (or run directory) to branch from: its weights, optimizer, curriculum, counters and terrain levels, under this command line's config
+distill_from: null    # a teacher policy (+teacher=privileged) whose actions the policy learns instead of PPO's (+student=distill)
 stage: null           # shortcut: train this curriculum stage alone (e.g. stage=alpha init_from=...)
 total_frames: null    # stop after this many frames in all (null: when the curriculum finishes)
 max_hours: null       # stop after this wall-clock time (a checkpoint is written first)

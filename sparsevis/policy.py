@@ -125,6 +125,12 @@ def critic_obs_keys(policy_cfg: Mapping) -> list[str]:
     return list(policy_cfg.get("critic_obs_keys") or policy_cfg["obs_keys"])
 
 
+def actor_obs_keys(policy_cfg: Mapping) -> list[str]:
+    """The actor's inputs: ``obs_keys``, then ``actor_extra_keys`` (a teacher's privileged
+    features; saved policies predate the key)."""
+    return [*policy_cfg["obs_keys"], *policy_cfg.get("actor_extra_keys", ())]
+
+
 def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actions: int):
     """(actor, critic, normaliser) from ``conf/policy``.
 
@@ -132,7 +138,7 @@ def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actio
     ``critic_obs_keys``.
     """
     keys, value_keys = list(policy_cfg["obs_keys"]), critic_obs_keys(policy_cfg)
-    for name, names in (("obs_keys", keys), ("critic_obs_keys", value_keys)):
+    for name, names in (("obs_keys", actor_obs_keys(policy_cfg)), ("critic_obs_keys", value_keys)):
         missing = [k for k in names if k not in obs_dims]
         if missing:
             hint = " (privileged needs env.privileged_obs=true: +critic=privileged)" if "privileged" in missing else ""
@@ -144,7 +150,16 @@ def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actio
     hidden = list(policy_cfg["hidden"])
     min_std, init_std = float(policy_cfg["min_std"]), float(policy_cfg["init_std"])
     norm = RunningObsNorm(in_dim)
-    loc_net = TensorDictModule(NormalisedMLP(norm, in_dim, hidden, n_actions, 0.01), in_keys=keys, out_keys=["loc"])
+    extra = value_keys[len(keys) :]
+    extra_dim = sum(obs_dims[k] for k in extra)
+    extra_norm = RunningObsNorm(extra_dim) if extra else None  # the critic's own inputs (and a teacher's)
+    actor_extra = list(policy_cfg.get("actor_extra_keys", ()))
+    actor_net = (
+        NormalisedMLP(norm, in_dim + extra_dim, hidden, n_actions, 0.01, extra_norm, len(keys))
+        if actor_extra
+        else NormalisedMLP(norm, in_dim, hidden, n_actions, 0.01)
+    )
+    loc_net = TensorDictModule(actor_net, in_keys=actor_obs_keys(policy_cfg), out_keys=["loc"])
     scale = TensorDictModule(
         AddStateIndependentNormalScale(n_actions, scale_mapping="exp", scale_lb=min_std, init_value=math.log(init_std)),
         in_keys=["loc"],
@@ -156,12 +171,8 @@ def build_actor_critic(policy_cfg: Mapping, obs_dims: Mapping[str, int], n_actio
         distribution_class=IndependentNormal,
         return_log_prob=True,
     )
-    extra = value_keys[len(keys) :]
-    extra_dim = sum(obs_dims[k] for k in extra)
     critic = ValueOperator(
-        NormalisedMLP(
-            norm, in_dim + extra_dim, hidden, 1, 1.0, RunningObsNorm(extra_dim) if extra else None, len(keys)
-        ),
+        NormalisedMLP(norm, in_dim + extra_dim, hidden, 1, 1.0, extra_norm, len(keys)),
         in_keys=value_keys,
     )
     return actor, critic, norm
@@ -179,8 +190,15 @@ def widened_critic_state(source: Mapping[str, torch.Tensor], critic: nn.Module) 
     """``critic``'s state dict built from a ``source`` critic that read only the shared inputs
     (``init_from`` a policy trained without ``critic_obs_keys``): the source's weights, with
     zero weights on the new inputs, so the value function starts exactly where the source's
-    was; the new inputs' normaliser starts fresh."""
-    state = critic.state_dict()
+    was; the new inputs' normaliser starts fresh. The same widens an actor (a teacher's, from a
+    policy without ``actor_extra_keys``): it then acts exactly as the source did."""
+    return widened_state(source, critic)
+
+
+def widened_state(source: Mapping[str, torch.Tensor], network: nn.Module) -> dict:
+    """``network``'s state dict from ``source``'s, its first layer's new input columns zero
+    (``widened_critic_state``)."""
+    state = network.state_dict()
     first = next(k for k in state if k.endswith("net.0.weight"))
     for key, value in source.items():
         if key == first:
@@ -246,7 +264,8 @@ class LoadedPolicy:
 
     @property
     def obs_keys(self) -> list[str]:
-        return list(self.policy_cfg["obs_keys"])
+        """What the actor reads (``obs_keys``, then a teacher's ``actor_extra_keys``)."""
+        return actor_obs_keys(self.policy_cfg)
 
     @torch.no_grad()
     def act(self, td: TensorDictBase) -> TensorDictBase:

@@ -320,7 +320,9 @@ def plan_evaluation(
     out = out or settings.out or default_out(policy_name, study)
     lock = lock_out(out)  # one evaluation per output directory, before check_out may clear it
     try:
-        return _plan_rest(settings, plain, overrides, study, policy, policy_name, info, env_base, transforms_base, out, lock)
+        return _plan_rest(
+            settings, plain, overrides, study, policy, policy_name, info, env_base, transforms_base, out, lock
+        )
     except BaseException:
         lock.release()
         _remove_if_only_the_lock(out)

@@ -5,7 +5,7 @@ schema."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import List, Optional
 
 from omegaconf import MISSING
@@ -15,6 +15,10 @@ from .rules import Relation, ruled
 
 def _once(keys: List[str]) -> bool:
     return len(set(keys)) == len(keys)
+
+
+#: What an actor may read beyond its sensors (``actor_extra_keys``): the env's privileged features.
+ACTOR_EXTRA_KEYS = ("privileged",)
 
 
 @dataclass
@@ -28,6 +32,9 @@ class NetworkPolicyConfig:
     init_std: float = MISSING
     min_std: float = ruled(gt=0)  # the action std's floor (0.2: the paper's minimum policy noise)
     critic_obs_keys: Optional[List[str]] = None  # null: obs_keys (saved policies predate it)
+    # Inputs the actor reads beyond obs_keys (a teacher's privileged features; saved policies
+    # predate it): they are the critic's own inputs too and share its normaliser.
+    actor_extra_keys: List[str] = field(default_factory=list)
 
     RELATIONS = (
         Relation(("min_std", "init_std"), lambda low, init: low <= init, "{min_std} must be <= {init_std}"),
@@ -37,6 +44,17 @@ class NetworkPolicyConfig:
             ("obs_keys", "critic_obs_keys"),
             lambda keys, critic: not critic or (list(critic[: len(keys)]) == list(keys) and _once(critic)),
             "{critic_obs_keys} must start with {obs_keys} (the inputs the two networks share) and name each key once",
+        ),
+        Relation(
+            ("actor_extra_keys",),
+            lambda extra: set(extra) <= set(ACTOR_EXTRA_KEYS),
+            "{actor_extra_keys} may name only " + ", ".join(ACTOR_EXTRA_KEYS),
+        ),
+        Relation(
+            ("obs_keys", "critic_obs_keys", "actor_extra_keys"),
+            lambda keys, critic, extra: not extra or list(critic or ()) == [*keys, *extra],
+            "{actor_extra_keys} are the critic's own inputs too: {critic_obs_keys} must be {obs_keys} "
+            "followed by them (+teacher=privileged sets both)",
         ),
     )
 

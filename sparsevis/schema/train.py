@@ -72,6 +72,7 @@ class TrainConfig:
     overwrite: bool = MISSING
     init_from: Optional[str] = MISSING
     fork_from: Optional[str] = None  # added after runs were saved: a run's last.pt (or its directory) to fork
+    distill_from: Optional[str] = None  # added after runs were saved: a teacher policy to distill (+student=distill)
     stage: Optional[str] = MISSING
     total_frames: Optional[int] = ruled(ge=0, integer=True)
     max_hours: Optional[float] = ruled(ge=0)

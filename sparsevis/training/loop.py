@@ -15,9 +15,19 @@ from sparsevis.checkpoint import fork_checkpoint, last_checkpoint, load_checked,
 from sparsevis.curriculum import Curriculum
 from sparsevis.envs.terrain_levels import levels_checkpoint, levels_from_checkpoint
 from sparsevis.interrupt import StopRequest
-from sparsevis.policy import critic_extra_norm, critic_obs_keys, policy_noise, policy_payload
+from sparsevis.policy import (
+    actor_obs_keys,
+    critic_extra_norm,
+    critic_obs_keys,
+    env_observation_dims,
+    load_policy,
+    policy_noise,
+    policy_payload,
+    widened_state,
+)
 from sparsevis.provenance import git_commit
 from sparsevis.seeding import rng_state, seed_everything, set_rng_state
+from sparsevis.training.distill import check_teacher, distill_update
 from sparsevis.training.factories import make_collector, make_learner
 from sparsevis.training.run_dir import prepare
 from sparsevis.training.statistics import batch_statistics
@@ -57,6 +67,17 @@ def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, 
     return _Run(cfg, run_dir, curriculum, resuming, stop_request).run()
 
 
+def _teacher(cfg: Mapping):
+    """The frozen teacher of ``distill_from`` (checked against the env's observations), or None."""
+    if not cfg.get("distill_from"):
+        return None
+    teacher = load_policy(cfg["distill_from"])
+    check_teacher(teacher, env_observation_dims(cfg["env"]), f"distill_from={cfg['distill_from']!r}")
+    for p in teacher.actor.parameters():
+        p.requires_grad_(False)
+    return teacher
+
+
 class _Run:
     """One training run: the learner (restored from ``last.pt`` or a fork's where there is
     one), its log and its checkpoints; ``run`` iterates the curriculum's stages, one collector
@@ -83,6 +104,7 @@ class _Run:
         obs_keys = critic_obs_keys(cfg["policy"])
         self.extra_norm, self.extra_keys = critic_extra_norm(self.critic), obs_keys[len(cfg["policy"]["obs_keys"]) :]
         self.symmetry = make_symmetry(cfg["algo"], obs_keys, cfg["env"]["sensor"]["n_rays"])
+        self.teacher = _teacher(cfg)
         self.counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
         # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
         # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
@@ -107,13 +129,29 @@ class _Run:
 
     def _restore(self, state: Path) -> None:
         ckpt = load_checked(state)
-        self.actor.load_state_dict(ckpt["policy"]["actor"])
-        self.critic.load_state_dict(ckpt["policy"]["critic"])
-        self.optim.load_state_dict(ckpt["optimizer"])
+        if self._load_networks(ckpt["policy"]):  # Adam's moments do not fit the widened first layers
+            for group in self.optim.param_groups:  # the rate carries over (algo.desired_kl adapts it)
+                group["lr"] = ckpt["optimizer"]["param_groups"][0]["lr"]
+        else:
+            self.optim.load_state_dict(ckpt["optimizer"])
         self.curriculum.load_state_dict(ckpt["curriculum"])
         self.counters = dict(ckpt["counters"])
         set_rng_state(ckpt["rng"])
         self.levels = levels_from_checkpoint(ckpt.get("terrain_levels"), self.cfg["env"]["num_envs"])
+
+    def _load_networks(self, policy: Mapping) -> bool:
+        """The actor's and the critic's weights from a checkpoint's policy; a network that reads
+        inputs the checkpoint's did not (a teacher forked from a plain run: ``+teacher=privileged
+        fork_from=...``) is widened with zero weights on them. Returns whether one was."""
+        source, ours = policy["policy_cfg"], self.cfg["policy"]
+        widen_actor = actor_obs_keys(source) != actor_obs_keys(ours)
+        widen_critic = critic_obs_keys(source) != critic_obs_keys(ours)
+        for net, state, widen in (
+            (self.actor, policy["actor"], widen_actor),
+            (self.critic, policy["critic"], widen_critic),
+        ):
+            net.load_state_dict(widened_state(state, net) if widen else state)
+        return widen_actor or widen_critic
 
     def save(self, path: Path, stage: str) -> None:
         """A checkpoint at ``path``: the whole training state for ``last.pt``, the policy file
@@ -204,9 +242,12 @@ class _Run:
         policy noise after the update and the batch's frames."""
         cfg, counters = self.cfg, self.counters
         t_update = time.perf_counter()
-        losses = ppo_update(
-            batch, self.loss, self.gae, self.optim, cfg["algo"], self.min_std, self.actor, symmetry=self.symmetry
-        )
+        if self.teacher is not None:
+            losses = distill_update(batch, self.actor, self.teacher, self.optim, cfg["algo"], self.min_std)
+        else:
+            losses = ppo_update(
+                batch, self.loss, self.gae, self.optim, cfg["algo"], self.min_std, self.actor, symmetry=self.symmetry
+            )
         if cfg["env"].get("terrain_levels") is not None:  # row i is robot i (make_collector)
             self.levels = batch.get(("next", "task", "levels"))[:, -1].cpu().numpy().copy()
         # Statistics after the update: the batch's log-probs were taken under the old ones.

@@ -35,6 +35,15 @@ def tiny_cfg(*overrides: str) -> dict:
     return to_container(compose("train", [*TINY, *overrides]))
 
 
+def logged(value: float):
+    """``value`` as ``train_log.csv`` holds it: to ``LOG_DIGITS`` (6) significant digits."""
+    import pytest
+
+    from sparsevis.training.train_log import LOG_DIGITS
+
+    return pytest.approx(value, rel=0.5 * 10 ** (1 - LOG_DIGITS), abs=1e-12)
+
+
 def read_log(run_dir) -> tuple[list[str], list[dict]]:
     """(header, rows) of ``train_log.csv``; values as strings."""
     with open(Path(run_dir) / "train_log.csv", newline="") as f:

@@ -22,7 +22,9 @@ def csv_scalars(run_dir) -> tuple[list[str], dict[str, list[tuple[int, float]]]]
 
 
 def same(a: float, b: float) -> bool:
-    return (math.isnan(a) and math.isnan(b)) or a == pytest.approx(b, rel=1e-6, abs=1e-6)
+    return (math.isnan(a) and math.isnan(b)) or a == pytest.approx(
+        b, rel=5e-6, abs=1e-6
+    )  # the CSV keeps 6 significant digits
 
 
 def test_tensorboard_event_files_hold_the_scalars_of_the_csv(tmp_path):

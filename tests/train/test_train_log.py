@@ -115,7 +115,9 @@ def test_a_log_from_before_the_terrain_columns_is_upgraded_when_a_run_resumes(tm
 def test_a_logged_float_keeps_six_significant_digits_and_an_older_log_is_compacted(tmp_path):
     path = tmp_path / "train_log.csv"
     log = CSVLog(path)
-    log.write({"iteration": 1, "frames": 10000, "stage": "delta", "wall_time_s": 24477.82228255272, "fps": float("nan")})
+    log.write(
+        {"iteration": 1, "frames": 10000, "stage": "delta", "wall_time_s": 24477.82228255272, "fps": float("nan")}
+    )
     log.close()
     (row,) = csv.DictReader(open(path))
     assert (row["iteration"], row["frames"], row["stage"]) == ("1", "10000", "delta")

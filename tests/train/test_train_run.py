@@ -14,6 +14,7 @@ import torch
 from omegaconf import OmegaConf
 
 from _train_util import (
+    logged,
     EPISODE_STEPS,
     FRAMES_PER_ITER,
     STAGE_SWITCH,
@@ -67,9 +68,9 @@ def test_logged_losses_are_the_updates_means(smoke_run):
     _, rows = read_log(run_dir)
     for r, rec in zip(rows, records, strict=True):
         losses = rec["losses"]
-        assert float(r["policy_loss"]) == pytest.approx(losses["loss_objective"] + losses["loss_entropy"])
-        assert float(r["value_loss"]) == pytest.approx(losses["loss_critic"])
-        assert float(r["entropy_loss"]) == pytest.approx(losses["loss_entropy"])
+        assert float(r["policy_loss"]) == logged(losses["loss_objective"] + losses["loss_entropy"])
+        assert float(r["value_loss"]) == logged(losses["loss_critic"])
+        assert float(r["entropy_loss"]) == logged(losses["loss_entropy"])
 
 
 def test_smoke_writes_config_and_checkpoint(smoke_run):
@@ -94,7 +95,7 @@ def test_logged_policy_noise_is_the_saved_actors(smoke_run):
     _, rows = read_log(run_dir)
     policy = load_policy(run_dir / "checkpoints" / "last.pt")
     std = action_std_parameter(policy.actor).detach().exp()
-    assert float(rows[-1]["policy_noise"]) == pytest.approx(float(std.clamp_min(0.2).mean()), rel=1e-6)
+    assert float(rows[-1]["policy_noise"]) == logged(float(std.clamp_min(0.2).mean()))
 
 
 def test_checkpoint_reloads_into_a_deterministic_acting_policy(smoke_run):
@@ -153,10 +154,10 @@ def test_logged_episode_statistics_are_the_batchs(smoke_run):
         done = nxt["done"].squeeze(-1)
         assert done.any()
         ret = nxt["episode_return"].squeeze(-1)
-        assert float(r["episode_return"]) == pytest.approx(float(ret[done].mean()), rel=1e-6)
-        assert float(r["falls_per_1k_steps"]) == pytest.approx(1000 * float(nxt["terminated"].sum()) / done.numel())
+        assert float(r["episode_return"]) == logged(float(ret[done].mean()))
+        assert float(r["falls_per_1k_steps"]) == logged(1000 * float(nxt["terminated"].sum()) / done.numel())
         for term in ("torque", "joint_velocity", "orientation", "velocity", "heading"):
-            assert float(r[f"reward_{term}"]) == pytest.approx(float(nxt["reward_terms", term].mean()), rel=1e-6)
+            assert float(r[f"reward_{term}"]) == logged(float(nxt["reward_terms", term].mean()))
     # the first episodes of the run lie wholly in the first batch: return = sum of their rewards
     reward = first_batch["next", "reward"].squeeze(-1)
     ret = first_batch["next", "episode_return"].squeeze(-1)
@@ -174,7 +175,7 @@ def test_episode_length_is_the_length_of_finished_episodes(smoke_run):
     _, rows = read_log(run_dir)
     for r in rows:
         assert float(r["falls_per_1k_steps"]) == 0  # only time-limit ends
-        assert float(r["episode_length"]) == pytest.approx(EPISODE_STEPS)
+        assert float(r["episode_length"]) == logged(EPISODE_STEPS)
 
 
 # --------------------------------------------------------------------------- refusal
