@@ -13,4 +13,6 @@ add "desired_kl, from kl's 15M" 31e6 $E/ab_revisit/control/frames_*/risers
 add "desired_kl + revisit_fraction=0.2, from kl's 15M (adopted: the line)" 31e6 $E/ab_revisit/revisit/frames_*/risers
 add "+ algo.symmetry=augment, from the line's 11.78M" 31e6 $E/ab_sym15/augment/frames_*/risers
 add "+ feet_stumble=legged_gym, from the line's 18M" 31e6 $E/ab_stumble/stumble/frames_*/risers
+add "+ feet_clearance=swing, from the line's 35.91M" 31e6 $E/ab_clear/clearance/frames_*/risers
+add "+ teacher=privileged, from the line's 44M" 31e6 $E/ab_teacher/teacher/frames_*/risers
 python -m sparsevis.evaluation.curves "${P[@]}" --labels "${L[@]}" --offsets "${O[@]}" --out $E/campaign_curves/plot "$@"

@@ -38,6 +38,10 @@ __all__ = ["read_curves", "write_curves", "main"]
 CSV_COLUMNS = ("run", "frames", "scenario", "label", "episodes", "success_rate")
 
 
+#: The longest legend label that three columns fit across the figure.
+LEGEND_LABEL_CHARS = 40
+
+
 def read_curves(run_dir: str, run: str | None = None, offset: int = 0) -> list[dict]:
     """One row per (evaluated snapshot, scenario) below ``run_dir``, sorted by frames;
     ``offset``: frames added to each snapshot's (those its run started from)."""
@@ -107,8 +111,9 @@ def write_curves(
     for ax in axes[:, 0]:
         ax.set_ylabel("success [%]")
     handles = [plt.Line2D([], [], marker="o", color=colours[run]) for run in runs]
-    fig.legend(handles, runs, loc="lower center", ncol=min(3, len(runs)), fontsize=7, frameon=False)
-    fig.tight_layout(rect=(0, 0.04 + 0.025 * math.ceil(len(runs) / 3), 1, 1))
+    ncol = min(len(runs), 3 if max(map(len, runs)) <= LEGEND_LABEL_CHARS else 2)  # long labels: two columns fit
+    fig.legend(handles, runs, loc="lower center", ncol=ncol, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.04 + 0.025 * math.ceil(len(runs) / ncol), 1, 1))
     png_path = save_figure(fig, os.path.join(out, "curves.png"), dpi)
     return {"csv": csv_path, "png": png_path}
 
