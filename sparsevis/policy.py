@@ -186,18 +186,11 @@ def critic_extra_norm(critic: nn.Module) -> RunningObsNorm | None:
     return None
 
 
-def widened_critic_state(source: Mapping[str, torch.Tensor], critic: nn.Module) -> dict:
-    """``critic``'s state dict built from a ``source`` critic that read only the shared inputs
-    (``init_from`` a policy trained without ``critic_obs_keys``): the source's weights, with
-    zero weights on the new inputs, so the value function starts exactly where the source's
-    was; the new inputs' normaliser starts fresh. The same widens an actor (a teacher's, from a
-    policy without ``actor_extra_keys``): it then acts exactly as the source did."""
-    return widened_state(source, critic)
-
-
 def widened_state(source: Mapping[str, torch.Tensor], network: nn.Module) -> dict:
-    """``network``'s state dict from ``source``'s, its first layer's new input columns zero
-    (``widened_critic_state``)."""
+    """``network``'s state dict built from a ``source`` network that read only the first of its
+    inputs (a critic from a policy without ``critic_obs_keys``, a teacher's actor from one
+    without ``actor_extra_keys``): the source's weights, with zero weights on the new inputs, so
+    the network computes exactly what the source did; the new inputs' normaliser starts fresh."""
     state = network.state_dict()
     first = next(k for k in state if k.endswith("net.0.weight"))
     for key, value in source.items():
@@ -208,6 +201,25 @@ def widened_state(source: Mapping[str, torch.Tensor], network: nn.Module) -> dic
         elif key in state:
             state[key] = value.clone()
     return state
+
+
+#: The name the asymmetric critic's callers use.
+widened_critic_state = widened_state
+
+
+def load_widened(network: nn.Module, state: Mapping, source_keys: Sequence[str], keys: Sequence[str]) -> bool:
+    """Load ``state``, of a network that read ``source_keys``, into ``network``, which reads
+    ``keys``: as it is where they agree, widened (``widened_state``) where ``keys`` are
+    ``source_keys`` followed by new inputs; ``ValueError`` naming both otherwise. Returns
+    whether it widened."""
+    source_keys, keys = list(source_keys), list(keys)
+    if keys == source_keys:
+        network.load_state_dict(state)
+        return False
+    if keys[: len(source_keys)] != source_keys:
+        raise ValueError(f"reads {source_keys}, this run's reads {keys}")
+    network.load_state_dict(widened_state(state, network))
+    return True
 
 
 def action_std_parameter(actor: nn.Module) -> nn.Parameter:

@@ -78,11 +78,9 @@ class Reading(NamedTuple):
     max_top: float  # the terrain's highest point (m)
     ground_z: float  # mean terrain height under the hips (m); 0 unless base_height is charged
     hip_heights: np.ndarray  # (4,) each hip above the ground under it (m); 0 unless hip_height is charged
-    stumbled: bool = False  # a foot against a riser face (contacts.foot_stumbles); False unless feet_stumble is charged
-    foot_clearance: np.ndarray = np.zeros(
-        4
-    )  # (4,) each foot above the terrain under it (m); 0 unless feet_clearance is charged
-    foot_speed: np.ndarray = np.zeros(4)  # (4,) each foot's horizontal speed (m/s); 0 unless feet_clearance is charged
+    stumbled: bool  # a foot against a riser face (contacts.foot_stumbles); False unless feet_stumble is charged
+    foot_clearance: np.ndarray  # (4,) each foot above the terrain under it (m); 0 unless feet_clearance is charged
+    foot_speed: np.ndarray  # (4,) each foot's horizontal speed (m/s); 0 unless feet_clearance is charged
 
 
 class StateRow(Mapping):

@@ -25,8 +25,8 @@ __all__ = ["OBSTACLE_HEIGHT_PARAM", "TaskReadout"]
 
 #: The parameter that is an obstacle's height (m) per terrain kind, for logs by height band.
 OBSTACLE_HEIGHT_PARAM = {"step": "height", "stairs": "riser", "alternating_stairs": "riser"}
-_NO_HIP_HEIGHTS = np.zeros(4)  # what a reading holds where hip_height is not charged (read-only use)
-_NO_FEET = np.zeros(4)  # what a reading holds where feet_clearance is not charged (read-only use)
+#: What a reading holds for a per-hip or per-foot quantity whose cost is not charged (read-only use).
+_UNCHARGED = np.zeros(4)
 
 
 class TaskReadout:
@@ -64,7 +64,7 @@ class TaskReadout:
         horizontal speed in m/s), as they are in the physics now, in swing-clock slot order:
         made only where ``feet_clearance`` is charged (zeros otherwise, as its term is then 0)."""
         if not self._layout.coeffs["c_feet_clearance"]:
-            return _NO_FEET, _NO_FEET
+            return _UNCHARGED, _UNCHARGED
         feet = self.foot_positions()
         clearance = feet[:, 2] - self._foot_radius - self._ep.terrain.height_at(feet[:, 0], feet[:, 1])
         speed = np.empty(len(feet))
@@ -79,10 +79,10 @@ class TaskReadout:
         reads it (0 and zeros otherwise, as each cost's term is then 0)."""
         c = self._layout.coeffs
         if not (c["c_base_height"] or c["c_hip_height"]):
-            return 0.0, _NO_HIP_HEIGHTS
+            return 0.0, _UNCHARGED
         hips = self._d.xpos[self._height_bodies[1:]]
         ground = self._ep.terrain.height_at(hips[:, 0], hips[:, 1])
-        return float(ground.mean()), (hips[:, 2] - ground if c["c_hip_height"] else _NO_HIP_HEIGHTS)
+        return float(ground.mean()), (hips[:, 2] - ground if c["c_hip_height"] else _UNCHARGED)
 
     def is_below_min_height(self, pos) -> bool:
         """Whether the base at ``pos`` is lower than ``min_base_height`` above the lowest terrain

@@ -287,26 +287,6 @@ class Plan:
     popts: dict
     lock: RunDirLock | None = None  # held on ``out`` until the evaluation ends (runner.evaluate)
 
-    @property
-    def batch_envs(self) -> int:
-        return self.settings.batch_envs
-
-    @property
-    def video_on(self) -> bool:
-        return self.settings.video
-
-    @property
-    def plots_on(self) -> bool:
-        return self.settings.plots
-
-    @property
-    def seed(self) -> int:
-        return self.settings.seed
-
-    @property
-    def skip_s(self) -> float:
-        return self.settings.skip_s
-
 
 def plan_evaluation(
     cfg: Mapping, choices: Mapping[str, Any], overrides: Sequence[str] = (), out: str | None = None

@@ -15,15 +15,15 @@ def run_row(plan: Plan, s: Scenario):
 
     ecfg, tcfg = plan.configs[s.name]
     video = None
-    if plan.video_on and s.name in plan.video_names:
+    if plan.settings.video and s.name in plan.video_names:
         video = {k: v for k, v in plan.vopts.items()}
     return run_scenario(
         ecfg,
         tcfg,
         plan.policy,
         repetitions=s.repetitions,
-        seed=plan.seed,
-        batch_envs=plan.batch_envs,
+        seed=plan.settings.seed,
+        batch_envs=plan.settings.batch_envs,
         stop_at_goal=plan.settings.stop_at_goal,
         video=video,
     )

@@ -88,7 +88,7 @@ def _run_plan(plan, log: Callable[[str], None]) -> dict[str, Any]:
 
     summaries: dict[str, dict] = {}
     episodes_of: dict[str, Any] = {}  # kept only for the study's figures (memory)
-    figure_names = {n for fig in study.figures for n in fig.scenarios} if plan.plots_on else set()
+    figure_names = {n for fig in study.figures for n in fig.scenarios} if plan.settings.plots else set()
     t_start = time.time()
     for s in study.scenarios:
         ecfg, tcfg = plan.configs[s.name]

@@ -82,7 +82,7 @@ def write_scenario(files: OutputFiles, plan: Plan, s: Scenario, eps, recorder) -
     from sparsevis.evaluation.video import write_mp4
 
     sdir = scenario_dir(files, s)
-    recs, per_term, yaw_rate = rec_mod.episode_records(s, eps, skip_s=plan.skip_s)
+    recs, per_term, yaw_rate = rec_mod.episode_records(s, eps, skip_s=plan.settings.skip_s)
     summary = rec_mod.scenario_summary(s, recs, per_term, yaw_rate)
     rec_mod.write_csv(os.path.join(sdir, "episodes.csv"), recs)
     rec_mod.write_json(os.path.join(sdir, "episodes.json"), recs)
@@ -95,7 +95,7 @@ def write_scenario(files: OutputFiles, plan: Plan, s: Scenario, eps, recorder) -
         fps = plan.fps_override or 1.0 / (recorder.frame_every * eps.control_dt)
         write_mp4(os.path.join(sdir, "video.mp4"), recorder.frames, fps)
         files.rel(os.path.join(sdir, "video.mp4"))
-    if plan.plots_on:
+    if plan.settings.plots:
         popts = plan.popts
         t_reach = summary["t_reach_mean_s"]
         plots.plot_velocities(
@@ -132,9 +132,9 @@ def write_study(
     counts = sorted({s.repetitions for s in study.scenarios})
     reps = str(counts[0]) if len(counts) == 1 else f"{counts[0]}-{counts[-1]}"
     notes = [
-        f"Policy: {plan.policy_name}; {reps} episodes per task, seed {plan.seed}, deterministic actions "
+        f"Policy: {plan.policy_name}; {reps} episodes per task, seed {plan.settings.seed}, deterministic actions "
         "(the distribution's mean).",
-        f"Error statistics pooled over every control step after the first {plan.skip_s:g} s of every "
+        f"Error statistics pooled over every control step after the first {plan.settings.skip_s:g} s of every "
         "episode until it ended (fall, time limit or goal reached); MSE, mean ± std (ddof 0). "
         "See sparsevis/evaluation/metrics.py.",
     ]
@@ -144,7 +144,7 @@ def write_study(
     with open(os.path.join(out, "table.md"), "w") as f:
         f.write(table)
     files.rel(os.path.join(out, "table.md"))
-    if plan.plots_on:
+    if plan.settings.plots:
         shown = [summaries[n] for n in (s.name for s in study.scenarios)]
         plots.plot_success_bars(
             [r["label"] if not r.get("base") else f"{r['label']} [{r['ablate']}]" for r in shown],
@@ -182,7 +182,7 @@ def write_manifest(files: OutputFiles, plan: Plan, rows: list[dict], t_start: fl
         "layout": study.layout,
         "title": study.title,
         "scenarios": [s.as_dict() for s in study.scenarios],
-        "seed": plan.seed,
+        "seed": plan.settings.seed,
         "overrides": list(overrides),
         "commit": git_commit(),
         "wall_time_s": time.time() - t_start,

@@ -299,12 +299,14 @@ class TaskConfig:
     yaw_lead: Optional[float] = MISSING
 
 
-#: The reward coefficients whose terms read the terrain under the hips, each with the
-#: ``conf/base_height`` option that sets it; the Warp env has no terrain query yet.
-HIP_GROUND_COSTS = {"c_base_height": "sinking", "c_hip_height": "hips"}
-#: The reward coefficients whose terms read the feet against the terrain, each with the
-#: config option that sets it; the Warp env does not measure them.
-FOOT_TERRAIN_COSTS = {"c_feet_stumble": "feet_stumble=legged_gym", "c_feet_clearance": "feet_clearance=swing"}
+#: The reward coefficients whose terms read the terrain under the hips or the feet against it,
+#: each with the config option that sets it; the Warp env has no terrain query yet.
+TERRAIN_QUERY_COSTS = {
+    "c_base_height": "base_height=sinking",
+    "c_hip_height": "base_height=hips",
+    "c_feet_stumble": "feet_stumble=legged_gym",
+    "c_feet_clearance": "feet_clearance=swing",
+}
 
 
 def _bodies_of_the_robot(key: str) -> Relation:
@@ -404,21 +406,13 @@ class EnvConfig:
             Relation(
                 ("backend", f"reward.{key}"),
                 lambda backend, cost: backend != "warp" or not cost,
-                f"{{{key}}} (+base_height={option}) is not implemented on {{backend.key}}=warp; allowed there: 0",
+                f"{{{key}}} (+{option}) is not implemented on {{backend.key}}=warp; allowed there: 0",
             )
-            for key, option in HIP_GROUND_COSTS.items()
+            for key, option in TERRAIN_QUERY_COSTS.items()
         ),
         Relation(
             ("backend", "randomize"),
             lambda backend, randomize: backend != "warp" or not randomizes(randomize),
             "env.randomize (domain randomisation) is not implemented on {backend.key}=warp; allowed there: its defaults",
-        ),
-        *(
-            Relation(
-                ("backend", f"reward.{key}"),
-                lambda backend, cost: backend != "warp" or not cost,
-                f"{{{key}}} (+{option}) is not implemented on {{backend.key}}=warp; allowed there: 0",
-            )
-            for key, option in FOOT_TERRAIN_COSTS.items()
         ),
     )

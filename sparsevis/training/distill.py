@@ -35,9 +35,9 @@ def distill_update(batch: TensorDict, actor, teacher: LoadedPolicy, optim, algo:
     """``epochs`` x ``minibatches`` steps of the mean squared error between the student's mean
     action and the teacher's on the batch's observations; the same keys as ``ppo_update``
     (the distillation loss as ``loss_objective``)."""
-    with torch.no_grad():
-        target = mean_action(teacher.actor, batch.reshape(-1))
     flat, size = batch.reshape(-1), batch.numel()
+    with torch.no_grad():
+        target = mean_action(teacher.actor, flat)
     mb_size = size // algo["minibatches"]
     log_std, total = action_std_parameter(actor), 0.0
     for _ in range(algo["epochs"]):

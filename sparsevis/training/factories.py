@@ -17,12 +17,12 @@ from sparsevis.envs.factory import make_env
 from sparsevis.envs.terrain_levels import levels_slice
 from sparsevis.interrupt import ignore_interrupts
 from sparsevis.policy import (
+    actor_obs_keys,
     build_actor_critic,
     critic_obs_keys,
     env_observation_dims,
     load_policy,
-    widened_critic_state,
-    widened_state,
+    load_widened,
 )
 from sparsevis.seeding import seeded_call, worker_seed
 from sparsevis.training.checks import resolve_device, resolve_workers, usable_cores
@@ -106,20 +106,6 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int, initial_levels=None)
     )
 
 
-def load_actor(actor, src, policy_cfg: Mapping, init_from: str) -> None:
-    """``actor``'s weights from the policy ``src``: the same, or widened with zero weights on a
-    teacher's ``actor_extra_keys`` that ``src`` does not read (it then acts exactly as ``src``)."""
-    extra, src_extra = list(policy_cfg.get("actor_extra_keys", ())), list(src.policy_cfg.get("actor_extra_keys", ()))
-    if extra == src_extra:
-        actor.load_state_dict(src.actor.state_dict())
-    elif not src_extra:
-        actor.load_state_dict(widened_state(src.actor.state_dict(), actor))
-    else:
-        raise ValueError(
-            f"init_from={init_from!r}'s actor also reads {src_extra}, this run's policy.actor_extra_keys={extra}"
-        )
-
-
 def make_learner(cfg: Mapping, init_from: str | None):
     from sparsevis.envs.batched import N_ACTIONS
 
@@ -134,18 +120,15 @@ def make_learner(cfg: Mapping, init_from: str | None):
                 f"init_from={init_from!r} reads {src.policy_cfg['obs_keys']}, this "
                 f"run's policy reads {cfg['policy']['obs_keys']}"
             )
-        load_actor(actor, src, cfg["policy"], init_from)
-        if critic_obs_keys(src.policy_cfg) == critic_obs_keys(cfg["policy"]):
-            critic.load_state_dict(src.critic.state_dict())
-        elif critic_obs_keys(src.policy_cfg) == list(
-            src.policy_cfg["obs_keys"]
-        ):  # an asymmetric critic from a plain one
-            critic.load_state_dict(widened_critic_state(src.critic.state_dict(), critic))
-        else:
-            raise ValueError(
-                f"init_from={init_from!r}'s critic reads {critic_obs_keys(src.policy_cfg)}, this "
-                f"run's reads {critic_obs_keys(cfg['policy'])}"
-            )
+        # a teacher's actor or an asymmetric critic from a plain policy: widened
+        for name, net, state, keys in (
+            ("actor", actor, src.actor.state_dict(), actor_obs_keys),
+            ("critic", critic, src.critic.state_dict(), critic_obs_keys),
+        ):
+            try:
+                load_widened(net, state, keys(src.policy_cfg), keys(cfg["policy"]))
+            except ValueError as err:
+                raise ValueError(f"init_from={init_from!r}'s {name} {err}") from None
     algo = cfg["algo"]
     loss = ClipPPOLoss(
         actor,

@@ -21,9 +21,9 @@ from sparsevis.policy import (
     critic_obs_keys,
     env_observation_dims,
     load_policy,
+    load_widened,
     policy_noise,
     policy_payload,
-    widened_state,
 )
 from sparsevis.provenance import git_commit
 from sparsevis.seeding import rng_state, seed_everything, set_rng_state
@@ -144,14 +144,14 @@ class _Run:
         inputs the checkpoint's did not (a teacher forked from a plain run: ``+teacher=privileged
         fork_from=...``) is widened with zero weights on them. Returns whether one was."""
         source, ours = policy["policy_cfg"], self.cfg["policy"]
-        widen_actor = actor_obs_keys(source) != actor_obs_keys(ours)
-        widen_critic = critic_obs_keys(source) != critic_obs_keys(ours)
-        for net, state, widen in (
-            (self.actor, policy["actor"], widen_actor),
-            (self.critic, policy["critic"], widen_critic),
-        ):
-            net.load_state_dict(widened_state(state, net) if widen else state)
-        return widen_actor or widen_critic
+        widened = [
+            load_widened(net, state, keys(source), keys(ours))
+            for net, state, keys in (
+                (self.actor, policy["actor"], actor_obs_keys),
+                (self.critic, policy["critic"], critic_obs_keys),
+            )
+        ]
+        return any(widened)
 
     def save(self, path: Path, stage: str) -> None:
         """A checkpoint at ``path``: the whole training state for ``last.pt``, the policy file

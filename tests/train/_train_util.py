@@ -91,3 +91,30 @@ def env_for(policy, num_envs: int = 2, seed: int = 0):
 
     env = make_env(policy.env_cfg, seed=seed, num_envs=num_envs)
     return TransformedEnv(env, sensor_pipeline(policy.transforms_cfg))
+
+
+# A network policy config and observation widths for tests that build networks without an env.
+PLAIN_POLICY = {"obs_keys": ["proprio", "rays"], "hidden": [128, 256, 128], "init_std": 1.0, "min_std": 0.2}
+
+
+def obs_dims() -> dict[str, int]:
+    """The env's observation widths, the privileged features included."""
+    from sparsevis.envs.privileged import PRIVILEGED_DIM
+
+    return {"proprio": 37, "rays": 11, "privileged": PRIVILEGED_DIM}
+
+
+def random_obs(n: int, seed: int = 0):
+    """``n`` rows of standard-normal observations of every key of :func:`obs_dims`."""
+    from tensordict import TensorDict
+
+    g = torch.Generator().manual_seed(seed)
+    return TensorDict({k: torch.randn(n, d, generator=g) for k, d in obs_dims().items()}, batch_size=[n])
+
+
+@torch.no_grad()
+def randomise_weights(network, std: float = 1.0) -> None:
+    """Normal weights of std ``std`` in every linear layer (the output layers start tiny)."""
+    for layer in network.modules():
+        if isinstance(layer, torch.nn.Linear):
+            layer.weight.normal_(std=std)

@@ -6,9 +6,8 @@ from __future__ import annotations
 
 import pytest
 import torch
-from tensordict import TensorDict
 
-from _train_util import load_ckpt, read_log, tiny_cfg
+from _train_util import PLAIN_POLICY, load_ckpt, obs_dims, random_obs, randomise_weights, read_log, tiny_cfg
 from sparsevis.envs.privileged import PRIVILEGED_DIM
 from sparsevis.policy import (
     build_actor_critic,
@@ -19,14 +18,13 @@ from sparsevis.policy import (
 )
 from sparsevis.training.loop import train
 
-PLAIN = {"obs_keys": ["proprio", "rays"], "hidden": [128, 256, 128], "init_std": 1.0, "min_std": 0.2}
+PLAIN = PLAIN_POLICY
 ASYMMETRIC = {**PLAIN, "critic_obs_keys": ["proprio", "rays", "privileged"]}
-DIMS = {"proprio": 37, "rays": 11, "privileged": PRIVILEGED_DIM}
+DIMS = obs_dims()
 
 
 def _obs(n=6, seed=0):
-    g = torch.Generator().manual_seed(seed)
-    return TensorDict({k: torch.randn(n, d, generator=g) for k, d in DIMS.items()}, batch_size=[n])
+    return random_obs(n, seed)
 
 
 def test_the_policy_reads_the_papers_inputs_and_the_critic_also_the_privileged_ones():
@@ -40,10 +38,8 @@ def test_the_policy_reads_the_papers_inputs_and_the_critic_also_the_privileged_o
     td = _obs()
     other = td.clone().set("privileged", td["privileged"] + 1.0)
     torch.manual_seed(0)
+    randomise_weights(critic)  # non-zero weights everywhere (the output layer starts tiny)
     with torch.no_grad():
-        for layer in critic.modules():  # non-zero weights everywhere (the output layer starts tiny)
-            if isinstance(layer, torch.nn.Linear):
-                layer.weight.normal_()
         assert not torch.equal(critic(td.clone())["state_value"], critic(other.clone())["state_value"])
         assert torch.equal(actor(td.clone())["loc"], actor(other.clone())["loc"])
 

@@ -7,9 +7,8 @@ from __future__ import annotations
 
 import pytest
 import torch
-from tensordict import TensorDict
 
-from _train_util import load_ckpt, read_log, tiny_cfg
+from _train_util import PLAIN_POLICY, load_ckpt, obs_dims, random_obs, randomise_weights, read_log, tiny_cfg
 from sparsevis.envs.privileged import PRIVILEGED_DIM
 from sparsevis.export import deployed_module
 from sparsevis.policy import build_actor_critic, critic_extra_norm, load_policy, widened_state
@@ -18,14 +17,13 @@ from sparsevis.schema.policy import NetworkPolicyConfig
 from sparsevis.training.distill import distill_update, mean_action
 from sparsevis.training.loop import train
 
-PLAIN = {"obs_keys": ["proprio", "rays"], "hidden": [128, 256, 128], "init_std": 1.0, "min_std": 0.2}
+PLAIN = PLAIN_POLICY
 TEACHER = {**PLAIN, "actor_extra_keys": ["privileged"], "critic_obs_keys": ["proprio", "rays", "privileged"]}
-DIMS = {"proprio": 37, "rays": 11, "privileged": PRIVILEGED_DIM}
+DIMS = obs_dims()
 
 
 def _obs(n=64, seed=0):
-    g = torch.Generator().manual_seed(seed)
-    return TensorDict({k: torch.randn(n, d, generator=g) for k, d in DIMS.items()}, batch_size=[n])
+    return random_obs(n, seed)
 
 
 def test_a_teacher_reads_the_privileged_features_with_the_critics_normaliser():
@@ -35,10 +33,8 @@ def test_a_teacher_reads_the_privileged_features_with_the_critics_normaliser():
     assert net_norms == {id(critic_extra_norm(critic))}  # one normaliser, updated once per batch
     td = _obs()
     other = td.clone().set("privileged", td["privileged"] + 1.0)
+    randomise_weights(actor)
     with torch.no_grad():
-        for layer in actor.modules():
-            if isinstance(layer, torch.nn.Linear):
-                layer.weight.normal_()
         assert not torch.equal(mean_action(actor, td), mean_action(actor, other))
 
 
@@ -46,10 +42,7 @@ def test_a_teacher_widened_from_a_plain_policy_acts_as_it_did():
     torch.manual_seed(1)
     plain, _, norm = build_actor_critic(PLAIN, DIMS, 12)
     norm.update(torch.randn(100, 48) * 3 + 1)
-    with torch.no_grad():
-        for layer in plain.modules():
-            if isinstance(layer, torch.nn.Linear):
-                layer.weight.normal_(std=0.3)
+    randomise_weights(plain, std=0.3)
     teacher, _, _ = build_actor_critic(TEACHER, DIMS, 12)
     teacher.load_state_dict(widened_state(plain.state_dict(), teacher))
     td = _obs(seed=2)
@@ -72,10 +65,7 @@ def test_distillation_brings_the_student_to_the_teachers_actions():
     torch.manual_seed(3)
     student, _, _ = build_actor_critic(PLAIN, DIMS, 12)
     teacher_actor, _, _ = build_actor_critic(TEACHER, DIMS, 12)
-    with torch.no_grad():
-        for layer in teacher_actor.modules():
-            if isinstance(layer, torch.nn.Linear):
-                layer.weight.normal_(std=0.1)
+    randomise_weights(teacher_actor, std=0.1)
 
     class Teacher:
         actor = teacher_actor
