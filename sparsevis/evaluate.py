@@ -52,8 +52,9 @@ def _hydra_context() -> tuple[dict, list[str], str | None]:
 def main(cfg: DictConfig) -> None:
     from sparsevis.evaluation.runner import evaluate
     from sparsevis.evaluation.scenarios import EvaluationError
-    from sparsevis.interrupt import exits_if_interrupted
+    from sparsevis.interrupt import exits_if_interrupted, imports_done
 
+    imports_done()  # a start-up interrupt from here on raises SystemExit (clean-up runs)
     choices, overrides, job_dir = _hydra_context()
     out = job_dir if job_dir is not None else cfg.out  # a sweep's job: below the sweep's root (out=)
     try:

@@ -13,12 +13,20 @@ decides when to stop (and shuts the workers down).
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import sys
 import threading
 from typing import Callable, Iterator
 
-__all__ = ["EXIT_STATUS", "StopRequest", "exit_on_interrupt", "exits_if_interrupted", "ignore_interrupts"]
+__all__ = [
+    "EXIT_STATUS",
+    "StopRequest",
+    "exit_on_interrupt",
+    "exits_if_interrupted",
+    "ignore_interrupts",
+    "imports_done",
+]
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 #: The shell's convention: 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
@@ -56,9 +64,12 @@ class StopRequest:
 def exit_on_interrupt(prog: str, what: str) -> None:
     """Until a run installs its own handling (:class:`StopRequest`), SIGINT or SIGTERM ends the
     program with one line, ``"<prog>: interrupted by SIGINT <what>"``, and 130 / 143, instead
-    of the traceback of whatever was loading. It raises ``SystemExit``, so ``finally`` blocks
-    and context managers still clean up; a signal ignored at start (a background job's
-    SIGINT) stays ignored.
+    of the traceback of whatever was loading. While the entry point imports its modules (until
+    :func:`imports_done`) the handler leaves at once (``os._exit``): nothing of the run exists
+    yet, and an exception raised inside an extension module's initialisation can abort the
+    interpreter (SIGABRT during ``import torch``). After that it raises ``SystemExit``, so
+    ``finally`` blocks and context managers clean up. A signal ignored at start (a background
+    job's SIGINT) stays ignored.
 
     Args:
         prog: the program's name, e.g. ``"sparsevis.train"``.
@@ -66,16 +77,30 @@ def exit_on_interrupt(prog: str, what: str) -> None:
     """
 
     def handle(signum, frame) -> None:
-        _received.append(signal.Signals(signum))
-        print(f"{prog}: interrupted by {signal.Signals(signum).name} {what}", file=sys.stderr)
-        raise SystemExit(EXIT_STATUS[signal.Signals(signum)])
+        sig = signal.Signals(signum)
+        _received.append(sig)
+        print(f"{prog}: interrupted by {sig.name} {what}", file=sys.stderr, flush=True)
+        if _importing:
+            os._exit(EXIT_STATUS[sig])
+        raise SystemExit(EXIT_STATUS[sig])
 
+    global _importing
+    _importing = True
     if threading.current_thread() is threading.main_thread():
         for sig in SIGNALS:
             if signal.getsignal(sig) is not signal.SIG_IGN:
                 signal.signal(sig, handle)
 
 
+def imports_done() -> None:
+    """The entry point's imports are done: from now on :func:`exit_on_interrupt`'s handler
+    raises ``SystemExit`` (clean-up runs) instead of leaving at once."""
+    global _importing
+    _importing = False
+
+
+#: Whether the entry point is still importing (see :func:`exit_on_interrupt`).
+_importing = False
 #: The signals ``exit_on_interrupt``'s handler received in this process.
 _received: list[signal.Signals] = []
 

@@ -31,11 +31,13 @@ import torchrl.objectives.value  # noqa: E402,F401
 
 from sparsevis.checkpoint import WriteError, last_checkpoint  # noqa: E402
 from sparsevis.config import plain_config  # noqa: E402
-from sparsevis.interrupt import StopRequest, exits_if_interrupted  # noqa: E402
+from sparsevis.interrupt import StopRequest, exits_if_interrupted, imports_done  # noqa: E402
 from sparsevis.training.loop import _train, train  # noqa: E402,F401  - train: the Python entry point, as before the split
 from sparsevis.training.run_dir import prepare  # noqa: E402
 from sparsevis.run_lock import RunDirBusy  # noqa: E402
 from sparsevis.schema.options import group_listing  # noqa: E402
+
+imports_done()  # a start-up interrupt from here on raises SystemExit (the run directory is cleaned up)
 
 #: What a write may fail with that the user can act on: a full disk or quota, a read-only or forbidden place.
 WRITE_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES)

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
 
 import pytest
 
@@ -18,6 +20,7 @@ def start_up_handlers(monkeypatch):
     monkeypatch.setattr(interrupt, "_received", [])
     previous = {sig: signal.getsignal(sig) for sig in interrupt.SIGNALS}
     interrupt.exit_on_interrupt("test", "during start-up")
+    interrupt.imports_done()
     yield
     for sig, handler in previous.items():
         signal.signal(sig, handler)
@@ -42,3 +45,18 @@ def test_an_error_without_an_interrupt_is_left_as_it_is(start_up_handlers):
     with pytest.raises(RuntimeError, match="not an interrupt"):
         with interrupt.exits_if_interrupted():
             raise RuntimeError("not an interrupt")
+
+
+def test_a_signal_while_importing_leaves_at_once_with_the_line_and_the_status():
+    """Before: SIGTERM while ``import torch`` ran raised SystemExit inside torch's extension
+    initialisation, and the interpreter aborted (status -6, a C++ traceback). Now the handler
+    leaves at once while the entry point imports: the line, then 143."""
+    code = (
+        "import os, signal\n"
+        "from sparsevis import interrupt\n"
+        "interrupt.exit_on_interrupt('prog', 'while importing')\n"
+        "os.kill(os.getpid(), signal.SIGTERM)\n"
+        "print('not reached')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert (done.returncode, done.stdout, done.stderr) == (143, "", "prog: interrupted by SIGTERM while importing\n")
