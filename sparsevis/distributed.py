@@ -16,11 +16,11 @@ node needs this package installed as on the driver; ``collector.ray.address=auto
 from __future__ import annotations
 
 import sys
-from typing import Callable, Iterator, Mapping, Sequence
+from typing import Callable, Iterator, Sequence
 
 from tensordict import TensorDictBase
 
-from sparsevis.schema.train import COLLECTOR_BACKENDS
+from sparsevis.schema.train import COLLECTOR_BACKENDS, CollectorConfig, RayCollectorConfig
 
 #: ``collector.backend`` (and ``collector.ray``'s ranges): the rules of their schema fields,
 #: ``sparsevis.schema.CollectorConfig``.
@@ -29,12 +29,12 @@ BACKENDS = COLLECTOR_BACKENDS
 WEIGHT_SYNC_TIMEOUT_S = 600.0
 
 
-def ray_init_config(ray_cfg: Mapping, workers: int) -> dict:
+def ray_init_config(ray: RayCollectorConfig, workers: int) -> dict:
     """``ray.init`` keywords: join ``address``, or start a local instance sized for the workers."""
-    config = {"address": ray_cfg.get("address"), "include_dashboard": False, "log_to_driver": False}
+    config = {"address": ray.address, "include_dashboard": False, "log_to_driver": False}
     if config["address"] is None:
-        config["num_cpus"] = max(workers * ray_cfg.get("num_cpus_per_worker", 1), 1)
-        mb = ray_cfg.get("object_store_memory_mb")
+        config["num_cpus"] = max(workers * ray.num_cpus_per_worker, 1)
+        mb = ray.object_store_memory_mb
         if mb:
             config["object_store_memory"] = int(mb) * 1024**2
     return config
@@ -58,7 +58,9 @@ class RayCollection:
         self.collector.shutdown()
 
 
-def ray_collector(collector_cfg: Mapping, env_fns: Sequence[Callable], policy, frames_per_batch: int) -> RayCollection:
+def ray_collector(
+    collector: CollectorConfig, env_fns: Sequence[Callable], policy, frames_per_batch: int
+) -> RayCollection:
     """One Ray actor per env constructor, synchronous: each batch holds every worker's share."""
     from torchrl.collectors import Collector
 
@@ -66,8 +68,8 @@ def ray_collector(collector_cfg: Mapping, env_fns: Sequence[Callable], policy, f
 
     set_ray_weight_sync_timeout(WEIGHT_SYNC_TIMEOUT_S)
 
-    ray_cfg = dict(collector_cfg.get("ray") or {})
-    collector = Collector(
+    ray = collector.ray
+    ray_collection = Collector(
         list(env_fns),
         policy,
         backend="ray",
@@ -76,10 +78,10 @@ def ray_collector(collector_cfg: Mapping, env_fns: Sequence[Callable], policy, f
         # torchrl 0.14.1's RayCollector yields nothing for total_frames=-1 ("endless" elsewhere)
         total_frames=sys.maxsize,
         backend_options={
-            "ray_init_config": ray_init_config(ray_cfg, len(env_fns)),
+            "ray_init_config": ray_init_config(ray, len(env_fns)),
             # torchrl's default asks each actor for 0.2 GPU where CUDA is visible and 2 GB
-            "remote_configs": {"num_cpus": ray_cfg.get("num_cpus_per_worker", 1), "num_gpus": 0},
+            "remote_configs": {"num_cpus": ray.num_cpus_per_worker, "num_gpus": 0},
             "collector_kwargs": {"auto_register_policy_transforms": False},
         },
     )
-    return RayCollection(collector, policy)
+    return RayCollection(ray_collection, policy)

@@ -72,10 +72,10 @@ def main() -> None:
             _remove_if_made_for_us(out_dir)
             print(f"sparsevis.train: error: {err}", file=sys.stderr)
             sys.exit(2)
-        cfg_r, run_dir, curriculum, resuming, lock = prepared
+        settings, run_dir, curriculum, resuming, lock = prepared
         with lock, StopRequest() as stop_request:
             try:
-                counters = _train(cfg_r, run_dir, curriculum, resuming, stop_request)
+                counters = _train(settings, run_dir, curriculum, resuming, stop_request)
             except OSError as err:  # a full disk, ...: one line, the last checkpoint intact
                 if not isinstance(err, WriteError) and err.errno not in WRITE_ERRNOS:
                     raise

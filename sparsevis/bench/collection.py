@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import functools
 import time
-from typing import Mapping
+from dataclasses import replace
 
 import torch
 
 from sparsevis.bench.visited import VisitedStates
+from sparsevis.schema import TrainConfig
 
 PARTS = ("physics", "rays", "env_other", "resets", "transforms", "policy", "collector")
 
@@ -36,17 +37,17 @@ def _timed(obj, name: str, sink: dict, key: str) -> None:
     setattr(obj, name, wrapper)
 
 
-def worker_collector(cfg: Mapping, actor, sampler, seed: int = 0):
+def worker_collector(settings: TrainConfig, actor, sampler, seed: int = 0):
     """An in-process torchrl ``Collector`` over one worker's share of ``env.num_envs``."""
     from sparsevis.training.checks import resolve_workers
     from sparsevis.training.factories import make_collector
 
-    workers = resolve_workers(cfg)
-    share = {
-        **cfg,
-        "env": {**cfg["env"], "num_envs": cfg["env"]["num_envs"] // workers},
-        "collector": {**cfg["collector"], "workers": 1},
-    }
+    workers = resolve_workers(settings)
+    share = replace(
+        settings,
+        env=replace(settings.env, num_envs=settings.env.num_envs // workers),
+        collector=replace(settings.collector, workers=1),
+    )
     collector = make_collector(share, actor, sampler, seed=seed)
     torch.set_num_threads(1)  # a worker's thread count (make_collector gave the learner all)
     return collector

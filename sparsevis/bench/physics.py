@@ -33,14 +33,14 @@ VARIANTS: Mapping[str, Mapping[str, float]] = {
 
 
 def bench_physics(iterations: int = 1, repeats: int = 3, overrides: Sequence[str] = ()) -> Table:
-    from sparsevis.config import compose_plain
+    from sparsevis.config import compose, typed_config
     from sparsevis.envs.task_spec import FixedTerrainSampler
     from sparsevis.training.factories import make_learner
 
-    cfg = compose_plain("train", ["run_dir=/tmp/sparsevis-bench", *overrides])
-    control_dt, physics_dt = cfg["env"]["control_dt"], cfg["env"]["physics_dt"]
+    cfg = typed_config("train", compose("train", ["run_dir=/tmp/sparsevis-bench", *overrides]))
+    control_dt, physics_dt = cfg.env.control_dt, cfg.env.physics_dt
     sampler = FixedTerrainSampler("flat", (0.0, 0.7), (0.0, 0.0), zero_below=0.15)
-    actor, *_ = make_learner(cfg, cfg.get("init_from"))
+    actor, *_ = make_learner(cfg, cfg.init_from)
     collector = worker_collector(cfg, actor, sampler, seed=0)
     try:
         visited, _ = record_visited(collector, iterations)

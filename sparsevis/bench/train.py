@@ -27,16 +27,16 @@ UPDATE_PARTS = ("gae", "loss_forward", "backward", "optimizer")
 
 
 def bench_train(iterations: int = 3, overrides: Sequence[str] = ()) -> Table:
-    from sparsevis.config import compose_plain
+    from sparsevis.config import compose, typed_config
     from sparsevis.envs.task_spec import FixedTerrainSampler
     from sparsevis.training.checks import resolve_workers, usable_cores
     from sparsevis.training.factories import make_learner
 
-    cfg = compose_plain("train", ["run_dir=/tmp/sparsevis-bench", *overrides])
+    cfg = typed_config("train", compose("train", ["run_dir=/tmp/sparsevis-bench", *overrides]))
     workers = resolve_workers(cfg)
-    env_cfg = cfg["env"]
-    n_sub = int(round(env_cfg["control_dt"] / env_cfg["physics_dt"]))
-    dt = float(env_cfg["control_dt"])
+    env_cfg = cfg.env
+    n_sub = int(round(env_cfg.control_dt / env_cfg.physics_dt))
+    dt = float(env_cfg.control_dt)
     # The warm-up stage's task (the default run starts there): flat ground, forward commands.
     sampler = FixedTerrainSampler("flat", (0.0, 0.7), (0.0, 0.0), zero_below=0.15)
     torch.manual_seed(0)
@@ -66,8 +66,8 @@ def bench_train(iterations: int = 3, overrides: Sequence[str] = ()) -> Table:
     visited_physics = physics_s * PER / visited_frames / workers
     table = Table(
         f"python -m sparsevis.bench train {' '.join(overrides)}".strip(),
-        f"per {PER:,} frames ({PER * dt:.0f} s simulated): {env_cfg['num_envs']} robots on "
-        f"{workers} worker(s), physics {1 / env_cfg['physics_dt']:.0f} Hz, "
+        f"per {PER:,} frames ({PER * dt:.0f} s simulated): {env_cfg.num_envs} robots on "
+        f"{workers} worker(s), physics {1 / env_cfg.physics_dt:.0f} Hz, "
         f"control {1 / dt:.0f} Hz",
     )
     table.row("physics on the visited states (raw mj_step, same models)", visited_physics)
@@ -107,9 +107,9 @@ def _time_loop(cfg, sampler, iterations: int, actor, norm, loss, gae, optim) -> 
             collect_s = time.perf_counter() - t0
             t1 = time.perf_counter()
             parts = {} if i > 0 else None
-            ppo_update(batch, loss, gae, optim, cfg["algo"], cfg["policy"]["min_std"], actor, times=parts)
+            ppo_update(batch, loss, gae, optim, cfg.algo, cfg.policy["min_std"], actor, times=parts)
             t2 = time.perf_counter()
-            norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
+            norm.update(torch.cat([batch.get(k) for k in cfg.policy["obs_keys"]], dim=-1))
             collector.update_policy_weights_()
             update_s = time.perf_counter() - t1
             if i > 0:  # the first iteration includes worker start-up

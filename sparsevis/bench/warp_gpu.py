@@ -211,8 +211,8 @@ def short_trainings(device: str, num_envs: int, iterations: int) -> list[dict]:
             "overrides": overrides,
         }
         try:
-            check_config(cfg)
-            row.update(timed_training(cfg, iterations))
+            settings, _ = check_config(cfg)
+            row.update(timed_training(settings, iterations))
             if torch.device(device).type == "cuda" and label.startswith("warp"):
                 row["torch_max_mem_gb"] = torch.cuda.max_memory_allocated(device) / 1e9
         except Exception as err:  # noqa: BLE001 - recorded: the env figures above are kept

@@ -19,12 +19,13 @@ from typing import Sequence
 import torch
 
 from sparsevis.bench.report import Table
+from sparsevis.schema import TrainConfig
 
 #: The batch on Warp's CPU device when no override names one (256 frames per iteration).
 SMALL = ("env.num_envs=16", "algo.rollout_steps=16")
 
 
-def timed_training(cfg: dict, iterations: int, seed: int = 0) -> dict:
+def timed_training(cfg: TrainConfig, iterations: int, seed: int = 0) -> dict:
     """``iterations`` timed PPO iterations (after an untimed first one) of ``cfg`` on the warm-up
     stage's task: frames, seconds collecting and updating, and the untimed first iteration."""
     from sparsevis.envs.task_spec import FixedTerrainSampler
@@ -37,7 +38,7 @@ def timed_training(cfg: dict, iterations: int, seed: int = 0) -> dict:
     sampler = FixedTerrainSampler("flat", (0.0, 0.7), (0.0, 0.0), zero_below=0.15)
     torch.manual_seed(seed)
     actor, critic, norm, loss, gae, optim = make_learner(cfg, None)
-    obs_keys = cfg["policy"]["obs_keys"]
+    obs_keys = cfg.policy["obs_keys"]
     out = {"frames": 0, "collect_s": 0.0, "update_s": 0.0, "workers": resolve_workers(cfg)}
     t_start = time.perf_counter()
     collector = make_collector(cfg, actor, sampler, seed=seed)
@@ -46,7 +47,7 @@ def timed_training(cfg: dict, iterations: int, seed: int = 0) -> dict:
         for i, batch in enumerate(collector):
             sync()
             t1 = time.perf_counter()
-            ppo_update(batch, loss, gae, optim, cfg["algo"], cfg["policy"]["min_std"], actor)
+            ppo_update(batch, loss, gae, optim, cfg.algo, cfg.policy["min_std"], actor)
             norm.update(torch.cat([batch.get(k) for k in obs_keys], dim=-1))
             collector.update_policy_weights_()
             sync()
@@ -87,16 +88,15 @@ def bench_train_warp(iterations: int = 2, overrides: Sequence[str] = (), device:
     """Frames/s of a short training on the CPU backend and on the Warp backend, side by side."""
     from sparsevis.training.checks import check_config
 
-    cpu_cfg, warp_cfg = backend_configs(overrides, device)
-    for cfg in (cpu_cfg, warp_cfg):
-        check_config(cfg)  # a bad override or device fails before either training starts
-    env_cfg, algo = warp_cfg["env"], warp_cfg["algo"]
+    # a bad override or device fails before either training starts
+    cpu_cfg, warp_cfg = (check_config(cfg)[0] for cfg in backend_configs(overrides, device))
+    env_cfg, algo = warp_cfg.env, warp_cfg.algo
     per = 10_000
     table = Table(
         f"python -m sparsevis.bench train --backend warp --device {device} {' '.join(overrides)}".strip(),
         f"seconds per {per:,} frames of a short training ({iterations} timed iterations of "
-        f"{env_cfg['num_envs']} robots x {algo['rollout_steps']} control steps, "
-        f"{algo['epochs']} epochs x {algo['minibatches']} minibatches); warm-up stage task",
+        f"{env_cfg.num_envs} robots x {algo.rollout_steps} control steps, "
+        f"{algo.epochs} epochs x {algo.minibatches} minibatches); warm-up stage task",
     )
     rates = {}
     for label, cfg in (("CPU backend (mujoco)", cpu_cfg), (f"Warp backend ({device})", warp_cfg)):

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+from dataclasses import asdict
 from typing import Mapping
 
 import torch  # noqa: F401  - before dm_control (see the notes on an EGL import-order crash)
@@ -15,18 +16,20 @@ from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config
 from sparsevis.policy import build_actor_critic, env_observation_dims, load_policy
 from sparsevis.run_config import ignored_in_training
+from sparsevis.schema import EnvConfig, TrainConfig
 from sparsevis.transforms import sensor_pipeline
 
 
-def check_config(cfg: Mapping) -> Curriculum:
-    """Validate every group; return the curriculum positioned at its first stage."""
+def check_config(cfg: Mapping) -> tuple[TrainConfig, Curriculum]:
+    """Validate every group once; return the run's settings (the schema's dataclasses, what the
+    training components take) and the curriculum positioned at its first stage."""
     # The schema (sparsevis/schema/train.py, env included: unknown, missing, mistyped keys, an
     # inf or nan anywhere, each field's range, the relations between them: minibatches that
     # divide the batch, a network policy, the device's name, ...); what follows needs more than
     # the config's values.
-    from sparsevis.config import check_config_schema
+    from sparsevis.config import typed_config
 
-    check_config_schema("train", cfg)
+    settings = typed_config("train", cfg)
     ignored = ignored_in_training(cfg, default_env_config())
     if ignored:
         raise ValueError(
@@ -34,31 +37,37 @@ def check_config(cfg: Mapping) -> Curriculum:
             "every episode's terrain and command (curriculum.stages.<stage>.terrain_probs and "
             "its command ranges); drop the override or set the curriculum's"
         )
-    sensor_pipeline(cfg["transforms"])  # raises on bad clip/noise/ablation values
-    check_backend(cfg)
-    resolve_device(cfg)
-    resolve_workers(cfg)  # a count of robots each worker's share divides: TrainConfig's relation
+    sensor_pipeline(asdict(settings.transforms))  # raises on bad clip/noise/ablation values
+    check_backend(settings)
+    resolve_device(settings)
+    resolve_workers(settings)  # a count of robots each worker's share divides: TrainConfig's relation
     from sparsevis.envs.batched import N_ACTIONS
 
-    build_actor_critic(cfg["policy"], env_observation_dims(cfg["env"]), N_ACTIONS)
-    curriculum = curriculum_from_config(cfg["curriculum"])
-    if cfg.get("stage") is not None:
-        curriculum.start_at(cfg["stage"], alone=True)
-    resuming_from_last = cfg.get("resume") is not None and last_checkpoint(cfg["resume"]).exists()
-    if cfg.get("init_from") is not None and not resuming_from_last:  # last.pt holds a resumed run's weights
+    build_actor_critic(settings.policy, observation_dims(settings.env), N_ACTIONS)
+    curriculum = curriculum_from_config(asdict(settings.curriculum))
+    if settings.stage is not None:
+        curriculum.start_at(settings.stage, alone=True)
+    resuming_from_last = settings.resume is not None and last_checkpoint(settings.resume).exists()
+    if settings.init_from is not None and not resuming_from_last:  # last.pt holds a resumed run's weights
         try:  # a path or a shipped policy's name, resolved as make_learner will load it
-            load_policy(cfg["init_from"])
+            load_policy(settings.init_from)
         except FileNotFoundError as err:
-            raise FileNotFoundError(f"init_from={cfg['init_from']!r}: {err}") from err
-    if cfg.get("fork_from") is not None and not resuming_from_last:
-        check_fork(cfg)
-    if cfg.get("resume") is not None and not os.path.exists(cfg["resume"]):
-        raise FileNotFoundError(f"resume={cfg['resume']!r} does not exist")
-    check_budget(cfg, last_checkpoint(cfg["resume"]) if resuming_from_last else fork_checkpoint(cfg.get("fork_from")))
-    return curriculum
+            raise FileNotFoundError(f"init_from={settings.init_from!r}: {err}") from err
+    if settings.fork_from is not None and not resuming_from_last:
+        check_fork(settings)
+    if settings.resume is not None and not os.path.exists(settings.resume):
+        raise FileNotFoundError(f"resume={settings.resume!r} does not exist")
+    start = last_checkpoint(settings.resume) if resuming_from_last else fork_checkpoint(settings.fork_from)
+    check_budget(settings, start)
+    return settings, curriculum
 
 
-def check_budget(cfg: Mapping, start: os.PathLike | None) -> None:
+def observation_dims(env: EnvConfig) -> dict[str, int]:
+    """Width of each observation the env of ``env`` emits (``policy.env_observation_dims``)."""
+    return env_observation_dims(asdict(env))
+
+
+def check_budget(settings: TrainConfig, start: os.PathLike | None) -> None:
     """A budget left to spend: a run continued from ``start`` (a resume's or a fork's
     ``last.pt``; None for a new run) whose frames or wall time already reach ``total_frames``
     or ``max_hours`` would stop before its first iteration, so it is refused naming both
@@ -67,47 +76,47 @@ def check_budget(cfg: Mapping, start: os.PathLike | None) -> None:
         return
     counters = load_checked(start)["counters"]
     hours = counters["wall_time_s"] / 3600.0
-    if cfg.get("max_hours") is not None and hours >= cfg["max_hours"]:
+    if settings.max_hours is not None and hours >= settings.max_hours:
         raise ValueError(
-            f"max_hours={cfg['max_hours']} is already spent: {start} has trained {hours:.2f} h "
+            f"max_hours={settings.max_hours} is already spent: {start} has trained {hours:.2f} h "
             "(max_hours counts the run's whole wall time); give a larger max_hours"
         )
-    if cfg.get("total_frames") is not None and counters["frames"] >= cfg["total_frames"]:
+    if settings.total_frames is not None and counters["frames"] >= settings.total_frames:
         raise ValueError(
-            f"total_frames={cfg['total_frames']} is already reached: {start} has trained "
+            f"total_frames={settings.total_frames} is already reached: {start} has trained "
             f"{counters['frames']} frames; give a larger total_frames"
         )
 
 
-def check_fork(cfg: Mapping) -> None:
+def check_fork(settings: TrainConfig) -> None:
     """``fork_from=``: a training checkpoint (``last.pt``, or a run directory holding one) of
     as many robots, and no ``init_from`` beside it (the fork's weights are the checkpoint's)."""
-    if cfg.get("init_from") is not None:
+    if settings.init_from is not None:
         raise ValueError(
-            f"fork_from={cfg['fork_from']!r} and init_from={cfg['init_from']!r}: a fork starts from the "
+            f"fork_from={settings.fork_from!r} and init_from={settings.init_from!r}: a fork starts from the "
             "checkpoint's weights; give one of them"
         )
-    path = fork_checkpoint(cfg["fork_from"])
+    path = fork_checkpoint(settings.fork_from)
     if not path.is_file():
-        raise FileNotFoundError(f"fork_from={cfg['fork_from']!r}: no training checkpoint at {str(path)!r}")
+        raise FileNotFoundError(f"fork_from={settings.fork_from!r}: no training checkpoint at {str(path)!r}")
     ckpt = load_checked(path)
     if "optimizer" not in ckpt:
         raise ValueError(
-            f"fork_from={cfg['fork_from']!r} is a policy file, not a run's last.pt; start from its weights with init_from="
+            f"fork_from={settings.fork_from!r} is a policy file, not a run's last.pt; start from its weights with init_from="
         )
     saved_envs = ckpt["config"]["env"]["num_envs"]
-    if saved_envs != cfg["env"]["num_envs"]:
+    if saved_envs != settings.env.num_envs:
         raise ValueError(
-            f"fork_from={cfg['fork_from']!r} trained {saved_envs} robots, env.num_envs={cfg['env']['num_envs']}: "
+            f"fork_from={settings.fork_from!r} trained {saved_envs} robots, env.num_envs={settings.env.num_envs}: "
             "a fork keeps each robot's terrain levels; give the same count"
         )
 
 
-def check_backend(cfg: Mapping) -> None:
+def check_backend(settings: TrainConfig) -> None:
     """``env.backend=warp`` needs its optional extra, refused here, not at the env's build
     (which comes after the run directory is written). What the Warp env cannot do yet
     (privileged observations, a Ray collector, ...) are TrainConfig's relations."""
-    if cfg["env"]["backend"] != "warp":
+    if settings.env.backend != "warp":
         return
     if importlib.util.find_spec("mujoco_warp") is None or importlib.util.find_spec("warp") is None:
         raise ValueError(
@@ -115,11 +124,11 @@ def check_backend(cfg: Mapping) -> None:
         )
 
 
-def resolve_device(cfg: Mapping) -> torch.device:
+def resolve_device(settings: TrainConfig) -> torch.device:
     """``device`` (cpu, cuda or cuda:N: the schema's relation) as a torch device; raises before
     any work where this machine or the env backend cannot run it (``cuda`` on a CPU build of
     torch, ``cuda`` with the C MuJoCo env: after the machine, so a CPU build says so first)."""
-    value = cfg.get("device", "cpu")
+    value = settings.device
     device = torch.device(value)
     if device.type == "cpu":
         return device
@@ -138,28 +147,28 @@ def resolve_device(cfg: Mapping) -> torch.device:
             f"device={value!r}: this machine has {torch.cuda.device_count()} CUDA device(s); "
             f"allowed: cuda:0 .. cuda:{torch.cuda.device_count() - 1}"
         )
-    if cfg["env"]["backend"] != "warp":
+    if settings.env.backend != "warp":
         # The C MuJoCo env steps on the CPU cores (one process per worker); its batches would
         # cross to the GPU every step for an MLP that is small at 100 robots.
         raise ValueError(
-            f"device={value!r} with env.backend={cfg['env']['backend']!r}: the CPU env "
+            f"device={value!r} with env.backend={settings.env.backend!r}: the CPU env "
             "trains on the CPU; device=cuda needs env.backend=warp"
         )
     return device
 
 
-def resolve_workers(cfg: Mapping) -> int:
+def resolve_workers(settings: TrainConfig) -> int:
     """The collector's worker count of a checked train config (its relations refuse a count
     that is no integer >= 1, does not divide ``env.num_envs`` or is more than one with the Warp
     env)."""
-    workers = cfg["collector"]["workers"]
-    if cfg["env"]["backend"] == "warp":
+    workers, num_envs = settings.collector.workers, settings.env.num_envs
+    if settings.env.backend == "warp":
         # One process steps every world on the device (1 or auto: TrainConfig's relation): more
         # workers would split the batch that the device is there to step at once.
         return 1
     if workers == "auto":
-        workers = max(1, min(usable_cores(), cfg["env"]["num_envs"]))
-        while cfg["env"]["num_envs"] % workers:
+        workers = max(1, min(usable_cores(), num_envs))
+        while num_envs % workers:
             workers -= 1
     return workers
 

@@ -13,6 +13,7 @@ import torch
 from tensordict import TensorDict
 
 from sparsevis.policy import LoadedPolicy, action_std_parameter
+from sparsevis.schema import PPOConfig
 
 
 def mean_action(actor, td: TensorDict) -> torch.Tensor:
@@ -31,26 +32,26 @@ def check_teacher(teacher: LoadedPolicy, observations: Mapping[str, int], where:
         )
 
 
-def distill_update(batch: TensorDict, actor, teacher: LoadedPolicy, optim, algo: Mapping, min_std: float) -> dict:
+def distill_update(batch: TensorDict, actor, teacher: LoadedPolicy, optim, algo: PPOConfig, min_std: float) -> dict:
     """``epochs`` x ``minibatches`` steps of the mean squared error between the student's mean
     action and the teacher's on the batch's observations; the same keys as ``ppo_update``
     (the distillation loss as ``loss_objective``)."""
     flat, size = batch.reshape(-1), batch.numel()
     with torch.no_grad():
         target = mean_action(teacher.actor, flat)
-    mb_size = size // algo["minibatches"]
+    mb_size = size // algo.minibatches
     log_std, total = action_std_parameter(actor), 0.0
-    for _ in range(algo["epochs"]):
+    for _ in range(algo.epochs):
         perm = torch.randperm(size, device=batch.device)
-        for k in range(algo["minibatches"]):
+        for k in range(algo.minibatches):
             idx = perm[k * mb_size : (k + 1) * mb_size]
             loss = (mean_action(actor, flat[idx]) - target[idx]).pow(2).sum(-1).mean()
             optim.zero_grad()
             loss.backward()
-            torch.nn.utils.clip_grad_norm_(actor.parameters(), algo["max_grad_norm"])
+            torch.nn.utils.clip_grad_norm_(actor.parameters(), algo.max_grad_norm)
             optim.step()
             with torch.no_grad():
                 log_std.clamp_(min=math.log(min_std))
             total += float(loss.detach())
-    n = algo["epochs"] * algo["minibatches"]
+    n = algo.epochs * algo.minibatches
     return {"loss_objective": total / n, "loss_critic": 0.0, "loss_entropy": 0.0, "loss_symmetry": 0.0, "kl": None}

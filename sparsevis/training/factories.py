@@ -4,8 +4,8 @@ workers, the learner (actor-critic, ``ClipPPOLoss``, GAE, optimiser), on the run
 
 from __future__ import annotations
 
+import dataclasses
 import functools
-from typing import Mapping
 
 import torch  # before dm_control (see the notes on an EGL import-order crash)
 from torchrl.collectors import Collector, MultiSyncCollector
@@ -16,22 +16,16 @@ from torchrl.objectives.value import GAE
 from sparsevis.envs.factory import make_env
 from sparsevis.envs.terrain_levels import levels_slice
 from sparsevis.interrupt import ignore_interrupts
-from sparsevis.policy import (
-    actor_obs_keys,
-    build_actor_critic,
-    critic_obs_keys,
-    env_observation_dims,
-    load_policy,
-    load_widened,
-)
+from sparsevis.policy import actor_obs_keys, build_actor_critic, critic_obs_keys, load_policy, load_widened
+from sparsevis.schema import EnvConfig, TrainConfig, TransformsConfig
 from sparsevis.seeding import seeded_call, worker_seed
-from sparsevis.training.checks import resolve_device, resolve_workers, usable_cores
+from sparsevis.training.checks import observation_dims, resolve_device, resolve_workers, usable_cores
 from sparsevis.transforms import sensor_pipeline
 
 
 def make_train_env(
-    env_cfg: Mapping,
-    transforms_cfg: Mapping,
+    env: EnvConfig,
+    transforms: TransformsConfig,
     num_envs: int,
     seed: int,
     sampler,
@@ -44,27 +38,27 @@ def make_train_env(
     levels to start from (``[num_envs, len(TERRAIN_KINDS)]``); ``device``: where its tensors
     live (and, with ``env.backend=warp``, where its worlds are stepped)."""
     torch.set_num_threads(threads)
-    env = make_env(
-        {**env_cfg, "num_envs": num_envs}, seed=seed, task_sampler=sampler, initial_levels=initial_levels, device=device
-    )
+    share = dataclasses.asdict(dataclasses.replace(env, num_envs=num_envs))  # make_env takes a mapping
+    batched = make_env(share, seed=seed, task_sampler=sampler, initial_levels=initial_levels, device=device)
     episode_stats = Compose(RewardSum(in_keys=["reward"], out_keys=["episode_return"]), StepCounter())
-    return TransformedEnv(env, sensor_pipeline(transforms_cfg)).append_transform(episode_stats)
+    pipeline = sensor_pipeline(dataclasses.asdict(transforms))
+    return TransformedEnv(batched, pipeline).append_transform(episode_stats)
 
 
-def make_collector(cfg: Mapping, actor, sampler, seed: int, initial_levels=None):
+def make_collector(settings: TrainConfig, actor, sampler, seed: int, initial_levels=None):
     """torchrl collector over ``workers`` batched envs, each with num_envs / workers robots.
     ``initial_levels`` (``[num_envs, len(TERRAIN_KINDS)]``, or None): row i goes to robot i,
     the batch's row i (worker w holds rows w * num_envs / workers onwards)."""
-    workers = resolve_workers(cfg)
-    per_worker = cfg["env"]["num_envs"] // workers
-    frames = cfg["env"]["num_envs"] * cfg["algo"]["rollout_steps"]
-    threads = cfg["collector"]["threads_per_worker"]
-    device = resolve_device(cfg)  # cpu unless env.backend=warp (checks.resolve_device)
+    workers = resolve_workers(settings)
+    per_worker = settings.env.num_envs // workers
+    frames = settings.env.num_envs * settings.algo.rollout_steps
+    threads = settings.collector.threads_per_worker
+    device = resolve_device(settings)  # cpu unless env.backend=warp (checks.resolve_device)
     env_fns = [
         functools.partial(
             make_train_env,
-            cfg["env"],
-            cfg["transforms"],
+            settings.env,
+            settings.transforms,
             per_worker,
             worker_seed(seed, w),
             sampler,
@@ -78,13 +72,13 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int, initial_levels=None)
     # so the update may use every core.  Left alone, MultiSyncCollector would give this
     # process cores - workers threads (1 on a 2-core machine: a 1.6 s instead of 1.0 s update).
     learner_threads = usable_cores()
-    if cfg["collector"].get("backend", "local") == "ray":  # Ray actors (sparsevis/distributed.py)
+    if settings.collector.backend == "ray":  # Ray actors (sparsevis/distributed.py)
         from sparsevis.distributed import ray_collector
 
-        return ray_collector(cfg["collector"], env_fns, actor, frames)
+        return ray_collector(settings.collector, env_fns, actor, frames)
     if workers == 1:
         # The Warp env, the policy and the batch share the run's device: nothing crosses it.
-        placement = {"device": device} if cfg["env"]["backend"] == "warp" else {}
+        placement = {"device": device} if settings.env.backend == "warp" else {}
         # The MLP policy needs no extra env transforms (no recurrent state to track).
         collector = Collector(
             env_fns[0](),
@@ -106,19 +100,22 @@ def make_collector(cfg: Mapping, actor, sampler, seed: int, initial_levels=None)
     )
 
 
-def make_learner(cfg: Mapping, init_from: str | None):
+def make_learner(settings: TrainConfig, init_from: str | None):
+    """The run's actor, critic, observation normaliser, ``ClipPPOLoss``, GAE and Adam, on its
+    device; ``init_from``: a policy (a path or a shipped name) whose weights it starts from."""
     from sparsevis.envs.batched import N_ACTIONS
 
-    actor, critic, norm = build_actor_critic(cfg["policy"], env_observation_dims(cfg["env"]), N_ACTIONS)
-    device = resolve_device(cfg)
+    policy = settings.policy  # a network's config, as policy files hold it (a mapping)
+    actor, critic, norm = build_actor_critic(policy, observation_dims(settings.env), N_ACTIONS)
+    device = resolve_device(settings)
     # Before the loss is built: ClipPPOLoss keeps its own references to the parameters.
     actor.to(device), critic.to(device)  # (norm is a module of both)
     if init_from is not None:
         src = load_policy(init_from)
-        if src.policy_cfg["obs_keys"] != cfg["policy"]["obs_keys"]:
+        if src.policy_cfg["obs_keys"] != policy["obs_keys"]:
             raise ValueError(
                 f"init_from={init_from!r} reads {src.policy_cfg['obs_keys']}, this "
-                f"run's policy reads {cfg['policy']['obs_keys']}"
+                f"run's policy reads {policy['obs_keys']}"
             )
         # a teacher's actor or an asymmetric critic from a plain policy: widened
         for name, net, state, keys in (
@@ -126,19 +123,19 @@ def make_learner(cfg: Mapping, init_from: str | None):
             ("critic", critic, src.critic.state_dict(), critic_obs_keys),
         ):
             try:
-                load_widened(net, state, keys(src.policy_cfg), keys(cfg["policy"]))
+                load_widened(net, state, keys(src.policy_cfg), keys(policy))
             except ValueError as err:
                 raise ValueError(f"init_from={init_from!r}'s {name} {err}") from None
-    algo = cfg["algo"]
+    algo = settings.algo
     loss = ClipPPOLoss(
         actor,
         critic,
-        clip_epsilon=algo["clip_epsilon"],
-        entropy_coeff=algo["entropy_coeff"],
-        critic_coeff=algo["critic_coeff"],
+        clip_epsilon=algo.clip_epsilon,
+        entropy_coeff=algo.entropy_coeff,
+        critic_coeff=algo.critic_coeff,
         loss_critic_type="l2",
-        normalize_advantage=algo["normalize_advantage"],
+        normalize_advantage=algo.normalize_advantage,
     )
-    gae = GAE(gamma=algo["gamma"], lmbda=algo["lmbda"], value_network=critic, average_gae=False)
-    optim = torch.optim.Adam(loss.parameters(), lr=algo["lr"])
+    gae = GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False)
+    optim = torch.optim.Adam(loss.parameters(), lr=algo.lr)
     return actor, critic, norm, loss, gae, optim

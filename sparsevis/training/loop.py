@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import time
+from dataclasses import asdict
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -19,14 +20,15 @@ from sparsevis.policy import (
     actor_obs_keys,
     critic_extra_norm,
     critic_obs_keys,
-    env_observation_dims,
     load_policy,
     load_widened,
     policy_noise,
     policy_payload,
 )
 from sparsevis.provenance import git_commit
+from sparsevis.schema import LoggerConfig, TrainConfig
 from sparsevis.seeding import rng_state, seed_everything, set_rng_state
+from sparsevis.training.checks import observation_dims
 from sparsevis.training.distill import check_teacher, distill_update
 from sparsevis.training.factories import make_collector, make_learner
 from sparsevis.training.run_dir import prepare
@@ -37,14 +39,15 @@ from sparsevis.training.update import ppo_update
 
 
 def train(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] | None = None) -> dict:
-    """Train; returns the final counters. ``cfg`` is the composed config as plain dicts;
-    ``overrides`` the command line it was composed with (for the resume rules).
+    """Train; returns the final counters. ``cfg`` is the composed config as plain dicts, checked
+    once here (``run_dir.prepare``) into the settings the components take; ``overrides`` the
+    command line it was composed with (for the resume rules).
 
     SIGINT / SIGTERM (``interrupt.StopRequest``) end the run after the current iteration
     with a checkpoint; the counters then hold ``"stopped_by"`` (the signal's name)."""
-    cfg, run_dir, curriculum, resuming, lock = prepare(cfg, run_dir, overrides)
+    settings, run_dir, curriculum, resuming, lock = prepare(cfg, run_dir, overrides)
     with lock, StopRequest() as stop_request:
-        counters = _train(cfg, run_dir, curriculum, resuming, stop_request)
+        counters = _train(settings, run_dir, curriculum, resuming, stop_request)
     if stop_request.requested is not None:
         counters["stopped_by"] = stop_request.requested.name
     return counters
@@ -62,17 +65,19 @@ def on_cpu(obj):
     return obj
 
 
-def _train(cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest) -> dict:
+def _train(
+    settings: TrainConfig, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest
+) -> dict:
     """Run the loop of ``train`` in ``run_dir`` (prepared); returns the final counters."""
-    return _Run(cfg, run_dir, curriculum, resuming, stop_request).run()
+    return _Run(settings, run_dir, curriculum, resuming, stop_request).run()
 
 
-def _teacher(cfg: Mapping):
+def _teacher(settings: TrainConfig):
     """The frozen teacher of ``distill_from`` (checked against the env's observations), or None."""
-    if not cfg.get("distill_from"):
+    if not settings.distill_from:
         return None
-    teacher = load_policy(cfg["distill_from"])
-    check_teacher(teacher, env_observation_dims(cfg["env"]), f"distill_from={cfg['distill_from']!r}")
+    teacher = load_policy(settings.distill_from)
+    check_teacher(teacher, observation_dims(settings.env), f"distill_from={settings.distill_from!r}")
     for p in teacher.actor.parameters():
         p.requires_grad_(False)
     return teacher
@@ -84,27 +89,30 @@ class _Run:
     each, until the curriculum ends, the budget is spent or a stop is requested.
 
     Args:
-        cfg: the run's config (checked, plain dicts).
+        settings: the run's settings (``run_dir.prepare``).
         run_dir: the run directory (``run_dir.prepare``).
         curriculum: the run's curriculum, at its start (a checkpoint moves it on).
         resuming: the run continues its own ``last.pt``.
         stop_request: the signals that end the run after the current iteration.
     """
 
-    def __init__(self, cfg: Mapping, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest):
-        seed_everything(cfg["seed"])
-        self.cfg, self.run_dir, self.curriculum, self.stop_request = cfg, run_dir, curriculum, stop_request
+    def __init__(
+        self, settings: TrainConfig, run_dir: Path, curriculum: Curriculum, resuming: bool, stop_request: StopRequest
+    ):
+        seed_everything(settings.seed)
+        self.settings, self.run_dir, self.curriculum, self.stop_request = settings, run_dir, curriculum, stop_request
         self.last = last_checkpoint(run_dir)
         # A resumed run's weights are last.pt's: its init_from is not read again (it may be gone,
         # or recorded as a path on another machine).
         # A fork (fork_from=) starts from another run's last.pt as a resume does, in its own directory.
-        state = self.last if resuming and self.last.exists() else fork_checkpoint(cfg.get("fork_from"))
-        init_from = None if state is not None else cfg.get("init_from")
-        self.actor, self.critic, self.norm, self.loss, self.gae, self.optim = make_learner(cfg, init_from)
-        obs_keys = critic_obs_keys(cfg["policy"])
-        self.extra_norm, self.extra_keys = critic_extra_norm(self.critic), obs_keys[len(cfg["policy"]["obs_keys"]) :]
-        self.symmetry = make_symmetry(cfg["algo"], obs_keys, cfg["env"]["sensor"]["n_rays"])
-        self.teacher = _teacher(cfg)
+        state = self.last if resuming and self.last.exists() else fork_checkpoint(settings.fork_from)
+        init_from = None if state is not None else settings.init_from
+        self.actor, self.critic, self.norm, self.loss, self.gae, self.optim = make_learner(settings, init_from)
+        policy = settings.policy  # a network's config, as policy files hold it (a mapping)
+        obs_keys = critic_obs_keys(policy)
+        self.extra_norm, self.extra_keys = critic_extra_norm(self.critic), obs_keys[len(policy["obs_keys"]) :]
+        self.symmetry = make_symmetry(settings.algo, obs_keys, settings.env.sensor.n_rays)
+        self.teacher = _teacher(settings)
         self.counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
         # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
         # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
@@ -114,17 +122,17 @@ class _Run:
             self._restore(state)
         if resuming:  # without last.pt (killed before its first checkpoint) the run starts over
             truncate_log(run_dir / "train_log.csv", self.counters["iteration"])
-        self.log = CSVLog(run_dir / "train_log.csv", _extra_logger(cfg, run_dir))
-        self.min_std = float(cfg["policy"]["min_std"])
-        self.control_dt = float(cfg["env"]["control_dt"])
+        self.log = CSVLog(run_dir / "train_log.csv", _extra_logger(settings.logger, run_dir))
+        self.min_std = float(policy["min_std"])
+        self.control_dt = float(settings.env.control_dt)
         self.start_wall = time.time() - self.counters["wall_time_s"]
-        self.max_s = None if cfg.get("max_hours") is None else 3600.0 * float(cfg["max_hours"])
+        self.max_s = None if settings.max_hours is None else 3600.0 * settings.max_hours
         self.commit = git_commit()  # the code this (part of the) run trains with
         self.progress = None
-        if cfg.get("progress", True):
+        if settings.progress:
             from tqdm import tqdm
 
-            total = cfg.get("total_frames")
+            total = settings.total_frames
             self.progress = tqdm(total=total, initial=self.counters["frames"], unit="frames", dynamic_ncols=True)
 
     def _restore(self, state: Path) -> None:
@@ -137,13 +145,13 @@ class _Run:
         self.curriculum.load_state_dict(ckpt["curriculum"])
         self.counters = dict(ckpt["counters"])
         set_rng_state(ckpt["rng"])
-        self.levels = levels_from_checkpoint(ckpt.get("terrain_levels"), self.cfg["env"]["num_envs"])
+        self.levels = levels_from_checkpoint(ckpt.get("terrain_levels"), self.settings.env.num_envs)
 
     def _load_networks(self, policy: Mapping) -> bool:
         """The actor's and the critic's weights from a checkpoint's policy; a network that reads
         inputs the checkpoint's did not (a teacher forked from a plain run: ``+teacher=privileged
         fork_from=...``) is widened with zero weights on them. Returns whether one was."""
-        source, ours = policy["policy_cfg"], self.cfg["policy"]
+        source, ours = policy["policy_cfg"], self.settings.policy
         widened = [
             load_widened(net, state, keys(source), keys(ours))
             for net, state, keys in (
@@ -156,18 +164,19 @@ class _Run:
     def save(self, path: Path, stage: str) -> None:
         """A checkpoint at ``path``: the whole training state for ``last.pt``, the policy file
         alone for a stage's end or a snapshot."""
-        counters, cfg = self.counters, self.cfg
+        counters, settings = self.counters, self.settings
         meta = {
             "stage": stage,
             "frames": counters["frames"],
             "iteration": counters["iteration"],
             "wall_time_s": counters["wall_time_s"],
-            "seed": cfg["seed"],
+            "seed": settings.seed,
             "commit": self.commit,
             "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in self.curriculum.history],
         }
         # Files hold CPU tensors whatever the run's device (a GPU run's policy loads anywhere).
-        policy = policy_payload(self.actor, self.critic, cfg["policy"], cfg["env"], cfg["transforms"], meta)
+        env, transforms = asdict(settings.env), asdict(settings.transforms)  # as policy files hold them
+        policy = policy_payload(self.actor, self.critic, settings.policy, env, transforms, meta)
         payload = with_checksum(on_cpu(policy))
         if path.name != self.last.name:
             save_checked(payload, path)
@@ -179,14 +188,14 @@ class _Run:
                 "curriculum": self.curriculum.state_dict(),
                 "counters": dict(counters),
                 "rng": rng_state(),
-                "config": dict(cfg),
+                "config": asdict(settings),
                 "terrain_levels": levels_checkpoint(self.levels),
             },
             path,
         )
 
     def budget_spent(self) -> bool:
-        total, counters = self.cfg.get("total_frames"), self.counters
+        total, counters = self.settings.total_frames, self.counters
         return (total is not None and counters["frames"] >= total) or (
             self.max_s is not None and counters["wall_time_s"] >= self.max_s
         )
@@ -196,10 +205,10 @@ class _Run:
         try:
             while not curriculum.finished and not stop and self.stop_request.requested is None:
                 collector = make_collector(
-                    self.cfg,
+                    self.settings,
                     self.actor,
                     curriculum.current_sampler(),
-                    self.cfg["seed"] + self.counters["iteration"],
+                    self.settings.seed + self.counters["iteration"],
                     initial_levels=self.levels,
                 )
                 try:
@@ -240,18 +249,18 @@ class _Run:
     def _iteration(self, batch, stage: str, collect_s: float) -> tuple[float, int]:
         """The PPO update on one collected batch, the statistics and the log row; returns the
         policy noise after the update and the batch's frames."""
-        cfg, counters = self.cfg, self.counters
+        settings, counters = self.settings, self.counters
         t_update = time.perf_counter()
         if self.teacher is not None:
-            losses = distill_update(batch, self.actor, self.teacher, self.optim, cfg["algo"], self.min_std)
+            losses = distill_update(batch, self.actor, self.teacher, self.optim, settings.algo, self.min_std)
         else:
             losses = ppo_update(
-                batch, self.loss, self.gae, self.optim, cfg["algo"], self.min_std, self.actor, symmetry=self.symmetry
+                batch, self.loss, self.gae, self.optim, settings.algo, self.min_std, self.actor, symmetry=self.symmetry
             )
-        if cfg["env"].get("terrain_levels") is not None:  # row i is robot i (make_collector)
+        if settings.env.terrain_levels is not None:  # row i is robot i (make_collector)
             self.levels = batch.get(("next", "task", "levels"))[:, -1].cpu().numpy().copy()
         # Statistics after the update: the batch's log-probs were taken under the old ones.
-        self.norm.update(torch.cat([batch.get(k) for k in cfg["policy"]["obs_keys"]], dim=-1))
+        self.norm.update(torch.cat([batch.get(k) for k in settings.policy["obs_keys"]], dim=-1))
         if self.extra_norm is not None:  # the asymmetric critic's own inputs
             self.extra_norm.update(torch.cat([batch.get(k) for k in self.extra_keys], dim=-1))
         update_s = time.perf_counter() - t_update
@@ -295,9 +304,9 @@ class _Run:
         """``last.pt`` every ``checkpoint_every`` iterations (or now, where ``force``), and a
         snapshot every ``snapshot_every``."""
         iteration = self.counters["iteration"]
-        if force or iteration % self.cfg["checkpoint_every"] == 0:
+        if force or iteration % self.settings.checkpoint_every == 0:
             self.save(self.last, stage)
-        every = self.cfg.get("snapshot_every")
+        every = self.settings.snapshot_every
         if every and iteration % every == 0:
             # Kept for evaluating a run along its way: one checkpoint is one noisy point of a
             # policy that changes every update.  A resume after a crash re-writes the ones past
@@ -305,15 +314,15 @@ class _Run:
             self.save(self.run_dir / "checkpoints" / f"frames_{self.counters['frames']:010d}.pt", stage)
 
 
-def _extra_logger(cfg: Mapping, run_dir: Path):
+def _extra_logger(logger: LoggerConfig, run_dir: Path):
     """The logger beside the CSV log (``logger.backend``: tensorboard, wandb, ...); None for csv."""
-    if cfg["logger"]["backend"] == "csv":
+    if logger.backend == "csv":
         return None
     from torchrl.record.loggers import get_logger  # late: pulls optional dependencies
 
     return get_logger(
-        cfg["logger"]["backend"],
+        logger.backend,
         logger_name=str(run_dir / "logs"),
         experiment_name=run_dir.name,
-        wandb_kwargs={"project": cfg["logger"]["project"], "offline": bool(cfg["logger"].get("offline", False))},
+        wandb_kwargs={"project": logger.project, "offline": bool(logger.offline)},
     )

@@ -98,8 +98,10 @@ def prepare_run_dir(run_dir: Path, cfg: Mapping, resuming: bool, overwrite: bool
 
 
 def prepare(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] | None = None):
-    """Every check of a run, then its directory: ``(cfg, run_dir, curriculum, resuming, lock)``,
-    ``lock`` the directory's :class:`RunDirLock`, held (release it when the run ends).
+    """Every check of a run, then its directory: ``(settings, run_dir, curriculum, resuming,
+    lock)``, ``settings`` the run's :class:`~sparsevis.schema.TrainConfig` (a resume's: its saved
+    config with the new budget), ``lock`` the directory's :class:`RunDirLock`, held (release it
+    when the run ends).
 
     Raises (``ValueError``, ``FileNotFoundError``, ``FileExistsError``, ``RunDirBusy`` where
     another process trains in the directory) before anything is written or simulated.
@@ -113,7 +115,7 @@ def prepare(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] |
     run_dir = Path(cfg["resume"] if resuming else run_dir)  # a resumed run continues in its own directory
     if resuming:  # (the saved config's own overwrite= is history, never acted on again)
         cfg = {**resumed_config(run_dir, cfg, overrides), "overwrite": False}
-    curriculum = check_config(cfg)
+    settings, curriculum = check_config(cfg)
     refuse_existing_run(run_dir, resuming, overwrite)
     lock = RunDirLock(run_dir).acquire()  # before anything is written: one writer per directory
     try:
@@ -121,4 +123,4 @@ def prepare(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] |
     except BaseException:
         lock.release()
         raise
-    return cfg, run_dir, curriculum, resuming, lock
+    return settings, run_dir, curriculum, resuming, lock

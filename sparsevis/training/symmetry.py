@@ -10,13 +10,13 @@ on the originals (the latter detached).
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Sequence
 
 import torch
 from tensordict import TensorDict
 
 from sparsevis.envs.mirror import ACTION, MirrorMap, observation_mirrors
-from sparsevis.schema.algo import SYMMETRY_MODES
+from sparsevis.schema.algo import SYMMETRY_MODES, PPOConfig
 
 
 class Symmetry:
@@ -62,9 +62,8 @@ class Symmetry:
         return self.coeff * torch.mean((mean[n:] - target) ** 2)
 
 
-def make_symmetry(algo: Mapping, obs_keys: Sequence[str], n_rays: int) -> Symmetry | None:
+def make_symmetry(algo: PPOConfig, obs_keys: Sequence[str], n_rays: int) -> Symmetry | None:
     """The run's :class:`Symmetry`, or None for ``algo.symmetry=none`` (the paper's)."""
-    mode = algo.get("symmetry", "none")
-    if mode == "none":
+    if algo.symmetry == "none":
         return None
-    return Symmetry(obs_keys, n_rays, mode, algo.get("symmetry_coeff", 1.0))
+    return Symmetry(obs_keys, n_rays, algo.symmetry, algo.symmetry_coeff)

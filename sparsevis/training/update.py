@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Mapping
+
 
 import torch
 from tensordict import TensorDict
 
 from sparsevis.policy import action_std_parameter
+from sparsevis.schema import PPOConfig
 from sparsevis.training.symmetry import Symmetry
 
 #: rsl_rl's adaptive schedule (legged_gym's PPO): the rate is divided by 1.5 when a minibatch's
@@ -42,7 +43,7 @@ def ppo_update(
     loss,
     gae,
     optim,
-    algo: Mapping,
+    algo: PPOConfig,
     min_std: float,
     actor,
     times: dict | None = None,
@@ -63,19 +64,19 @@ def ppo_update(
     clock = time.perf_counter
     spent = {"gae": 0.0, "loss_forward": 0.0, "backward": 0.0, "optimizer": 0.0}
     flat_size = batch.numel()
-    mb_size = flat_size // algo["minibatches"]
+    mb_size = flat_size // algo.minibatches
     sums = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "loss_symmetry": 0.0}
     log_std = action_std_parameter(actor)
-    desired_kl, kls = algo.get("desired_kl"), []
-    for epoch in range(algo["epochs"]):
-        if epoch == 0 or algo["advantage_every_epoch"]:
+    desired_kl, kls = algo.desired_kl, []
+    for epoch in range(algo.epochs):
+        if epoch == 0 or algo.advantage_every_epoch:
             t = clock()
             with torch.no_grad():
                 gae(batch)
             spent["gae"] += clock() - t
         flat = batch.reshape(-1)
         perm = torch.randperm(flat_size, device=batch.device)  # the CPU generator on the CPU, as before
-        for k in range(algo["minibatches"]):
+        for k in range(algo.minibatches):
             t0 = clock()
             mb = flat[perm[k * mb_size : (k + 1) * mb_size]]
             if desired_kl is not None:  # rsl_rl: the rate set from this minibatch's KL, then its step
@@ -91,7 +92,7 @@ def ppo_update(
             optim.zero_grad()
             total.backward()
             t2 = clock()
-            torch.nn.utils.clip_grad_norm_(loss.parameters(), algo["max_grad_norm"])
+            torch.nn.utils.clip_grad_norm_(loss.parameters(), algo.max_grad_norm)
             optim.step()
             with torch.no_grad():  # raisimGymTorch's floor: the std never drops below min_std
                 log_std.clamp_(min=math.log(min_std))
@@ -104,5 +105,5 @@ def ppo_update(
     if times is not None:
         for key, value in spent.items():
             times[key] = times.get(key, 0.0) + value
-    n = algo["epochs"] * algo["minibatches"]
+    n = algo.epochs * algo.minibatches
     return {**{k: v / n for k, v in sums.items()}, "kl": sum(kls) / len(kls) if kls else None}

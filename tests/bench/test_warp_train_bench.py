@@ -27,9 +27,10 @@ def test_both_backends_train_one_config_with_a_small_batch_on_warps_cpu_device()
 def test_the_timed_training_counts_the_frames_of_its_timed_iterations_only():
     need("mujoco_warp")
     from sparsevis.bench.warp_train import backend_configs, timed_training
+    from sparsevis.config import typed_config
 
     _, warp = backend_configs(["env.num_envs=4", "algo.rollout_steps=4", "algo.minibatches=2"], device="cpu")
-    out = timed_training(warp, iterations=2)
+    out = timed_training(typed_config("train", warp), iterations=2)
     assert out["frames"] == 2 * 4 * 4 and out["workers"] == 1  # the first iteration is not counted
     assert out["collect_s"] > 0 and out["update_s"] > 0 and out["first_iteration_s"] > 0
     assert out["frames_per_s"] == pytest.approx(out["frames"] / (out["collect_s"] + out["update_s"]))

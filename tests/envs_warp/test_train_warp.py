@@ -15,7 +15,7 @@ import pytest
 import torch
 
 from _extras import need
-from sparsevis.config import compose, to_container
+from sparsevis.config import compose, to_container, typed_config
 
 FRAMES_PER_ITER = 4 * 8
 TINY = (
@@ -32,6 +32,10 @@ TINY = (
 
 def tiny_cfg(*overrides: str) -> dict:
     return to_container(compose("train", [*TINY, *overrides]))
+
+
+def tiny_settings(*overrides: str):
+    return typed_config("train", tiny_cfg(*overrides))
 
 
 def read_log(run_dir):
@@ -203,14 +207,14 @@ def test_device_cuda_needs_the_warp_backend_and_an_existing_gpu(monkeypatch):
 
     monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
     monkeypatch.setattr(torch.cuda, "device_count", lambda: 1)
-    assert resolve_device(tiny_cfg("device=cuda")) == torch.device("cuda")
-    assert resolve_device(tiny_cfg("device=cuda:0")) == torch.device("cuda:0")
+    assert resolve_device(tiny_settings("device=cuda")) == torch.device("cuda")
+    assert resolve_device(tiny_settings("device=cuda:0")) == torch.device("cuda:0")
     with pytest.raises(
         ValueError, match=r"device='cuda:1': this machine has 1 CUDA device\(s\); allowed: cuda:0 .. cuda:0"
     ):
-        resolve_device(tiny_cfg("device=cuda:1"))
+        resolve_device(tiny_settings("device=cuda:1"))
     with pytest.raises(ValueError, match=r"device='cuda' with env.backend='mujoco': .*needs env.backend=warp"):
-        resolve_device(tiny_cfg("device=cuda", "env.backend=mujoco"))
+        resolve_device(tiny_settings("device=cuda", "env.backend=mujoco"))
 
 
 def test_plus_gpu_warp_composes_legged_gyms_large_batch_ppo_and_passes_every_check():
@@ -222,8 +226,8 @@ def test_plus_gpu_warp_composes_legged_gyms_large_batch_ppo_and_passes_every_che
     assert (cfg["env"]["backend"], cfg["env"]["num_envs"], algo["rollout_steps"]) == ("warp", 4096, 24)
     assert (algo["epochs"], algo["minibatches"], algo["critic_coeff"], algo["max_grad_norm"]) == (5, 4, 1.0, 1.0)
     assert cfg["env"]["num_envs"] * algo["rollout_steps"] // algo["minibatches"] == 24_576  # frames per minibatch
-    check_config(cfg)
-    assert resolve_workers(cfg) == 1
+    settings, _ = check_config(cfg)
+    assert resolve_workers(settings) == 1
     assert to_container(compose("train", ["+gpu=warp"]))["device"] == "cuda"
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import torch
 
-from sparsevis.config import compose, to_container
+from sparsevis.config import compose, to_container, typed_config
 
 # 2 envs x 8 steps = 16 frames per iteration; 5-step episodes (0.05 s at 100 Hz).
 TINY = (
@@ -33,6 +33,11 @@ STAGE_SWITCH = ("curriculum.min_policy_noise=1.5", "curriculum.order=[warmup,alp
 def tiny_cfg(*overrides: str) -> dict:
     """The composed ``train`` config (plain dicts) with the tiny overrides, then ``overrides``."""
     return to_container(compose("train", [*TINY, *overrides]))
+
+
+def tiny_settings(*overrides: str):
+    """:func:`tiny_cfg` as the run's settings (``TrainConfig``): what the training components take."""
+    return typed_config("train", tiny_cfg(*overrides))
 
 
 def logged(value: float):

@@ -3,9 +3,11 @@ workers gives the local collector's batches and follows the learner's weights.""
 
 from __future__ import annotations
 
+from dataclasses import asdict
+
 import torch
 
-from _train_util import FRAMES_PER_ITER, read_log, tiny_cfg
+from _train_util import FRAMES_PER_ITER, read_log, tiny_cfg, tiny_settings
 from _extras import need
 
 RAY = ("collector.backend=ray", "collector.workers=2")
@@ -23,9 +25,9 @@ def test_ray_batches_match_the_local_collector_and_follow_the_weights():
     from sparsevis.curriculum import curriculum_from_config
     from sparsevis.training.factories import make_collector, make_learner
 
-    cfg_ray, cfg_local = tiny_cfg(*RAY), tiny_cfg("collector.workers=2")
+    cfg_ray, cfg_local = tiny_settings(*RAY), tiny_settings("collector.workers=2")
     actor = make_learner(cfg_ray, None)[0]
-    sampler = curriculum_from_config(cfg_ray["curriculum"]).current_sampler()
+    sampler = curriculum_from_config(asdict(cfg_ray.curriculum)).current_sampler()
     local = first_batch(make_collector(cfg_local, actor, sampler, seed=0))
 
     collector = make_collector(cfg_ray, actor, sampler, seed=0)

@@ -4,11 +4,14 @@ branches a run from another's last.pt with its whole training state."""
 
 from __future__ import annotations
 
+from dataclasses import asdict
+
 import pytest
 import torch
 
-from _train_util import FRAMES_PER_ITER, finite, load_ckpt, read_log, tiny_cfg
+from _train_util import FRAMES_PER_ITER, finite, load_ckpt, read_log, tiny_cfg, tiny_settings
 from sparsevis.config import compose
+from sparsevis.schema import PPOConfig, typed
 from sparsevis.envs.mirror import ACTION, PROPRIO
 from sparsevis.training.factories import make_learner
 from sparsevis.training.loop import train
@@ -45,8 +48,10 @@ def test_the_mirror_half_mirrors_observations_and_actions_and_shares_the_rest():
 
 
 def test_the_mode_and_the_observation_keys_are_checked():
-    assert make_symmetry({"symmetry": "none"}, ["proprio"], 11) is None
-    assert make_symmetry({}, ["proprio"], 11) is None  # configs saved before the key
+    algo = tiny_cfg()["algo"]
+    assert make_symmetry(typed(PPOConfig, {**algo, "symmetry": "none"}, "algo"), ["proprio"], 11) is None
+    saved = {k: v for k, v in algo.items() if not k.startswith("symmetry")}  # configs saved before the keys
+    assert make_symmetry(typed(PPOConfig, saved, "algo"), ["proprio"], 11) is None
     with pytest.raises(ValueError, match="no mirror for observation keys \\['heights'\\]"):
         Symmetry(["proprio", "heights"], 11, "augment", 1.0)
     with pytest.raises(ValueError, match="algo.symmetry='none'"):
@@ -56,12 +61,12 @@ def test_the_mode_and_the_observation_keys_are_checked():
 
 
 def test_the_mirror_loss_is_its_definition_and_training_on_it_lowers_it():
-    cfg = tiny_cfg("algo.symmetry=augment_and_loss", "algo.symmetry_coeff=2.0")
+    cfg = tiny_settings("algo.symmetry=augment_and_loss", "algo.symmetry_coeff=2.0")
     actor, *_ = make_learner(cfg, None)
     with torch.no_grad():  # a random actor is far from equivariant
         for p in actor.parameters():
             p.add_(0.3 * torch.randn_like(p))
-    sym = make_symmetry(cfg["algo"], ["proprio", "rays"], 11)
+    sym = make_symmetry(cfg.algo, ["proprio", "rays"], 11)
     aug = sym.augmented(_batch(64))
     mean = actor(aug.select("proprio", "rays").clone())["loc"]
     expected = 2.0 * torch.mean((mean[64:] - ACTION(mean[:64])) ** 2)
@@ -77,12 +82,12 @@ def test_the_mirror_loss_is_its_definition_and_training_on_it_lowers_it():
 
 
 def test_the_update_steps_on_twice_the_minibatch(monkeypatch):
-    cfg = tiny_cfg("algo.symmetry=augment")
+    cfg = tiny_settings("algo.symmetry=augment")
     actor, critic, norm, loss, gae, optim = make_learner(cfg, None)
     from sparsevis.training.factories import make_collector
     from sparsevis.curriculum import curriculum_from_config
 
-    collector = make_collector(cfg, actor, curriculum_from_config(cfg["curriculum"]).current_sampler(), seed=0)
+    collector = make_collector(cfg, actor, curriculum_from_config(asdict(cfg.curriculum)).current_sampler(), seed=0)
     try:
         batch = next(iter(collector))
     finally:
@@ -90,10 +95,10 @@ def test_the_update_steps_on_twice_the_minibatch(monkeypatch):
     sizes = []
     real = loss.forward
     monkeypatch.setattr(loss, "forward", lambda td: sizes.append(td.shape[0]) or real(td))
-    sym = make_symmetry(cfg["algo"], ["proprio", "rays"], 11)
-    out = ppo_update(batch, loss, gae, optim, cfg["algo"], cfg["policy"]["min_std"], actor, symmetry=sym)
-    mb = FRAMES_PER_ITER // cfg["algo"]["minibatches"]
-    assert sizes == [2 * mb] * (cfg["algo"]["epochs"] * cfg["algo"]["minibatches"])
+    sym = make_symmetry(cfg.algo, ["proprio", "rays"], 11)
+    out = ppo_update(batch, loss, gae, optim, cfg.algo, cfg.policy["min_std"], actor, symmetry=sym)
+    mb = FRAMES_PER_ITER // cfg.algo.minibatches
+    assert sizes == [2 * mb] * (cfg.algo.epochs * cfg.algo.minibatches)
     assert out["loss_symmetry"] == 0.0
 
 

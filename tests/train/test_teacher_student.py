@@ -5,10 +5,21 @@ states it visits (+student=distill, DAgger)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 import torch
 
-from _train_util import PLAIN_POLICY, load_ckpt, obs_dims, random_obs, randomise_weights, read_log, tiny_cfg
+from _train_util import (
+    PLAIN_POLICY,
+    load_ckpt,
+    obs_dims,
+    random_obs,
+    randomise_weights,
+    read_log,
+    tiny_cfg,
+    tiny_settings,
+)
 from sparsevis.envs.privileged import PRIVILEGED_DIM
 from sparsevis.export import deployed_module
 from sparsevis.policy import build_actor_critic, critic_extra_norm, load_policy, widened_state
@@ -73,7 +84,7 @@ def test_distillation_brings_the_student_to_the_teachers_actions():
     before = {k: v.clone() for k, v in teacher_actor.state_dict().items()}
     batch = _obs(n=512, seed=4)
     optim = torch.optim.Adam(student.parameters(), lr=1e-3)
-    algo = {"epochs": 1, "minibatches": 4, "max_grad_norm": 1.0}
+    algo = replace(tiny_settings().algo, epochs=1, minibatches=4, max_grad_norm=1.0)
 
     def error():
         with torch.no_grad():

@@ -3,10 +3,12 @@ stage change and across collector worker processes; the contact A/B candidate's 
 
 from __future__ import annotations
 
+from dataclasses import asdict
+
 import numpy as np
 import torch
 
-from _train_util import FRAMES_PER_ITER, STAGE_SWITCH, finite, load_ckpt, read_log, tiny_cfg
+from _train_util import FRAMES_PER_ITER, STAGE_SWITCH, finite, load_ckpt, read_log, tiny_cfg, tiny_settings
 from sparsevis.envs.terrain import TERRAIN_KINDS
 from sparsevis.training.factories import make_collector, make_learner
 from sparsevis.training.loop import train
@@ -42,13 +44,13 @@ def test_the_levels_carry_over_a_curriculum_stage_change(tmp_path, capture_updat
 
 
 def test_worker_processes_give_robot_i_its_own_levels():
-    cfg = tiny_cfg(*LEVELS, "env.num_envs=4", "collector.workers=2")
+    cfg = tiny_settings(*LEVELS, "env.num_envs=4", "collector.workers=2")
     actor, *_ = make_learner(cfg, None)
     initial = np.full((4, len(TERRAIN_KINDS)), -1)
     initial[:, OBSTACLES[0]], initial[:, OBSTACLES[1]] = (0, 3, 6, 9), (9, 7, 5, 1)
     from sparsevis.curriculum import curriculum_from_config
 
-    sampler = curriculum_from_config(cfg["curriculum"]).current_sampler()
+    sampler = curriculum_from_config(asdict(cfg.curriculum)).current_sampler()
     collector = make_collector(cfg, actor, sampler, seed=0, initial_levels=initial)
     try:
         batch = next(iter(collector))

@@ -25,6 +25,7 @@ from _train_util import (
     read_log,
     state_equal,
     tiny_cfg,
+    tiny_settings,
 )
 from sparsevis.policy import POLICY_FORMAT, action_std_parameter, load_policy, policy_noise
 from sparsevis.training.checks import usable_cores
@@ -509,14 +510,14 @@ def test_advantages_once_per_update_or_every_epoch(tmp_path, capture_updates, ev
     cfg = tiny_cfg("total_frames=16")
     train(cfg, tmp_path / "run")
     batch = capture_updates[0]["batch"]
-    cfg["algo"]["advantage_every_epoch"] = every_epoch
-    actor, critic, _, loss, gae, optim = make_learner(cfg, None)
+    settings = tiny_settings("total_frames=16", f"algo.advantage_every_epoch={every_epoch}")
+    actor, critic, _, loss, gae, optim = make_learner(settings, None)
     expected = batch.clone()
     with torch.no_grad():
         gae(expected)  # the advantages of the critic before any step
     counted, calls = _counting(gae)
-    ppo_update(batch, loss, counted, optim, cfg["algo"], cfg["policy"]["min_std"], actor)
-    assert cfg["algo"]["epochs"] == 4 and calls == [batch.numel()] * expected_calls
+    ppo_update(batch, loss, counted, optim, settings.algo, settings.policy["min_std"], actor)
+    assert settings.algo.epochs == 4 and calls == [batch.numel()] * expected_calls
     if every_epoch:  # recomputed with a critic that has taken 3 epochs of steps
         assert not torch.allclose(batch["advantage"], expected["advantage"])
     else:
