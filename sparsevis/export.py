@@ -29,11 +29,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
-import torch
-from torch import nn
+if __name__ == "__main__":  # exporting renders nothing: no GL backend, no GLFW warning without a display
+    os.environ.setdefault("MUJOCO_GL", "disable")
 
-from sparsevis.policy import LoadedPolicy, NormalisedMLP, load_policy
-from sparsevis.schema.rules import check_rules, ruled
+import torch  # noqa: E402
+from torch import nn  # noqa: E402
+
+from sparsevis.policy import LoadedPolicy, NormalisedMLP, load_policy  # noqa: E402
+from sparsevis.schema.rules import check_rules, ruled  # noqa: E402
 
 FORMATS = ("onnx", "torchscript")
 DEPLOYED_FORMAT = "sparsevis-deployed-policy/1"

@@ -3,6 +3,7 @@ give ``policy.act``'s actions on real rollout observations, and the ONNX graph a
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -148,9 +149,11 @@ def test_cli_writes_the_file_and_refuses_bad_input(tmp_path):
     need("onnxruntime")
     out = tmp_path / "p.onnx"
     run = [sys.executable, "-m", "sparsevis.export", POLICY, "--format", "onnx", "--out", str(out)]
-    done = subprocess.run(run, capture_output=True, text=True, timeout=300)
+    headless = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM")}
+    done = subprocess.run(run, capture_output=True, text=True, timeout=300, env=headless)
     assert done.returncode == 0, done.stderr
     assert out.is_file() and "obs ['batch', 48] -> action ['batch', 12]" in done.stdout
+    assert "GLFW" not in done.stderr and "DISPLAY" not in done.stderr, done.stderr  # no GL backend: no warning
     again = subprocess.run(run, capture_output=True, text=True, timeout=300)  # no silent overwrite
     assert again.returncode == 2 and "exists" in again.stderr
     bad = subprocess.run(
