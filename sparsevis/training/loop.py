@@ -113,6 +113,7 @@ class _Run:
         self.extra_norm, self.extra_keys = critic_extra_norm(self.critic), obs_keys[len(policy["obs_keys"]) :]
         self.symmetry = make_symmetry(settings.algo, obs_keys, settings.env.sensor.n_rays)
         self.teacher = _teacher(settings)
+        self.record = asdict(settings)  # the plain config checkpoints and policy files hold
         self.counters = {"iteration": 0, "frames": 0, "wall_time_s": 0.0}
         # Every robot's terrain levels (env.terrain_levels), [num_envs, len(TERRAIN_KINDS)]: the
         # last batch's, saved in last.pt and the start of every rebuilt collector; None: the
@@ -175,8 +176,8 @@ class _Run:
             "stage_history": [r._asdict() if hasattr(r, "_asdict") else vars(r) for r in self.curriculum.history],
         }
         # Files hold CPU tensors whatever the run's device (a GPU run's policy loads anywhere).
-        env, transforms = asdict(settings.env), asdict(settings.transforms)  # as policy files hold them
-        policy = policy_payload(self.actor, self.critic, settings.policy, env, transforms, meta)
+        record = self.record
+        policy = policy_payload(self.actor, self.critic, record["policy"], record["env"], record["transforms"], meta)
         payload = with_checksum(on_cpu(policy))
         if path.name != self.last.name:
             save_checked(payload, path)
@@ -188,7 +189,7 @@ class _Run:
                 "curriculum": self.curriculum.state_dict(),
                 "counters": dict(counters),
                 "rng": rng_state(),
-                "config": asdict(settings),
+                "config": record,
                 "terrain_levels": levels_checkpoint(self.levels),
             },
             path,
