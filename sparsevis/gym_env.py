@@ -91,7 +91,7 @@ def _box(spec) -> spaces.Box:
 def single_spaces(env: TransformedEnv) -> tuple[spaces.Dict, spaces.Box]:
     """(observation space, action space) of one robot."""
     obs = spaces.Dict({k: _box(env.observation_spec[k]) for k in OBS_KEYS})
-    clip = float(env.base_env._cfg["robot"]["action_clip"])
+    clip = float(env.base_env.config.robot.action_clip)
     act = spaces.Box(-clip, clip, tuple(env.action_spec.shape[1:]), np.float32)
     return obs, act
 

@@ -110,12 +110,19 @@ class NormalisedMLP(nn.Module):
 
 
 def env_observation_dims(env_cfg: Mapping) -> dict[str, int]:
-    """Width of each observation the env emits (``proprio``, ``rays``) for an env config."""
+    """Width of each observation the env emits (``proprio``, ``rays``) for a plain env config
+    (a policy file's)."""
+    return observation_dims(int(env_cfg["sensor"]["n_rays"]), bool(env_cfg.get("privileged_obs", False)))
+
+
+def observation_dims(n_rays: int, privileged: bool) -> dict[str, int]:
+    """Width of each observation an env with ``n_rays`` rays emits (``proprio``, ``rays``, and
+    ``privileged`` where the env emits the privileged features)."""
     from sparsevis.envs.privileged import PRIVILEGED_DIM
     from sparsevis.envs.task import PROPRIO_DIM
 
-    dims = {"proprio": PROPRIO_DIM, "rays": int(env_cfg["sensor"]["n_rays"])}
-    if env_cfg.get("privileged_obs", False):
+    dims = {"proprio": PROPRIO_DIM, "rays": n_rays}
+    if privileged:
         dims["privileged"] = PRIVILEGED_DIM
     return dims
 

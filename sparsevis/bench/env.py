@@ -30,7 +30,7 @@ def bench_env(num_envs_list: Sequence[int] = (1, 16, 64, 100), seconds: float = 
     )
     env = make_env(num_envs=1, terrain=terrain, vx=0.5)
     env.reset()
-    n_sub = int(round(env._cfg["control_dt"] / env._cfg["physics_dt"]))
+    n_sub = int(round(env.config.control_dt / env.config.physics_dt))
     cenv = env.composer_envs[0]
     rng = np.random.default_rng(0)
     cenv.reset()

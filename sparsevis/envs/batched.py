@@ -6,7 +6,7 @@ at once, and the keys: docs/env.md, *Many robots as one TorchRL env*."""
 from __future__ import annotations
 
 import time
-from typing import Mapping, Sequence
+from typing import Sequence
 
 import mujoco
 import numpy as np
@@ -25,8 +25,8 @@ from sparsevis.envs.specs import N_ACTIONS, make_specs, output_tensordict
 from sparsevis.envs.task import PROPRIO_DIM, REWARD_TERM_NAMES, LocomotionTask
 from sparsevis.envs.task_spec import TaskSampler
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.schema import EnvConfig, check_rules, typed
-from sparsevis.schema.env import StartLevels
+from sparsevis.schema import EnvConfig, check_rules
+from sparsevis.schema.env import StartLevels, start_levels_view
 
 __all__ = ["N_ACTIONS", "LocomotionEnv", "build_composer_env"]
 
@@ -46,7 +46,7 @@ class LocomotionEnv(EnvBase):
     """Batched TorchRL environment of the sparse-ray locomotion task.
 
     Args:
-        cfg: the env config (``conf/env``), already validated (``make_env`` does it).
+        cfg: the env config, checked (``make_env`` builds it).
         task_sampler: draws each episode's terrain kind and command.
         seed: seeds sub-environment ``i`` with ``seed + i``.
         device: torch device of the output tensors.
@@ -54,14 +54,14 @@ class LocomotionEnv(EnvBase):
             ``("task", "levels")`` of an earlier env); ``None``: the config's start levels.
     """
 
-    def __init__(self, cfg: Mapping, task_sampler: TaskSampler, seed: int = 0, device="cpu", initial_levels=None):
-        n = int(cfg["num_envs"])
+    def __init__(self, cfg: EnvConfig, task_sampler: TaskSampler, seed: int = 0, device="cpu", initial_levels=None):
+        n = cfg.num_envs
         super().__init__(device=device, batch_size=torch.Size([n]))
-        self._cfg = cfg
-        check_rules(StartLevels, {"env": cfg, "initial_levels": initial_levels})
-        typed_cfg = typed(EnvConfig, cfg, "env")
+        #: The env's checked config (``EnvConfig``).
+        self.config = cfg
+        check_rules(StartLevels, {"env": start_levels_view(cfg), "initial_levels": initial_levels})
         self._envs = [
-            build_composer_env(typed_cfg, task_sampler, seed + i, None if initial_levels is None else initial_levels[i])
+            build_composer_env(cfg, task_sampler, seed + i, None if initial_levels is None else initial_levels[i])
             for i in range(n)
         ]
         self._tasks = [e.task for e in self._envs]
@@ -82,15 +82,15 @@ class LocomotionEnv(EnvBase):
                         f"entity {type(entity).__name__} defines {hook}: the batched fast "
                         "path calls only the Task's hooks"
                     )
-        self._n_sub = int(round(cfg["control_dt"] / cfg["physics_dt"]))
+        self._n_sub = int(round(cfg.control_dt / cfg.physics_dt))
         # The time limit in control steps: physics time is a float sum of physics_dt and
         # 400 x 0.0025 s is 0.99999999999999, one step short of 1.0 s.
-        self._max_steps = int(round(cfg["episode_length_s"] / cfg["control_dt"]))
+        self._max_steps = int(round(cfg.episode_length_s / cfg.control_dt))
         self._steps = np.zeros(n, dtype=np.int64)
         self._warnings = np.zeros(n, dtype=np.int64)  # MuJoCo's instability warnings so far
         self._runaway = runaway_limits(cfg)
-        self.n_rays = int(cfg["sensor"]["n_rays"])
-        self.privileged = bool(cfg.get("privileged_obs", False))
+        self.n_rays = cfg.sensor.n_rays
+        self.privileged = cfg.privileged_obs
         self._make_specs(n)
         self._buffers = {
             "proprio": np.zeros((n, PROPRIO_DIM), np.float32),

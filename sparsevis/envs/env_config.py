@@ -10,7 +10,7 @@ from typing import Mapping
 
 from sparsevis.config import compose_plain
 from sparsevis.envs.task_spec import FixedTerrainSampler, TaskSampler
-from sparsevis.schema import EnvConfig, checked
+from sparsevis.schema import EnvConfig, TaskConfig, checked
 from sparsevis.schema.terrain import span
 
 
@@ -46,13 +46,13 @@ def upgrade_env_config(cfg: Mapping) -> dict:
 validate_env_config = upgrade_env_config
 
 
-def sampler_from_config(task_cfg: Mapping) -> TaskSampler:
-    """The env's default task sampler from ``env.task``."""
+def sampler_from_config(task: TaskConfig) -> TaskSampler:
+    """The env's default task sampler from a checked ``env.task``."""
     return FixedTerrainSampler(
-        terrain=task_cfg["terrain"],
-        vx=span(task_cfg["vx"]),  # a number or a [low, high] pair (the schema's span rule)
-        vy=span(task_cfg["vy"]),
-        zero_below=float(task_cfg["zero_below"]),
-        yaw_ref=float(task_cfg["yaw_ref"]),
-        yaw_lead=None if task_cfg["yaw_lead"] is None else float(task_cfg["yaw_lead"]),
+        terrain=task.terrain,
+        vx=span(task.vx),  # a number or a [low, high] pair (the schema's span rule)
+        vy=span(task.vy),
+        zero_below=float(task.zero_below),
+        yaw_ref=float(task.yaw_ref),
+        yaw_lead=None if task.yaw_lead is None else float(task.yaw_lead),
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, Mapping
 
 from omegaconf import DictConfig
@@ -13,6 +14,7 @@ from sparsevis.envs.env_config import (  # noqa: F401 - re-exported: where make_
     validate_env_config,
 )
 from sparsevis.envs.task_spec import TaskSampler
+from sparsevis.schema import EnvConfig, typed
 from sparsevis.schema.env import BACKENDS as ENV_BACKENDS
 
 # make_env(**overrides) keywords and where they land in the env config.
@@ -32,7 +34,7 @@ BACKENDS = ENV_BACKENDS
 
 
 def make_env(
-    cfg: Mapping | DictConfig | None = None,
+    cfg: EnvConfig | Mapping | DictConfig | None = None,
     *,
     seed: int = 0,
     task_sampler: TaskSampler | None = None,
@@ -43,8 +45,9 @@ def make_env(
     """The batched TorchRL locomotion env (``batch_size == [num_envs]``).
 
     Args:
-        cfg: an env config (``cfg.env`` of a composed Hydra config); the paper's defaults
-            (``conf/env/paper.yaml``) when omitted.
+        cfg: an env config: a checked ``EnvConfig`` (a run's ``settings.env``), or a mapping
+            (``cfg.env`` of a composed Hydra config, a saved config), checked here; the
+            paper's defaults (``conf/env/paper.yaml``) when omitted.
         seed: sub-environment ``i`` is seeded with ``seed + i``.
         task_sampler: draws each episode's terrain and command; by default ``env.task``.
         initial_levels: ``[num_envs, len(TERRAIN_KINDS)]`` terrain levels to start from (with
@@ -62,22 +65,33 @@ def make_env(
     """
     from sparsevis.envs.batched import LocomotionEnv
 
-    reference = default_env_config()
-    cfg = reference if cfg is None else upgrade_env_config(cfg)
-    cfg = {k: (dict(v) if isinstance(v, dict) else v) for k, v in cfg.items()}
-    for key, value in overrides.items():
-        if key not in _SHORTCUTS:
-            raise ValueError(f"make_env got unknown keyword {key!r}; allowed: {sorted(_SHORTCUTS)}")
-        *parents, leaf = _SHORTCUTS[key]
-        node = cfg
-        for p in parents:
-            node[p] = dict(node[p])
-            node = node[p]
-        node[leaf] = value
-    cfg = validate_env_config(cfg)
-    sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
-    if cfg["backend"] == "warp":
+    settings = _settings(cfg, overrides)
+    sampler = task_sampler if task_sampler is not None else sampler_from_config(settings.task)
+    if settings.backend == "warp":
         from sparsevis.envs.warp import WarpLocomotionEnv
 
-        return WarpLocomotionEnv(cfg, seed=seed, device=device, task_sampler=sampler, initial_levels=initial_levels)
-    return LocomotionEnv(cfg, sampler, seed=seed, device=device, initial_levels=initial_levels)
+        return WarpLocomotionEnv(
+            settings, seed=seed, device=device, task_sampler=sampler, initial_levels=initial_levels
+        )
+    return LocomotionEnv(settings, sampler, seed=seed, device=device, initial_levels=initial_levels)
+
+
+def _settings(cfg: EnvConfig | Mapping | DictConfig | None, overrides: Mapping[str, Any]) -> EnvConfig:
+    """The checked ``EnvConfig`` of ``make_env``'s arguments: an ``EnvConfig`` with no shortcut
+    as it is (a run's ``settings.env``, checked where it was made); otherwise ``cfg`` upgraded
+    (a config saved before a key existed) with the shortcuts over it, checked once."""
+    if isinstance(cfg, EnvConfig) and not overrides:
+        return cfg
+    unknown = sorted(set(overrides) - set(_SHORTCUTS))
+    if unknown:
+        raise ValueError(f"make_env got unknown keyword {unknown[0]!r}; allowed: {sorted(_SHORTCUTS)}")
+    if isinstance(cfg, EnvConfig):
+        cfg = dataclasses.asdict(cfg)
+    plain = default_env_config() if cfg is None else upgrade_env_config(cfg)
+    for key, value in overrides.items():
+        *parents, leaf = _SHORTCUTS[key]
+        node = plain
+        for p in parents:
+            node = node[p]
+        node[leaf] = value
+    return typed(EnvConfig, plain, "env")

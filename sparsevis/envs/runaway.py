@@ -10,9 +10,11 @@ MuJoCo's own warnings (``diverged``, ``terminated``, reward 0, observation zeroe
 
 from __future__ import annotations
 
-from typing import Mapping, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
+
+from sparsevis.schema import EnvConfig
 
 __all__ = ["RunawayLimits", "is_runaway", "runaway_limits"]
 
@@ -25,10 +27,11 @@ class RunawayLimits(NamedTuple):
     max_height: float
 
 
-def runaway_limits(env_cfg: Mapping) -> RunawayLimits:
-    r = env_cfg["runaway"]  # configs saved before it existed get the schema's default (upgrade_env_config)
-    gx, gy = env_cfg["terrain"]["ground_size"]
-    return RunawayLimits(float(r["max_speed"]), float(gx), float(gy), float(r["min_height"]), float(r["max_height"]))
+def runaway_limits(env: EnvConfig) -> RunawayLimits:
+    """The bounds of a checked env config (``env.runaway``, the arena's half sizes)."""
+    r = env.runaway
+    gx, gy = env.terrain.ground_size
+    return RunawayLimits(float(r.max_speed), float(gx), float(gy), float(r.min_height), float(r.max_height))
 
 
 def is_runaway(qpos: np.ndarray, qvel: np.ndarray, limits: RunawayLimits) -> bool:

@@ -257,6 +257,16 @@ class StartLevels:
     )
 
 
+def start_levels_view(env: "EnvConfig") -> dict:
+    """What ``StartLevels``' relations read of a checked ``EnvConfig``, as the plain mapping they
+    read it from (``num_envs``, ``terrain_levels``, ``episode_length_s``)."""
+    return {
+        "num_envs": env.num_envs,
+        "terrain_levels": env.terrain_levels,  # a tagged union: its plain mapping (``tagged``)
+        "episode_length_s": env.episode_length_s,
+    }
+
+
 def level_range(easiest: float, hardest: float, level: int, n_levels: int) -> list[float]:
     """The ``[low, high]`` slice of ``[easiest, hardest]`` that ``level`` draws from."""
     width = (hardest - easiest) / n_levels

@@ -14,7 +14,8 @@ import torch  # noqa: F401  - before dm_control (see the notes on an EGL import-
 from sparsevis.checkpoint import fork_checkpoint, last_checkpoint, load_checked
 from sparsevis.curriculum import Curriculum, curriculum_from_config
 from sparsevis.envs.factory import default_env_config
-from sparsevis.policy import build_actor_critic, env_observation_dims, load_policy
+from sparsevis.policy import build_actor_critic, load_policy
+from sparsevis.policy import observation_dims as policy_observation_dims
 from sparsevis.run_config import ignored_in_training
 from sparsevis.schema import EnvConfig, TrainConfig
 from sparsevis.transforms import sensor_pipeline
@@ -37,7 +38,7 @@ def check_config(cfg: Mapping) -> tuple[TrainConfig, Curriculum]:
             "every episode's terrain and command (curriculum.stages.<stage>.terrain_probs and "
             "its command ranges); drop the override or set the curriculum's"
         )
-    sensor_pipeline(asdict(settings.transforms))  # raises on bad clip/noise/ablation values
+    sensor_pipeline(settings.transforms)  # raises on bad clip/noise/ablation values
     check_backend(settings)
     resolve_device(settings)
     resolve_workers(settings)  # a count of robots each worker's share divides: TrainConfig's relation
@@ -63,8 +64,8 @@ def check_config(cfg: Mapping) -> tuple[TrainConfig, Curriculum]:
 
 
 def observation_dims(env: EnvConfig) -> dict[str, int]:
-    """Width of each observation the env of ``env`` emits (``policy.env_observation_dims``)."""
-    return env_observation_dims(asdict(env))
+    """Width of each observation the env of ``env`` emits (``policy.observation_dims``)."""
+    return policy_observation_dims(env.sensor.n_rays, env.privileged_obs)
 
 
 def check_budget(settings: TrainConfig, start: os.PathLike | None) -> None:

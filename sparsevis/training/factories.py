@@ -38,10 +38,10 @@ def make_train_env(
     levels to start from (``[num_envs, len(TERRAIN_KINDS)]``); ``device``: where its tensors
     live (and, with ``env.backend=warp``, where its worlds are stepped)."""
     torch.set_num_threads(threads)
-    share = dataclasses.asdict(dataclasses.replace(env, num_envs=num_envs))  # make_env takes a mapping
+    share = dataclasses.replace(env, num_envs=num_envs)
     batched = make_env(share, seed=seed, task_sampler=sampler, initial_levels=initial_levels, device=device)
     episode_stats = Compose(RewardSum(in_keys=["reward"], out_keys=["episode_return"]), StepCounter())
-    pipeline = sensor_pipeline(dataclasses.asdict(transforms))
+    pipeline = sensor_pipeline(transforms)
     return TransformedEnv(batched, pipeline).append_transform(episode_stats)
 
 

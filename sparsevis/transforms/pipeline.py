@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
 from torchrl.envs.transforms import Compose
 
-from sparsevis.schema import TransformsConfig, checked
+from sparsevis.schema import TransformsConfig, checked, typed
 from sparsevis.transforms.ablation import RayAblation
 from sparsevis.transforms.clip import RayClip
 from sparsevis.transforms.episode_faults import RayBias, RayLatency, RayScale, RayStuck
@@ -33,15 +34,19 @@ def _is_zero_std(std: Any) -> bool:
     return False  # anything else: let RayNoise validate it
 
 
-def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = None, **kw: Any) -> Compose:
+def sensor_pipeline(
+    cfg: TransformsConfig | Mapping[str, Any] | None = None, *, generator: Any = None, **kw: Any
+) -> Compose:
     """The paper's sensor model as a :class:`~torchrl.envs.transforms.Compose`: clip to the
     sensor's range (a no-hit ray reads ``clip.high``), noise re-clipped to it, the sensor
     faults, then the ray ablation, each only where its config does something (the order and
     why: ``docs/transforms.md``).
 
     Args:
-        cfg (mapping or DictConfig, optional): the configuration, merged section by section
-            over :data:`DEFAULT_SENSOR_CONFIG` (its keys: ``docs/transforms.md``).
+        cfg (TransformsConfig, mapping or DictConfig, optional): the configuration: a checked
+            ``TransformsConfig`` (a run's ``settings.transforms``) is used as it is; a mapping
+            is merged section by section over :data:`DEFAULT_SENSOR_CONFIG` (its keys:
+            ``docs/transforms.md``) and checked.
         generator (torch.Generator or a sequence of them, optional): the private RNG of the
             noise, the faults and the random ablation (a sequence: one per batch row, so that
             every row, e.g. an evaluation episode, draws from its own stream); ``None``:
@@ -68,12 +73,9 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
         >>> [type(t).__name__ for t in sensor_pipeline()]
         ['RayClip']
     """
-    conf = checked(TransformsConfig, cfg, "transforms", kw)  # unknown keys, wrong types: ConfigError
-    key = conf["ray_key"]
-    if isinstance(key, list):
-        key = tuple(key)  # a nested key written as a YAML list
-    clip_cfg = conf["clip"]
-    transforms = [RayClip(low=clip_cfg["low"], high=clip_cfg["high"], in_keys=[key])]
+    conf = _settings(cfg, kw)
+    key = tuple(conf.ray_key) if isinstance(conf.ray_key, list) else conf.ray_key  # a nested key as a YAML list
+    transforms = [RayClip(low=conf.clip.low, high=conf.clip.high, in_keys=[key])]
     transforms += _noise_and_unit_faults(conf, key, generator)
     transforms += _reading_faults(conf, key, generator)
     ablation = _ablation(conf, key, generator)
@@ -82,51 +84,58 @@ def sensor_pipeline(cfg: Mapping[str, Any] | None = None, *, generator: Any = No
     return Compose(*transforms)
 
 
-def _noise_and_unit_faults(conf: Mapping[str, Any], key, generator) -> list:
+def _settings(cfg: TransformsConfig | Mapping[str, Any] | None, kw: Mapping[str, Any]) -> TransformsConfig:
+    """``cfg`` with ``kw`` over it as a checked ``TransformsConfig`` (unknown keys, wrong types
+    or values out of range: ``ConfigError``)."""
+    if isinstance(cfg, TransformsConfig):
+        if not kw:
+            return cfg
+        cfg = dataclasses.asdict(cfg)
+    return typed(TransformsConfig, cfg, "transforms", kw)
+
+
+def _noise_and_unit_faults(conf: TransformsConfig, key, generator) -> list:
     """A unit's gain and offset (re-clipped), then the noise: the transforms before the
     reading faults, each only where its ``std`` is above 0."""
-    clip_cfg, noise_cfg = conf["clip"], conf["noise"]
-    sensor_range = (clip_cfg["low"], clip_cfg["high"])
+    sensor_range = (conf.clip.low, conf.clip.high)
+    noise = conf.noise
     out = []
-    if conf["scale"]["std"] > 0:
-        out.append(RayScale(conf["scale"]["std"], clip=sensor_range, generator=generator, in_keys=[key]))
-    if conf["bias"]["std"] > 0:
-        out.append(RayBias(conf["bias"]["std"], clip=sensor_range, generator=generator, in_keys=[key]))
-    if not _is_zero_std(noise_cfg["std"]):
-        clip = sensor_range if noise_cfg["reclip"] else None
-        out.append(
-            RayNoise(noise_cfg["std"], clip=clip, enabled=noise_cfg["enabled"], generator=generator, in_keys=[key])
-        )
+    if conf.scale.std > 0:
+        out.append(RayScale(conf.scale.std, clip=sensor_range, generator=generator, in_keys=[key]))
+    if conf.bias.std > 0:
+        out.append(RayBias(conf.bias.std, clip=sensor_range, generator=generator, in_keys=[key]))
+    if not _is_zero_std(noise.std):
+        clip = sensor_range if noise.reclip else None
+        out.append(RayNoise(noise.std, clip=clip, enabled=noise.enabled, generator=generator, in_keys=[key]))
     return out
 
 
-def _reading_faults(conf: Mapping[str, Any], key, generator) -> list:
+def _reading_faults(conf: TransformsConfig, key, generator) -> list:
     """A frozen ray, spurious returns, rays with no echo and late readings, each only where
     its ``p`` or ``steps`` is above 0."""
-    spikes, dropout = conf["spikes"], conf["dropout"]
+    spikes, dropout = conf.spikes, conf.dropout
     out = []
-    if conf["stuck"]["p"] > 0:
-        out.append(RayStuck(conf["stuck"]["p"], generator=generator, in_keys=[key]))
-    if spikes["p"] > 0:
-        out.append(RaySpikes(spikes["p"], spikes["low"], spikes["high"], generator=generator, in_keys=[key]))
-    if dropout["p"] > 0:
-        fill = conf["clip"]["high"] if dropout["fill"] is None else dropout["fill"]
-        out.append(RayDropout(dropout["p"], fill=fill, generator=generator, in_keys=[key]))
-    if conf["latency"]["steps"] > 0:
-        out.append(RayLatency(conf["latency"]["steps"], in_keys=[key]))
+    if conf.stuck.p > 0:
+        out.append(RayStuck(conf.stuck.p, generator=generator, in_keys=[key]))
+    if spikes.p > 0:
+        out.append(RaySpikes(spikes.p, spikes.low, spikes.high, generator=generator, in_keys=[key]))
+    if dropout.p > 0:
+        fill = conf.clip.high if dropout.fill is None else dropout.fill
+        out.append(RayDropout(dropout.p, fill=fill, generator=generator, in_keys=[key]))
+    if conf.latency.steps > 0:
+        out.append(RayLatency(conf.latency.steps, in_keys=[key]))
     return out
 
 
-def _ablation(conf: Mapping[str, Any], key, generator) -> RayAblation:
-    """The ray ablation of ``conf["ablation"]`` (its fill ``null``: ``clip.low``)."""
-    abl_cfg = conf["ablation"]
-    fill = abl_cfg["fill"]
+def _ablation(conf: TransformsConfig, key, generator) -> RayAblation:
+    """The ray ablation of ``conf.ablation`` (its fill ``None``: ``clip.low``)."""
+    abl = conf.ablation
     return RayAblation(
-        rays=abl_cfg["rays"] if abl_cfg["mask"] is None or abl_cfg["rays"] else None,
-        mask=abl_cfg["mask"],
-        fill=conf["clip"]["low"] if fill is None else fill,
-        p=abl_cfg["p"],
-        resample=abl_cfg["resample"],
+        rays=abl.rays if abl.mask is None or abl.rays else None,
+        mask=abl.mask,
+        fill=conf.clip.low if abl.fill is None else abl.fill,
+        p=abl.p,
+        resample=abl.resample,
         generator=generator,
         in_keys=[key],
     )

@@ -20,7 +20,7 @@ def test_restepping_a_recorded_state_reproduces_the_env_step_exactly():
             td.set("action", torch.as_tensor(rng.uniform(-1, 1, (2, 12)), dtype=torch.float32))
             _, td = env.step_and_maybe_reset(td)
         visited.detach()
-        n_sub = int(round(env._cfg["control_dt"] / env._cfg["physics_dt"]))
+        n_sub = int(round(env.config.control_dt / env.config.physics_dt))
         seconds, ends = visited.restep(n_sub)
     finally:
         env.close()

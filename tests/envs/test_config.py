@@ -159,6 +159,24 @@ def test_make_env_leaves_the_callers_config_alone(no_build, env_cfg):
     assert cfg == env_cfg
 
 
+def test_make_env_hands_a_checked_env_config_to_the_env_as_it_is(monkeypatch, env_cfg):
+    """A run's ``settings.env`` (an ``EnvConfig``) is not converted back to a mapping nor checked
+    again; a shortcut over it gives a new checked config and leaves the caller's alone."""
+    from sparsevis.schema import EnvConfig, typed
+
+    given = []
+    monkeypatch.setattr(batched.LocomotionEnv, "__init__", lambda self, cfg, *a, **k: given.append(cfg))
+    settings = typed(EnvConfig, env_cfg, "env")
+    make_env(settings)
+    assert given[-1] is settings
+    make_env(settings, num_envs=3, terrain="stairs")
+    assert isinstance(given[-1], EnvConfig) and given[-1] is not settings
+    assert (given[-1].num_envs, given[-1].task.terrain) == (3, "stairs")
+    assert (settings.num_envs, settings.task.terrain) == (env_cfg["num_envs"], env_cfg["task"]["terrain"])
+    with pytest.raises(ValueError, match="num_envs=0"):
+        make_env(settings, num_envs=0)  # a shortcut over a checked config is checked
+
+
 @pytest.mark.parametrize("n", [0, -1, "four"])  # "4" is 4 (OmegaConf converts numeric strings)
 def test_num_envs_must_be_positive(no_build, n):
     fails([f"num_envs={n!r}"], num_envs=n)

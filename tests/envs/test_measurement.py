@@ -13,6 +13,7 @@ from sparsevis.envs.batched import build_composer_env
 from sparsevis.envs.factory import make_env, sampler_from_config
 from sparsevis.envs.measurement import measure_tasks
 from sparsevis.envs.task import LocomotionTask
+from sparsevis.schema import EnvConfig, typed
 
 
 def _swing_env(env_cfg, n=3):
@@ -62,6 +63,6 @@ def test_the_task_takes_an_env_config_and_refuses_a_mapping(env_cfg):
     with pytest.raises(TypeError, match="EnvConfig, not a dict.*typed"):
         LocomotionTask(env_cfg, None, None, None, None)
     # The composer env's builder types a validated mapping at its boundary.
-    env = build_composer_env(env_cfg, sampler_from_config(env_cfg["task"]), seed=0)
+    env = build_composer_env(env_cfg, sampler_from_config(typed(EnvConfig, env_cfg, "env").task), seed=0)
     assert env.task.fall_penalty == env_cfg["reward"]["fall_penalty"]
     env.close()

@@ -195,7 +195,7 @@ def test_flat_ground_rays_are_analytic():
     site = wenv._v["site_xpos"][:, wenv._site_id]
     rays = wenv._cast_rays(site, rot).numpy()
     fan = wenv._task._fan
-    sensor_z = np.asarray(wenv._cfg["sensor"]["position"])[2]
+    sensor_z = np.asarray(wenv.config.sensor.position)[2]
     for i, h in enumerate(heights):
         np.testing.assert_allclose(rays[i], flat_ground_distances(h + sensor_z, fan.angles), rtol=2e-7, atol=1e-6)
     wenv.close()

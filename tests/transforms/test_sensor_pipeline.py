@@ -204,3 +204,18 @@ def test_docs_examples_run(capsys):
     for block in blocks:
         exec(compile(block, str(DOCS), "exec"), namespace)  # each block asserts its own claims
     assert "BoundedContinuous" in capsys.readouterr().out
+
+
+def test_a_checked_transforms_config_is_taken_as_it_is_and_builds_the_mappings_chain():
+    """A run's ``settings.transforms`` (a ``TransformsConfig``) goes in without a conversion to a
+    mapping; keywords over it are merged and checked as over a mapping."""
+    from sparsevis.schema import TransformsConfig, typed
+
+    settings = typed(TransformsConfig, PAPER_CFG, "transforms")
+    from_settings, from_mapping = sensor_pipeline(settings), sensor_pipeline(PAPER_CFG)
+    assert names(from_settings) == names(from_mapping) == ["RayClip", "RayNoise", "RayAblation"]
+    assert from_settings[1].std.item() == from_mapping[1].std.item() == pytest.approx(0.03)
+    assert from_settings[2].ray_numbers == from_mapping[2].ray_numbers == [8, 9, 10, 11]
+    assert sensor_pipeline(settings, noise={"std": 0.0})[1].ray_numbers == [8, 9, 10, 11]  # noise off, ablation kept
+    with pytest.raises(ValueError, match=r"transforms\.noise\.stdd"):
+        sensor_pipeline(settings, noise={"stdd": 0.1})

@@ -26,6 +26,7 @@ observation zeroed); MJWarp raises no MuJoCo warnings, so non-finite values stan
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Mapping
 
@@ -39,18 +40,33 @@ from sparsevis.envs.warp.device import BATCHED_GEOM_FIELDS, DeviceWorlds, import
 from sparsevis.envs.warp.episode_rows import episode_state, output_buffers, write_episodes
 from sparsevis.envs.warp.episodes import WorldEpisodes
 from sparsevis.envs.warp.reading import raw_state
-from sparsevis.schema import check_rules
+from sparsevis.schema import EnvConfig, check_rules, typed
 from sparsevis.schema.env import StartLevels
 
 __all__ = ["BATCHED_GEOM_FIELDS", "WarpLocomotionEnv", "make_warp_env"]
+
+
+def _warp_settings(env_cfg: EnvConfig | Mapping, num_envs: int | None) -> EnvConfig:
+    """The Warp env's checked config: ``env_cfg`` with ``backend="warp"`` (and ``num_envs``), so
+    that EnvConfig's relations refuse what this backend cannot do yet (the privileged
+    observation, the costs that read the ground under the hips). A checked ``EnvConfig`` of
+    that backend and size is used as it is (``make_env``'s); anything else is checked here
+    (a config saved before a key existed gets its default)."""
+    worlds = {} if num_envs is None else {"num_envs": int(num_envs)}
+    if isinstance(env_cfg, EnvConfig):
+        if env_cfg.backend == "warp" and env_cfg.num_envs == worlds.get("num_envs", env_cfg.num_envs):
+            return env_cfg
+        env_cfg = dataclasses.asdict(env_cfg)
+    return typed(EnvConfig, {**env_cfg, "backend": "warp", **worlds}, "env")
 
 
 class WarpLocomotionEnv(EnvBase):
     """Batched TorchRL env of the sparse-ray task on MuJoCo Warp (batch ``[num_envs]``).
 
     Args:
-        env_cfg: the env config (``default_env_config()``'s layout; validated here).
-        num_envs: worlds; default ``env_cfg["num_envs"]``.
+        env_cfg: the env config: an ``EnvConfig`` or a mapping in ``default_env_config()``'s
+            layout (checked here, with ``backend="warp"``).
+        num_envs: worlds; default ``env_cfg``'s ``num_envs``.
         seed: world i draws its episodes from ``RandomState(seed + i)``, as sub-env i of the
             CPU env does, so both start every episode alike.
         device: ``"cpu"`` (Warp's CPU device, for tests) or a CUDA device; the tensors of the
@@ -64,7 +80,7 @@ class WarpLocomotionEnv(EnvBase):
 
     def __init__(
         self,
-        env_cfg: Mapping,
+        env_cfg: EnvConfig | Mapping,
         num_envs: int | None = None,
         seed: int = 0,
         device="cpu",
@@ -75,21 +91,20 @@ class WarpLocomotionEnv(EnvBase):
         cuda_graph: bool = True,
     ):
         from sparsevis.envs.composer_env import build_composer_env
-        from sparsevis.envs.env_config import sampler_from_config, upgrade_env_config
+        from sparsevis.envs.env_config import sampler_from_config
 
         import_warp()  # the optional extra's message before any work
-        # This env's config says backend=warp, so EnvConfig's relations refuse what it cannot
-        # do yet (the privileged observation, the costs that read the ground under the hips).
-        worlds = {} if num_envs is None else {"num_envs": int(num_envs)}
-        cfg = upgrade_env_config({**env_cfg, "backend": "warp", **worlds})
+        settings = _warp_settings(env_cfg, num_envs)
+        cfg = dataclasses.asdict(settings)  # the plain layout the worlds' host side reads
         check_rules(StartLevels, {"env": cfg, "initial_levels": initial_levels})
-        n = int(cfg["num_envs"])
+        n = settings.num_envs
         device = torch.device(device)
         super().__init__(device=device, batch_size=torch.Size([n]))
-        self._cfg = cfg
-        sampler = task_sampler if task_sampler is not None else sampler_from_config(cfg["task"])
+        #: The env's checked config (``EnvConfig``, ``backend="warp"``).
+        self.config = settings
+        sampler = task_sampler if task_sampler is not None else sampler_from_config(settings.task)
         # The task's definition: one composer env (its model, its Task's layout and settings).
-        self._composer = build_composer_env(cfg, sampler, seed)
+        self._composer = build_composer_env(settings, sampler, seed)
         task = self._composer.task
         physics = self._composer.physics
         self.mj_model = physics.model.ptr
@@ -101,9 +116,9 @@ class WarpLocomotionEnv(EnvBase):
             )
             for i in range(n)
         ]
-        self._n_sub = int(round(cfg["control_dt"] / cfg["physics_dt"]))
-        self._max_steps = int(round(cfg["episode_length_s"] / cfg["control_dt"]))
-        self.n_rays = int(cfg["sensor"]["n_rays"])
+        self._n_sub = int(round(settings.control_dt / settings.physics_dt))
+        self._max_steps = int(round(settings.episode_length_s / settings.control_dt))
+        self.n_rays = settings.sensor.n_rays
         self._pool_ids = np.asarray(physics.bind(task._arena.box_geoms).element_id)
         self._max_boxes = len(self._pool_ids)
 
@@ -114,7 +129,7 @@ class WarpLocomotionEnv(EnvBase):
         self.wp_model, self.wp_data, self._v = self._dev.model, self._dev.data, self._dev.views
         self._con_index = torch.arange(self._v["con_geom"].shape[0], device=device)
 
-        self._take_task_layout(task, robot, cfg, device)
+        self._take_task_layout(task, robot, settings, device)
 
         # -- per-world episode state and the outputs (episode_rows.py) -----------------------
         self._st = episode_state(n, self._max_boxes, self._n_feet, device)
@@ -127,7 +142,7 @@ class WarpLocomotionEnv(EnvBase):
         #: ``{}`` to accumulate seconds per part of ``_step`` (bench); None records nothing.
         self.step_times: dict[str, float] | None = None
 
-    def _take_task_layout(self, task, robot, cfg: Mapping, dev: torch.device) -> None:
+    def _take_task_layout(self, task, robot, settings: EnvConfig, dev: torch.device) -> None:
         """The Task's index layout, contact masks and settings, as tensors on ``dev``."""
         self._q0, self._v0 = task._qpos_adr, task._qvel_adr
         long = lambda a: torch.as_tensor(np.array(a), dtype=torch.long, device=dev)  # noqa: E731
@@ -157,10 +172,10 @@ class WarpLocomotionEnv(EnvBase):
         self._max_distance = fan.max_distance
         self._nominal = torch.as_tensor(robot.nominal_pose, dtype=torch.float32, device=dev)
         self._action_scale, self._action_clip = robot._action_scale, robot._action_clip
-        self._spawn_height = float(cfg["spawn_height"])
+        self._spawn_height = settings.spawn_height
         from sparsevis.envs.runaway import runaway_limits
 
-        self._runaway = runaway_limits(cfg)
+        self._runaway = runaway_limits(settings)
 
     reward_term_names = property(lambda self: _reward_term_names())
 
