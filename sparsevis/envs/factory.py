@@ -14,7 +14,7 @@ from sparsevis.envs.env_config import (  # noqa: F401 - re-exported: where make_
     validate_env_config,
 )
 from sparsevis.envs.task_spec import TaskSampler
-from sparsevis.schema import EnvConfig, typed
+from sparsevis.schema import EnvConfig, retyped, typed
 from sparsevis.schema.env import BACKENDS as ENV_BACKENDS
 
 # make_env(**overrides) keywords and where they land in the env config.
@@ -80,11 +80,11 @@ def _settings(cfg: EnvConfig | Mapping | DictConfig | None, overrides: Mapping[s
     """The checked ``EnvConfig`` of ``make_env``'s arguments: an ``EnvConfig`` with no shortcut
     as it is (a run's ``settings.env``, checked where it was made); otherwise ``cfg`` upgraded
     (a config saved before a key existed) with the shortcuts over it, checked once."""
-    if isinstance(cfg, EnvConfig) and not overrides:
-        return cfg
     unknown = sorted(set(overrides) - set(_SHORTCUTS))
     if unknown:
         raise ValueError(f"make_env got unknown keyword {unknown[0]!r}; allowed: {sorted(_SHORTCUTS)}")
+    if not overrides and cfg is not None:
+        return retyped(EnvConfig, cfg, "env")
     if isinstance(cfg, EnvConfig):
         cfg = dataclasses.asdict(cfg)
     plain = default_env_config() if cfg is None else upgrade_env_config(cfg)

@@ -413,3 +413,14 @@ def typed(schema: type, cfg: Mapping | None, where: str = "", *more: Mapping) ->
     node = structured(schema, cfg, where, *more)
     check_rules(schema, OmegaConf.to_container(node, resolve=True), where)
     return OmegaConf.to_object(node)
+
+
+def retyped(schema: type, cfg: Any, where: str = "", *more: Mapping) -> Any:
+    """:func:`typed` that also takes an instance of ``schema``: one with nothing merged over it
+    is returned as it is (checked where it was made, e.g. a run's ``TrainConfig`` section);
+    one with ``more`` over it is merged as its plain form and checked again."""
+    if isinstance(cfg, schema):
+        if not any(more):
+            return cfg
+        cfg = dataclasses.asdict(cfg)
+    return typed(schema, cfg, where, *more)

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
 from torchrl.envs.transforms import Compose
 
-from sparsevis.schema import TransformsConfig, checked, typed
+from sparsevis.schema import TransformsConfig, checked, retyped
 from sparsevis.transforms.ablation import RayAblation
 from sparsevis.transforms.clip import RayClip
 from sparsevis.transforms.episode_faults import RayBias, RayLatency, RayScale, RayStuck
@@ -73,7 +72,7 @@ def sensor_pipeline(
         >>> [type(t).__name__ for t in sensor_pipeline()]
         ['RayClip']
     """
-    conf = _settings(cfg, kw)
+    conf = retyped(TransformsConfig, cfg, "transforms", kw)  # unknown keys, wrong types: ConfigError
     key = tuple(conf.ray_key) if isinstance(conf.ray_key, list) else conf.ray_key  # a nested key as a YAML list
     transforms = [RayClip(low=conf.clip.low, high=conf.clip.high, in_keys=[key])]
     transforms += _noise_and_unit_faults(conf, key, generator)
@@ -82,16 +81,6 @@ def sensor_pipeline(
     if ablation.ray_index.numel() or ablation._random:
         transforms.append(ablation)
     return Compose(*transforms)
-
-
-def _settings(cfg: TransformsConfig | Mapping[str, Any] | None, kw: Mapping[str, Any]) -> TransformsConfig:
-    """``cfg`` with ``kw`` over it as a checked ``TransformsConfig`` (unknown keys, wrong types
-    or values out of range: ``ConfigError``)."""
-    if isinstance(cfg, TransformsConfig):
-        if not kw:
-            return cfg
-        cfg = dataclasses.asdict(cfg)
-    return typed(TransformsConfig, cfg, "transforms", kw)
 
 
 def _noise_and_unit_faults(conf: TransformsConfig, key, generator) -> list:

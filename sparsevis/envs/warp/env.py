@@ -40,7 +40,7 @@ from sparsevis.envs.warp.device import BATCHED_GEOM_FIELDS, DeviceWorlds, import
 from sparsevis.envs.warp.episode_rows import episode_state, output_buffers, write_episodes
 from sparsevis.envs.warp.episodes import WorldEpisodes
 from sparsevis.envs.warp.reading import raw_state
-from sparsevis.schema import EnvConfig, check_rules, typed
+from sparsevis.schema import EnvConfig, check_rules, retyped
 from sparsevis.schema.env import StartLevels
 
 __all__ = ["BATCHED_GEOM_FIELDS", "WarpLocomotionEnv", "make_warp_env"]
@@ -53,11 +53,9 @@ def _warp_settings(env_cfg: EnvConfig | Mapping, num_envs: int | None) -> EnvCon
     that backend and size is used as it is (``make_env``'s); anything else is checked here
     (a config saved before a key existed gets its default)."""
     worlds = {} if num_envs is None else {"num_envs": int(num_envs)}
-    if isinstance(env_cfg, EnvConfig):
-        if env_cfg.backend == "warp" and env_cfg.num_envs == worlds.get("num_envs", env_cfg.num_envs):
-            return env_cfg
-        env_cfg = dataclasses.asdict(env_cfg)
-    return typed(EnvConfig, {**env_cfg, "backend": "warp", **worlds}, "env")
+    if isinstance(env_cfg, EnvConfig) and env_cfg.backend == "warp" and num_envs in (None, env_cfg.num_envs):
+        return env_cfg
+    return retyped(EnvConfig, env_cfg, "env", {"backend": "warp", **worlds})
 
 
 class WarpLocomotionEnv(EnvBase):
