@@ -109,21 +109,26 @@ class NormalisedMLP(nn.Module):
         )
 
 
-def env_observation_dims(env_cfg: Mapping) -> dict[str, int]:
-    """Width of each observation the env emits (``proprio``, ``rays``) for a plain env config
-    (a policy file's)."""
-    return observation_dims(int(env_cfg["sensor"]["n_rays"]), bool(env_cfg.get("privileged_obs", False)))
+def env_observation_dims(env_cfg: Mapping, transforms_cfg: Mapping | None = None) -> dict[str, int]:
+    """Width of each observation the env and its sensor pipeline emit (``proprio``, ``rays``,
+    ...) for plain configs (a policy file's; saved policies predate ``history``)."""
+    frames = int(((transforms_cfg or {}).get("history") or {}).get("frames", 0))
+    return observation_dims(int(env_cfg["sensor"]["n_rays"]), bool(env_cfg.get("privileged_obs", False)), frames)
 
 
-def observation_dims(n_rays: int, privileged: bool) -> dict[str, int]:
+def observation_dims(n_rays: int, privileged: bool, history_frames: int = 0) -> dict[str, int]:
     """Width of each observation an env with ``n_rays`` rays emits (``proprio``, ``rays``, and
-    ``privileged`` where the env emits the privileged features)."""
+    ``privileged`` where the env emits the privileged features), and ``ray_history`` where
+    the sensor pipeline keeps ``history_frames`` earlier readings."""
     from sparsevis.envs.privileged import PRIVILEGED_DIM
     from sparsevis.envs.task import PROPRIO_DIM
+    from sparsevis.transforms.history import HISTORY_KEY, history_width
 
     dims = {"proprio": PROPRIO_DIM, "rays": n_rays}
     if privileged:
         dims["privileged"] = PRIVILEGED_DIM
+    if history_frames > 0:
+        dims[HISTORY_KEY] = history_width(n_rays, history_frames)
     return dims
 
 
@@ -315,7 +320,7 @@ class LoadedPolicy:
         from sparsevis.envs.batched import N_ACTIONS
 
         self.actor, self.critic, self.norm = build_actor_critic(
-            self.policy_cfg, env_observation_dims(self.env_cfg), N_ACTIONS
+            self.policy_cfg, env_observation_dims(self.env_cfg, self.transforms_cfg), N_ACTIONS
         )
         try:
             self.actor.load_state_dict(payload["actor"])

@@ -14,3 +14,6 @@ stuck: {p: 0.0}                          # RayStuck: a ray that keeps its first 
 spikes: {p: 0.0, low: 0.1, high: 8.0}   # RaySpikes: spurious returns uniform in [low, high], per step
 dropout: {p: 0.0, fill: null}            # RayDropout: no echo, reads fill (null: clip.high), per step
 latency: {steps: 0}                      # RayLatency: readings that arrive this many control steps late
+# Not a fault: the readings of earlier control steps as an observation of their own, ray_history
+# (RayHistory, after the ablation; 0 frames: none, the paper's memoryless policy; +history=rays).
+history: {frames: 0, stride: 10}

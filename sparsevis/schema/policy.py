@@ -17,8 +17,9 @@ def _once(keys: List[str]) -> bool:
     return len(set(keys)) == len(keys)
 
 
-#: What an actor may read beyond its sensors (``actor_extra_keys``): the env's privileged features.
-ACTOR_EXTRA_KEYS = ("privileged",)
+#: What an actor may read beyond its current sensors (``actor_extra_keys``): the env's privileged
+#: features, the sensor pipeline's earlier readings.
+ACTOR_EXTRA_KEYS = ("privileged", "ray_history")
 
 
 @dataclass

@@ -65,6 +65,12 @@ class LatencyConfig:
 
 
 @dataclass
+class HistoryConfig:
+    frames: int = 0  # earlier readings written to ray_history (RayHistory); 0: none
+    stride: int = 10  # control steps between them
+
+
+@dataclass
 class TransformsConfig:
     ray_key: Any = "rays"  # a key or a nested key written as a list
     clip: ClipConfig = field(default_factory=ClipConfig)
@@ -76,3 +82,4 @@ class TransformsConfig:
     spikes: SpikesConfig = field(default_factory=SpikesConfig)
     dropout: DropoutConfig = field(default_factory=DropoutConfig)
     latency: LatencyConfig = field(default_factory=LatencyConfig)
+    history: HistoryConfig = field(default_factory=HistoryConfig)

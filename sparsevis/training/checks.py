@@ -17,7 +17,7 @@ from sparsevis.envs.factory import default_env_config
 from sparsevis.policy import build_actor_critic, load_policy
 from sparsevis.policy import observation_dims as policy_observation_dims
 from sparsevis.run_config import ignored_in_training
-from sparsevis.schema import EnvConfig, TrainConfig
+from sparsevis.schema import TrainConfig
 from sparsevis.transforms import sensor_pipeline
 
 
@@ -44,7 +44,7 @@ def check_config(cfg: Mapping) -> tuple[TrainConfig, Curriculum]:
     resolve_workers(settings)  # a count of robots each worker's share divides: TrainConfig's relation
     from sparsevis.envs.batched import N_ACTIONS
 
-    build_actor_critic(settings.policy, observation_dims(settings.env), N_ACTIONS)
+    build_actor_critic(settings.policy, observation_dims(settings), N_ACTIONS)
     curriculum = curriculum_from_config(asdict(settings.curriculum))
     if settings.stage is not None:
         curriculum.start_at(settings.stage, alone=True)
@@ -63,9 +63,10 @@ def check_config(cfg: Mapping) -> tuple[TrainConfig, Curriculum]:
     return settings, curriculum
 
 
-def observation_dims(env: EnvConfig) -> dict[str, int]:
-    """Width of each observation the env of ``env`` emits (``policy.observation_dims``)."""
-    return policy_observation_dims(env.sensor.n_rays, env.privileged_obs)
+def observation_dims(settings: TrainConfig) -> dict[str, int]:
+    """Width of each observation the run's env and sensor pipeline emit (``policy.observation_dims``)."""
+    env = settings.env
+    return policy_observation_dims(env.sensor.n_rays, env.privileged_obs, settings.transforms.history.frames)
 
 
 def check_budget(settings: TrainConfig, start: os.PathLike | None) -> None:

@@ -106,7 +106,7 @@ def make_learner(settings: TrainConfig, init_from: str | None):
     from sparsevis.envs.batched import N_ACTIONS
 
     policy = settings.policy  # a network's config, as policy files hold it (a mapping)
-    actor, critic, norm = build_actor_critic(policy, observation_dims(settings.env), N_ACTIONS)
+    actor, critic, norm = build_actor_critic(policy, observation_dims(settings), N_ACTIONS)
     device = resolve_device(settings)
     # Before the loss is built: ClipPPOLoss keeps its own references to the parameters.
     actor.to(device), critic.to(device)  # (norm is a module of both)

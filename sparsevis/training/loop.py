@@ -77,7 +77,7 @@ def _teacher(settings: TrainConfig):
     if not settings.distill_from:
         return None
     teacher = load_policy(settings.distill_from)
-    check_teacher(teacher, observation_dims(settings.env), f"distill_from={settings.distill_from!r}")
+    check_teacher(teacher, observation_dims(settings), f"distill_from={settings.distill_from!r}")
     for p in teacher.actor.parameters():
         p.requires_grad_(False)
     return teacher

@@ -6,7 +6,8 @@
 * :class:`RayDropout`, :class:`RaySpikes` - per-step sensor faults: no echo, spurious returns.
 * :class:`RayBias`, :class:`RayScale`, :class:`RayStuck`, :class:`RayLatency` - per-episode faults:
   a unit's offset or gain, a frozen ray, late readings.
-* :func:`sensor_pipeline` - the three composed in the paper's order from a config.
+* :class:`RayHistory` - earlier readings as an observation of their own (``ray_history``).
+* :func:`sensor_pipeline` - these composed in the paper's order from a config.
 
 See ``docs/transforms.md``.
 """
@@ -15,6 +16,7 @@ from sparsevis.transforms.ablation import RayAblation
 from sparsevis.transforms.clip import RayClip
 from sparsevis.transforms.episode_faults import RayBias, RayLatency, RayScale, RayStuck
 from sparsevis.transforms.faults import RayDropout, RaySpikes
+from sparsevis.transforms.history import RayHistory
 from sparsevis.transforms.noise import RayNoise, set_ray_noise
 from sparsevis.transforms.pipeline import DEFAULT_SENSOR_CONFIG, sensor_pipeline
 
@@ -24,6 +26,7 @@ __all__ = [
     "RayBias",
     "RayClip",
     "RayDropout",
+    "RayHistory",
     "RayLatency",
     "RayNoise",
     "RayScale",

@@ -1,4 +1,5 @@
-"""sensor_pipeline: the paper's sensor chain (clip -> noise -> re-clip -> faults -> ablate) from a config."""
+"""sensor_pipeline: the paper's sensor chain (clip -> noise -> re-clip -> faults -> ablate), then
+the optional ray history, from a config."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from sparsevis.transforms.ablation import RayAblation
 from sparsevis.transforms.clip import RayClip
 from sparsevis.transforms.episode_faults import RayBias, RayLatency, RayScale, RayStuck
 from sparsevis.transforms.faults import RayDropout, RaySpikes
+from sparsevis.transforms.history import HISTORY_KEY, RayHistory
 from sparsevis.transforms.noise import RayNoise
 
 __all__ = ["DEFAULT_SENSOR_CONFIG", "sensor_pipeline"]
@@ -38,8 +40,9 @@ def sensor_pipeline(
 ) -> Compose:
     """The paper's sensor model as a :class:`~torchrl.envs.transforms.Compose`: clip to the
     sensor's range (a no-hit ray reads ``clip.high``), noise re-clipped to it, the sensor
-    faults, then the ray ablation, each only where its config does something (the order and
-    why: ``docs/transforms.md``).
+    faults, then the ray ablation, each only where its config does something, and last the
+    history of what the policy saw (``ray_history``, where ``history.frames`` > 0; the order
+    and why: ``docs/transforms.md``).
 
     Args:
         cfg (TransformsConfig, mapping or DictConfig, optional): the configuration: a checked
@@ -80,6 +83,8 @@ def sensor_pipeline(
     ablation = _ablation(conf, key, generator)
     if ablation.ray_index.numel() or ablation._random:
         transforms.append(ablation)
+    if conf.history.frames > 0:
+        transforms.append(RayHistory(conf.history.frames, conf.history.stride, in_keys=[key], out_keys=[HISTORY_KEY]))
     return Compose(*transforms)
 
 
