@@ -1,7 +1,8 @@
 """RayBias, RayScale, RayStuck and RayLatency: TorchRL's transform contract (specs, batched envs,
-ParallelEnv, replay buffers, nested keys) and the per-episode behaviour: latency shifts by
-exactly ``steps``, a bias is constant within an episode and differs across episodes, only the
-robots a partial reset restarts draw anew, 0 is the identity, bounds are kept in the spec."""
+replay buffers, nested keys; ParallelEnv: test_parallel_contract.py) and the per-episode
+behaviour: latency shifts by exactly ``steps``, a bias is constant within an episode and differs
+across episodes, only the robots a partial reset restarts draw anew, 0 is the identity, bounds
+are kept in the spec."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 from torchrl.data import Bounded, Composite, LazyTensorStorage, ReplayBuffer, Unbounded
-from torchrl.envs import Compose, ParallelEnv, SerialEnv, TransformedEnv
+from torchrl.envs import Compose, SerialEnv, TransformedEnv
 from torchrl.envs.utils import check_env_specs
 
 import sparsevis.transforms.episode_faults
@@ -33,7 +34,7 @@ def clipped(step) -> torch.Tensor:
     return RayClip()._apply_transform(clean_rays(torch.as_tensor(step)))
 
 
-def _mock_with(kind: str, max_steps: int = 50):  # module level: picklable for ParallelEnv's spawn
+def _mock_with(kind: str, max_steps: int = 50):  # module level: SerialEnv's factory
     return TransformedEnv(RayMockEnv(max_steps=max_steps), Compose(RayClip(), FAULTS[kind]()))
 
 
@@ -51,17 +52,6 @@ class TestEpisodeFaultContract:
     def test_serial_and_trans_serial_env_check(self, kind, seeded):
         check_env_specs(SerialEnv(2, functools.partial(_mock_with, kind)))
         check_env_specs(TransformedEnv(SerialEnv(2, RayMockEnv), Compose(RayClip(), FAULTS[kind]())))
-
-    def test_parallel_trans_env_check(self, kind):
-        env = ParallelEnv(2, functools.partial(_mock_with, kind), mp_start_method="spawn")
-        try:
-            check_env_specs(env)
-            env.set_seed(5)
-            a = env.rollout(6)["rays"]
-            env.set_seed(5)
-            assert torch.equal(a, env.rollout(6)["rays"])  # reproducible from the env's seed
-        finally:
-            env.close()
 
     def test_nested_keys_and_replay_buffer(self, kind, seeded):
         key, out = ("sensor", "rays"), ("sensor", "faulty")

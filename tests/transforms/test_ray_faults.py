@@ -1,5 +1,6 @@
-"""RayDropout and RaySpikes: TorchRL's transform contract (specs, batched envs, ParallelEnv,
-replay buffers, nested keys) and what each fault does (rate, values, p=0 identity, bounds)."""
+"""RayDropout and RaySpikes: TorchRL's transform contract (specs, batched envs, replay buffers,
+nested keys; ParallelEnv: test_parallel_contract.py) and what each fault does (rate, values,
+p=0 identity, bounds)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 from torchrl.data import Bounded, Composite, LazyTensorStorage, ReplayBuffer, Unbounded
-from torchrl.envs import Compose, ParallelEnv, SerialEnv, TransformedEnv
+from torchrl.envs import Compose, SerialEnv, TransformedEnv
 from torchrl.envs.utils import check_env_specs
 
 import sparsevis.transforms.faults
@@ -36,7 +37,7 @@ def const_td(batch_size, value=4.0) -> TensorDict:
     return TensorDict(rays=torch.full((*batch_size, NUM_RAYS), value), batch_size=batch_size)
 
 
-def _mock_with(kind: str):  # module level: picklable for ParallelEnv's spawn
+def _mock_with(kind: str):  # module level: SerialEnv's factory
     return TransformedEnv(RayMockEnv(max_steps=50), Compose(RayClip(), FAULTS[kind](0.3)))
 
 
@@ -60,18 +61,6 @@ class TestStepFaults:
         assert not torch.equal(
             faulty(r["rays"][0], clipped(torch.arange(10))), faulty(r["rays"][1], clipped(torch.arange(10)))
         )
-
-    def test_parallel_trans_env_check(self, kind):
-        env = ParallelEnv(2, functools.partial(_mock_with, kind), mp_start_method="spawn")
-        try:
-            check_env_specs(env)
-            env.set_seed(3)
-            a = env.rollout(6)["rays"]
-            env.set_seed(3)
-            assert torch.equal(a, env.rollout(6)["rays"])  # reproducible from the env's seed
-            assert not torch.equal(faulty(a[0], clipped(torch.arange(6))), faulty(a[1], clipped(torch.arange(6))))
-        finally:
-            env.close()
 
     # -- what the fault does ---------------------------------------------------------------
     def test_rate_and_values(self, kind, seeded):

@@ -1,7 +1,8 @@
-"""RayHistory: TorchRL's transform contract (specs, batched envs, ParallelEnv, replay buffers,
-nested keys) and its behaviour: reading j of the history is exactly the one ``j * stride`` steps
-earlier, an episode starts on its first reading, a partial reset restarts only its robots, and a
-network widened to read it computes what the memoryless one did."""
+"""RayHistory: TorchRL's transform contract (specs, batched envs, replay buffers, nested keys;
+ParallelEnv: test_parallel_contract.py) and its behaviour: reading j of the history is exactly
+the one ``j * stride`` steps earlier, an episode starts on its first reading, a partial reset
+restarts only its robots, and a network widened to read it computes what the memoryless one
+did."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 from torchrl.data import Bounded, LazyTensorStorage, ReplayBuffer
-from torchrl.envs import Compose, ParallelEnv, SerialEnv, TransformedEnv
+from torchrl.envs import Compose, SerialEnv, TransformedEnv
 from torchrl.envs.utils import ExplorationType, check_env_specs, set_exploration_type
 
 import sparsevis.transforms.history
@@ -31,7 +32,7 @@ def expected_history(step: torch.Tensor, frames: int, stride: int) -> torch.Tens
     return torch.cat(past, dim=-1)
 
 
-def _mock_with_history(max_steps: int = 50):  # module level: picklable for ParallelEnv's spawn
+def _mock_with_history(max_steps: int = 50):  # module level: SerialEnv's factory
     return TransformedEnv(RayMockEnv(max_steps=max_steps), Compose(RayClip(), RayHistory(3, stride=2)))
 
 
@@ -46,14 +47,11 @@ def test_specs_and_batched_envs(batch_size):
     assert torch.equal(r["rays"], clipped(torch.arange(3)).expand_as(r["rays"]))  # the rays themselves untouched
 
 
-def test_serial_and_parallel_envs():
-    check_env_specs(SerialEnv(2, _mock_with_history))
-    env = ParallelEnv(2, _mock_with_history, mp_start_method="spawn")
-    try:
-        r = env.rollout(7)
-        assert torch.equal(r["ray_history"][0], expected_history(torch.arange(7), 3, 2))
-    finally:
-        env.close()
+def test_serial_envs():
+    env = SerialEnv(2, _mock_with_history)
+    check_env_specs(env)
+    r = env.rollout(7)
+    assert torch.equal(r["ray_history"][1], expected_history(torch.arange(7), 3, 2))
 
 
 @pytest.mark.parametrize("frames, stride", [(1, 1), (3, 2), (10, 10)])
