@@ -17,8 +17,9 @@ from typing import Mapping
 import numpy as np
 
 from sparsevis.envs.task_spec import TaskDraw, TaskSampler
-from sparsevis.envs.terrain import DEFAULT_CONFIG, TERRAIN_KINDS, TerrainSpec, generate_terrain_from_config
+from sparsevis.envs.terrain import TERRAIN_KINDS, TerrainSpec, generate_terrain_from_config, terrain_config
 from sparsevis.envs.terrain_levels import EpisodeEnd, TerrainLevels
+from sparsevis.schema.terrain import TerrainConfig
 
 
 def terrain_top(spec: TerrainSpec) -> float:
@@ -68,7 +69,8 @@ class EpisodeDraws:
 
     Args:
         sampler: draws each episode's ``TaskDraw``.
-        terrain_cfg: the terrain config (``env.terrain``) as a mapping.
+        terrain_cfg: the terrain config (``env.terrain``): a ``TerrainConfig``, or a mapping
+            typed here (``terrain.terrain_config``).
         goal: key of ``TerrainSpec.goals`` success is measured against.
         nominal_pose: the robot's 12 nominal joint angles (rad).
         joint_noise, yaw_noise: half-widths (rad) of the uniform noise on the initial joint
@@ -79,7 +81,7 @@ class EpisodeDraws:
     def __init__(
         self,
         sampler: TaskSampler,
-        terrain_cfg: Mapping,
+        terrain_cfg: Mapping | TerrainConfig,
         goal: str,
         nominal_pose,
         joint_noise: float = 0.0,
@@ -88,7 +90,7 @@ class EpisodeDraws:
     ):
         self.sampler = sampler
         self.levels = levels
-        self._terrain_cfg = terrain_cfg
+        self._terrain_cfg = terrain_config(terrain_cfg)
         self._goal = goal
         self._nominal = np.asarray(nominal_pose, dtype=float)
         self._joint_noise = float(joint_noise)
@@ -110,7 +112,7 @@ class EpisodeDraws:
     def end_of(self, episode: Episode, fell: bool, x: float, y: float) -> EpisodeEnd:
         """An episode that has just ended with the base at (x, y), as the terrain-level rules
         read it."""
-        margin = float(self._terrain_cfg.get("goal_margin", DEFAULT_CONFIG["goal_margin"]))
+        margin = float(self._terrain_cfg.goal_margin)
         return EpisodeEnd(
             fell=fell,
             progress=x - episode.terrain.start_x,

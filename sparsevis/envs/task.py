@@ -64,8 +64,6 @@ class LocomotionTask(TaskReadout, composer.Task):
         self._robot = robot
         self._arena = arena
         self._fan = fan
-        # The terrain generators and level rules read the terrain config as a mapping.
-        self._terrain_cfg = dataclasses.asdict(cfg.terrain)
         coeffs = dataclasses.asdict(cfg.reward)
         self._fall_penalty = float(coeffs.pop("fall_penalty"))
         collision_names = list(coeffs.pop("collision_bodies"))
@@ -98,12 +96,13 @@ class LocomotionTask(TaskReadout, composer.Task):
         self._steps = 0
         # Feet are only looked at when the swing term counts (the paper's reward never does).
         self._track_feet = cfg.reward.c_feet_air_time != 0.0
+        self._track_stumble = cfg.reward.c_feet_stumble != 0.0
         self._air_time = np.zeros(len(self._foot_geoms))
         self._last_foot_contact = np.zeros(len(self._foot_geoms), dtype=bool)
         self._task_observables = self._make_observables(int(round(control_dt / physics_dt)), cfg.privileged_obs)
         self._episodes = EpisodeDraws(
             task_sampler,
-            self._terrain_cfg,
+            cfg.terrain,
             cfg.goal,
             robot.nominal_pose,
             cfg.init_noise.joint_pos,
@@ -154,7 +153,7 @@ class LocomotionTask(TaskReadout, composer.Task):
             ids(self._penalised_bodies),
             ids(self._foot_geoms),
             self._track_feet,
-            track_stumble=self._reward_cfg["c_feet_stumble"] != 0.0,
+            track_stumble=self._track_stumble,
         )
         # envs/warp/env.py reads the masks under these names.
         self._is_terrain, self._fatal_pair, self._is_penalised = c.is_terrain, c.fatal_pair, c.is_penalised

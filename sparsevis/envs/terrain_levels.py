@@ -5,17 +5,29 @@ the config: docs/env.md, *Terrain levels*."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Mapping, NamedTuple, Sequence
 
 import numpy as np
 
 from sparsevis.envs.terrain import TERRAIN_KINDS
-from sparsevis.schema.env import LEGGED_GYM_PROMOTE_FRACTION, StartLevels, level_range, terrain_at_level
-from sparsevis.schema.rules import check_rules
+from sparsevis.schema.env import (
+    LEGGED_GYM_PROMOTE_FRACTION,
+    TERRAIN_LEVELS_SCHEMAS,
+    LeggedGymLevelsConfig,
+    ProgressLevelsConfig,
+    StartLevels,
+    level_range,
+    terrain_at_level,
+)
+from sparsevis.schema.rules import ConfigError, Rule, check_rules, retyped
+from sparsevis.schema.terrain import TerrainConfig
 
 __all__ = [
     "TerrainLevels",
+    "LevelsConfig",
+    "levels_config",
     "EpisodeEnd",
     "level_range",
     "next_level",
@@ -36,6 +48,31 @@ RULE_KEYS = {
 }
 RULES = tuple(RULE_KEYS)
 LEVEL_KEYS = RULE_KEYS["progress"]  # the keys of the default rule (kept for older imports)
+
+#: ``env.terrain_levels`` as typed data: the schema its ``rule`` picks.
+LevelsConfig = ProgressLevelsConfig | LeggedGymLevelsConfig
+_WHERE = "env.terrain_levels"
+
+
+def levels_config(cfg: Mapping | LevelsConfig) -> LevelsConfig:
+    """``env.terrain_levels`` as the dataclass of its ``rule`` (``TERRAIN_LEVELS_SCHEMAS``;
+    ``progress`` where it is left out), checked once: a mapping is merged over that schema
+    (unknown and missing keys, types, rules and relations refused naming the key), an
+    instance of one is returned as it is. An env config holds the mapping (its field is a
+    tagged union, ``Any``); a caller that builds many robots' levels types it once here.
+
+    Args:
+        cfg: ``env.terrain_levels`` as a mapping, or a ``ProgressLevelsConfig`` or
+            ``LeggedGymLevelsConfig``.
+    """
+    if isinstance(cfg, tuple(TERRAIN_LEVELS_SCHEMAS.values())):
+        return cfg
+    if not isinstance(cfg, Mapping):
+        raise ConfigError(f"{_WHERE}={cfg!r} must be a mapping (its keys: those of its rule)")
+    rule = cfg.get("rule", "progress")
+    if rule not in TERRAIN_LEVELS_SCHEMAS:
+        raise ConfigError(f"{_WHERE}.rule={rule!r} must be {Rule(choices=tuple(TERRAIN_LEVELS_SCHEMAS)).describe()}")
+    return retyped(TERRAIN_LEVELS_SCHEMAS[rule], cfg, _WHERE)
 
 
 class EpisodeEnd(NamedTuple):
@@ -94,7 +131,8 @@ class TerrainLevels:
     """One sub-environment's level per terrain kind (the state of the terrain curriculum).
 
     Args:
-        cfg: ``env.terrain_levels`` (checked with the env config: ``EnvConfig.terrain_levels``).
+        cfg: ``env.terrain_levels``: its rule's dataclass, or a mapping typed here
+            (:func:`levels_config`).
         episode_length_s: the time limit (s); rule ``legged_gym`` needs it.
         initial: start levels, one per ``TERRAIN_KINDS`` (a ``levels_vector`` saved earlier;
             entries of kinds without levels are ignored); by default the rule's start levels.
@@ -111,36 +149,37 @@ class TerrainLevels:
 
     def __init__(
         self,
-        cfg: Mapping,
+        cfg: Mapping | LevelsConfig,
         *,
         episode_length_s: float | None = None,
         initial: Sequence[int] | None = None,
         seed: int | None = None,
     ):
-        self.rule = cfg.get("rule", "progress")
-        self.n_levels = int(cfg["n_levels"])
+        levels = levels_config(cfg)
+        self.rule = levels.rule
+        self.n_levels = int(levels.n_levels)
         self.params = {
-            k: {p: (float(a), float(b)) for p, (a, b) in dict(v).items()} for k, v in dict(cfg["params"]).items()
+            k: {p: (float(a), float(b)) for p, (a, b) in dict(v).items()} for k, v in dict(levels.params).items()
         }
         self._rng = np.random.default_rng(None if seed is None else [int(seed), 0x1E7E1])
         row = None if initial is None else np.reshape(initial, (1, -1))  # one robot's row
-        env = {"terrain_levels": cfg, "episode_length_s": episode_length_s}
+        env = {"terrain_levels": dataclasses.asdict(levels), "episode_length_s": episode_length_s}
         check_rules(StartLevels, {"env": env, "initial_levels": row})
-        if self.rule == "legged_gym":
+        if isinstance(levels, LeggedGymLevelsConfig):
             self.promote_distance = math.nan
-            self.max_init_level = int(cfg.get("max_init_level", self.n_levels // 2))
-            self.promote_fraction = float(cfg.get("promote_fraction", LEGGED_GYM_PROMOTE_FRACTION))
+            self.max_init_level = self.n_levels // 2 if levels.max_init_level is None else int(levels.max_init_level)
+            self.promote_fraction = float(levels.promote_fraction)
         else:
-            self.promote_distance = float(cfg["promote_distance"])
+            self.promote_distance = float(levels.promote_distance)
         self.episode_length_s = episode_length_s
-        self.revisit_fraction = float(cfg.get("revisit_fraction", 0.0))
+        self.revisit_fraction = float(levels.revisit_fraction)
         self._revisiting: dict[str, bool] = {}  # per kind: its last drawn episode is a revisit
         if row is not None:
             self._levels = {k: int(v) for k, v in zip(TERRAIN_KINDS, row[0].tolist()) if k in self.params}
         elif self.rule == "legged_gym":
             self._levels = {k: initial_level_legged_gym(self.max_init_level, self._rng) for k in self.params}
         else:
-            self._levels = {k: int(cfg["start_level"]) for k in self.params}
+            self._levels = {k: int(levels.start_level) for k in self.params}
 
     def level(self, kind: str) -> int:
         return self._levels.get(kind, -1)
@@ -186,13 +225,15 @@ class TerrainLevels:
         self._revisiting[kind] = revisit
         return int(self._rng.integers(level)) if revisit else level
 
-    def terrain_config(self, kind: str, base: Mapping, level: int | None = None) -> Mapping:
-        """``base`` (``env.terrain``) with ``kind``'s listed parameters narrowed to ``level``
-        (by default the robot's own)."""
+    def terrain_config(self, kind: str, base: Mapping | TerrainConfig, level: int | None = None) -> Mapping:
+        """``base`` (``env.terrain``: a mapping or a ``TerrainConfig``) with ``kind``'s listed
+        parameters narrowed to ``level`` (by default the robot's own), as a mapping; ``base``
+        itself for a kind without levels."""
         if kind not in self.params:
             return base
         level = self._levels[kind] if level is None else level
-        return terrain_at_level(base, kind, self.params[kind], level, self.n_levels)
+        plain = dataclasses.asdict(base) if isinstance(base, TerrainConfig) else base
+        return terrain_at_level(plain, kind, self.params[kind], level, self.n_levels)
 
 
 # -- training's side: every robot's levels in a checkpoint ----------------------------------

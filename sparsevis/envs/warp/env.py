@@ -26,7 +26,6 @@ observation zeroed); MJWarp raises no MuJoCo warnings, so non-finite values stan
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from typing import Mapping
 
@@ -35,13 +34,14 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.envs import EnvBase
 
+from sparsevis.envs.terrain_levels import LevelsConfig, TerrainLevels, levels_config
 from sparsevis.envs.warp import measure as M
 from sparsevis.envs.warp.device import BATCHED_GEOM_FIELDS, DeviceWorlds, import_warp
 from sparsevis.envs.warp.episode_rows import episode_state, output_buffers, write_episodes
 from sparsevis.envs.warp.episodes import WorldEpisodes
 from sparsevis.envs.warp.reading import raw_state
 from sparsevis.schema import EnvConfig, check_rules, retyped
-from sparsevis.schema.env import StartLevels
+from sparsevis.schema.env import StartLevels, start_levels_view
 
 __all__ = ["BATCHED_GEOM_FIELDS", "WarpLocomotionEnv", "make_warp_env"]
 
@@ -56,6 +56,18 @@ def _warp_settings(env_cfg: EnvConfig | Mapping, num_envs: int | None) -> EnvCon
     if isinstance(env_cfg, EnvConfig) and env_cfg.backend == "warp" and num_envs in (None, env_cfg.num_envs):
         return env_cfg
     return retyped(EnvConfig, env_cfg, "env", {"backend": "warp", **worlds})
+
+
+def _world_levels(
+    levels: LevelsConfig | None, episode_length_s: float, i: int, initial_levels, seed: int
+) -> TerrainLevels | None:
+    """World ``i``'s ``TerrainLevels`` from ``levels`` (``env.terrain_levels``, typed once for
+    every world), seeded ``seed + i`` and started from row ``i`` of ``initial_levels`` as
+    sub-environment ``i`` of the CPU env is; None without terrain levels."""
+    if levels is None:
+        return None
+    initial = None if initial_levels is None else initial_levels[i]
+    return TerrainLevels(levels, episode_length_s=episode_length_s, initial=initial, seed=seed + i)
 
 
 class WarpLocomotionEnv(EnvBase):
@@ -93,8 +105,7 @@ class WarpLocomotionEnv(EnvBase):
 
         import_warp()  # the optional extra's message before any work
         settings = _warp_settings(env_cfg, num_envs)
-        cfg = dataclasses.asdict(settings)  # the plain layout the worlds' host side reads
-        check_rules(StartLevels, {"env": cfg, "initial_levels": initial_levels})
+        check_rules(StartLevels, {"env": start_levels_view(settings), "initial_levels": initial_levels})
         n = settings.num_envs
         device = torch.device(device)
         super().__init__(device=device, batch_size=torch.Size([n]))
@@ -108,9 +119,14 @@ class WarpLocomotionEnv(EnvBase):
         self.mj_model = physics.model.ptr
         self._task = task
         robot = task.robot
+        levels = None if settings.terrain_levels is None else levels_config(settings.terrain_levels)
         self._worlds = [
             WorldEpisodes(
-                cfg, sampler, seed + i, robot.nominal_pose, None if initial_levels is None else initial_levels[i]
+                settings,
+                sampler,
+                seed + i,
+                robot.nominal_pose,
+                _world_levels(levels, settings.episode_length_s, i, initial_levels, seed),
             )
             for i in range(n)
         ]

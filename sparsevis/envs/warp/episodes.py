@@ -2,7 +2,8 @@
 physics.
 
 World i owns what sub-environment i of the CPU env owns: a ``RandomState(seed + i)`` (the
-composer Environment's), optional ``TerrainLevels`` and the episode's ``TaskDraw`` and
+composer Environment's), optional ``TerrainLevels`` (built by the env from
+``env.terrain_levels`` typed once for every world) and the episode's ``TaskDraw`` and
 ``TerrainSpec``. ``new_episode`` makes the same draws in the same order as the Task
 (``randint`` seeds the episode's generator; task, terrain, then the optional initial-state
 noise), so both backends start every episode of every robot in the same state on the same
@@ -13,13 +14,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping
 
 import numpy as np
 
 from sparsevis.envs.task_spec import TaskDraw, TaskSampler
-from sparsevis.envs.terrain import DEFAULT_CONFIG, TerrainSpec, generate_terrain_from_config
+from sparsevis.envs.terrain import TerrainSpec, generate_terrain_from_config
 from sparsevis.envs.terrain_levels import EpisodeEnd, TerrainLevels
+from sparsevis.schema import EnvConfig
 
 
 @dataclass
@@ -39,36 +40,36 @@ class WorldEpisodes:
     """The host side of one world: its random state, levels and current episode.
 
     Args:
-        cfg: the env config (``default_env_config()``'s layout).
+        cfg: the env's checked ``EnvConfig`` (``terrain``, ``goal``, ``init_noise``).
         sampler: the task sampler.
         seed: this world's seed (the CPU env seeds sub-environment i with ``seed + i``).
         nominal_pose: the robot's 12 nominal joint angles (rad).
-        initial_levels: start levels (``TerrainLevels``' ``initial``), or None.
+        levels: this world's ``TerrainLevels`` (``env.terrain_levels``), or None.
     """
 
-    def __init__(self, cfg: Mapping, sampler: TaskSampler, seed: int, nominal_pose: np.ndarray, initial_levels=None):
+    def __init__(
+        self,
+        cfg: EnvConfig,
+        sampler: TaskSampler,
+        seed: int,
+        nominal_pose: np.ndarray,
+        levels: TerrainLevels | None = None,
+    ):
         self.random_state = np.random.RandomState(seed)
         self.sampler = sampler
-        self._terrain_cfg = cfg["terrain"]
-        self._goal = cfg["goal"]
-        noise = dict(cfg.get("init_noise") or {})
-        self._joint_noise = float(noise.get("joint_pos", 0.0))
-        self._yaw_noise = float(noise.get("base_yaw", 0.0))
+        self._terrain_cfg = cfg.terrain
+        self._goal = cfg.goal
+        self._joint_noise = float(cfg.init_noise.joint_pos)
+        self._yaw_noise = float(cfg.init_noise.base_yaw)
         self._nominal = np.asarray(nominal_pose, dtype=np.float64)
-        self.levels = (
-            None
-            if cfg.get("terrain_levels") is None
-            else TerrainLevels(
-                cfg["terrain_levels"], episode_length_s=cfg["episode_length_s"], initial=initial_levels, seed=seed
-            )
-        )
+        self.levels = levels
         self.episode: Episode | None = None
         # What the level rules read of the episode that ends: set by the env at every step.
         self.fell, self.last_x, self.last_y = False, 0.0, 0.0
 
     def _episode_end(self) -> EpisodeEnd:
         ep = self.episode
-        margin = float(self._terrain_cfg.get("goal_margin", DEFAULT_CONFIG["goal_margin"]))
+        margin = float(self._terrain_cfg.goal_margin)
         return EpisodeEnd(
             fell=self.fell,
             progress=self.last_x - ep.terrain.start_x,
