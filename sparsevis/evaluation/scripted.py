@@ -20,9 +20,10 @@ import math
 from typing import Mapping
 
 import torch
+from omegaconf import OmegaConf
 from tensordict import TensorDictBase
 
-from sparsevis.schema import EnvConfig, RobotConfig, check_rules
+from sparsevis.schema import EnvConfig, RobotConfig, check_rules, retyped, structured
 from sparsevis.schema.policy import GAITS, ScriptedPolicyConfig
 
 __all__ = ["ScriptedPolicy", "GAITS"]
@@ -64,16 +65,23 @@ class ScriptedPolicy:
         self._step = 0
 
     @classmethod
-    def from_config(cls, cfg: Mapping, env_cfg: Mapping) -> "ScriptedPolicy":
-        """From ``conf/evaluate.yaml: scripted`` (gait, frequency, hip/knee amplitudes) and the
-        env config (control_dt, robot.action_scale)."""
+    def from_config(cls, cfg: Mapping | ScriptedPolicyConfig, env_cfg: Mapping | EnvConfig) -> "ScriptedPolicy":
+        """From ``conf/evaluate.yaml``'s ``policy=scripted`` and the env config.
+
+        Args:
+            cfg: the policy (``gait``, ``frequency``, hip and knee amplitudes): a
+                ``ScriptedPolicyConfig``, or a mapping checked against it here.
+            env_cfg: the env config (``control_dt``, ``robot.action_scale``): an ``EnvConfig``,
+                or a mapping typed here (``_env_config``).
+        """
+        policy, env = retyped(ScriptedPolicyConfig, cfg, "policy"), _env_config(env_cfg)
         return cls(
-            cfg["gait"],
-            control_dt=float(env_cfg["control_dt"]),
-            action_scale=float(env_cfg["robot"]["action_scale"]),
-            frequency=float(cfg["frequency"]),
-            hip_amplitude=float(cfg["hip_amplitude"]),
-            knee_amplitude=float(cfg["knee_amplitude"]),
+            policy.gait,
+            control_dt=float(env.control_dt),
+            action_scale=float(env.robot.action_scale),
+            frequency=float(policy.frequency),
+            hip_amplitude=float(policy.hip_amplitude),
+            knee_amplitude=float(policy.knee_amplitude),
         )
 
     @property
@@ -103,3 +111,13 @@ class ScriptedPolicy:
         return td
 
     __call__ = act
+
+
+def _env_config(env_cfg: Mapping | EnvConfig) -> EnvConfig:
+    """``env_cfg`` as an ``EnvConfig``: an instance as it is; a mapping merged over the schema
+    (unknown, missing and mistyped keys refused), its rules and relations left to the checks
+    of the env it runs (an evaluation's base env is only held to them in each scenario's, and
+    ``ScriptedPolicy`` holds the values it reads to their rules)."""
+    if isinstance(env_cfg, EnvConfig):
+        return env_cfg
+    return OmegaConf.to_object(structured(EnvConfig, env_cfg, "env"))
