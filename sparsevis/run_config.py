@@ -9,7 +9,10 @@ the curriculum draws every episode's terrain and command.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, Iterable, Mapping, Sequence
+
+from sparsevis.schema import EnvConfig
 
 __all__ = [
     "RESUME_SETTINGS",
@@ -113,7 +116,12 @@ def _show(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def ignored_in_training(cfg: Mapping, env_defaults: Mapping) -> list[str]:
-    """Keys of ``cfg`` set away from their default that training never reads: ``env.task.*``."""
-    task, default = cfg["env"].get("task", {}), env_defaults.get("task", {})
+def ignored_in_training(env: EnvConfig, env_defaults: Mapping) -> list[str]:
+    """Keys set away from their default that training never reads: ``env.task.*``.
+
+    Args:
+        env: the run's checked env config (``TrainConfig.env``).
+        env_defaults: the env group's defaults as plain data (``default_env_config()``).
+    """
+    task, default = dataclasses.asdict(env.task), env_defaults.get("task", {})
     return sorted(f"env.task.{k}" for k in set(task) | set(default) if task.get(k) != default.get(k))

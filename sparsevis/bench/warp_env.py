@@ -49,6 +49,7 @@ def bench_env_warp(
     from sparsevis.envs import make_env
     from sparsevis.envs.factory import default_env_config
     from sparsevis.envs.warp import WarpLocomotionEnv
+    from sparsevis.schema import EnvConfig, retyped, typed
 
     table = Table(
         "python -m sparsevis.bench env --backend warp",
@@ -60,8 +61,7 @@ def bench_env_warp(
         rate, _ = _rate(env, num_envs, seconds, "cpu")
         table.row(f"CPU backend (mujoco), {num_envs} robots", 1e4 / rate, rate=f"{rate:,.0f} control steps/s")
         env.close()
-    cfg = default_env_config()
-    cfg["task"] = {**cfg["task"], "terrain": terrain, "vx": 0.5}
+    cfg = typed(EnvConfig, default_env_config(), "env", {"task": {"terrain": terrain, "vx": 0.5}})
     for num_envs in num_envs_list:
         t0 = time.perf_counter()
         env = WarpLocomotionEnv(cfg, num_envs=num_envs, seed=0, device=device)
@@ -75,7 +75,7 @@ def bench_env_warp(
         )
         env.close()
     n_reset = max(num_envs_list)
-    cfg["task"] = {**cfg["task"], "terrain": "stairs"}
+    cfg = retyped(EnvConfig, cfg, "env", {"task": {"terrain": "stairs"}})
     env = WarpLocomotionEnv(cfg, num_envs=n_reset, seed=0, device=device)
     env.reset()
     model, k, t0 = env.wp_model, 5, time.perf_counter()

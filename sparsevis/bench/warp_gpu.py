@@ -37,10 +37,11 @@ def check_on_device(device: str, steps: int = 20) -> dict:
     from sparsevis.envs import make_env
     from sparsevis.envs.factory import default_env_config
     from sparsevis.envs.warp import WarpLocomotionEnv
+    from sparsevis.schema import EnvConfig, typed
 
-    cfg = default_env_config()
-    cfg["num_envs"] = 2
-    cfg["task"] = {**cfg["task"], "terrain": "stairs", "vx": [0.3, 0.7]}
+    cfg = typed(
+        EnvConfig, default_env_config(), "env", {"num_envs": 2, "task": {"terrain": "stairs", "vx": [0.3, 0.7]}}
+    )
     cpu, wenv = make_env(cfg, seed=3), WarpLocomotionEnv(cfg, seed=3, device=device)
     tc, tw = cpu.reset(), wenv.reset()
     env0 = cpu.composer_envs[1]
@@ -123,9 +124,9 @@ def _env_rates(args: argparse.Namespace) -> list[dict]:
     from sparsevis.envs import make_env
     from sparsevis.envs.factory import default_env_config
     from sparsevis.envs.warp import WarpLocomotionEnv
+    from sparsevis.schema import EnvConfig, typed
 
-    cfg = default_env_config()
-    cfg["task"] = {**cfg["task"], "terrain": args.terrain, "vx": 0.5}
+    cfg = typed(EnvConfig, default_env_config(), "env", {"task": {"terrain": args.terrain, "vx": 0.5}})
     rows = []
     for n, graph in [(n, True) for n in args.num_envs] + [(max(args.num_envs), False)]:
         t0 = time.perf_counter()
@@ -194,7 +195,7 @@ def short_trainings(device: str, num_envs: int, iterations: int) -> list[dict]:
     """Frames/s of ``iterations`` PPO iterations of ``+gpu=warp`` on ``device`` (``num_envs``
     robots), then of the CPU backend (every core, 64 robots, the same PPO) for scale."""
     from sparsevis.bench.warp_train import timed_training
-    from sparsevis.config import compose_plain
+    from sparsevis.config import compose_plain, typed_config
     from sparsevis.training.checks import check_config
 
     runs = [
@@ -204,10 +205,11 @@ def short_trainings(device: str, num_envs: int, iterations: int) -> list[dict]:
     rows = []
     for label, overrides in runs:
         cfg = compose_plain("train", ["run_dir=/tmp/sparsevis-bench", "progress=false", *overrides])
+        size = typed_config("train", cfg)  # checked at composition: the row's size, also for a failed run
         row = {
             "backend": label,
-            "num_envs": cfg["env"]["num_envs"],
-            "rollout_steps": cfg["algo"]["rollout_steps"],
+            "num_envs": size.env.num_envs,
+            "rollout_steps": size.algo.rollout_steps,
             "overrides": overrides,
         }
         try:

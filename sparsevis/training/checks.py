@@ -31,7 +31,7 @@ def check_config(cfg: Mapping) -> tuple[TrainConfig, Curriculum]:
     from sparsevis.config import typed_config
 
     settings = typed_config("train", cfg)
-    ignored = ignored_in_training(cfg, default_env_config())
+    ignored = ignored_in_training(settings.env, default_env_config())
     if ignored:
         raise ValueError(
             f"{', '.join(ignored)} set, but training never reads env.task: the curriculum draws "
