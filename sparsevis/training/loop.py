@@ -36,6 +36,7 @@ from sparsevis.training.statistics import batch_statistics
 from sparsevis.training.symmetry import make_symmetry
 from sparsevis.training.train_log import CSVLog, truncate_log
 from sparsevis.training.update import ppo_update
+from sparsevis.training.widen import widened_optimizer_state
 
 
 def train(cfg: Mapping, run_dir: str | os.PathLike, overrides: Sequence[str] | None = None) -> dict:
@@ -138,11 +139,13 @@ class _Run:
 
     def _restore(self, state: Path) -> None:
         ckpt = load_checked(state)
-        if self._load_networks(ckpt["policy"]):  # Adam's moments do not fit the widened first layers
-            for group in self.optim.param_groups:  # the rate carries over (algo.desired_kl adapts it)
+        widened = self._load_networks(ckpt["policy"])
+        optim = widened_optimizer_state(ckpt["optimizer"], self.optim) if widened else ckpt["optimizer"]
+        if optim is not None:
+            self.optim.load_state_dict(optim)
+        else:  # moments that do not fit: Adam starts afresh, the rate carries over (desired_kl adapts it)
+            for group in self.optim.param_groups:
                 group["lr"] = ckpt["optimizer"]["param_groups"][0]["lr"]
-        else:
-            self.optim.load_state_dict(ckpt["optimizer"])
         self.curriculum.load_state_dict(ckpt["curriculum"])
         self.counters = dict(ckpt["counters"])
         set_rng_state(ckpt["rng"])
