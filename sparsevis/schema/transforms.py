@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, List, Optional
 
+from .rules import ruled
+
 DEFAULT_LOW = 0.1
 DEFAULT_HIGH = 8.0
 
@@ -66,8 +68,8 @@ class LatencyConfig:
 
 @dataclass
 class HistoryConfig:
-    frames: int = 0  # earlier readings written to ray_history (RayHistory); 0: none
-    stride: int = 10  # control steps between them
+    frames: int = ruled(0, ge=0, integer=True)  # earlier readings written to ray_history (RayHistory); 0: none
+    stride: int = ruled(10, ge=1, integer=True)  # control steps between them
 
 
 @dataclass

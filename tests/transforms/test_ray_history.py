@@ -120,6 +120,8 @@ def test_a_widened_network_computes_what_the_memoryless_one_did():
         (lambda: RayHistory(0), r"RayHistory\.frames=0 must be"),
         (lambda: RayHistory(2, stride=1.5), r"RayHistory\.stride=1\.5 must be"),
         (lambda: RayHistory(2, in_keys=["rays"], out_keys=["rays"]), "must differ from in_keys"),
+        (lambda: sensor_pipeline(history={"frames": -1}), r"transforms\.history\.frames=-1 must be an integer >= 0"),
+        (lambda: sensor_pipeline(history={"frame": 2}), "did you mean 'frames'"),
     ],
 )
 def test_bad_arguments_are_refused_by_name(make, match):
