@@ -69,7 +69,7 @@ class RayHistory(_EpisodeFault):
         in_keys: Sequence[NestedKey] | NestedKey | None = None,
         out_keys: Sequence[NestedKey] | NestedKey | None = None,
     ) -> None:
-        keys = _in_out_keys(in_keys, [HISTORY_KEY] if out_keys is None and in_keys is None else out_keys)
+        keys = _in_out_keys(in_keys, [HISTORY_KEY] if out_keys is None else out_keys)
         check_rules(
             HistoryArgs, dict(frames=frames, stride=stride, enabled=enabled, generator=None, **keys), "RayHistory"
         )
