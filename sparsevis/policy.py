@@ -198,6 +198,14 @@ def critic_extra_norm(critic: nn.Module) -> RunningObsNorm | None:
     return None
 
 
+def zero_padded_columns(value: torch.Tensor, shape: torch.Size) -> torch.Tensor:
+    """``value`` in the leading columns of zeros of ``shape``: a first layer's weights (or
+    their optimiser moments) with columns for new inputs."""
+    out = torch.zeros(shape, dtype=value.dtype, device=value.device)
+    out[:, : value.shape[1]] = value
+    return out
+
+
 def widened_state(source: Mapping[str, torch.Tensor], network: nn.Module) -> dict:
     """``network``'s state dict built from a ``source`` network that read only the first of its
     inputs (a critic from a policy without ``critic_obs_keys``, a teacher's actor from one
@@ -207,9 +215,7 @@ def widened_state(source: Mapping[str, torch.Tensor], network: nn.Module) -> dic
     first = next(k for k in state if k.endswith("net.0.weight"))
     for key, value in source.items():
         if key == first:
-            widened = torch.zeros_like(state[key])
-            widened[:, : value.shape[1]] = value
-            state[key] = widened
+            state[key] = zero_padded_columns(value, state[key].shape)
         elif key in state:
             state[key] = value.clone()
     return state

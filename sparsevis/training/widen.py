@@ -7,14 +7,9 @@ from typing import Mapping
 
 import torch
 
+from sparsevis.policy import zero_padded_columns
+
 __all__ = ["widened_optimizer_state"]
-
-
-def _widened(value: torch.Tensor, shape: torch.Size) -> torch.Tensor:
-    """``value`` in the leading columns of zeros of ``shape`` (a first layer's new inputs)."""
-    out = torch.zeros(shape, dtype=value.dtype, device=value.device)
-    out[:, : value.shape[1]] = value
-    return out
 
 
 def widened_optimizer_state(saved: Mapping, optim: torch.optim.Optimizer) -> dict | None:
@@ -35,5 +30,5 @@ def widened_optimizer_state(saved: Mapping, optim: torch.optim.Optimizer) -> dic
                 continue
             if value.ndim != 2 or value.shape[0] != param.shape[0] or value.shape[1] > param.shape[1]:
                 return None
-            moments[key] = _widened(value, param.shape)
+            moments[key] = zero_padded_columns(value, param.shape)
     return state
