@@ -11,7 +11,7 @@ the schemas with Hydra's ConfigStore (every composition, ``@hydra.main`` include
 
 from __future__ import annotations
 
-from typing import Any, Iterable
+from typing import Any, Iterable, Mapping
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -65,12 +65,16 @@ def plain_config(cfg: Any) -> dict:
 
 def typed_config(config_name: str, cfg: Any) -> Any:
     """A composed primary config as its schema's dataclasses (``sparsevis.schema.typed``), held
-    to the same rules as :func:`check_config_schema`: what an entry point hands its components."""
-    from sparsevis.schema import PRIMARY_SCHEMAS, check_policy, typed
+    to the same rules as :func:`check_config_schema`: what an entry point hands its components.
+    ``policy``, which the primary schemas leave untyped (its options differ), is typed by its
+    option's schema (``policy_schema``: a network's, a checkpoint's, the scripted policy's)."""
+    from sparsevis.schema import PRIMARY_SCHEMAS, policy_schema, typed
 
     plain = plain_config(cfg)
     settings = typed(PRIMARY_SCHEMAS[config_name], plain)
-    check_policy(plain.get("policy"))
+    policy = plain.get("policy")
+    if isinstance(policy, Mapping):
+        settings.policy = typed(policy_schema(policy), policy, "policy")
     return settings
 
 

@@ -107,9 +107,9 @@ def _time_loop(cfg, sampler, iterations: int, actor, norm, loss, gae, optim) -> 
             collect_s = time.perf_counter() - t0
             t1 = time.perf_counter()
             parts = {} if i > 0 else None
-            ppo_update(batch, loss, gae, optim, cfg.algo, cfg.policy["min_std"], actor, times=parts)
+            ppo_update(batch, loss, gae, optim, cfg.algo, cfg.policy.min_std, actor, times=parts)
             t2 = time.perf_counter()
-            norm.update(torch.cat([batch.get(k) for k in cfg.policy["obs_keys"]], dim=-1))
+            norm.update(torch.cat([batch.get(k) for k in cfg.policy.obs_keys], dim=-1))
             collector.update_policy_weights_()
             update_s = time.perf_counter() - t1
             if i > 0:  # the first iteration includes worker start-up

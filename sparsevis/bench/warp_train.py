@@ -38,7 +38,7 @@ def timed_training(cfg: TrainConfig, iterations: int, seed: int = 0) -> dict:
     sampler = FixedTerrainSampler("flat", (0.0, 0.7), (0.0, 0.0), zero_below=0.15)
     torch.manual_seed(seed)
     actor, critic, norm, loss, gae, optim = make_learner(cfg, None)
-    obs_keys = cfg.policy["obs_keys"]
+    obs_keys = cfg.policy.obs_keys
     out = {"frames": 0, "collect_s": 0.0, "update_s": 0.0, "workers": resolve_workers(cfg)}
     t_start = time.perf_counter()
     collector = make_collector(cfg, actor, sampler, seed=seed)
@@ -47,7 +47,7 @@ def timed_training(cfg: TrainConfig, iterations: int, seed: int = 0) -> dict:
         for i, batch in enumerate(collector):
             sync()
             t1 = time.perf_counter()
-            ppo_update(batch, loss, gae, optim, cfg.algo, cfg.policy["min_std"], actor)
+            ppo_update(batch, loss, gae, optim, cfg.algo, cfg.policy.min_std, actor)
             norm.update(torch.cat([batch.get(k) for k in obs_keys], dim=-1))
             collector.update_policy_weights_()
             sync()

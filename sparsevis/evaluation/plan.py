@@ -147,7 +147,7 @@ def resolve_policy(settings: EvaluateConfig, plain: Mapping, overrides: Sequence
     command line's ``env.*`` overrides applied. ``settings`` and ``plain``: the evaluation's
     config (``evaluate_settings``).
     """
-    if settings.policy["kind"] == "scripted":
+    if settings.policy.kind == "scripted":
         from sparsevis.evaluation.scripted import ScriptedPolicy
 
         env_cfg = copy.deepcopy(plain["env"])

@@ -24,8 +24,8 @@ ACTOR_EXTRA_KEYS = ("privileged", "ray_history")
 
 @dataclass
 class NetworkPolicyConfig:
-    """``build_actor_critic`` holds a policy file's config to these rules too (``check_rules``:
-    the keys it has), and the observation keys to the env's observations."""
+    """A network's config: what ``build_actor_critic`` takes (``sparsevis.policy.network_config``
+    types a policy file's plain ``policy_cfg`` to it, under the same rules)."""
 
     name: str = MISSING
     obs_keys: List[str] = MISSING

@@ -105,17 +105,16 @@ def make_learner(settings: TrainConfig, init_from: str | None):
     device; ``init_from``: a policy (a path or a shipped name) whose weights it starts from."""
     from sparsevis.envs.batched import N_ACTIONS
 
-    policy = settings.policy  # a network's config, as policy files hold it (a mapping)
+    policy = settings.policy  # the networks' NetworkPolicyConfig
     actor, critic, norm = build_actor_critic(policy, observation_dims(settings), N_ACTIONS)
     device = resolve_device(settings)
     # Before the loss is built: ClipPPOLoss keeps its own references to the parameters.
     actor.to(device), critic.to(device)  # (norm is a module of both)
     if init_from is not None:
         src = load_policy(init_from)
-        if src.policy_cfg["obs_keys"] != policy["obs_keys"]:
+        if src.config.obs_keys != policy.obs_keys:
             raise ValueError(
-                f"init_from={init_from!r} reads {src.policy_cfg['obs_keys']}, this "
-                f"run's policy reads {policy['obs_keys']}"
+                f"init_from={init_from!r} reads {src.config.obs_keys}, this run's policy reads {policy.obs_keys}"
             )
         # a teacher's actor or an asymmetric critic from a plain policy: widened
         for name, net, state, keys in (
@@ -123,7 +122,7 @@ def make_learner(settings: TrainConfig, init_from: str | None):
             ("critic", critic, src.critic.state_dict(), critic_obs_keys),
         ):
             try:
-                load_widened(net, state, keys(src.policy_cfg), keys(policy))
+                load_widened(net, state, keys(src.config), keys(policy))
             except ValueError as err:
                 raise ValueError(f"init_from={init_from!r}'s {name} {err}") from None
     algo = settings.algo

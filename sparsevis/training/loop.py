@@ -22,6 +22,7 @@ from sparsevis.policy import (
     critic_obs_keys,
     load_policy,
     load_widened,
+    network_config,
     policy_noise,
     policy_payload,
 )
@@ -109,9 +110,9 @@ class _Run:
         state = self.last if resuming and self.last.exists() else fork_checkpoint(settings.fork_from)
         init_from = None if state is not None else settings.init_from
         self.actor, self.critic, self.norm, self.loss, self.gae, self.optim = make_learner(settings, init_from)
-        policy = settings.policy  # a network's config, as policy files hold it (a mapping)
+        policy = settings.policy  # the networks' NetworkPolicyConfig
         obs_keys = critic_obs_keys(policy)
-        self.extra_norm, self.extra_keys = critic_extra_norm(self.critic), obs_keys[len(policy["obs_keys"]) :]
+        self.extra_norm, self.extra_keys = critic_extra_norm(self.critic), obs_keys[len(policy.obs_keys) :]
         self.symmetry = make_symmetry(settings.algo, obs_keys, settings.env.sensor.n_rays)
         self.teacher = _teacher(settings)
         self.record = asdict(settings)  # the plain config checkpoints and policy files hold
@@ -125,7 +126,7 @@ class _Run:
         if resuming:  # without last.pt (killed before its first checkpoint) the run starts over
             truncate_log(run_dir / "train_log.csv", self.counters["iteration"])
         self.log = CSVLog(run_dir / "train_log.csv", _extra_logger(settings.logger, run_dir))
-        self.min_std = float(policy["min_std"])
+        self.min_std = float(policy.min_std)
         self.control_dt = float(settings.env.control_dt)
         self.start_wall = time.time() - self.counters["wall_time_s"]
         self.max_s = None if settings.max_hours is None else 3600.0 * settings.max_hours
@@ -155,7 +156,7 @@ class _Run:
         """The actor's and the critic's weights from a checkpoint's policy; a network that reads
         inputs the checkpoint's did not (a teacher forked from a plain run: ``+teacher=privileged
         fork_from=...``) is widened with zero weights on them. Returns whether one was."""
-        source, ours = policy["policy_cfg"], self.settings.policy
+        source, ours = network_config(policy["policy_cfg"]), self.settings.policy
         widened = [
             load_widened(net, state, keys(source), keys(ours))
             for net, state, keys in (
@@ -264,7 +265,7 @@ class _Run:
         if settings.env.terrain_levels is not None:  # row i is robot i (make_collector)
             self.levels = batch.get(("next", "task", "levels"))[:, -1].cpu().numpy().copy()
         # Statistics after the update: the batch's log-probs were taken under the old ones.
-        self.norm.update(torch.cat([batch.get(k) for k in settings.policy["obs_keys"]], dim=-1))
+        self.norm.update(torch.cat([batch.get(k) for k in settings.policy.obs_keys], dim=-1))
         if self.extra_norm is not None:  # the asymmetric critic's own inputs
             self.extra_norm.update(torch.cat([batch.get(k) for k in self.extra_keys], dim=-1))
         update_s = time.perf_counter() - t_update

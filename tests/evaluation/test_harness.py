@@ -231,20 +231,8 @@ def test_a_non_finite_value_is_refused_naming_key_value_and_what_is_allowed(
 
 
 def test_a_policy_file_is_evaluated_deterministically(evaluate_with, tmp_path):
-    from sparsevis.config import to_container
-    from sparsevis.envs.batched import N_ACTIONS
-    from sparsevis.envs.task import PROPRIO_DIM
-    from sparsevis.evaluation.plan import compose_evaluate
-    from sparsevis.policy import build_actor_critic, policy_payload
-
-    cfg, _ = compose_evaluate(["policy=scripted"])
-    env_cfg, t_cfg = to_container(cfg.env), to_container(cfg.transforms)
-    policy_cfg = {"obs_keys": ["proprio", "rays"], "hidden": [16], "init_std": 1.0, "min_std": 0.2}
     torch.manual_seed(0)
-    actor, critic, _ = build_actor_critic(policy_cfg, {"proprio": PROPRIO_DIM, "rays": 11}, N_ACTIONS)
-    path = tmp_path / "run7" / "policy.pt"
-    path.parent.mkdir()
-    torch.save(policy_payload(actor, critic, policy_cfg, env_cfg, t_cfg, {"stage": "test"}), path)
+    path = _saved_policy(tmp_path / "run7" / "policy.pt", lambda env_cfg: None)
     runs = [
         evaluate_with(
             f"checkpoint={path}",
@@ -270,13 +258,19 @@ def _saved_policy(path, edit_env):
     from sparsevis.envs.batched import N_ACTIONS
     from sparsevis.envs.task import PROPRIO_DIM
     from sparsevis.evaluation.plan import compose_evaluate
-    from sparsevis.policy import build_actor_critic, policy_payload
+    from sparsevis.policy import build_actor_critic, network_config, policy_payload
 
     cfg, _ = compose_evaluate(["policy=scripted"])
     env_cfg, t_cfg = to_container(cfg.env), to_container(cfg.transforms)
     edit_env(env_cfg)
-    policy_cfg = {"obs_keys": ["proprio", "rays"], "hidden": [16], "init_std": 1.0, "min_std": 0.2}
-    actor, critic, _ = build_actor_critic(policy_cfg, {"proprio": PROPRIO_DIM, "rays": 11}, N_ACTIONS)
+    policy_cfg = {
+        "name": "perceptual",
+        "obs_keys": ["proprio", "rays"],
+        "hidden": [16],
+        "init_std": 1.0,
+        "min_std": 0.2,
+    }
+    actor, critic, _ = build_actor_critic(network_config(policy_cfg), {"proprio": PROPRIO_DIM, "rays": 11}, N_ACTIONS)
     path.parent.mkdir(parents=True, exist_ok=True)
     torch.save(policy_payload(actor, critic, policy_cfg, env_cfg, t_cfg, {"stage": "test"}), path)
     return path

@@ -99,7 +99,13 @@ def env_for(policy, num_envs: int = 2, seed: int = 0):
 
 
 # A network policy config and observation widths for tests that build networks without an env.
-PLAIN_POLICY = {"obs_keys": ["proprio", "rays"], "hidden": [128, 256, 128], "init_std": 1.0, "min_std": 0.2}
+PLAIN_POLICY = {
+    "name": "perceptual",
+    "obs_keys": ["proprio", "rays"],
+    "hidden": [128, 256, 128],
+    "init_std": 1.0,
+    "min_std": 0.2,
+}
 
 
 def obs_dims() -> dict[str, int]:

@@ -11,7 +11,7 @@ from tensordict import TensorDict
 
 from _train_util import FRAMES_PER_ITER, finite, load_ckpt, read_log, tiny_cfg
 from sparsevis.config import check_config_schema
-from sparsevis.policy import build_actor_critic
+from sparsevis.policy import build_actor_critic, network_config
 from sparsevis.training.update import LR_MAX, LR_MIN, adapted_lr, policy_kl
 
 
@@ -26,7 +26,7 @@ def test_the_rate_follows_rsl_rls_rule():
 
 def _actor_and_batch(n: int = 64):
     cfg = {"name": "p", "obs_keys": ["proprio", "rays"], "hidden": [16], "init_std": 0.5, "min_std": 0.2}
-    actor = build_actor_critic(cfg, {"proprio": 37, "rays": 11}, 12)[0]
+    actor = build_actor_critic(network_config(cfg), {"proprio": 37, "rays": 11}, 12)[0]
     td = TensorDict({"proprio": torch.randn(n, 37), "rays": torch.rand(n, 11)}, [n])
     with torch.no_grad():
         actor(td)  # the batch as collected: its loc and scale

@@ -10,6 +10,7 @@ import torch
 from _train_util import PLAIN_POLICY, load_ckpt, obs_dims, random_obs, randomise_weights, read_log, tiny_cfg
 from sparsevis.envs.privileged import PRIVILEGED_DIM
 from sparsevis.policy import (
+    network_config,
     build_actor_critic,
     critic_extra_norm,
     env_observation_dims,
@@ -28,12 +29,12 @@ def _obs(n=6, seed=0):
 
 
 def test_the_policy_reads_the_papers_inputs_and_the_critic_also_the_privileged_ones():
-    actor, critic, norm = build_actor_critic(ASYMMETRIC, DIMS, 12)
+    actor, critic, norm = build_actor_critic(network_config(ASYMMETRIC), DIMS, 12)
     assert actor.in_keys == ["proprio", "rays"]
     assert critic.in_keys == ["proprio", "rays", "privileged"]
     extra = critic_extra_norm(critic)
     assert extra is not None and extra.mean.shape == (PRIVILEGED_DIM,)
-    assert critic_extra_norm(build_actor_critic(PLAIN, DIMS, 12)[1]) is None
+    assert critic_extra_norm(build_actor_critic(network_config(PLAIN), DIMS, 12)[1]) is None
     # the critic's value moves with the privileged inputs, the policy's action does not
     td = _obs()
     other = td.clone().set("privileged", td["privileged"] + 1.0)
@@ -46,9 +47,9 @@ def test_the_policy_reads_the_papers_inputs_and_the_critic_also_the_privileged_o
 
 def test_a_widened_critic_starts_at_the_plain_critics_values_and_keeps_the_shared_normaliser():
     torch.manual_seed(1)
-    _, plain, plain_norm = build_actor_critic(PLAIN, DIMS, 12)
+    _, plain, plain_norm = build_actor_critic(network_config(PLAIN), DIMS, 12)
     plain_norm.update(torch.randn(100, 48) * 3 + 1)
-    _, wide, _ = build_actor_critic(ASYMMETRIC, DIMS, 12)
+    _, wide, _ = build_actor_critic(network_config(ASYMMETRIC), DIMS, 12)
     wide.load_state_dict(widened_critic_state(plain.state_dict(), wide))
     td = _obs(seed=2)
     with torch.no_grad():  # equal up to float32 rounding (a wider matrix product sums in another order)
@@ -76,7 +77,7 @@ def test_a_widened_critic_starts_at_the_plain_critics_values_and_keeps_the_share
 def test_bad_critic_inputs_are_refused_naming_them(policy, env_privileged, message):
     dims = dict(DIMS) if env_privileged else {k: v for k, v in DIMS.items() if k != "privileged"}
     with pytest.raises(ValueError, match=message):
-        build_actor_critic(policy, dims, 12)
+        build_actor_critic(network_config(policy), dims, 12)
 
 
 def test_env_observation_dims_include_the_privileged_features_only_when_the_env_emits_them():

@@ -96,7 +96,7 @@ def test_the_update_steps_on_twice_the_minibatch(monkeypatch):
     real = loss.forward
     monkeypatch.setattr(loss, "forward", lambda td: sizes.append(td.shape[0]) or real(td))
     sym = make_symmetry(cfg.algo, ["proprio", "rays"], 11)
-    out = ppo_update(batch, loss, gae, optim, cfg.algo, cfg.policy["min_std"], actor, symmetry=sym)
+    out = ppo_update(batch, loss, gae, optim, cfg.algo, cfg.policy.min_std, actor, symmetry=sym)
     mb = FRAMES_PER_ITER // cfg.algo.minibatches
     assert sizes == [2 * mb] * (cfg.algo.epochs * cfg.algo.minibatches)
     assert out["loss_symmetry"] == 0.0

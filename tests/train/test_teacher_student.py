@@ -22,7 +22,7 @@ from _train_util import (
 )
 from sparsevis.envs.privileged import PRIVILEGED_DIM
 from sparsevis.export import deployed_module
-from sparsevis.policy import build_actor_critic, critic_extra_norm, load_policy, widened_state
+from sparsevis.policy import build_actor_critic, critic_extra_norm, load_policy, widened_state, network_config
 from sparsevis.schema import ConfigError, check_rules
 from sparsevis.schema.policy import NetworkPolicyConfig
 from sparsevis.training.distill import distill_update, mean_action
@@ -38,7 +38,7 @@ def _obs(n=64, seed=0):
 
 
 def test_a_teacher_reads_the_privileged_features_with_the_critics_normaliser():
-    actor, critic, _ = build_actor_critic(TEACHER, DIMS, 12)
+    actor, critic, _ = build_actor_critic(network_config(TEACHER), DIMS, 12)
     assert [k for k in actor.in_keys if k not in ("loc", "scale")] == ["proprio", "rays", "privileged"]
     net_norms = {id(m.extra_norm) for m in actor.modules() if hasattr(m, "extra_norm")}
     assert net_norms == {id(critic_extra_norm(critic))}  # one normaliser, updated once per batch
@@ -51,10 +51,10 @@ def test_a_teacher_reads_the_privileged_features_with_the_critics_normaliser():
 
 def test_a_teacher_widened_from_a_plain_policy_acts_as_it_did():
     torch.manual_seed(1)
-    plain, _, norm = build_actor_critic(PLAIN, DIMS, 12)
+    plain, _, norm = build_actor_critic(network_config(PLAIN), DIMS, 12)
     norm.update(torch.randn(100, 48) * 3 + 1)
     randomise_weights(plain, std=0.3)
-    teacher, _, _ = build_actor_critic(TEACHER, DIMS, 12)
+    teacher, _, _ = build_actor_critic(network_config(TEACHER), DIMS, 12)
     teacher.load_state_dict(widened_state(plain.state_dict(), teacher))
     td = _obs(seed=2)
     with torch.no_grad():  # equal up to float32 rounding (a wider matrix product sums in another order)
@@ -74,8 +74,8 @@ def test_a_teacher_needs_the_critic_to_read_its_extra_inputs_and_only_privileged
 
 def test_distillation_brings_the_student_to_the_teachers_actions():
     torch.manual_seed(3)
-    student, _, _ = build_actor_critic(PLAIN, DIMS, 12)
-    teacher_actor, _, _ = build_actor_critic(TEACHER, DIMS, 12)
+    student, _, _ = build_actor_critic(network_config(PLAIN), DIMS, 12)
+    teacher_actor, _, _ = build_actor_critic(network_config(TEACHER), DIMS, 12)
     randomise_weights(teacher_actor, std=0.1)
 
     class Teacher:

@@ -11,7 +11,14 @@ import torch
 from torch import nn
 
 from _train_util import env_for, load_ckpt, tiny_cfg
-from sparsevis.policy import RunningObsNorm, action_std_parameter, build_actor_critic, load_policy, policy_noise
+from sparsevis.policy import (
+    RunningObsNorm,
+    action_std_parameter,
+    build_actor_critic,
+    load_policy,
+    policy_noise,
+    network_config,
+)
 
 DIMS = {"proprio": 37, "rays": 11}
 
@@ -86,7 +93,7 @@ def test_running_norm_is_frozen_in_forward_and_saved():
 
 # --------------------------------------------------------------------------- networks
 def test_networks_follow_table2_and_share_one_normaliser():
-    actor, critic, norm = build_actor_critic(_policy_cfg("perceptual"), DIMS, 12)
+    actor, critic, norm = build_actor_critic(network_config(_policy_cfg("perceptual")), DIMS, 12)
     for net, out in ((actor, 12), (critic, 1)):
         lin = _linears(net)
         assert [(layer.in_features, layer.out_features) for layer in lin] == [
@@ -107,18 +114,18 @@ def test_networks_follow_table2_and_share_one_normaliser():
 def test_blind_policy_reads_no_rays():
     cfg = _policy_cfg("blind")
     assert cfg["obs_keys"] == ["proprio"]
-    actor, critic, _ = build_actor_critic(cfg, DIMS, 12)
+    actor, critic, _ = build_actor_critic(network_config(cfg), DIMS, 12)
     assert _linears(actor)[0].in_features == 37
     assert _linears(critic)[0].in_features == 37
     assert actor.in_keys == ["proprio"]
-    perceptual, _, _ = build_actor_critic(_policy_cfg("perceptual"), DIMS, 12)
+    perceptual, _, _ = build_actor_critic(network_config(_policy_cfg("perceptual")), DIMS, 12)
     assert _linears(perceptual)[0].in_features == 48
 
 
 def test_obs_keys_unknown_to_the_env_are_refused():
     cfg = dict(_policy_cfg("perceptual"), obs_keys=["proprio", "depth_image"])
     with pytest.raises(ValueError, match="depth_image"):
-        build_actor_critic(cfg, DIMS, 12)
+        build_actor_critic(network_config(cfg), DIMS, 12)
 
 
 @pytest.mark.parametrize(
@@ -134,12 +141,12 @@ def test_std_bounds_are_checked(init_std, min_std, message):
     """NetworkPolicyConfig's rules, which build_actor_critic holds a policy file's config to."""
     cfg = dict(_policy_cfg("perceptual"), init_std=init_std, min_std=min_std)
     with pytest.raises(ValueError) as err:
-        build_actor_critic(cfg, DIMS, 12)
+        build_actor_critic(network_config(cfg), DIMS, 12)
     assert str(err.value) == message
 
 
 def test_policy_noise_is_the_mean_std_with_the_floor():
-    actor, _, _ = build_actor_critic(dict(_policy_cfg("perceptual"), init_std=0.5), DIMS, 12)
+    actor, _, _ = build_actor_critic(network_config(dict(_policy_cfg("perceptual"), init_std=0.5)), DIMS, 12)
     assert policy_noise(actor, 0.2) == pytest.approx(0.5)
     log_std = action_std_parameter(actor)
     with torch.no_grad():

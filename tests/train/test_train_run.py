@@ -254,7 +254,7 @@ def test_resume_with_the_budget_already_spent_is_refused_naming_it(smoke_run, co
 
 
 def test_resume_after_a_kill_between_checkpoints_does_not_repeat_iterations(resumed_run, copy_run):
-    from sparsevis.policy import atomic_save
+    from sparsevis.checkpoint import atomic_save
 
     src, saved, _, _, _ = resumed_run
     run_dir = copy_run(src)
@@ -516,7 +516,7 @@ def test_advantages_once_per_update_or_every_epoch(tmp_path, capture_updates, ev
     with torch.no_grad():
         gae(expected)  # the advantages of the critic before any step
     counted, calls = _counting(gae)
-    ppo_update(batch, loss, counted, optim, settings.algo, settings.policy["min_std"], actor)
+    ppo_update(batch, loss, counted, optim, settings.algo, settings.policy.min_std, actor)
     assert settings.algo.epochs == 4 and calls == [batch.numel()] * expected_calls
     if every_epoch:  # recomputed with a critic that has taken 3 epochs of steps
         assert not torch.allclose(batch["advantage"], expected["advantage"])
