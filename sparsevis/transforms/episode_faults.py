@@ -61,6 +61,17 @@ class LatencyArgs(EpisodeFaultArgs):
     steps: int = arg(Rule(ge=0, integer=True))
 
 
+def delay_line(obs: torch.Tensor, length: int) -> torch.Tensor:
+    """A delay line of ``length`` readings, all ``obs`` (an episode's first reading), along a new
+    last dimension, oldest first."""
+    return obs.unsqueeze(-1).repeat(*([1] * obs.ndim), length)
+
+
+def pushed(line: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
+    """``line`` with its oldest reading dropped and ``obs`` appended as the newest."""
+    return torch.cat([line[..., 1:], obs.unsqueeze(-1)], dim=-1)
+
+
 def _reset_flags(tensordict: TensorDictBase | None, batch_shape: torch.Size) -> torch.Tensor | None:
     """Which elements of ``batch_shape`` start an episode (``None``: all of them)."""
     from sparsevis.transforms.ablation import RayAblation
@@ -323,10 +334,10 @@ class RayLatency(_EpisodeFault):
         self.steps = int(steps)
 
     def _new_state(self, obs: torch.Tensor) -> State:
-        return {"line": obs.unsqueeze(-1).repeat(*([1] * obs.ndim), max(self.steps, 1))}
+        return {"line": delay_line(obs, max(self.steps, 1))}
 
     def _corrupt(self, obs: torch.Tensor, state: State) -> tuple[torch.Tensor, State]:
         if self.steps == 0:
             return obs, state
         line = state["line"].to(obs.dtype)
-        return line[..., 0], {"line": torch.cat([line[..., 1:], obs.unsqueeze(-1)], dim=-1)}
+        return line[..., 0], {"line": pushed(line, obs)}

@@ -12,7 +12,7 @@ from torchrl.data import Bounded, TensorSpec, Unbounded
 from sparsevis.schema.rules import Rule, check_rules
 from sparsevis.torchrl_compat import _apply_to_composite
 from sparsevis.transforms._utils import _in_out_keys, _num_rays, arg
-from sparsevis.transforms.episode_faults import EpisodeFaultArgs, State, _EpisodeFault
+from sparsevis.transforms.episode_faults import EpisodeFaultArgs, State, _EpisodeFault, delay_line, pushed
 
 __all__ = ["HISTORY_KEY", "RayHistory", "history_width"]
 
@@ -79,14 +79,14 @@ class RayHistory(_EpisodeFault):
         self.frames, self.stride = int(frames), int(stride)
 
     def _new_state(self, obs: torch.Tensor) -> State:
-        return {"line": obs.unsqueeze(-1).repeat(*([1] * obs.ndim), self.frames * self.stride)}
+        return {"line": delay_line(obs, self.frames * self.stride)}
 
     def _corrupt(self, obs: torch.Tensor, state: State) -> tuple[torch.Tensor, State]:
         line = state["line"].to(obs.dtype)
         length = self.frames * self.stride
         picks = torch.arange(length - self.stride, -1, -self.stride, device=obs.device)
         out = line.index_select(-1, picks).transpose(-1, -2).flatten(-2)
-        return out, {"line": torch.cat([line[..., 1:], obs.unsqueeze(-1)], dim=-1)}
+        return out, {"line": pushed(line, obs)}
 
     def _faulty(self, obs: torch.Tensor, state: State | None) -> tuple[torch.Tensor, State | None]:
         if self.enabled:

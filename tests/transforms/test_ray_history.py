@@ -17,7 +17,7 @@ from torchrl.envs.utils import ExplorationType, check_env_specs, set_exploration
 
 import sparsevis.transforms.history
 from _ray_mock_env import NUM_RAYS, RayMockEnv, clean_rays
-from sparsevis.policy import build_actor_critic, load_widened, observation_dims
+from sparsevis.policy import build_actor_critic, load_widened, observation_dims, network_config
 from sparsevis.transforms import RayClip, RayHistory, sensor_pipeline
 
 
@@ -94,7 +94,7 @@ def test_the_pipeline_writes_the_history_last_and_only_when_asked():
 
 
 def test_a_widened_network_computes_what_the_memoryless_one_did():
-    plain = {"obs_keys": ["proprio", "rays"], "hidden": [16, 16], "init_std": 1.0, "min_std": 0.2}
+    plain = {"name": "perceptual", "obs_keys": ["proprio", "rays"], "hidden": [16, 16], "init_std": 1.0, "min_std": 0.2}
     with_history = {
         **plain,
         "actor_extra_keys": ["ray_history"],
@@ -102,8 +102,8 @@ def test_a_widened_network_computes_what_the_memoryless_one_did():
     }
     dims = observation_dims(NUM_RAYS, False, history_frames=10)
     assert dims["ray_history"] == 10 * NUM_RAYS
-    src_actor, src_critic, _ = build_actor_critic(plain, dims, 12)
-    actor, critic, _ = build_actor_critic(with_history, dims, 12)
+    src_actor, src_critic, _ = build_actor_critic(network_config(plain), dims, 12)
+    actor, critic, _ = build_actor_critic(network_config(with_history), dims, 12)
     assert load_widened(actor, src_actor.state_dict(), plain["obs_keys"], with_history["obs_keys"] + ["ray_history"])
     assert load_widened(critic, src_critic.state_dict(), plain["obs_keys"], with_history["critic_obs_keys"])
     td = TensorDict(proprio=torch.randn(5, dims["proprio"]), rays=torch.rand(5, NUM_RAYS) * 8, batch_size=[5]).set(
