@@ -30,7 +30,7 @@ from sparsevis.evaluation.scenarios import (
     study_from_config,
     transforms_config,
 )
-from sparsevis.schema import checked
+from sparsevis.schema import EnvConfig, TransformsConfig, typed
 from sparsevis.schema.env import InitNoiseConfig
 from sparsevis.schema.evaluate import EvaluateConfig, ScenarioRunConfig
 
@@ -242,29 +242,33 @@ def _clear_earlier_result(out: str) -> None:
                 os.rmdir(full)
 
 
-def _check_scenario(name: str, env_cfg: dict, transforms_cfg: dict) -> None:
-    """A scenario's configs as it runs: ``ScenarioRunConfig`` (the env's rules and relations,
-    ablated rays the sensor has), with every env number finite, and its sensor pipeline built."""
+def _scenario_run(name: str, env_cfg: dict, transforms_cfg: dict) -> ScenarioRunConfig:
+    """A scenario's configs as it runs, typed once: ``ScenarioRunConfig`` (the env's rules and
+    relations, ablated rays the sensor has), with every env number finite, and its sensor
+    pipeline built."""
     from sparsevis.transforms import sensor_pipeline
 
     try:
-        checked(ScenarioRunConfig, {"env": env_cfg, "transforms": transforms_cfg})
-        sensor_pipeline(transforms_cfg)
+        run = typed(ScenarioRunConfig, {"env": env_cfg, "transforms": transforms_cfg})
+        sensor_pipeline(run.transforms)
     except (ValueError, TypeError) as err:
         raise EvaluationError(f"scenario {name!r}: {err}") from err
+    return run
 
 
 def _scenario_configs(
     study: Study, env_base: Mapping, transforms_base, transforms_overrides, batch_envs: int
-) -> dict[str, tuple[dict, dict]]:
-    """Scenario name -> (env config, transforms config) of each scenario of ``study``, checked."""
+) -> dict[str, tuple[EnvConfig, TransformsConfig]]:
+    """Scenario name -> (env config, transforms config) of each scenario of ``study``, checked
+    and typed."""
     out = {}
     for s in study.scenarios:
-        out[s.name] = (
+        run = _scenario_run(
+            s.name,
             env_config(s, env_base, min(batch_envs, s.repetitions)),
             transforms_config(s, transforms_base, transforms_overrides),
         )
-        _check_scenario(s.name, *out[s.name])
+        out[s.name] = (run.env, run.transforms)
     return out
 
 
@@ -280,7 +284,7 @@ class Plan:
     policy_name: str
     info: dict  # the manifest's policy entries (policy, checkpoint, meta)
     out: str
-    configs: dict  # scenario name -> (env config, transforms config)
+    configs: dict  # scenario name -> (EnvConfig, TransformsConfig), typed once
     vopts: dict  # video options less scenarios and fps
     video_names: list
     fps_override: Any

@@ -24,12 +24,15 @@ metrics and plots never need the simulator again.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import torch
+
+from sparsevis.schema import EnvConfig, TransformsConfig
 
 __all__ = ["EpisodeBatch", "rollout", "run_scenario", "fore_foot_geoms", "FORE_FOOT_OFFSET"]
 
@@ -278,8 +281,8 @@ class _Recording:
 
 
 def run_scenario(
-    env_cfg: Mapping,
-    transforms_cfg: Mapping,
+    env_cfg: EnvConfig,
+    transforms_cfg: TransformsConfig,
     policy,
     *,
     repetitions: int,
@@ -291,8 +294,9 @@ def run_scenario(
 ) -> tuple[EpisodeBatch, Any]:
     """Simulate ``repetitions`` episodes of one scenario; returns (episodes, video recorder).
 
-    ``env_cfg``/``transforms_cfg``: the scenario's full configs (``scenarios.env_config``,
-    ``scenarios.transforms_config``); ``env_cfg["num_envs"]`` is replaced per batch.
+    ``env_cfg``/``transforms_cfg``: the scenario's full configs, typed (the plan's, from
+    ``scenarios.env_config`` and ``scenarios.transforms_config``); ``env_cfg.num_envs`` is
+    replaced per batch.
     Batch ``b`` seeds its env with ``seed + b * batch_envs``, so episode ``j`` always gets env
     seed ``seed + j`` (terrain, command, initial state), and episode ``j``'s sensor noise and
     random ablation come from its own generator seeded ``seed + j``: any ``batch_envs`` gives
@@ -306,13 +310,12 @@ def run_scenario(
     from sparsevis.transforms import sensor_pipeline
 
     # batch_envs >= 1: its rule in the evaluate schema (run.py passes the plan's)
-    control_dt = float(env_cfg["control_dt"])
-    max_steps = int(math.ceil(float(env_cfg["episode_length_s"]) / control_dt)) + 2
+    control_dt = env_cfg.control_dt
+    max_steps = int(math.ceil(env_cfg.episode_length_s / control_dt)) + 2
     batches, recorder = [], None
     for b, first in enumerate(range(0, repetitions, batch_envs)):
         n = min(batch_envs, repetitions - first)
-        cfg = dict(env_cfg, num_envs=n)
-        env = make_env(cfg, seed=seed + first)
+        env = make_env(dataclasses.replace(env_cfg, num_envs=n), seed=seed + first)
         streams = [torch.Generator().manual_seed(seed + first + i) for i in range(n)]
         tenv = TransformedEnv(env, sensor_pipeline(transforms_cfg, generator=streams))
         rec = VideoRecorder(**video) if (video is not None and b == 0) else None

@@ -7,6 +7,7 @@ and the manifest (the layout is in ``runner``'s docstring).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from typing import Any, Mapping
@@ -18,6 +19,7 @@ from sparsevis.evaluation import records as rec_mod
 from sparsevis.evaluation.plan import MANIFEST, Plan
 from sparsevis.evaluation.scenarios import Scenario
 from sparsevis.provenance import git_commit
+from sparsevis.schema import EnvConfig, TransformsConfig
 
 
 class OutputFiles:
@@ -48,12 +50,12 @@ def scenario_dir(files: OutputFiles, s: Scenario) -> str:
     return os.path.join(files.out, "scenarios", s.name)
 
 
-def write_scenario_configs(files: OutputFiles, s: Scenario, ecfg: Mapping, tcfg: Mapping) -> None:
+def write_scenario_configs(files: OutputFiles, s: Scenario, ecfg: EnvConfig, tcfg: TransformsConfig) -> None:
     """The exact env and transforms configs a scenario simulates (written before its rollouts)."""
     sdir = scenario_dir(files, s)
     os.makedirs(sdir, exist_ok=True)
     for name, data in (("env.yaml", ecfg), ("transforms.yaml", tcfg)):
-        _write_yaml(os.path.join(sdir, name), data)
+        _write_yaml(os.path.join(sdir, name), dataclasses.asdict(data))
         files.rel(os.path.join(sdir, name))
 
 
