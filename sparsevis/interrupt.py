@@ -110,13 +110,18 @@ def exits_if_interrupted() -> Iterator[None]:
     """Around start-up work: an exception raised after ``exit_on_interrupt``'s handler ran
     becomes that handler's exit (its line is printed already). Python can wrap the handler's
     ``SystemExit`` in another exception, e.g. a ``RuntimeError`` when the signal lands in a
-    class body's ``__set_name__`` while a module (matplotlib) is imported."""
+    class body's ``__set_name__`` while a module (matplotlib) is imported; a library can
+    re-raise it with a message as its code (dm_control's MJCF parser: ``SystemExit("Line 15:
+    error while parsing element <default>: … 143")``, which would exit with status 1)."""
     try:
         yield
-    except Exception:
-        if _received:
-            raise SystemExit(EXIT_STATUS[_received[-1]]) from None
-        raise
+    except BaseException as exc:
+        if not _received:
+            raise
+        status = EXIT_STATUS[_received[-1]]
+        if isinstance(exc, SystemExit) and exc.code == status:
+            raise
+        raise SystemExit(status) from None
 
 
 def ignore_interrupts(fn: Callable, *args, **kwargs):

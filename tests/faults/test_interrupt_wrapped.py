@@ -41,6 +41,26 @@ def test_a_wrapped_start_up_interrupt_exits_with_the_signals_status(start_up_han
     assert capsys.readouterr().err == "test: interrupted by SIGTERM during start-up\n"
 
 
+def _parse_like_dm_control():
+    """dm_control's MJCF parser re-raises any exception of an element as the same type with
+    the line prepended: the handler's ``SystemExit(143)`` becomes ``SystemExit("Line 15: …")``."""
+    try:
+        os.kill(os.getpid(), signal.SIGTERM)
+    except BaseException:
+        err_type, err, traceback = sys.exc_info()
+        raise err_type(f"Line 15: error while parsing element <default>: {err}").with_traceback(traceback)
+
+
+def test_an_interrupt_re_raised_with_a_message_exits_with_the_signals_status(start_up_handlers, capsys):
+    """Before: the CI's evaluate start-up test ended with status 1 and the parser's line last
+    (the signal landed while the robot's MJCF was parsed). Now: 143, the one line."""
+    with pytest.raises(SystemExit) as exit_:
+        with interrupt.exits_if_interrupted():
+            _parse_like_dm_control()
+    assert exit_.value.code == 143
+    assert capsys.readouterr().err == "test: interrupted by SIGTERM during start-up\n"
+
+
 def test_an_error_without_an_interrupt_is_left_as_it_is(start_up_handlers):
     with pytest.raises(RuntimeError, match="not an interrupt"):
         with interrupt.exits_if_interrupted():
