@@ -107,8 +107,7 @@ def _mean_net(policy: LoadedPolicy) -> NormalisedMLP:
 
 
 def _ray_clip(policy: LoadedPolicy) -> tuple[float, float]:
-    clip = dict((policy.transforms_cfg or {}).get("clip") or {})
-    return float(clip.get("low", 0.1)), float(clip.get("high", 8.0))
+    return float(policy.transforms.clip.low), float(policy.transforms.clip.high)
 
 
 def deployed_module(policy: LoadedPolicy) -> DeployedPolicy:
@@ -121,18 +120,18 @@ def deployed_module(policy: LoadedPolicy) -> DeployedPolicy:
 
 
 def input_dim(policy: LoadedPolicy) -> int:
-    return len(PROPRIO_FIELDS) + (int(policy.env_cfg["sensor"]["n_rays"]) if "rays" in policy.obs_keys else 0)
+    return len(PROPRIO_FIELDS) + (policy.env.sensor.n_rays if "rays" in policy.obs_keys else 0)
 
 
 def deployment_metadata(policy: LoadedPolicy, name: str) -> dict:
     """What a deployer needs besides the weights: input layout, action map, provenance."""
     from sparsevis.envs.robot import JOINT_NAMES
 
-    env, robot, sensor = policy.env_cfg, policy.env_cfg["robot"], policy.env_cfg["sensor"]
+    env, robot, sensor = policy.env, policy.env.robot, policy.env.sensor
     low, high = _ray_clip(policy)
     layout = [{"key": "proprio", "start": 0, "stop": len(PROPRIO_FIELDS), "fields": list(PROPRIO_FIELDS)}]
     if "rays" in policy.obs_keys:
-        n = int(sensor["n_rays"])
+        n = sensor.n_rays
         layout.append(
             {
                 "key": "rays",
@@ -141,8 +140,8 @@ def deployment_metadata(policy: LoadedPolicy, name: str) -> dict:
                 "unit": "m",
                 "clip": [low, high],
                 "n_rays": n,
-                "fov_deg": float(sensor["fov_deg"]),
-                "origin_in_base_frame_m": list(sensor["position"]),
+                "fov_deg": float(sensor.fov_deg),
+                "origin_in_base_frame_m": [float(v) for v in sensor.position],
                 "note": "distances along the vertical fan in the env's order, clipped to clip "
                 "(the graph clamps them again: +inf for no hit is accepted)",
             }
@@ -159,13 +158,13 @@ def deployment_metadata(policy: LoadedPolicy, name: str) -> dict:
             "meaning": "deterministic action (the policy mean); joint target (rad) = nominal_pose + "
             "action_scale * clip(action, -action_clip, action_clip)",
             "joint_names": list(JOINT_NAMES),
-            "nominal_pose": [float(v) for v in robot["nominal_pose"]],
-            "action_scale": float(robot["action_scale"]),
-            "action_clip": float(robot["action_clip"]),
-            "kp": float(robot["kp"]),
-            "kd": float(robot["kd"]),
-            "torque_limit": float(robot["torque_limit"]),
-            "control_dt": float(env["control_dt"]),
+            "nominal_pose": [float(v) for v in robot.nominal_pose],
+            "action_scale": float(robot.action_scale),
+            "action_clip": float(robot.action_clip),
+            "kp": float(robot.kp),
+            "kd": float(robot.kd),
+            "torque_limit": float(robot.torque_limit),
+            "control_dt": float(env.control_dt),
         },
         "provenance": meta,
     }

@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from sparsevis.config import command_line_sets, command_line_values, merge_values, plain_config, typed_config
-from sparsevis.envs.factory import upgrade_env_config
 from sparsevis.evaluation import records as rec_mod
 from sparsevis.run_lock import LOCK_FILE, RunDirBusy, RunDirLock
 from sparsevis.evaluation.scenarios import (
@@ -167,7 +166,7 @@ def resolve_policy(settings: EvaluateConfig, plain: Mapping, overrides: Sequence
         raise EvaluationError(f"checkpoint not found: {err}") from err
     except (ValueError, KeyError, TypeError, RuntimeError) as err:
         raise EvaluationError(f"incompatible checkpoint {ckpt!r}: {err}") from err
-    env_cfg = upgrade_env_config(policy.env_cfg)  # a policy saved before a key was added
+    env_cfg = dataclasses.asdict(policy.env)  # upgraded on load: a policy saved before a key was added
     # Evaluated on the CPU env whatever backend it trained on (the same Task): the records read
     # each robot's MuJoCo state (plan_evaluation refuses env.backend=warp).
     env_cfg["backend"] = "mujoco"

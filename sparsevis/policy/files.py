@@ -17,8 +17,9 @@ from tensordict import TensorDictBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from sparsevis.checkpoint import IntegrityError, load_checked, save_checked
+from sparsevis.schema import EnvConfig, TransformsConfig, typed
 
-from .networks import NormalisedMLP, actor_obs_keys, build_actor_critic, env_observation_dims, network_config
+from .networks import NormalisedMLP, actor_obs_keys, build_actor_critic, network_config, observation_dims
 
 POLICY_FORMAT = "sparsevis-policy/1"
 
@@ -41,8 +42,11 @@ def policy_payload(actor, critic, policy_cfg, env_cfg, transforms_cfg, meta) -> 
 class LoadedPolicy:
     """A policy read from a file: ``act(td)`` writes deterministic actions (the mean).
 
-    Attributes: ``actor``, ``critic``, ``config`` (the networks' ``NetworkPolicyConfig``), the
-    file's plain ``policy_cfg``, ``env_cfg`` and ``transforms_cfg``,
+    Attributes: ``actor``, ``critic``, ``config`` (the networks' ``NetworkPolicyConfig``),
+    ``env`` and ``transforms`` (the env and sensor-pipeline configs it was trained with, as
+    the schema's ``EnvConfig`` and ``TransformsConfig``: merged over today's schema, so a file
+    saved before a key existed gets its default, and checked once here), the file's plain
+    ``policy_cfg``, ``env_cfg`` and ``transforms_cfg`` (as saved, for writing them out again),
     ``meta`` (stage, frames, wall_time_s, seed, commit, ...), ``path``.
     """
 
@@ -52,11 +56,15 @@ class LoadedPolicy:
         self.config = network_config(self.policy_cfg)
         self.env_cfg = payload["env_cfg"]
         self.transforms_cfg = payload["transforms_cfg"]
+        self.env: EnvConfig = typed(EnvConfig, self.env_cfg, f"policy {path!r}: env")
+        self.transforms: TransformsConfig = typed(TransformsConfig, self.transforms_cfg, f"policy {path!r}: transforms")
         self.meta = payload.get("meta", {})
         from sparsevis.envs.batched import N_ACTIONS
 
         self.actor, self.critic, self.norm = build_actor_critic(
-            self.config, env_observation_dims(self.env_cfg, self.transforms_cfg), N_ACTIONS
+            self.config,
+            observation_dims(self.env.sensor.n_rays, self.env.privileged_obs, self.transforms.history.frames),
+            N_ACTIONS,
         )
         try:
             self.actor.load_state_dict(payload["actor"])

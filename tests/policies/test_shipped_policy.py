@@ -15,6 +15,7 @@ from sparsevis.transforms import sensor_pipeline
 
 from sparsevis.demo import DEMO_POLICY
 from sparsevis.policy import shipped_policies
+from sparsevis.schema import EnvConfig, TransformsConfig
 
 SHIPPED = sorted(shipped_policies())  # policies/<name>: anymal_b_<stage>
 
@@ -31,6 +32,19 @@ def test_shipped_policy_loads_with_its_provenance(name):
         assert key in policy.meta, key
     assert name == f"anymal_b_{policy.meta['stage']}"
     assert policy.obs_keys == ["proprio", "rays"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_policy_carries_its_configs_typed_with_the_papers_sensor(name):
+    """The env and sensor-pipeline configs come typed (checked once, on load): the paper's fan
+    of 11 rays clipped to 0.1-8 m, the 100 Hz control step; saved before a key existed, the
+    schema's default (no history)."""
+    policy = sparsevis.load_policy(name)
+    assert isinstance(policy.env, EnvConfig) and isinstance(policy.transforms, TransformsConfig)
+    assert policy.env.sensor.n_rays == 11 == policy.env_cfg["sensor"]["n_rays"]
+    assert (policy.transforms.clip.low, policy.transforms.clip.high) == (0.1, 8.0)
+    assert policy.env.control_dt == pytest.approx(0.01)
+    assert policy.transforms.history.frames == 0
 
 
 @pytest.mark.parametrize("name", SHIPPED)
