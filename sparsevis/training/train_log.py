@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import os
+import sys
 from pathlib import Path
 from typing import Mapping
 
@@ -50,25 +51,53 @@ LOG_COLUMNS = (
 
 
 class CSVLog:
-    """Appends one row per iteration to ``train_log.csv`` (kept across resumes)."""
+    """Appends one row per iteration to ``train_log.csv`` (kept across resumes).
+
+    The run owns its log: if the file at ``path`` is deleted or replaced while the run writes
+    it (a ``git checkout`` or ``git stash`` of a tracked run, a sync tool), the rows would go
+    on into the deleted file and be lost at exit; instead the next write puts the run's whole
+    log back at ``path`` and keeps the file found there as ``<name>.replaced-<n>``."""
 
     def __init__(self, path: Path, extra=None):
         self.path, self.extra = path, extra
         new = not path.exists()
         if not new:
             _upgrade_log_header(path)
-        self._file = open(path, "a", newline="")
-        self._writer = csv.DictWriter(self._file, fieldnames=LOG_COLUMNS)
+        self._open()
         if new:
             self._writer.writeheader()
 
+    def _open(self) -> None:
+        self._file = open(self.path, "a+", newline="")  # a+: its own rows can be read back
+        self._writer = csv.DictWriter(self._file, fieldnames=LOG_COLUMNS)
+
     def write(self, row: Mapping) -> None:
+        if _replaced(self.path, self._file):
+            self._restore()
         self._writer.writerow({k: compact(row.get(k, "")) for k in LOG_COLUMNS})
         self._file.flush()
         if self.extra is not None:
             for key, value in row.items():
                 if isinstance(value, (int, float)) and key != "iteration":
                     self.extra.log_scalar(key, value, step=int(row["frames"]))
+
+    def _restore(self) -> None:
+        """Put this run's log back at ``path``; whatever replaced it is kept beside it."""
+        self._file.seek(0)
+        text = self._file.read()
+        kept = _keep_aside(self.path)
+        tmp = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
+        tmp.write_text(text, newline="")
+        os.replace(tmp, self.path)
+        self._file.close()
+        self._open()
+        where = f"; the file found there is kept as {kept.name}" if kept else ""
+        print(
+            f"sparsevis.train: {self.path} was deleted or replaced while the run wrote it: "
+            f"its rows are written back{where}",
+            file=sys.stderr,
+            flush=True,
+        )
 
     def close(self) -> None:
         self._file.close()
@@ -90,6 +119,28 @@ def compact(value):
         except ValueError:
             return value
     return f"{value:.{LOG_DIGITS}g}" if isinstance(value, float) else value
+
+
+def _replaced(path: Path, file) -> bool:
+    """Whether ``path`` no longer names the file open as ``file`` (deleted, or another file)."""
+    try:
+        now = os.stat(path)
+    except FileNotFoundError:
+        return True
+    held = os.fstat(file.fileno())
+    return (now.st_dev, now.st_ino) != (held.st_dev, held.st_ino)
+
+
+def _keep_aside(path: Path) -> Path | None:
+    """Rename the file at ``path`` (if any) to the first free ``<name>.replaced-<n>``."""
+    if not path.exists():
+        return None
+    n = 1
+    while path.with_name(f"{path.name}.replaced-{n}").exists():
+        n += 1
+    aside = path.with_name(f"{path.name}.replaced-{n}")
+    os.rename(path, aside)
+    return aside
 
 
 def _rewrite_log(path: Path, rows) -> None:

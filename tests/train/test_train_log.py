@@ -1,6 +1,7 @@
 """The training log: falls split by terrain, and logs from before a column existed."""
 
 import csv
+import os
 import math
 
 import torch
@@ -131,3 +132,32 @@ def test_a_logged_float_keeps_six_significant_digits_and_an_older_log_is_compact
     truncate_log(path, 1)
     (row,) = csv.DictReader(open(path))
     assert row["value_loss"] == "4.36661" and row["learning_rate"] == "2e-05" and row["iteration"] == "1"
+
+
+def _iterations_in(path) -> list[str]:
+    with open(path, newline="") as f:
+        return [r["iteration"] for r in csv.DictReader(f)]
+
+
+def test_a_log_replaced_under_a_running_training_gets_its_rows_back(tmp_path, capsys):
+    """Before: ``git stash`` of a tracked run while it trained replaced train_log.csv; the run
+    went on appending to the deleted file (1,650 rows of the stairs line, recovered by hand
+    from /proc). Now the next write puts the whole log back and keeps the other file aside."""
+    path = tmp_path / "train_log.csv"
+    log = CSVLog(path)
+    for i in (1, 2):
+        log.write({"iteration": i, "frames": 10 * i})
+    foreign = tmp_path / "checked_out.csv"
+    foreign.write_text("iteration,frames\n1,10\n")  # what git writes: a new file, renamed over it
+    os.replace(foreign, path)
+    assert capsys.readouterr().err == ""
+    log.write({"iteration": 3, "frames": 30})
+    assert _iterations_in(path) == ["1", "2", "3"]
+    assert (tmp_path / "train_log.csv.replaced-1").read_text() == "iteration,frames\n1,10\n"
+    assert "was deleted or replaced while the run wrote it" in capsys.readouterr().err
+    path.unlink()  # deleted: back again, nothing to keep aside
+    log.write({"iteration": 4, "frames": 40})
+    log.write({"iteration": 5, "frames": 50})
+    log.close()
+    assert _iterations_in(path) == ["1", "2", "3", "4", "5"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["train_log.csv", "train_log.csv.replaced-1"]
