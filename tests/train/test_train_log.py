@@ -141,7 +141,7 @@ def _iterations_in(path) -> list[str]:
 
 def test_a_log_replaced_under_a_running_training_gets_its_rows_back(tmp_path, capsys):
     """Before: ``git stash`` of a tracked run while it trained replaced train_log.csv; the run
-    went on appending to the deleted file (1,650 rows of the stairs line, recovered by hand
+    went on appending to the deleted file (165 rows of the stairs line, recovered by hand
     from /proc). Now the next write puts the whole log back and keeps the other file aside."""
     path = tmp_path / "train_log.csv"
     log = CSVLog(path)
