@@ -84,11 +84,9 @@ class CSVLog:
     def _restore(self) -> None:
         """Put this run's log back at ``path``; whatever replaced it is kept beside it."""
         self._file.seek(0)
-        text = self._file.read()
+        rows = list(csv.DictReader(self._file))
         kept = _keep_aside(self.path)
-        tmp = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
-        tmp.write_text(text, newline="")
-        os.replace(tmp, self.path)
+        _rewrite_log(self.path, rows)
         self._file.close()
         self._open()
         where = f"; the file found there is kept as {kept.name}" if kept else ""
